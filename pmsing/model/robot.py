@@ -1,0 +1,228 @@
+"""A closed-chain robot: Pinocchio tree + loop closures + actuators + task coordinates."""
+
+from __future__ import annotations
+
+import os
+from typing import Optional, Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from . import kinematics
+from .closures import LoopClosure
+from .exceptions import (
+    DegreeOfFreedomError,
+    RobotFileFormatError,
+    UnknownFrameError,
+    UnknownJointError,
+    WorkspaceError,
+)
+from .kinematics import JOINT_LIMIT_SLACK
+from .robot_file import ClosureDeclaration, RobotFile, load_robot_file
+from .task_dynamics import RANK_TOLERANCE, TaskDynamics, task_dynamics
+from .task_space import JointTask, SE3Task, TaskSpace, TranslationTask
+
+#: Joint types (Pinocchio short names) that may carry an actuator.
+_ONE_DOF_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
+                   "JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
+
+
+class ClosedChainRobot:
+    """A non-redundant closed-chain (or open-chain) manipulator in task coordinates.
+
+    Use :meth:`from_file` to load a robot file. The main services:
+
+    * :meth:`configuration` — inverse kinematics x → tree configuration q (warm-started);
+    * :meth:`active_coordinates` — q_a(x);
+    * :meth:`task_coordinates` — forward kinematics q_a → x from a seed;
+    * :meth:`dynamics` — M(x), b(x, ẋ), J(x) with M ẍ + b = J τ (see :mod:`.task_dynamics`).
+
+    The object keeps one Pinocchio ``Data`` and the last configuration as the warm start, so it is
+    not thread-safe; use :meth:`copy` for one instance per thread.
+    """
+
+    def __init__(self, robot_file: RobotFile) -> None:
+        self.robot_file = robot_file
+        self.name = ""
+        declarations = robot_file.declarations
+        try:
+            self.model = pin.buildModelFromXML(robot_file.urdf_text)
+        except Exception as exc:  # Pinocchio raises plain ValueError/RuntimeError
+            raise RobotFileFormatError(f"{robot_file.path}: not a valid URDF tree ({exc})") from None
+        self.name = self.model.name
+        self.model.gravity.linear = np.asarray(declarations.gravity, dtype=float)
+
+        self.actuated_joints = tuple(a.joint for a in declarations.actuators)
+        self.force_min = np.array([a.force_min for a in declarations.actuators])
+        self.force_max = np.array([a.force_max for a in declarations.actuators])
+        joint_ids = [self._one_dof_joint(name) for name in self.actuated_joints]
+        self.active_idx_q = np.array([self.model.joints[j].idx_q for j in joint_ids], dtype=int)
+        self.active_idx_v = np.array([self.model.joints[j].idx_v for j in joint_ids], dtype=int)
+        self.active_selection = np.zeros((len(joint_ids), self.model.nv))
+        self.active_selection[np.arange(len(joint_ids)), self.active_idx_v] = 1.0
+
+        self.closures = tuple(self._closure(c) for c in declarations.closures)
+        self.task = self._task()
+        self.data = self.model.createData()
+
+        seed = pin.neutral(self.model)
+        for joint_name, position in declarations.home_seed.items():
+            joint_id = self._one_dof_joint(joint_name, purpose="seeded")
+            seed[self.model.joints[joint_id].idx_q] = position
+        self._check_degrees_of_freedom(seed)
+        if declarations.home_x is not None:
+            self.home_x = self.task.parse(declarations.home_x, "<home> x")
+            self.home_q = kinematics.inverse_kinematics(self, self.home_x, seed)
+        else:
+            self.home_q = self._close_loops(seed)
+            pin.framesForwardKinematics(self.model, self.data, self.home_q)
+            self.home_x = self.task.coordinates(self.data, self.home_q)
+        self._check_degrees_of_freedom(self.home_q)
+        self._q_warm = self.home_q.copy()
+
+    # -- construction -------------------------------------------------------------------------
+    @classmethod
+    def from_file(cls, path: str | os.PathLike[str]) -> "ClosedChainRobot":
+        """Load a robot file (URDF + ``<pmsing>`` declarations); see :mod:`.robot_file`."""
+        return cls(load_robot_file(path))
+
+    def copy(self) -> "ClosedChainRobot":
+        """An independent instance (own Pinocchio data and warm start)."""
+        return ClosedChainRobot(self.robot_file)
+
+    def __repr__(self) -> str:
+        return (
+            f"ClosedChainRobot({self.name!r}, task={self.task!r}, closures={len(self.closures)}, "
+            f"actuators={list(self.actuated_joints)}, nv_tree={self.model.nv})"
+        )
+
+    def _one_dof_joint(self, name: str, purpose: str = "actuated") -> int:
+        if not self.model.existJointName(name):
+            raise UnknownJointError(f"{self.robot_file.path}: {purpose} joint {name!r} is not in the URDF tree")
+        joint_id = self.model.getJointId(name)
+        if self.model.joints[joint_id].shortname() not in _ONE_DOF_JOINTS:
+            raise UnknownJointError(
+                f"{self.robot_file.path}: {purpose} joint {name!r} is not a revolute or prismatic joint"
+            )
+        return joint_id
+
+    def _frame(self, name: str, what: str) -> int:
+        if not self.model.existFrame(name):
+            raise UnknownFrameError(f"{self.robot_file.path}: {what} names {name!r}, which is no link or frame")
+        return self.model.getFrameId(name)
+
+    def _offset_frame(self, link: str, xyz: Sequence[float], rpy: Sequence[float], name: str, what: str) -> int:
+        frame_id = self._frame(link, what)
+        if not np.any(xyz) and not np.any(rpy):
+            return frame_id
+        parent = self.model.frames[frame_id]
+        offset = pin.SE3(pin.rpy.rpyToMatrix(*rpy), np.asarray(xyz, dtype=float))
+        frame = pin.Frame(name, parent.parentJoint, frame_id, parent.placement * offset, pin.FrameType.OP_FRAME)
+        return self.model.addFrame(frame)
+
+    def _closure(self, c: ClosureDeclaration) -> LoopClosure:
+        what = f"closure {c.name!r}"
+        frame_a = self._offset_frame(c.link_a, c.xyz_a, c.rpy_a, f"{c.name}_a", what)
+        frame_b = self._offset_frame(c.link_b, c.xyz_b, c.rpy_b, f"{c.name}_b", what)
+        return LoopClosure(c.name, c.type, frame_a, frame_b, self.model)
+
+    def _task(self) -> TaskSpace:
+        declaration = self.robot_file.declarations.task
+        if declaration.type == "joints":
+            return JointTask(self.actuated_joints, self.active_idx_q, self.active_idx_v, self.model.nv)
+        frame_id = self._frame(declaration.frame, "<task>")
+        if declaration.type == "se3":
+            return SE3Task(frame_id, declaration.frame)
+        return TranslationTask(frame_id, declaration.frame, declaration.axes)
+
+    def _check_degrees_of_freedom(self, q: np.ndarray) -> None:
+        """Tree DOF minus independent closure rows must equal the task dimension (rank by SVD)."""
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        rank = 0
+        if self.closures:
+            K = np.vstack([c.jacobian(self.model, self.data) for c in self.closures])
+            S = np.linalg.svd(K, compute_uv=False)
+            rank = int(np.sum(S > RANK_TOLERANCE * max(S[0], 1.0)))
+        dof = self.model.nv - rank
+        if dof != self.task.dim:
+            raise DegreeOfFreedomError(
+                f"{self.robot_file.path}: tree DOF {self.model.nv} minus {rank} independent closure rows "
+                f"= {dof}, but the task has {self.task.dim} coordinates"
+            )
+
+    def _close_loops(self, seed: np.ndarray) -> np.ndarray:
+        """A configuration near the seed satisfying the closures alone (minimum-norm Newton steps)."""
+        empty = np.zeros((0, self.model.nv))
+        return kinematics.newton_solve(self, seed, lambda q: np.zeros(0), lambda: empty, "closing the loops")
+
+    # -- properties ---------------------------------------------------------------------------
+    @property
+    def dim(self) -> int:
+        """Task dimension n."""
+        return self.task.dim
+
+    @property
+    def n_actuators(self) -> int:
+        return len(self.actuated_joints)
+
+    def check_joint_limits(self, q: np.ndarray, what: str) -> None:
+        """Raise :class:`WorkspaceError` naming the first one-DOF joint outside its URDF limits."""
+        for joint_id in range(1, self.model.njoints):
+            joint = self.model.joints[joint_id]
+            if joint.nq != 1 or joint.shortname() not in _ONE_DOF_JOINTS:
+                continue
+            lower = self.model.lowerPositionLimit[joint.idx_q]
+            upper = self.model.upperPositionLimit[joint.idx_q]
+            value = q[joint.idx_q]
+            if lower < upper and not (lower - JOINT_LIMIT_SLACK <= value <= upper + JOINT_LIMIT_SLACK):
+                raise WorkspaceError(
+                    f"{what}: joint {self.model.names[joint_id]!r} at {value:.6g} is outside its limits "
+                    f"[{lower:.6g}, {upper:.6g}]"
+                )
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def configuration(self, x: Sequence[float], q_seed: Optional[np.ndarray] = None) -> np.ndarray:
+        """Closed tree configuration at task coordinates x, on the branch of q_seed.
+
+        Without a seed, the last solution (or the home configuration) is the warm start.
+        """
+        x = np.asarray(x, dtype=float)
+        seed = self._q_warm if q_seed is None else q_seed
+        q = kinematics.inverse_kinematics(self, x, seed)
+        self._q_warm = q
+        return q
+
+    def active_coordinates(self, x: Sequence[float], q_seed: Optional[np.ndarray] = None) -> np.ndarray:
+        """q_a(x): the actuated joints' positions (m or rad) at task coordinates x."""
+        return self.configuration(x, q_seed)[self.active_idx_q].copy()
+
+    def task_coordinates(self, q_active: Sequence[float], q_seed: Optional[np.ndarray] = None) -> np.ndarray:
+        """Forward kinematics: task coordinates x for actuated joint positions q_a, from a seed."""
+        seed = self._q_warm if q_seed is None else q_seed
+        q = kinematics.forward_kinematics(self, np.asarray(q_active, dtype=float), seed)
+        self._q_warm = q
+        return self.task.coordinates(self.data, q)
+
+    def reset_warm_start(self) -> None:
+        """Warm-start the next kinematics from the home configuration."""
+        self._q_warm = self.home_q.copy()
+
+    # -- dynamics -----------------------------------------------------------------------------
+    def dynamics(
+        self, x: Sequence[float], xdot: Optional[Sequence[float]] = None, q_seed: Optional[np.ndarray] = None
+    ) -> TaskDynamics:
+        """Task-space dynamics M(x) ẍ + b(x, ẋ) = J(x) τ at (x, ẋ); ẋ defaults to zero."""
+        x = np.asarray(x, dtype=float)
+        xdot = np.zeros(self.dim) if xdot is None else np.asarray(xdot, dtype=float)
+        q = self.configuration(x, q_seed)  # leaves the Jacobians at q in self.data
+        return task_dynamics(self, x, xdot, q)
+
+    def rigid_constraint_models(self) -> list[pin.RigidConstraintModel]:
+        """The closures as Pinocchio constraint models (for ``constraintDynamics``)."""
+        return [c.rigid_constraint_model(self.model) for c in self.closures]
+
+
+def load_robot(path: str | os.PathLike[str]) -> ClosedChainRobot:
+    """Load a closed-chain robot file."""
+    return ClosedChainRobot.from_file(path)

@@ -1,0 +1,246 @@
+"""Reading a closed-chain robot file: a URDF tree plus pmsing's declarations.
+
+A robot file is a standard URDF whose ``<robot>`` element also holds one ``<pmsing>`` element, which
+URDF parsers (Pinocchio, yourdfpy, ROS) ignore::
+
+    <pmsing version="1">
+      <task frame="end_effector" type="translation" axes="x y"/>   <!-- or type="se3", or "joints" -->
+      <gravity xyz="2 -8 0"/>                                       <!-- m/s^2, world frame -->
+      <closure name="c1" type="point" link_a="ee" link_b="leg2_tip"
+               xyz_a="0 0 0" rpy_a="0 0 0" xyz_b="0 0 0" rpy_b="0 0 0"/>  <!-- or type="frame" -->
+      <actuator joint="leg1_slide" min="-1800" max="2100"/>         <!-- N (prismatic) or N m (revolute) -->
+      <home x="0.5 0.25"> <seed joint="leg1_base" position="-1.107"/> </home>
+    </pmsing>
+
+Robot files are untrusted data: the XML is parsed by :mod:`defusedxml` with document type
+declarations forbidden, so no entity (internal or external) is ever expanded and nothing is fetched.
+Only a file that passed this check is handed to Pinocchio's URDF parser.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from typing import Optional
+from xml.etree.ElementTree import Element
+
+import defusedxml
+import defusedxml.ElementTree as safe_et
+import numpy as np
+
+from .exceptions import RobotFileFormatError, RobotFileNotFoundError
+
+#: Task types a robot file may declare.
+TASK_TYPES = ("translation", "se3", "joints")
+#: Closure types: two points that coincide (3 rows) or two frames that coincide (6 rows).
+CLOSURE_TYPES = ("point", "frame")
+
+
+@dataclasses.dataclass(frozen=True)
+class ClosureDeclaration:
+    """Loop closure: the frame ``xyz_a/rpy_a`` on link_a coincides with ``xyz_b/rpy_b`` on link_b."""
+
+    name: str
+    type: str
+    link_a: str
+    link_b: str
+    xyz_a: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy_a: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    xyz_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclasses.dataclass(frozen=True)
+class ActuatorDeclaration:
+    """An actuated one-DOF joint and its force range [min, max] (N or N m); min < max."""
+
+    joint: str
+    force_min: float
+    force_max: float
+
+
+@dataclasses.dataclass(frozen=True)
+class TaskDeclaration:
+    """The task frame and its independent coordinates.
+
+    * ``translation``: the world coordinates ``axes`` (a subset of x, y, z) of the frame's origin;
+    * ``se3``: the frame's full pose;
+    * ``joints``: the actuated joints' positions (open chains: task space = joint space).
+    """
+
+    type: str
+    frame: Optional[str] = None
+    axes: tuple[str, ...] = ()
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotDeclarations:
+    """Everything a robot file declares beyond its URDF tree."""
+
+    task: TaskDeclaration
+    closures: tuple[ClosureDeclaration, ...]
+    actuators: tuple[ActuatorDeclaration, ...]
+    gravity: tuple[float, float, float]
+    home_x: Optional[tuple[float, ...]]
+    home_seed: dict[str, float]
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotFile:
+    """A robot file's URDF text (checked safe) and its declarations."""
+
+    path: str
+    urdf_text: str
+    declarations: RobotDeclarations
+
+
+def _floats(text: Optional[str], count: Optional[int], where: str) -> tuple[float, ...]:
+    if text is None:
+        raise RobotFileFormatError(f"{where}: missing value")
+    try:
+        values = tuple(float(v) for v in text.replace(",", " ").split())
+    except ValueError:
+        raise RobotFileFormatError(f"{where}: {text!r} is not a list of numbers") from None
+    if count is not None and len(values) != count:
+        raise RobotFileFormatError(f"{where}: expected {count} numbers, got {len(values)}")
+    if not all(np.isfinite(values)):
+        raise RobotFileFormatError(f"{where}: {text!r} contains a non-finite number")
+    return values
+
+
+def _required(element: Element, attribute: str, where: str) -> str:
+    value = element.get(attribute)
+    if value is None or not value.strip():
+        raise RobotFileFormatError(f"{where}: attribute '{attribute}' is required")
+    return value.strip()
+
+
+def _parse_task(element: Optional[Element]) -> TaskDeclaration:
+    if element is None:
+        raise RobotFileFormatError("<pmsing> must declare a <task>")
+    task_type = _required(element, "type", "<task>")
+    if task_type not in TASK_TYPES:
+        raise RobotFileFormatError(f"<task>: type {task_type!r} is not one of {', '.join(TASK_TYPES)}")
+    if task_type == "joints":
+        return TaskDeclaration(type=task_type)
+    frame = _required(element, "frame", "<task>")
+    axes: tuple[str, ...] = ()
+    if task_type == "translation":
+        axes = tuple(_required(element, "axes", "<task>").replace(",", " ").split())
+        if not axes or any(a not in "xyz" for a in axes) or len(set(axes)) != len(axes):
+            raise RobotFileFormatError(f"<task>: axes {axes} must be distinct names among x, y, z")
+    return TaskDeclaration(type=task_type, frame=frame, axes=axes)
+
+
+def _parse_closure(element: Element, index: int) -> ClosureDeclaration:
+    where = f"<closure> #{index + 1}"
+    name = element.get("name", f"closure_{index + 1}")
+    closure_type = _required(element, "type", where)
+    if closure_type not in CLOSURE_TYPES:
+        raise RobotFileFormatError(f"{where}: type {closure_type!r} is not one of point, frame")
+    kwargs = {}
+    for key in ("xyz_a", "rpy_a", "xyz_b", "rpy_b"):
+        if element.get(key) is not None:
+            kwargs[key] = _floats(element.get(key), 3, f"{where} {key}")
+    return ClosureDeclaration(
+        name=name,
+        type=closure_type,
+        link_a=_required(element, "link_a", where),
+        link_b=_required(element, "link_b", where),
+        **kwargs,
+    )
+
+
+def _parse_actuator(element: Element, index: int) -> ActuatorDeclaration:
+    where = f"<actuator> #{index + 1}"
+    joint = _required(element, "joint", where)
+    (force_min,) = _floats(element.get("min"), 1, f"{where} min")
+    (force_max,) = _floats(element.get("max"), 1, f"{where} max")
+    if not force_min < force_max:
+        raise RobotFileFormatError(f"{where} ({joint}): min {force_min} must be below max {force_max}")
+    return ActuatorDeclaration(joint=joint, force_min=force_min, force_max=force_max)
+
+
+def parse_declarations(root: Element) -> RobotDeclarations:
+    """Read the ``<pmsing>`` element of a parsed ``<robot>`` element."""
+    blocks = root.findall("pmsing")
+    if len(blocks) != 1:
+        raise RobotFileFormatError(
+            f"a closed-chain robot file needs exactly one <pmsing> element, found {len(blocks)}"
+        )
+    block = blocks[0]
+    task = _parse_task(block.find("task"))
+    closures = tuple(_parse_closure(e, i) for i, e in enumerate(block.findall("closure")))
+    names = [c.name for c in closures]
+    if len(set(names)) != len(names):
+        raise RobotFileFormatError(f"closure names must be unique: {names}")
+    actuators = tuple(_parse_actuator(e, i) for i, e in enumerate(block.findall("actuator")))
+    if not actuators:
+        raise RobotFileFormatError("<pmsing> must declare at least one <actuator>")
+    joints = [a.joint for a in actuators]
+    if len(set(joints)) != len(joints):
+        raise RobotFileFormatError(f"a joint is actuated twice: {joints}")
+    gravity_element = block.find("gravity")
+    gravity = (0.0, 0.0, -9.81)
+    if gravity_element is not None:
+        gravity = _floats(gravity_element.get("xyz"), 3, "<gravity> xyz")
+    home_x = None
+    home_seed: dict[str, float] = {}
+    home = block.find("home")
+    if home is not None:
+        if home.get("x") is not None:
+            home_x = _floats(home.get("x"), None, "<home> x")
+        for i, seed in enumerate(home.findall("seed")):
+            where = f"<home><seed> #{i + 1}"
+            (position,) = _floats(seed.get("position"), 1, f"{where} position")
+            home_seed[_required(seed, "joint", where)] = position
+    return RobotDeclarations(
+        task=task,
+        closures=closures,
+        actuators=actuators,
+        gravity=gravity,  # type: ignore[arg-type]
+        home_x=home_x,
+        home_seed=home_seed,
+    )
+
+
+def parse_robot_text(text: str, path: str = "<string>") -> tuple[Element, str]:
+    """Parse robot XML safely: no DTD, hence no entity expansion and no external fetch."""
+    try:
+        root = safe_et.fromstring(text, forbid_dtd=True, forbid_entities=True, forbid_external=True)
+    except defusedxml.DefusedXmlException as exc:
+        raise RobotFileFormatError(f"{path}: unsafe XML refused ({type(exc).__name__})") from None
+    except safe_et.ParseError as exc:
+        raise RobotFileFormatError(f"{path}: malformed XML: {exc}") from None
+    if root.tag != "robot":
+        raise RobotFileFormatError(f"{path}: the root element is <{root.tag}>, not <robot>")
+    return root, text
+
+
+def read_urdf_text(path: str | os.PathLike[str]) -> str:
+    """Read a file as UTF-8 text, mapping I/O failures to :class:`RobotFileNotFoundError`."""
+    path = os.fspath(path)
+    try:
+        with open(path, "rb") as stream:
+            raw = stream.read()
+    except FileNotFoundError:
+        raise RobotFileNotFoundError(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise RobotFileNotFoundError(f"{path}: is a directory, not a robot file") from None
+    except OSError as exc:
+        raise RobotFileNotFoundError(f"{path}: cannot be read ({exc.strerror})") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise RobotFileFormatError(f"{path}: not UTF-8 text") from None
+
+
+def load_robot_file(path: str | os.PathLike[str]) -> RobotFile:
+    """Read and check a closed-chain robot file (URDF + ``<pmsing>`` declarations)."""
+    text = read_urdf_text(path)
+    root, text = parse_robot_text(text, os.fspath(path))
+    try:
+        declarations = parse_declarations(root)
+    except RobotFileFormatError as exc:
+        raise RobotFileFormatError(f"{os.fspath(path)}: {exc}") from None
+    return RobotFile(path=os.fspath(path), urdf_text=text, declarations=declarations)

@@ -1,0 +1,214 @@
+"""Task coordinates x of a closed chain and their velocities.
+
+Conventions (all vectors in world axes):
+
+* ``TranslationTask``: x = selected world coordinates of the task frame's origin (m); ẋ their rates.
+* ``SE3Task``: x = [p (m); quaternion (qx, qy, qz, qw)] of the task frame in the world; the velocity is
+  the twist [v; ω] of the task frame at its origin in world-aligned axes (Pinocchio's
+  LOCAL_WORLD_ALIGNED), and ẍ = [dv/dt; dω/dt]. Its tangent dimension is 6.
+* ``JointTask``: x = the actuated joints' positions (open chains, task space = joint space).
+
+Every task exposes, at a configuration already processed by Pinocchio, its coordinates, a residual
+against target coordinates (in the tangent space), its Jacobian rows J_x (ẋ = J_x q̇) and its drift
+γ_x = J̇_x q̇ (the task acceleration when q̈ = 0).
+"""
+
+from __future__ import annotations
+
+import abc
+from typing import Sequence
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import TaskCoordinateError
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+#: Accepted deviation of a user quaternion's norm from 1 before it is normalised.
+QUATERNION_NORM_TOLERANCE = 1e-3
+
+_AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
+
+
+class TaskSpace(abc.ABC):
+    """Independent task coordinates of a robot."""
+
+    #: Tangent dimension n (size of ẋ, ẍ, rows of M).
+    dim: int
+    #: Number of numbers in a coordinate vector x.
+    coordinate_size: int
+    #: Names of the coordinates of x, in order.
+    coordinate_names: tuple[str, ...]
+    #: Names of the components of ẋ, in order.
+    velocity_names: tuple[str, ...]
+
+    def parse(self, values: Sequence[float], what: str = "task coordinates") -> np.ndarray:
+        """Check and normalise user coordinates; raises :class:`TaskCoordinateError`."""
+        x = np.asarray(values, dtype=float).reshape(-1)
+        if x.size != self.coordinate_size:
+            raise TaskCoordinateError(
+                f"{what}: expected {self.coordinate_size} numbers "
+                f"({','.join(self.coordinate_names)}), got {x.size}"
+            )
+        if not np.all(np.isfinite(x)):
+            raise TaskCoordinateError(f"{what}: contains a non-finite number")
+        return x
+
+    def parse_velocity(self, values: Sequence[float]) -> np.ndarray:
+        """Check a task velocity ẋ (tangent vector)."""
+        v = np.asarray(values, dtype=float).reshape(-1)
+        if v.size != self.dim:
+            raise TaskCoordinateError(
+                f"task velocity: expected {self.dim} numbers ({','.join(self.velocity_names)}), got {v.size}"
+            )
+        if not np.all(np.isfinite(v)):
+            raise TaskCoordinateError("task velocity: contains a non-finite number")
+        return v
+
+    def integrate(self, x: np.ndarray, dx: np.ndarray) -> np.ndarray:
+        """x ⊕ dx: move coordinates along a tangent vector (exact on the task manifold)."""
+        return np.asarray(x, dtype=float) + dx
+
+    def difference(self, x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
+        """x1 ⊖ x0: the tangent vector from x0 to x1."""
+        return np.asarray(x1, dtype=float) - x0
+
+    @abc.abstractmethod
+    def coordinates(self, data: pin.Data, q: np.ndarray) -> np.ndarray:
+        """x at a configuration whose frame placements are up to date."""
+
+    @abc.abstractmethod
+    def residual(self, data: pin.Data, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """x(q) ⊖ x in the tangent space (frame placements up to date)."""
+
+    @abc.abstractmethod
+    def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        """J_x (dim × nv) with joint Jacobians up to date."""
+
+    @abc.abstractmethod
+    def drift(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        """γ_x = J̇_x q̇ after ``forwardKinematics(q, q̇, 0)``."""
+
+
+class TranslationTask(TaskSpace):
+    """Selected world coordinates of a frame's origin (planar leg pair: axes x, y)."""
+
+    def __init__(self, frame_id: int, frame_name: str, axes: Sequence[str]) -> None:
+        self.frame_id = frame_id
+        self.frame_name = frame_name
+        self.axes = tuple(axes)
+        self._rows = np.array([_AXIS_INDEX[a] for a in self.axes])
+        self.dim = len(self.axes)
+        self.coordinate_size = self.dim
+        self.coordinate_names = self.axes
+        self.velocity_names = tuple(f"v{a}" for a in self.axes)
+
+    def __repr__(self) -> str:
+        return f"TranslationTask(frame={self.frame_name!r}, axes={self.axes})"
+
+    def coordinates(self, data: pin.Data, q: np.ndarray) -> np.ndarray:
+        return data.oMf[self.frame_id].translation[self._rows].copy()
+
+    def residual(self, data: pin.Data, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return data.oMf[self.frame_id].translation[self._rows] - x
+
+    def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        return pin.getFrameJacobian(model, data, self.frame_id, LWA)[self._rows]
+
+    def drift(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        return pin.getFrameClassicalAcceleration(model, data, self.frame_id, LWA).linear[self._rows]
+
+
+class SE3Task(TaskSpace):
+    """Full pose of a frame: x = [p; qx, qy, qz, qw], velocity = twist [v; ω] in world axes."""
+
+    dim = 6
+    coordinate_size = 7
+    coordinate_names = ("px", "py", "pz", "qx", "qy", "qz", "qw")
+    velocity_names = ("vx", "vy", "vz", "wx", "wy", "wz")
+
+    def __init__(self, frame_id: int, frame_name: str) -> None:
+        self.frame_id = frame_id
+        self.frame_name = frame_name
+
+    def __repr__(self) -> str:
+        return f"SE3Task(frame={self.frame_name!r})"
+
+    def parse(self, values: Sequence[float], what: str = "task coordinates") -> np.ndarray:
+        x = super().parse(values, what)
+        norm = np.linalg.norm(x[3:])
+        if abs(norm - 1.0) > QUATERNION_NORM_TOLERANCE:
+            raise TaskCoordinateError(
+                f"{what}: quaternion (qx,qy,qz,qw) has norm {norm:.6g}, not 1 (tolerance "
+                f"{QUATERNION_NORM_TOLERANCE})"
+            )
+        x[3:] /= norm
+        return x
+
+    @staticmethod
+    def rotation(x: np.ndarray) -> np.ndarray:
+        """Rotation matrix R (world ← frame) of coordinates x."""
+        return pin.Quaternion(x[6], x[3], x[4], x[5]).normalized().toRotationMatrix()
+
+    @staticmethod
+    def from_pose(translation: np.ndarray, rotation: np.ndarray) -> np.ndarray:
+        quat = pin.Quaternion(rotation).coeffs()  # (x, y, z, w)
+        if quat[3] < 0.0:  # one sign convention for the double cover
+            quat = -quat
+        return np.concatenate([translation, quat])
+
+    def integrate(self, x: np.ndarray, dx: np.ndarray) -> np.ndarray:
+        # Twist components are in world axes: R ← exp(δθ) R.
+        rotation = pin.exp3(np.asarray(dx[3:], dtype=float)) @ self.rotation(x)
+        return self.from_pose(x[:3] + dx[:3], rotation)
+
+    def difference(self, x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
+        rotation = self.rotation(x1) @ self.rotation(x0).T
+        return np.concatenate([x1[:3] - x0[:3], pin.log3(rotation)])
+
+    def coordinates(self, data: pin.Data, q: np.ndarray) -> np.ndarray:
+        placement = data.oMf[self.frame_id]
+        return self.from_pose(placement.translation, placement.rotation)
+
+    def residual(self, data: pin.Data, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        placement = data.oMf[self.frame_id]
+        rotation_error = placement.rotation @ self.rotation(x).T
+        return np.concatenate([placement.translation - x[:3], pin.log3(rotation_error)])
+
+    def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        return pin.getFrameJacobian(model, data, self.frame_id, LWA)
+
+    def drift(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        linear = pin.getFrameClassicalAcceleration(model, data, self.frame_id, LWA).linear
+        angular = pin.getFrameAcceleration(model, data, self.frame_id, LWA).angular
+        return np.concatenate([linear, angular])
+
+
+class JointTask(TaskSpace):
+    """Task coordinates = positions of the actuated one-DOF joints (open chains)."""
+
+    def __init__(self, joint_names: Sequence[str], idx_q: Sequence[int], idx_v: Sequence[int], nv: int) -> None:
+        self.joint_names = tuple(joint_names)
+        self.idx_q = np.asarray(idx_q, dtype=int)
+        self.idx_v = np.asarray(idx_v, dtype=int)
+        self.dim = len(self.joint_names)
+        self.coordinate_size = self.dim
+        self.coordinate_names = self.joint_names
+        self.velocity_names = tuple(f"d{n}" for n in self.joint_names)
+        self._selection = np.zeros((self.dim, nv))
+        self._selection[np.arange(self.dim), self.idx_v] = 1.0
+
+    def __repr__(self) -> str:
+        return f"JointTask(joints={self.joint_names})"
+
+    def coordinates(self, data: pin.Data, q: np.ndarray) -> np.ndarray:
+        return q[self.idx_q].copy()
+
+    def residual(self, data: pin.Data, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        return q[self.idx_q] - x
+
+    def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        return self._selection
+
+    def drift(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        return np.zeros(self.dim)
