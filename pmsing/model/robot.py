@@ -218,9 +218,12 @@ class ClosedChainRobot:
         q = self.configuration(x, q_seed)  # leaves the Jacobians at q in self.data
         return task_dynamics(self, x, xdot, q)
 
-    def rigid_constraint_models(self) -> list[pin.RigidConstraintModel]:
-        """The closures as Pinocchio constraint models (for ``constraintDynamics``)."""
-        return [c.rigid_constraint_model(self.model) for c in self.closures]
+    def rigid_constraint_models(self) -> "pin.StdVec_RigidConstraintModel":
+        """The closures as Pinocchio constraint models, ready for ``initConstraintDynamics``."""
+        models = pin.StdVec_RigidConstraintModel()
+        for closure in self.closures:
+            models.append(closure.rigid_constraint_model(self.model))
+        return models
 
 
 def load_robot(path: str | os.PathLike[str]) -> ClosedChainRobot:

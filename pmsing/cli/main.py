@@ -1,0 +1,50 @@
+"""Entry point of the ``pmsing`` command: subcommand dispatch and error reporting.
+
+Errors that pmsing raises on purpose (:class:`pmsing.PmsingError`) become one line on stderr and
+exit status 1; usage errors exit with argparse's status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Optional, Sequence
+
+from .. import __version__
+from ..exceptions import PmsingError
+from . import inspect_command
+from .arguments import join_negative_values
+
+DESCRIPTION = "pmsing: path tracking of parallel manipulators through force singularities."
+
+SUBCOMMANDS = (inspect_command,)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="pmsing", description=DESCRIPTION)
+    parser.add_argument("--version", action="version", version=f"pmsing {__version__}")
+    subparsers = parser.add_subparsers(title="subcommands", metavar="COMMAND")
+    for module in SUBCOMMANDS:
+        module.add_parser(subparsers)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    args = parser.parse_args(join_negative_values(argv))
+    if not hasattr(args, "run"):
+        parser.print_help()
+        return 2
+    try:
+        return int(args.run(args))
+    except PmsingError as exc:
+        print(f"pmsing: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("pmsing: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

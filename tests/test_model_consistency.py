@@ -1,0 +1,94 @@
+"""Both robots: the model against finite differences and analytic identities."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+FD_STEP = 1e-6
+
+
+def random_state(robot, seed: int, spread: float = 0.03, speed: float = 0.3):
+    rng = np.random.default_rng(seed)
+    x = robot.task.integrate(robot.home_x, spread * rng.standard_normal(robot.dim))
+    return x, speed * rng.standard_normal(robot.dim)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_J_transpose_is_gradient_of_actuator_coordinates(robot, seed):
+    x, _ = random_state(robot, seed)
+    state = robot.dynamics(x)
+    q0 = state.q
+    numeric = np.zeros((robot.dim, robot.n_actuators))
+    for i in range(robot.dim):
+        e = np.zeros(robot.dim)
+        e[i] = FD_STEP
+        plus = robot.active_coordinates(robot.task.integrate(x, e), q0)
+        minus = robot.active_coordinates(robot.task.integrate(x, -e), q0)
+        numeric[i] = (plus - minus) / (2 * FD_STEP)
+    assert np.max(np.abs(numeric - state.J)) <= 1e-6 * np.max(np.abs(state.J))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_mass_matrix_symmetric_positive_definite(robot, seed):
+    x, v = random_state(robot, seed)
+    M = robot.dynamics(x, v).M
+    assert np.allclose(M, M.T, atol=1e-12 * np.abs(M).max())
+    assert np.linalg.eigvalsh(M).min() > 0.0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_gravity_part_is_gradient_of_potential_energy(robot, seed):
+    x, _ = random_state(robot, seed)
+    state = robot.dynamics(x)
+    data = robot.model.createData()
+
+    def potential(xx):
+        q = robot.configuration(xx, state.q)
+        return pin.computePotentialEnergy(robot.model, data, q)
+
+    gradient = np.zeros(robot.dim)
+    for i in range(robot.dim):
+        e = np.zeros(robot.dim)
+        e[i] = 1e-5
+        gradient[i] = (potential(robot.task.integrate(x, e)) - potential(robot.task.integrate(x, -e))) / 2e-5
+    assert np.allclose(gradient, state.b_gravity, rtol=1e-6, atol=1e-6 * np.abs(state.b_gravity).max())
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_velocity_part_is_quadratic(robot, seed):
+    x, v1 = random_state(robot, seed)
+    _, v2 = random_state(robot, seed + 100)
+    bv = lambda v: robot.dynamics(x, v).b_velocity  # noqa: E731
+    scale = np.abs(bv(v1)).max() + np.abs(bv(v2)).max()
+    assert np.allclose(bv(2.5 * v1), 6.25 * bv(v1), atol=1e-9 * scale)
+    assert np.allclose(bv(-v1), bv(v1), atol=1e-9 * scale)
+    # Parallelogram law holds exactly for quadratic forms.
+    assert np.allclose(bv(v1 + v2) + bv(v1 - v2), 2 * bv(v1) + 2 * bv(v2), atol=1e-8 * scale)
+    assert np.allclose(robot.dynamics(x, v1).b_gravity, robot.dynamics(x).b_gravity, atol=1e-12 * scale)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_velocity_map_consistent_with_finite_differences(robot, seed):
+    """q̇ = Φ ẋ is the derivative of the inverse kinematics along ẋ, and satisfies the closures."""
+    x, v = random_state(robot, seed)
+    state = robot.dynamics(x, v)
+    h = 1e-6
+    q_plus = robot.configuration(robot.task.integrate(x, h * v), state.q)
+    q_minus = robot.configuration(robot.task.integrate(x, -h * v), state.q)
+    numeric = pin.difference(robot.model, q_minus, q_plus) / (2 * h)
+    assert np.allclose(numeric, state.qdot, atol=1e-6 * np.abs(state.qdot).max())
+    assert np.allclose(state.J.T @ v, state.qdot_active, atol=1e-12)
+
+
+def test_forward_kinematics_inverts_inverse_kinematics(robot):
+    x, _ = random_state(robot, 7)
+    q_active = robot.active_coordinates(x)
+    x_back = robot.task_coordinates(q_active, robot.home_q)
+    assert np.allclose(robot.task.difference(x, x_back), 0.0, atol=1e-9)
+
+
+def test_closure_residual_reported(robot):
+    x, v = random_state(robot, 3)
+    assert robot.dynamics(x, v).closure_residual < 1e-10
