@@ -5,9 +5,15 @@ Inverse kinematics solves, for the tree configuration q, the stacked equations
     c_k(q) = 0 for every loop closure k,      x(q) ⊖ x* = 0  (task coordinates),
 
 and forward kinematics the same closures with q_a(q) = q_a* (actuated joints) instead of the task.
-Each step solves A δq = −r in the least-squares sense by an SVD (so redundant closure rows, such as
-the out-of-plane rows of a planar mechanism, are harmless) and updates q ← q ⊕ δq with Pinocchio's
-``integrate``. Started near a reference configuration, Newton converges to the branch that contains it.
+Steps update q ← q ⊕ δq with Pinocchio's ``integrate``; started near a reference configuration,
+Newton converges to the branch that contains it.
+
+Redundant closure rows (the out-of-plane rows of a planar mechanism) are handled by a rank-revealing
+decomposition: at load time a column-pivoted QR of Kᵀ picks ``robot.independent_rows``, a set of rows
+of the closure Jacobian K that are independent (their number is the rank of K). Each step then solves
+the square system [K_sel; J_extra] δq = −[c_sel; r_extra]. Convergence is checked on *all* rows, so a
+selection that stops being independent cannot go unnoticed: the step then falls back to a
+least-squares solve by SVD (``numpy.linalg.lstsq``), which accepts any rank.
 """
 
 from __future__ import annotations
@@ -30,6 +36,37 @@ KINEMATICS_MAX_ITERATIONS = 40
 KINEMATICS_MAX_STEP = 0.3
 #: Joint limits are accepted with this slack (m or rad).
 JOINT_LIMIT_SLACK = 1e-9
+#: The square fast-path system is trusted while its 1-norm condition estimate stays below this.
+SQUARE_SYSTEM_MAX_CONDITION = 1e10
+
+
+def closure_residual(robot: "ClosedChainRobot") -> np.ndarray:
+    """All closure residual rows at the frame placements in ``robot.data``."""
+    if not robot.closures:
+        return np.zeros(0)
+    return np.concatenate([c.residual(robot.data) for c in robot.closures])
+
+
+def closure_jacobian(robot: "ClosedChainRobot") -> np.ndarray:
+    """All closure Jacobian rows K (rows × nv) at the joint Jacobians in ``robot.data``."""
+    if not robot.closures:
+        return np.zeros((0, robot.model.nv))
+    return np.vstack([c.jacobian(robot.model, robot.data) for c in robot.closures])
+
+
+def checked_inverse(matrix: np.ndarray) -> np.ndarray | None:
+    """Inverse of a square matrix, or None when it is singular or ill-conditioned (callers fall back).
+
+    The condition number is estimated in the 1-norm, ‖A‖₁ ‖A⁻¹‖₁, which costs no extra factorisation.
+    """
+    try:
+        inverse = np.linalg.inv(matrix)
+    except np.linalg.LinAlgError:
+        return None
+    condition = np.abs(matrix).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max()
+    if not np.isfinite(condition) or condition > SQUARE_SYSTEM_MAX_CONDITION:
+        return None
+    return inverse
 
 
 def newton_solve(
@@ -37,36 +74,53 @@ def newton_solve(
     q0: np.ndarray,
     extra_residual: Callable[[np.ndarray], np.ndarray],
     extra_jacobian: Callable[[], np.ndarray],
-    what: str,
+    what: Callable[[], str],
 ) -> np.ndarray:
-    """Solve closures + one extra block of equations from q0; return q with joint Jacobians at q.
+    """Solve closures + one extra block of equations from q0 and return q.
 
     On return ``robot.data`` holds the joint Jacobians and frame placements at the solution, so
-    callers may read frame Jacobians without recomputing them.
+    callers may read frame Jacobians without recomputing them. ``what`` names the problem in errors.
     """
     model, data = robot.model, robot.data
+    rows = robot.independent_rows
     q = np.array(q0, dtype=float)
     residual_norm = np.inf
     for _ in range(KINEMATICS_MAX_ITERATIONS + 1):
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        residual = np.concatenate([c.residual(data) for c in robot.closures] + [extra_residual(q)])
-        if not np.all(np.isfinite(residual)):
+        r_closure = closure_residual(robot)
+        r_extra = extra_residual(q)
+        closure_norm = float(abs(r_closure).max()) if r_closure.size else 0.0
+        residual_norm = max(closure_norm, float(abs(r_extra).max()) if r_extra.size else 0.0)
+        if not np.isfinite(residual_norm):
             break
-        residual_norm = float(np.max(np.abs(residual)))
         if residual_norm < KINEMATICS_TOLERANCE:
             robot.check_joint_limits(q, what)
+            robot.last_closure_residual = closure_norm
             return q
-        jacobian = np.vstack([c.jacobian(model, data) for c in robot.closures] + [extra_jacobian()])
-        step = np.linalg.lstsq(jacobian, -residual, rcond=None)[0]
+        K = closure_jacobian(robot)
+        J_extra = extra_jacobian()
+        step = None
+        if rows is not None and rows.size + J_extra.shape[0] == model.nv:
+            # No condition estimate here: a poor step shows in the next residual, checked on all rows.
+            try:
+                step = np.linalg.solve(np.vstack([K[rows], J_extra]), -np.concatenate([r_closure[rows], r_extra]))
+            except np.linalg.LinAlgError:
+                step = None
+        if step is None or not np.all(np.isfinite(step)):
+            step = np.linalg.lstsq(np.vstack([K, J_extra]), -np.concatenate([r_closure, r_extra]), rcond=None)[0]
         norm = np.linalg.norm(step)
         if norm > KINEMATICS_MAX_STEP:
             step *= KINEMATICS_MAX_STEP / norm
         q = pin.integrate(model, q, step)
     raise WorkspaceError(
-        f"{what}: no closed configuration found (residual {residual_norm:.3g} after "
+        f"{what()}: no closed configuration found (residual {residual_norm:.3g} after "
         f"{KINEMATICS_MAX_ITERATIONS} Newton steps): outside the workspace or too far from the seed"
     )
+
+
+def _describe(label: str, values: np.ndarray) -> Callable[[], str]:
+    return lambda: f"{label} = {np.array2string(np.asarray(values), precision=6, separator=',')}"
 
 
 def inverse_kinematics(robot: "ClosedChainRobot", x: np.ndarray, q_seed: np.ndarray) -> np.ndarray:
@@ -77,7 +131,7 @@ def inverse_kinematics(robot: "ClosedChainRobot", x: np.ndarray, q_seed: np.ndar
         q_seed,
         lambda q: task.residual(data, q, x),
         lambda: task.jacobian(model, data),
-        f"inverse kinematics at x = {np.array2string(np.asarray(x), precision=6, separator=',')}",
+        _describe("inverse kinematics at x", x),
     )
 
 
@@ -90,5 +144,5 @@ def forward_kinematics(robot: "ClosedChainRobot", q_active: np.ndarray, q_seed: 
         q_seed,
         lambda q: q[robot.active_idx_q] - q_active,
         lambda: selection,
-        f"forward kinematics at q_a = {np.array2string(q_active, precision=6, separator=',')}",
+        _describe("forward kinematics at q_a", q_active),
     )

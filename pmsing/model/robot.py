@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import os
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 import pinocchio as pin
+import scipy.linalg
 
 from . import kinematics
 from .closures import LoopClosure
@@ -64,12 +65,19 @@ class ClosedChainRobot:
         self.closures = tuple(self._closure(c) for c in declarations.closures)
         self.task = self._task()
         self.data = self.model.createData()
+        self.zero_v = np.zeros(self.model.nv)
+        self.lower_triangle = np.tril_indices(self.model.nv, -1)
+        #: Largest closure residual (m, rad) at the last kinematics solution.
+        self.last_closure_residual = 0.0
+        self._limited_q, self._lower, self._upper = self._limited_joints()
+        #: Rows of the closure Jacobian chosen as independent (set at load; see kinematics).
+        self.independent_rows: Optional[np.ndarray] = None
 
         seed = pin.neutral(self.model)
         for joint_name, position in declarations.home_seed.items():
             joint_id = self._one_dof_joint(joint_name, purpose="seeded")
             seed[self.model.joints[joint_id].idx_q] = position
-        self._check_degrees_of_freedom(seed)
+        self.independent_rows = self._check_degrees_of_freedom(seed)
         if declarations.home_x is not None:
             self.home_x = self.task.parse(declarations.home_x, "<home> x")
             self.home_q = kinematics.inverse_kinematics(self, self.home_x, seed)
@@ -77,8 +85,8 @@ class ClosedChainRobot:
             self.home_q = self._close_loops(seed)
             pin.framesForwardKinematics(self.model, self.data, self.home_q)
             self.home_x = self.task.coordinates(self.data, self.home_q)
-        self._check_degrees_of_freedom(self.home_q)
-        self._q_warm = self.home_q.copy()
+        self.independent_rows = self._check_degrees_of_freedom(self.home_q)
+        self.reset_warm_start()
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
@@ -135,26 +143,35 @@ class ClosedChainRobot:
             return SE3Task(frame_id, declaration.frame)
         return TranslationTask(frame_id, declaration.frame, declaration.axes)
 
-    def _check_degrees_of_freedom(self, q: np.ndarray) -> None:
-        """Tree DOF minus independent closure rows must equal the task dimension (rank by SVD)."""
+    def _check_degrees_of_freedom(self, q: np.ndarray) -> np.ndarray:
+        """Check tree DOF − rank K = task dimension; return independent rows of K.
+
+        The rank comes from a column-pivoted QR of Kᵀ (rank-revealing): its pivots are the rows of K
+        that span its row space, used by the kinematics' and dynamics' fast square solves.
+        """
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
-        rank = 0
+        rank, rows = 0, np.zeros(0, dtype=int)
         if self.closures:
             K = np.vstack([c.jacobian(self.model, self.data) for c in self.closures])
-            S = np.linalg.svd(K, compute_uv=False)
-            rank = int(np.sum(S > RANK_TOLERANCE * max(S[0], 1.0)))
+            _, R, pivots = scipy.linalg.qr(K.T, mode="economic", pivoting=True)
+            diagonal = np.abs(np.diag(R))
+            rank = int(np.sum(diagonal > RANK_TOLERANCE * max(diagonal[0], 1.0)))
+            rows = np.sort(pivots[:rank])
         dof = self.model.nv - rank
         if dof != self.task.dim:
             raise DegreeOfFreedomError(
                 f"{self.robot_file.path}: tree DOF {self.model.nv} minus {rank} independent closure rows "
                 f"= {dof}, but the task has {self.task.dim} coordinates"
             )
+        return rows
 
     def _close_loops(self, seed: np.ndarray) -> np.ndarray:
         """A configuration near the seed satisfying the closures alone (minimum-norm Newton steps)."""
         empty = np.zeros((0, self.model.nv))
-        return kinematics.newton_solve(self, seed, lambda q: np.zeros(0), lambda: empty, "closing the loops")
+        return kinematics.newton_solve(
+            self, seed, lambda q: np.zeros(0), lambda: empty, lambda: f"{self.robot_file.path}: closing the loops"
+        )
 
     # -- properties ---------------------------------------------------------------------------
     @property
@@ -166,20 +183,31 @@ class ClosedChainRobot:
     def n_actuators(self) -> int:
         return len(self.actuated_joints)
 
-    def check_joint_limits(self, q: np.ndarray, what: str) -> None:
-        """Raise :class:`WorkspaceError` naming the first one-DOF joint outside its URDF limits."""
+    def _limited_joints(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Configuration indices and URDF limits of the one-DOF joints that have limits."""
+        idx, lower, upper = [], [], []
         for joint_id in range(1, self.model.njoints):
             joint = self.model.joints[joint_id]
-            if joint.nq != 1 or joint.shortname() not in _ONE_DOF_JOINTS:
-                continue
-            lower = self.model.lowerPositionLimit[joint.idx_q]
-            upper = self.model.upperPositionLimit[joint.idx_q]
-            value = q[joint.idx_q]
-            if lower < upper and not (lower - JOINT_LIMIT_SLACK <= value <= upper + JOINT_LIMIT_SLACK):
-                raise WorkspaceError(
-                    f"{what}: joint {self.model.names[joint_id]!r} at {value:.6g} is outside its limits "
-                    f"[{lower:.6g}, {upper:.6g}]"
-                )
+            if joint.shortname() in _ONE_DOF_JOINTS:
+                lo, hi = self.model.lowerPositionLimit[joint.idx_q], self.model.upperPositionLimit[joint.idx_q]
+                if lo < hi:
+                    idx.append(joint.idx_q)
+                    lower.append(lo)
+                    upper.append(hi)
+        return np.array(idx, dtype=int), np.array(lower), np.array(upper)
+
+    def check_joint_limits(self, q: np.ndarray, what: Callable[[], str]) -> None:
+        """Raise :class:`WorkspaceError` naming the first one-DOF joint outside its URDF limits."""
+        values = q[self._limited_q]
+        outside = (values < self._lower - JOINT_LIMIT_SLACK) | (values > self._upper + JOINT_LIMIT_SLACK)
+        if np.any(outside):
+            k = int(np.argmax(outside))
+            joint_id = next(j for j in range(1, self.model.njoints)
+                            if self.model.joints[j].idx_q == self._limited_q[k] and self.model.joints[j].nq == 1)
+            raise WorkspaceError(
+                f"{what()}: joint {self.model.names[joint_id]!r} at {values[k]:.6g} is outside its limits "
+                f"[{self._lower[k]:.6g}, {self._upper[k]:.6g}]"
+            )
 
     # -- kinematics ---------------------------------------------------------------------------
     def configuration(self, x: Sequence[float], q_seed: Optional[np.ndarray] = None) -> np.ndarray:
@@ -188,9 +216,15 @@ class ClosedChainRobot:
         Without a seed, the last solution (or the home configuration) is the warm start.
         """
         x = np.asarray(x, dtype=float)
-        seed = self._q_warm if q_seed is None else q_seed
+        if q_seed is not None:
+            seed = q_seed
+        elif self._warm_phi is not None:
+            # First-order predictor q ⊕ Φ (x ⊖ x_prev): Newton then needs about one step.
+            seed = pin.integrate(self.model, self._q_warm, self._warm_phi @ self.task.difference(self._warm_x, x))
+        else:
+            seed = self._q_warm
         q = kinematics.inverse_kinematics(self, x, seed)
-        self._q_warm = q
+        self._q_warm, self._warm_x, self._warm_phi = q, x, None
         return q
 
     def active_coordinates(self, x: Sequence[float], q_seed: Optional[np.ndarray] = None) -> np.ndarray:
@@ -201,12 +235,14 @@ class ClosedChainRobot:
         """Forward kinematics: task coordinates x for actuated joint positions q_a, from a seed."""
         seed = self._q_warm if q_seed is None else q_seed
         q = kinematics.forward_kinematics(self, np.asarray(q_active, dtype=float), seed)
-        self._q_warm = q
+        self._q_warm, self._warm_phi = q, None
         return self.task.coordinates(self.data, q)
 
     def reset_warm_start(self) -> None:
         """Warm-start the next kinematics from the home configuration."""
         self._q_warm = self.home_q.copy()
+        self._warm_x: Optional[np.ndarray] = None
+        self._warm_phi: Optional[np.ndarray] = None
 
     # -- dynamics -----------------------------------------------------------------------------
     def dynamics(
@@ -216,7 +252,9 @@ class ClosedChainRobot:
         x = np.asarray(x, dtype=float)
         xdot = np.zeros(self.dim) if xdot is None else np.asarray(xdot, dtype=float)
         q = self.configuration(x, q_seed)  # leaves the Jacobians at q in self.data
-        return task_dynamics(self, x, xdot, q)
+        state = task_dynamics(self, x, xdot, q)
+        self._warm_x, self._warm_phi = state.x, state.phi
+        return state
 
     def rigid_constraint_models(self) -> "pin.StdVec_RigidConstraintModel":
         """The closures as Pinocchio constraint models, ready for ``initConstraintDynamics``."""

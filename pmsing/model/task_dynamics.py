@@ -1,12 +1,12 @@
 """Task-space dynamics of a closed chain, projected from Pinocchio's tree quantities.
 
 With closure Jacobian K (rows of every closure, possibly redundant) and task Jacobian J_x, the tree
-velocities that respect the closures and produce the task velocity ẋ are q̇ = Φ ẋ, where
+velocities that respect the closures and produce the task velocity ẋ are q̇ = Φ ẋ:
 
-    K = U Σ Vᵀ (SVD, rank r),  N = V[:, r:] (null space of K),  Φ = N (J_x N)⁻¹.
+    K Φ = 0,   J_x Φ = I   (Φ is nv × n).
 
-Differentiating K q̇ = 0 and J_x q̇ = ẋ gives q̈ = Φ ẍ + q̈_d with the drift acceleration q̈_d
-solving K q̈_d = −γ_K, J_x q̈_d = −γ_x (γ = J̇ q̇ from classical accelerations at q̈ = 0).
+Differentiating K q̇ = 0 and J_x q̇ = ẋ gives q̈ = Φ ẍ + q̈_d, where the drift acceleration solves
+K q̈_d = −γ_K, J_x q̈_d = −γ_x (γ = J̇ q̇ from classical accelerations at q̈ = 0).
 Projecting the tree dynamics M_t q̈ + h_t = S_aᵀ τ + Kᵀ λ onto Φ (Kᵀλ vanishes since K Φ = 0)
 gives the thesis's (1.3):
 
@@ -15,6 +15,10 @@ gives the thesis's (1.3):
 so that Jᵀ ẋ = q̇_a: column j of J is the gradient of actuator j's coordinate with respect to x
 (for the leg pair, the unit leg vector). b splits into b_gravity = Φᵀ g_t (the gradient of the
 potential energy) and b_velocity = b − b_gravity, which is quadratic in ẋ.
+
+Both linear systems are solved with the square matrix A = [K_sel; J_x] of independent closure rows
+(see :mod:`.kinematics`); the solution is accepted only if *all* closure rows satisfy K Φ ≈ 0.
+Otherwise an SVD of K (rank-revealing, any redundancy) gives the null space N and Φ = N (J_x N)⁻¹.
 """
 
 from __future__ import annotations
@@ -26,6 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import WorkspaceError
+from .kinematics import checked_inverse, closure_jacobian
 
 if TYPE_CHECKING:
     from .robot import ClosedChainRobot
@@ -34,6 +39,8 @@ if TYPE_CHECKING:
 RANK_TOLERANCE = 1e-9
 #: Task coordinates must fix the configuration: σ_min(J_x N) / σ_max(J_x N) above this.
 TASK_CONDITION_TOLERANCE = 1e-10
+#: The fast path's Φ is accepted when max |K Φ| ≤ this × (1 + max |Φ|).
+NULL_SPACE_TOLERANCE = 1e-9
 
 
 @dataclasses.dataclass(frozen=True)
@@ -41,7 +48,7 @@ class TaskDynamics:
     """M(x) ẍ + b(x, ẋ) = J(x) τ at one state, with the quantities it was computed from.
 
     Units: M in kg (translations) or kg m² (rotations); b and J τ in N / N m; J dimensionless for
-    prismatic actuators and a translation task, m⁻¹ or m where rotations mix in.
+    prismatic actuators and a translation task, m or m⁻¹ where rotations mix in.
     """
 
     x: np.ndarray
@@ -59,13 +66,17 @@ class TaskDynamics:
     closure_residual: float
 
     @property
+    def singular_values_J(self) -> np.ndarray:
+        """Singular values of J, largest first (the smallest is 0 at a force singularity)."""
+        return np.linalg.svd(self.J, compute_uv=False)
+
+    @property
     def sigma_min_J(self) -> float:
-        """Smallest singular value of J (0 at a force singularity)."""
-        return float(np.linalg.svd(self.J, compute_uv=False)[-1])
+        return float(self.singular_values_J[-1])
 
     @property
     def sigma_max_J(self) -> float:
-        return float(np.linalg.svd(self.J, compute_uv=False)[0])
+        return float(self.singular_values_J[0])
 
     def __repr__(self) -> str:
         return (
@@ -74,56 +85,74 @@ class TaskDynamics:
         )
 
 
-def velocity_map(robot: "ClosedChainRobot", what: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Φ, the closure Jacobian K, the task Jacobian J_x and K⁺ at the configuration in robot.data.
+class VelocityMap:
+    """Φ at one configuration and the solver of K q̈ = −γ_K, J_x q̈ = −γ_x."""
 
-    Joint Jacobians must be up to date in ``robot.data``.
-    """
-    model, data = robot.model, robot.data
-    J_x = robot.task.jacobian(model, data)
-    nv = model.nv
-    if robot.closures:
-        K = np.vstack([c.jacobian(model, data) for c in robot.closures])
-        U, S, Vt = np.linalg.svd(K)
-        rank = int(np.sum(S > RANK_TOLERANCE * max(S[0], 1.0))) if S.size else 0
-        N = Vt[rank:].T
-        K_pinv = Vt[:rank].T @ (U[:, :rank].T / S[:rank, None])
-    else:
-        K = np.zeros((0, nv))
-        N = np.eye(nv)
-        K_pinv = np.zeros((nv, 0))
-    if N.shape[1] != robot.task.dim:
-        raise WorkspaceError(
-            f"{what}: the closures leave {N.shape[1]} degrees of freedom instead of {robot.task.dim} "
-            "(a constraint singularity)"
-        )
-    W = J_x @ N
-    sv = np.linalg.svd(W, compute_uv=False)
-    if sv[-1] <= TASK_CONDITION_TOLERANCE * max(sv[0], 1.0):
-        raise WorkspaceError(f"{what}: the task coordinates do not determine the configuration here")
-    phi = N @ np.linalg.solve(W, np.eye(W.shape[0]))
-    return phi, K, J_x, K_pinv
+    def __init__(self, robot: "ClosedChainRobot") -> None:
+        model, data = robot.model, robot.data
+        self.nv = model.nv
+        self.n = robot.task.dim
+        self.J_x = robot.task.jacobian(model, data)
+        self.K = closure_jacobian(robot)
+        self.rows = robot.independent_rows
+        self._inverse = self._square_inverse()
+        if self._inverse is not None:
+            self.phi = self._inverse[:, self.rows.size:]
+            if self.K.size and abs(self.K @ self.phi).max() > NULL_SPACE_TOLERANCE * (1 + abs(self.phi).max()):
+                self._inverse = None  # the selected rows no longer span K's row space
+        if self._inverse is None:
+            self._svd_path()
+
+    def _square_inverse(self) -> np.ndarray | None:
+        if self.rows is None or self.rows.size + self.n != self.nv:
+            return None
+        return checked_inverse(np.vstack([self.K[self.rows], self.J_x]))
+
+    def _svd_path(self) -> None:
+        if self.K.shape[0]:
+            U, S, Vt = np.linalg.svd(self.K)
+            rank = int(np.sum(S > RANK_TOLERANCE * max(S[0], 1.0)))
+            N = Vt[rank:].T
+            self._K_pinv = Vt[:rank].T @ (U[:, :rank].T / S[:rank, None])
+        else:
+            N = np.eye(self.nv)
+            self._K_pinv = np.zeros((self.nv, 0))
+        if N.shape[1] != self.n:
+            raise WorkspaceError(
+                f"the closures leave {N.shape[1]} degrees of freedom instead of {self.n} (a constraint singularity)"
+            )
+        W = self.J_x @ N
+        sv = np.linalg.svd(W, compute_uv=False)
+        if sv[-1] <= TASK_CONDITION_TOLERANCE * max(sv[0], 1.0):
+            raise WorkspaceError("the task coordinates do not determine the configuration here")
+        self.phi = N @ np.linalg.inv(W)
+
+    def drift_acceleration(self, gamma_K: np.ndarray, gamma_x: np.ndarray) -> np.ndarray:
+        """q̈_d with K q̈_d = −γ_K and J_x q̈_d = −γ_x."""
+        if self._inverse is not None:
+            return self._inverse @ -np.concatenate([gamma_K[self.rows], gamma_x])
+        qddot_p = -self._K_pinv @ gamma_K
+        return qddot_p + self.phi @ (-gamma_x - self.J_x @ qddot_p)
 
 
 def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q: np.ndarray) -> TaskDynamics:
-    """M, b, J at task state (x, ẋ), given the closed configuration q whose Jacobians are in data."""
+    """M, b, J at task state (x, ẋ), given the closed configuration q whose Jacobians are in data.
+
+    Call right after the kinematics solved for q: it reads their Jacobians and closure residual.
+    """
     model, data = robot.model, robot.data
-    closure_residual = max((float(np.max(np.abs(c.residual(data)))) for c in robot.closures), default=0.0)
-    phi, K, J_x, K_pinv = velocity_map(robot, "task dynamics")
+    velocity_map = VelocityMap(robot)
+    phi = velocity_map.phi
     qdot = phi @ xdot
 
     # Drifts γ = J̇ q̇ from classical accelerations at q̈ = 0.
-    pin.forwardKinematics(model, data, q, qdot, np.zeros(model.nv))
+    pin.forwardKinematics(model, data, q, qdot, robot.zero_v)
     gamma_x = robot.task.drift(model, data)
-    if robot.closures:
-        gamma_K = np.concatenate([c.drift(model, data) for c in robot.closures])
-        qddot_p = -K_pinv @ gamma_K
-    else:
-        qddot_p = np.zeros(model.nv)
-    qddot_d = qddot_p + phi @ (-gamma_x - J_x @ qddot_p)
+    gamma_K = np.concatenate([c.drift(model, data) for c in robot.closures]) if robot.closures else np.zeros(0)
+    qddot_d = velocity_map.drift_acceleration(gamma_K, gamma_x)
 
-    M_tree = pin.crba(model, data, q)
-    M_tree = np.triu(M_tree) + np.triu(M_tree, 1).T
+    M_tree = pin.crba(model, data, q)  # upper triangle filled
+    M_tree[robot.lower_triangle] = M_tree.T[robot.lower_triangle]
     h_tree = pin.nonLinearEffects(model, data, q, qdot)
     g_tree = pin.computeGeneralizedGravity(model, data, q)
 
@@ -131,7 +160,6 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
     M = 0.5 * (M + M.T)
     b_gravity = phi.T @ g_tree
     b_velocity = phi.T @ (M_tree @ qddot_d + h_tree - g_tree)
-    J = phi[robot.active_idx_v].T
     return TaskDynamics(
         x=np.array(x, dtype=float),
         xdot=np.array(xdot, dtype=float),
@@ -141,9 +169,9 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
         b=b_velocity + b_gravity,
         b_velocity=b_velocity,
         b_gravity=b_gravity,
-        J=J,
+        J=phi[robot.active_idx_v].T,
         phi=phi,
         q_active=q[robot.active_idx_q].copy(),
         qdot_active=qdot[robot.active_idx_v].copy(),
-        closure_residual=closure_residual,
+        closure_residual=robot.last_closure_residual,
     )

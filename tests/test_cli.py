@@ -1,0 +1,91 @@
+"""`pmsing inspect` through the command line, compared with the library and the thesis."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from conftest import PLANAR, STEWART, STEWART_SINGULAR_X, path2
+
+KEYS = {"x", "xdot", "M", "b", "J", "q_active", "sigma_min_J", "closure_residual"}
+
+
+def inspect_json(*args: str) -> dict:
+    result = subprocess.run([sys.executable, "-m", "pmsing", "inspect", *args, "--json"],
+                            capture_output=True, text=True, timeout=120, check=True)
+    return json.loads(result.stdout)
+
+
+def fmt(values) -> str:
+    return ",".join(f"{v:.12g}" for v in values)
+
+
+def test_thesis_example_1_through_cli():
+    r, rp, rpp = path2(1.0)
+    report = inspect_json(str(PLANAR), "--x", fmt(r), "--xdot", fmt(rp * 20.0))
+    assert KEYS <= report.keys()
+    M = np.array(report["M"])
+    assert np.max(np.abs(M - [[12.9, -0.0054], [-0.0054, 11.5]])) / np.linalg.norm(M) < 0.01
+    b_c = M @ rpp * 400.0 + np.array(report["b"])
+    assert np.max(np.abs(b_c - [-299.0, -253.0])) / np.linalg.norm([-299.0, -253.0]) < 0.04
+
+
+@pytest.mark.parametrize("form", ["space", "equals"])
+def test_negative_values_both_forms(form):
+    x = "0.45,-0.1"
+    args = ["--x", x] if form == "space" else [f"--x={x}"]
+    report = inspect_json(str(PLANAR), *args, "--xdot", "-0.1,-0.2")
+    assert report["x"] == [0.45, -0.1]
+    assert report["xdot"] == [-0.1, -0.2]
+
+
+def test_default_is_home_pose_at_rest():
+    report = inspect_json(str(PLANAR))
+    assert report["x"] == pytest.approx([0.5, 0.25])
+    assert report["xdot"] == [0.0, 0.0]
+    assert report["closure_residual"] < 1e-10
+
+
+def cli_active(robot_path, x) -> np.ndarray:
+    return np.array(inspect_json(str(robot_path), "--x", fmt(x))["q_active"])
+
+
+def test_finite_differences_of_J_through_cli_planar():
+    x = np.array([0.45, 0.12])
+    J = np.array(inspect_json(str(PLANAR), "--x", fmt(x))["J"])
+    h = 1e-6
+    for i in range(2):
+        e = np.zeros(2)
+        e[i] = h
+        row = (cli_active(PLANAR, x + e) - cli_active(PLANAR, x - e)) / (2 * h)
+        assert np.allclose(row, J[i], rtol=1e-6, atol=1e-6)
+
+
+def test_finite_differences_of_J_through_cli_stewart():
+    """Translation rows of Jᵀ by finite differences of q_a through the CLI (pose is position+quaternion)."""
+    x = np.array([0.02, -0.01, 0.72, 0.0, 0.0, 0.0, 1.0])
+    J = np.array(inspect_json(str(STEWART), "--x", fmt(x))["J"])
+    h = 1e-6
+    for i in range(3):
+        e = np.zeros(7)
+        e[i] = h
+        row = (cli_active(STEWART, x + e) - cli_active(STEWART, x - e)) / (2 * h)
+        assert np.allclose(row, J[i], atol=1e-6 * np.abs(J).max())
+
+
+def test_stewart_singular_pose_through_cli():
+    report = inspect_json(str(STEWART), "--x", fmt(STEWART_SINGULAR_X))
+    sv = np.linalg.svd(np.array(report["J"]), compute_uv=False)
+    assert report["sigma_min_J"] == pytest.approx(sv[-1], abs=1e-12)
+    assert sv[-1] < 1e-6 * sv[0]
+
+
+def test_summary_output():
+    result = subprocess.run([sys.executable, "-m", "pmsing", "inspect", str(PLANAR), "--x", "0.5601,0"],
+                            capture_output=True, text=True, timeout=120, check=True)
+    assert "force singular" in result.stdout
+    assert "q_active" in result.stdout
