@@ -1,0 +1,117 @@
+"""Geometric paths x = r(s), s ∈ [s_start, s_end], with exact first and second derivatives.
+
+A path is C¹ with r′(s) ≠ 0 (thesis 2.1.1); r″ may jump at finitely many *breakpoints*, where
+``second(s, side)`` returns the left (side = −1) or right (side = +1) limit. Derivatives are tangent
+vectors of the task space: for SE(3) tasks r′ = [p′; ω_s] (world axes) so that ẋ = r′ ṡ and
+ẍ = r′ s̈ + r″ ṡ² (2.1, 2.2) hold for the twist.
+"""
+
+from __future__ import annotations
+
+import abc
+from typing import Sequence
+
+import numpy as np
+
+from .exceptions import PathContinuityError, PathSpecError
+
+#: Joins must agree in r and r′ to this, relative to the path's scale.
+CONTINUITY_TOLERANCE = 1e-8
+#: ‖r′‖ below this times the path's typical ‖r′‖ counts as vanishing.
+SPEED_TOLERANCE = 1e-9
+#: Samples used to check finiteness and r′ ≠ 0.
+CHECK_SAMPLES = 4001
+
+
+class Path(abc.ABC):
+    """A geometric path in task coordinates."""
+
+    #: "translation", "se3" or "joints"-like vector paths ("vector"): what task it fits.
+    kind: str = "vector"
+    s_start: float
+    s_end: float
+    #: Interior points where r″ may jump (sorted).
+    breakpoints: tuple[float, ...] = ()
+    #: Tangent dimension (size of r′) and size of a coordinate vector r(s).
+    dim: int
+    coordinate_size: int
+    name: str = "path"
+
+    @abc.abstractmethod
+    def position(self, s: float) -> np.ndarray:
+        """r(s): task coordinates."""
+
+    @abc.abstractmethod
+    def first(self, s: float) -> np.ndarray:
+        """r′(s)."""
+
+    @abc.abstractmethod
+    def second(self, s: float, side: int = 0) -> np.ndarray:
+        """r″(s); at a breakpoint side −1 / +1 picks the left / right limit (0: right)."""
+
+    def __repr__(self) -> str:
+        return (
+            f"{type(self).__name__}({self.name!r}, s=[{self.s_start:g}, {self.s_end:g}], "
+            f"breakpoints={[round(b, 6) for b in self.breakpoints]})"
+        )
+
+    def sample(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """r, r′, r″ at many s (rows); r″ is the right limit at breakpoints. Pieces may vectorise."""
+        s = np.asarray(s, dtype=float)
+        return (np.array([self.position(v) for v in s]), np.array([self.first(v) for v in s]),
+                np.array([self.second(v) for v in s]))
+
+    def clamp(self, s: float) -> float:
+        return min(max(s, self.s_start), self.s_end)
+
+    def check(self) -> None:
+        """Check finiteness, C¹ joins and r′ ≠ 0; raise naming the place."""
+        samples = np.linspace(self.s_start, self.s_end, CHECK_SAMPLES)
+        values = self.sample(samples)
+        for label, value in zip(("r", "r'", "r''"), values):
+            bad = ~np.all(np.isfinite(value), axis=1)
+            if np.any(bad):
+                raise PathSpecError(f"{self.name}: {label}(s) is not finite at s = {samples[np.argmax(bad)]:.6g}")
+        speeds = np.linalg.norm(values[1], axis=1)
+        scale = float(np.median(speeds))
+        if scale <= 0.0:
+            raise PathContinuityError(f"{self.name}: r'(s) = 0 on most of the path")
+        k = int(np.argmin(speeds))
+        if speeds[k] <= SPEED_TOLERANCE * scale:
+            raise PathContinuityError(f"{self.name}: r'(s) vanishes at s = {samples[k]:.6g}")
+        self._check_joins(scale)
+
+    def _check_joins(self, speed_scale: float) -> None:
+        """Pieces must meet in r and r′ at each breakpoint (C¹)."""
+        for s in self.breakpoints:
+            left, right = self.one_sided(s, -1), self.one_sided(s, +1)
+            position_scale = max(1.0, float(np.abs(left[0]).max()))
+            if np.abs(left[0] - right[0]).max() > CONTINUITY_TOLERANCE * position_scale:
+                raise PathContinuityError(f"{self.name}: r jumps at s = {s:.6g} (the path is not continuous)")
+            if np.abs(left[1] - right[1]).max() > CONTINUITY_TOLERANCE * max(1.0, speed_scale):
+                raise PathContinuityError(
+                    f"{self.name}: r' jumps at s = {s:.6g} (not C1: split the path there, with a stop)"
+                )
+
+    def one_sided(self, s: float, side: int) -> tuple[np.ndarray, np.ndarray]:
+        """(r, r′) of the piece on the given side of s; pieces override to expose joins."""
+        return self.position(s), self.first(s)
+
+
+def validate_range(s_start: float, s_end: float, name: str) -> tuple[float, float]:
+    if not (np.isfinite(s_start) and np.isfinite(s_end)) or not s_start < s_end:
+        raise PathSpecError(f"{name}: s range [{s_start}, {s_end}] must be finite with start < end")
+    return float(s_start), float(s_end)
+
+
+def as_matrix(values: Sequence, name: str, width: int | None = None) -> np.ndarray:
+    try:
+        array = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise PathSpecError(f"{name}: not a list of number lists") from None
+    if array.ndim != 2 or (width is not None and array.shape[1] != width):
+        raise PathSpecError(f"{name}: expected rows of {width if width else 'equal'} numbers, got shape {array.shape}")
+    if not np.all(np.isfinite(array)):
+        row = int(np.argwhere(~np.isfinite(array))[0][0])
+        raise PathSpecError(f"{name}: row {row + 1} contains a non-finite number")
+    return array

@@ -1,0 +1,237 @@
+"""Expressions of the path parameter s in a restricted grammar, with exact symbolic derivatives.
+
+Grammar (nothing else is accepted; no Python code is ever evaluated)::
+
+    expr   := number | s | pi | e | expr (+ | - | * | / | ^) expr | -expr | +expr | (expr)
+            | f(expr)     with f in sin cos tan exp log sqrt sinh cosh tanh asin acos atan
+
+``^`` is the power (``**`` is accepted too). The text is parsed with Python's ``ast`` module in
+``eval`` mode — which only builds a syntax tree — and the tree is walked against the whitelist
+above; any other node (names, attributes, calls of anything else, subscripts, lambdas, …) is
+rejected with :class:`PathExpressionError`. Derivatives are built symbolically, so r′ and r″ are
+exact (no finite differences).
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+from typing import Callable
+
+import numpy as np
+
+from .exceptions import PathExpressionError
+
+#: Longest accepted expression (characters) and deepest nesting: bounds on untrusted input.
+MAX_EXPRESSION_LENGTH = 2000
+MAX_EXPRESSION_DEPTH = 60
+
+
+class Expr:
+    """A node of an expression tree in s."""
+
+    def __call__(self, s):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def diff(self) -> "Expr":  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class Const(Expr):
+    def __init__(self, value: float) -> None:
+        self.value = float(value)
+
+    def __call__(self, s):
+        return self.value + 0.0 * np.asarray(s, dtype=float)
+
+    def diff(self) -> Expr:
+        return ZERO
+
+    def __repr__(self) -> str:
+        return repr(self.value)
+
+
+ZERO, ONE = Const(0.0), Const(1.0)
+
+
+class Var(Expr):
+    def __call__(self, s):
+        return np.asarray(s, dtype=float) + 0.0
+
+    def diff(self) -> Expr:
+        return ONE
+
+    def __repr__(self) -> str:
+        return "s"
+
+
+def _is_const(e: Expr, value: float | None = None) -> bool:
+    return isinstance(e, Const) and (value is None or e.value == value)
+
+
+def add(a: Expr, b: Expr) -> Expr:
+    if _is_const(a, 0.0):
+        return b
+    if _is_const(b, 0.0):
+        return a
+    if _is_const(a) and _is_const(b):
+        return Const(a.value + b.value)  # type: ignore[attr-defined]
+    return Binary("+", a, b)
+
+
+def sub(a: Expr, b: Expr) -> Expr:
+    if _is_const(b, 0.0):
+        return a
+    if _is_const(a) and _is_const(b):
+        return Const(a.value - b.value)  # type: ignore[attr-defined]
+    return Binary("-", a, b)
+
+
+def mul(a: Expr, b: Expr) -> Expr:
+    if _is_const(a, 0.0) or _is_const(b, 0.0):
+        return ZERO
+    if _is_const(a, 1.0):
+        return b
+    if _is_const(b, 1.0):
+        return a
+    if _is_const(a) and _is_const(b):
+        return Const(a.value * b.value)  # type: ignore[attr-defined]
+    return Binary("*", a, b)
+
+
+def div(a: Expr, b: Expr) -> Expr:
+    if _is_const(a, 0.0):
+        return ZERO
+    if _is_const(b, 1.0):
+        return a
+    return Binary("/", a, b)
+
+
+def neg(a: Expr) -> Expr:
+    return Const(-a.value) if isinstance(a, Const) else mul(Const(-1.0), a)
+
+
+class Binary(Expr):
+    def __init__(self, op: str, a: Expr, b: Expr) -> None:
+        self.op, self.a, self.b = op, a, b
+
+    def __call__(self, s):
+        x, y = self.a(s), self.b(s)
+        if self.op == "+":
+            return x + y
+        if self.op == "-":
+            return x - y
+        if self.op == "*":
+            return x * y
+        if self.op == "/":
+            return x / y
+        return np.power(x, y)
+
+    def diff(self) -> Expr:
+        a, b, da, db = self.a, self.b, self.a.diff(), self.b.diff()
+        if self.op == "+":
+            return add(da, db)
+        if self.op == "-":
+            return sub(da, db)
+        if self.op == "*":
+            return add(mul(da, b), mul(a, db))
+        if self.op == "/":
+            return div(sub(mul(da, b), mul(a, db)), mul(b, b))
+        if isinstance(b, Const):  # a^c: c a^(c-1) a'
+            return mul(mul(b, Binary("^", a, Const(b.value - 1.0))), da)
+        # a^b = exp(b log a): (a^b)(b' log a + b a'/a)
+        return mul(self, add(mul(db, Func("log", a)), div(mul(b, da), a)))
+
+    def __repr__(self) -> str:
+        return f"({self.a!r} {self.op} {self.b!r})"
+
+
+def _derivative_rules() -> dict[str, Callable[[Expr], Expr]]:
+    return {
+        "sin": lambda u: Func("cos", u),
+        "cos": lambda u: neg(Func("sin", u)),
+        "tan": lambda u: add(ONE, mul(Func("tan", u), Func("tan", u))),
+        "exp": lambda u: Func("exp", u),
+        "log": lambda u: div(ONE, u),
+        "sqrt": lambda u: div(Const(0.5), Func("sqrt", u)),
+        "sinh": lambda u: Func("cosh", u),
+        "cosh": lambda u: Func("sinh", u),
+        "tanh": lambda u: sub(ONE, mul(Func("tanh", u), Func("tanh", u))),
+        "asin": lambda u: div(ONE, Func("sqrt", sub(ONE, mul(u, u)))),
+        "acos": lambda u: neg(div(ONE, Func("sqrt", sub(ONE, mul(u, u))))),
+        "atan": lambda u: div(ONE, add(ONE, mul(u, u))),
+    }
+
+
+_FUNCTIONS = {
+    "sin": np.sin, "cos": np.cos, "tan": np.tan, "exp": np.exp, "log": np.log, "sqrt": np.sqrt,
+    "sinh": np.sinh, "cosh": np.cosh, "tanh": np.tanh, "asin": np.arcsin, "acos": np.arccos, "atan": np.arctan,
+}
+_RULES = _derivative_rules()
+
+
+class Func(Expr):
+    def __init__(self, name: str, arg: Expr) -> None:
+        self.name, self.arg = name, arg
+
+    def __call__(self, s):
+        return _FUNCTIONS[self.name](self.arg(s))
+
+    def diff(self) -> Expr:
+        return mul(_RULES[self.name](self.arg), self.arg.diff())
+
+    def __repr__(self) -> str:
+        return f"{self.name}({self.arg!r})"
+
+
+_CONSTANTS = {"pi": math.pi, "e": math.e}
+_BINARY = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "^"}
+
+
+def _build(node: ast.AST, text: str, depth: int) -> Expr:
+    if depth > MAX_EXPRESSION_DEPTH:
+        raise PathExpressionError(f"expression {text!r} is nested too deeply")
+    if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
+        value = float(node.value)
+        if not math.isfinite(value):
+            raise PathExpressionError(f"expression {text!r}: number {node.value!r} is not finite")
+        return Const(value)
+    if isinstance(node, ast.Name):
+        if node.id == "s":
+            return Var()
+        if node.id in _CONSTANTS:
+            return Const(_CONSTANTS[node.id])
+        raise PathExpressionError(f"expression {text!r}: unknown name {node.id!r} (allowed: s, pi, e)")
+    if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
+        a, b = _build(node.left, text, depth + 1), _build(node.right, text, depth + 1)
+        op = _BINARY[type(node.op)]
+        return {"+": add, "-": sub, "*": mul, "/": div}.get(op, lambda x, y: Binary("^", x, y))(a, b)
+    if isinstance(node, ast.UnaryOp) and isinstance(node.op, (ast.USub, ast.UAdd)):
+        inner = _build(node.operand, text, depth + 1)
+        return neg(inner) if isinstance(node.op, ast.USub) else inner
+    if (
+        isinstance(node, ast.Call)
+        and isinstance(node.func, ast.Name)
+        and node.func.id in _FUNCTIONS
+        and len(node.args) == 1
+        and not node.keywords
+    ):
+        return Func(node.func.id, _build(node.args[0], text, depth + 1))
+    raise PathExpressionError(
+        f"expression {text!r}: {type(node).__name__} is not allowed (numbers, s, pi, e, + - * / ^ and "
+        f"{', '.join(sorted(_FUNCTIONS))} only)"
+    )
+
+
+def parse_expression(text: str) -> Expr:
+    """Parse an expression of s; raises :class:`PathExpressionError` outside the grammar."""
+    if not isinstance(text, (str, int, float)) or isinstance(text, bool):
+        raise PathExpressionError(f"expression {text!r} is not a string or number")
+    text = str(text)
+    if len(text) > MAX_EXPRESSION_LENGTH:
+        raise PathExpressionError(f"expression of {len(text)} characters exceeds {MAX_EXPRESSION_LENGTH}")
+    try:
+        tree = ast.parse(text.replace("^", "**"), mode="eval")
+    except (SyntaxError, ValueError, RecursionError):
+        raise PathExpressionError(f"expression {text!r} is not well-formed") from None
+    return _build(tree.body, text, 0)

@@ -1,0 +1,80 @@
+"""Piecewise analytic paths: each coordinate an expression of s on each piece (restricted grammar)."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from .base import Path, validate_range
+from .exceptions import PathSpecError
+from .expression import Expr, parse_expression
+
+
+class PiecewiseExpressionPath(Path):
+    """r(s) given by expression pieces on consecutive intervals [b_k, b_{k+1}].
+
+    r′ and r″ are the expressions' symbolic derivatives, so they are exact; the interior interval
+    ends are the breakpoints, where r″ may jump (r and r′ must join: checked by :meth:`check`).
+    """
+
+    def __init__(self, bounds: Sequence[float], pieces: Sequence[Sequence[str | Expr]], name: str = "path",
+                 kind: str = "vector") -> None:
+        if len(bounds) != len(pieces) + 1 or not pieces:
+            raise PathSpecError(f"{name}: {len(pieces)} pieces need {len(pieces) + 1} bounds, got {len(bounds)}")
+        self.name = name
+        self.kind = kind
+        self.bounds = np.asarray(bounds, dtype=float)
+        if np.any(np.diff(self.bounds) <= 0):
+            raise PathSpecError(f"{name}: piece bounds {list(self.bounds)} must increase")
+        self.s_start, self.s_end = validate_range(self.bounds[0], self.bounds[-1], name)
+        width = len(pieces[0])
+        if width == 0 or any(len(p) != width for p in pieces):
+            raise PathSpecError(f"{name}: every piece needs the same number of coordinates")
+        self.dim = self.coordinate_size = width
+        self.breakpoints = tuple(float(b) for b in self.bounds[1:-1])
+        self._r: list[list[Expr]] = []
+        for k, piece in enumerate(pieces):
+            exprs = []
+            for j, item in enumerate(piece):
+                try:
+                    exprs.append(item if isinstance(item, Expr) else parse_expression(item))
+                except PathSpecError as exc:
+                    raise type(exc)(f"{name}: piece {k + 1}, coordinate {j + 1}: {exc}") from None
+            self._r.append(exprs)
+        self._dr = [[e.diff() for e in piece] for piece in self._r]
+        self._ddr = [[e.diff() for e in piece] for piece in self._dr]
+
+    def _piece(self, s: float, side: int = 0) -> int:
+        k = int(np.searchsorted(self.bounds, s, side="left" if side < 0 else "right")) - 1
+        return min(max(k, 0), len(self._r) - 1)
+
+    @staticmethod
+    def _eval(exprs: list[Expr], s: float) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            return np.array([float(e(s)) for e in exprs])
+
+    def position(self, s: float) -> np.ndarray:
+        return self._eval(self._r[self._piece(s)], s)
+
+    def first(self, s: float) -> np.ndarray:
+        return self._eval(self._dr[self._piece(s)], s)
+
+    def second(self, s: float, side: int = 0) -> np.ndarray:
+        return self._eval(self._ddr[self._piece(s, side)], s)
+
+    def sample(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        s = np.asarray(s, dtype=float)
+        pieces = np.clip(np.searchsorted(self.bounds, s, side="right") - 1, 0, len(self._r) - 1)
+        out = [np.empty((s.size, self.dim)) for _ in range(3)]
+        with np.errstate(all="ignore"):
+            for k in np.unique(pieces):
+                mask = pieces == k
+                for table, target in zip((self._r, self._dr, self._ddr), out):
+                    for j, e in enumerate(table[k]):
+                        target[mask, j] = e(s[mask])
+        return out[0], out[1], out[2]
+
+    def one_sided(self, s: float, side: int) -> tuple[np.ndarray, np.ndarray]:
+        k = self._piece(s, side)
+        return self._eval(self._r[k], s), self._eval(self._dr[k], s)
