@@ -1,0 +1,112 @@
+"""The (s, ṡ) phase plane of a robot on a path, on a grid of nodes (thesis 2.2).
+
+Built once per verification: the path-dynamics coefficients at every node (uniform points, each
+breakpoint twice for its left and right limits, and every singular position), the exact
+half-plane rows of the feasible set in (s̈, ṡ²) there (:mod:`pmsing.feasibility.canonical`), and the
+admissible interval [w_min, w_max] of ṡ² at each node. The UVC is √w_max, the LVC √w_min where
+w_min > 0 (2.2.1). Everything downstream — slopes, switching points, boundary curves, both verdicts —
+reads these nodes, so the two verdicts see the same model.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, rows_at, sddot_interval, w_interval
+from ..path_dynamics import PathCoefficients, PathDynamics, node_grid
+from .singular_positions import find_singular_positions
+
+#: Default number of uniform grid points.
+DEFAULT_GRID_POINTS = 1000
+
+
+@dataclasses.dataclass
+class PhasePlane:
+    """Nodes s_k (with breakpoint sides), their coefficients, rows and admissible ṡ² intervals."""
+
+    dynamics: PathDynamics
+    s: np.ndarray
+    side: np.ndarray
+    coefficients: list[PathCoefficients]
+    rows: list[Rows]
+    w_min: np.ndarray  # nan where locally untrackable
+    w_max: np.ndarray
+    singular_s: list[float]
+    sdot_upper_bound: float
+
+    def __len__(self) -> int:
+        return self.s.size
+
+    def __repr__(self) -> str:
+        return (f"PhasePlane(path={self.dynamics.path.name!r}, nodes={self.s.size}, "
+                f"singular_s={[round(v, 4) for v in self.singular_s]})")
+
+    @property
+    def uvc(self) -> np.ndarray:
+        """ṡ_max(s) at the nodes (nan where no velocity is admissible)."""
+        return np.sqrt(self.w_max)
+
+    @property
+    def lvc(self) -> np.ndarray:
+        """ṡ_min(s) at the nodes: 0 where ṡ = 0 is admissible (nan where none is)."""
+        return np.sqrt(self.w_min)
+
+    @property
+    def admissible(self) -> np.ndarray:
+        return ~np.isnan(self.w_max)
+
+    def sddot(self, k: int, w: float) -> tuple[float, float]:
+        """[s̈_min, s̈_max] at node k and ṡ² = w (nan, nan when none)."""
+        r = self.rows[k]
+        return sddot_interval(r.P, r.q, w)
+
+    def untrackable_intervals(self) -> list[tuple[float, float]]:
+        """Runs of nodes with no admissible velocity, as [s_first, s_last]."""
+        bad = ~self.admissible
+        out: list[tuple[float, float]] = []
+        k = 0
+        while k < bad.size:
+            if bad[k]:
+                j = k
+                while j + 1 < bad.size and bad[j + 1]:
+                    j += 1
+                out.append((float(self.s[k]), float(self.s[j])))
+                k = j + 1
+            else:
+                k += 1
+        return out
+
+    def capped(self) -> np.ndarray:
+        """Nodes where the UVC is the ṡ_ub cap rather than an actuator limit."""
+        return self.w_max >= (1 - 1e-9) * self.sdot_upper_bound**2
+
+
+def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POINTS,
+                      sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND,
+                      progress: Optional[Callable[[int, int], None]] = None) -> PhasePlane:
+    """Sample the path, locate singular positions, add them as nodes, and build the rows."""
+    path = dynamics.path
+    s, side = node_grid(path, grid_points)
+    coefficients = dynamics.sample(s, side, progress)
+    singular = find_singular_positions(dynamics, coefficients)
+    if singular:
+        s_all, side_all = node_grid(path, grid_points, singular)
+        extra = {float(v) for v in singular}
+        by_key = {(c.s, c.side): c for c in coefficients}
+        merged = []
+        for value, sd in zip(s_all, side_all):
+            key = (float(value), int(sd))
+            if key in by_key:
+                merged.append(by_key[key])
+            else:
+                near = min(coefficients, key=lambda c: abs(c.s - value))
+                merged.append(dynamics.at(float(value), int(sd), near.q))
+                extra.discard(float(value))
+        s, side, coefficients = s_all, side_all, merged
+    tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
+    rows = [rows_at(c.a, c.c, c.g, c.J, tau_min, tau_max, sdot_upper_bound) for c in coefficients]
+    w = np.array([w_interval(r.P, r.q) for r in rows])
+    return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)

@@ -1,0 +1,56 @@
+"""Force-singular positions along a path: roots of det J(s), or zeros of σ_min(J(s)), by 1-D search."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+
+from ..path_dynamics import PathCoefficients, PathDynamics
+
+#: σ_min/σ_max below this at a located minimum counts as singular.
+SINGULAR_RATIO = 1e-6
+#: Local minima of σ_min/σ_max below this on the grid are refined.
+CANDIDATE_RATIO = 1e-2
+#: Root finding tolerance in s.
+S_TOLERANCE = 1e-12
+
+
+def _det_or_ratio(c: PathCoefficients) -> float:
+    return float(np.linalg.det(c.J)) if c.J.shape[0] == c.J.shape[1] else c.sigma_ratio
+
+
+def find_singular_positions(dynamics: PathDynamics, nodes: Sequence[PathCoefficients]) -> list[float]:
+    """s where J(s) loses rank, between the given nodes (sorted, each to ~1e-12 in s)."""
+    square = nodes[0].J.shape[0] == nodes[0].J.shape[1]
+    values = np.array([_det_or_ratio(c) for c in nodes])
+    ratios = np.array([c.sigma_ratio for c in nodes])
+    found: list[float] = []
+    for k in range(len(nodes) - 1):
+        lo, hi = nodes[k], nodes[k + 1]
+        if hi.s <= lo.s:
+            continue
+        if lo.sigma_ratio < SINGULAR_RATIO and (lo.side == 0):
+            found.append(lo.s)
+        if square and values[k] * values[k + 1] < 0:
+            seed = lo.q
+            root = brentq(lambda s: _det_or_ratio(dynamics.at(s, 0, seed)), lo.s, hi.s, xtol=S_TOLERANCE)
+            found.append(float(root))
+    # Touching zeros (no sign change): refine local minima of σ_min/σ_max.
+    for k in range(1, len(nodes) - 1):
+        if ratios[k] < CANDIDATE_RATIO and ratios[k] <= ratios[k - 1] and ratios[k] <= ratios[k + 1]:
+            a, b = nodes[k - 1].s, nodes[k + 1].s
+            if b <= a or any(a <= f <= b for f in found):
+                continue
+            seed = nodes[k].q
+            res = minimize_scalar(lambda s: dynamics.at(s, 0, seed).sigma_ratio, bounds=(a, b), method="bounded",
+                                  options={"xatol": 1e-10})
+            if res.fun < SINGULAR_RATIO:
+                found.append(float(res.x))
+    found.sort()
+    merged: list[float] = []
+    for s in found:
+        if not merged or s - merged[-1] > 1e-9:
+            merged.append(s)
+    return merged

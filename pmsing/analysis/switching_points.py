@@ -1,0 +1,170 @@
+"""Switching points on the velocity limit curves (thesis 2.2.4), by 1-D search along s.
+
+On a VLC W(s) (W = ṡ², upper: w_max, lower: w_min) the feasible slope of a trajectory in w is
+2 s̈ (dw/ds = 2 s̈). With ū the feasible s̈ at the curve (one value at non-critical points),
+
+    upper: sink  ⇔ 2 ū > W′ (trajectories leave the admissible region), source ⇔ 2 ū < W′;
+    lower: sink  ⇔ 2 ū < W′,                                          source ⇔ 2 ū > W′.
+
+A switching point is where a VLC turns from sink (left) to source (right): tangency and critical
+points are sign changes of f(s) = 2 ū(s, W(s)) − W′(s), bracketed on the nodes and refined by
+bisection with the exact model (the thesis's future-work item: a 1-D search instead of a 2-D grid);
+discontinuity points (types a–d, Fig. 2.21) come from the left and right limits at breakpoints.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Optional
+
+import numpy as np
+
+from ..feasibility.canonical import Rows, rows_at, sddot_interval, w_interval
+from .phase_plane import PhasePlane
+
+#: Bisection stops when the bracket in s is this short.
+BISECTION_TOLERANCE = 1e-9
+#: Step of the central difference for W′(s) during refinement.
+SLOPE_STEP = 1e-6
+
+
+@dataclasses.dataclass(frozen=True)
+class SwitchingPoint:
+    """A switching point: where, of which kind, on which curve."""
+
+    s: float
+    sdot: float
+    kind: str  # "tangency/critical", "discontinuity (a)" … "(d)"
+    curve: str  # "uvc" or "lvc"
+    node: int  # nearest node at or after s (for integration)
+    rows: Rows  # exact feasible-set rows at s (the side the curve continues on)
+
+    def __repr__(self) -> str:
+        return f"SwitchingPoint(s={self.s:.6g}, sdot={self.sdot:.6g}, kind={self.kind!r}, curve={self.curve!r})"
+
+    def as_dict(self) -> dict:
+        return {"s": self.s, "sdot": self.sdot, "kind": self.kind, "curve": self.curve}
+
+
+def _feasible_sddot(rows: Rows, w: float) -> float:
+    lo, hi = sddot_interval(rows.P, rows.q, w)
+    if np.isnan(lo):
+        lo, hi = sddot_interval(rows.P, rows.q, w * (1 - 1e-9))
+    return 0.5 * (lo + hi)
+
+
+def _node_slopes(plane: PhasePlane, W: np.ndarray) -> np.ndarray:
+    """W′ at nodes: central differences within a smooth piece, one-sided at its ends."""
+    s, side = plane.s, plane.side
+    n = s.size
+    slope = np.full(n, np.nan)
+    for k in range(n):
+        left = k - 1 if k > 0 and s[k - 1] < s[k] and side[k] != 1 else None
+        right = k + 1 if k + 1 < n and s[k + 1] > s[k] and side[k] != -1 else None
+        if left is not None and side[left] == -1:
+            left = None
+        if right is not None and side[right] == 1:
+            right = None
+        if left is not None and right is not None:
+            slope[k] = (W[right] - W[left]) / (s[right] - s[left])
+        elif left is not None:
+            slope[k] = (W[k] - W[left]) / (s[k] - s[left])
+        elif right is not None:
+            slope[k] = (W[right] - W[k]) / (s[right] - s[k])
+    return slope
+
+
+class _ExactCurve:
+    """W(s) and f(s) from the exact model, for refinement."""
+
+    def __init__(self, plane: PhasePlane, upper: bool) -> None:
+        self.plane, self.upper = plane, upper
+        d = plane.dynamics
+        self._tau = (d.tau_min, d.tau_max)
+
+    def rows(self, s: float, q_seed: np.ndarray) -> Rows:
+        c = self.plane.dynamics.at(s, 0, q_seed)
+        return rows_at(c.a, c.c, c.g, c.J, *self._tau, self.plane.sdot_upper_bound)
+
+    def W(self, s: float, q_seed: np.ndarray) -> tuple[float, Rows]:
+        rows = self.rows(s, q_seed)
+        lo, hi = w_interval(rows.P, rows.q)
+        return (hi if self.upper else lo), rows
+
+    def f(self, s: float, q_seed: np.ndarray) -> float:
+        w, rows = self.W(s, q_seed)
+        slope = (self.W(s + SLOPE_STEP, q_seed)[0] - self.W(s - SLOPE_STEP, q_seed)[0]) / (2 * SLOPE_STEP)
+        return 2.0 * _feasible_sddot(rows, w) - slope
+
+
+def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarray) -> float:
+    while b - a > BISECTION_TOLERANCE:
+        m = 0.5 * (a + b)
+        fm = curve.f(m, q_seed)
+        if np.isnan(fm):
+            break
+        if (fm > 0) == (fa > 0):
+            a, fa = m, fm
+        else:
+            b = m
+    return 0.5 * (a + b)
+
+
+def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tuple[float, float]] = None
+                          ) -> list[SwitchingPoint]:
+    """Switching points on the UVC (upper=True) or LVC, optionally within s_range."""
+    W = plane.w_max if upper else plane.w_min
+    s = plane.s
+    valid = plane.admissible & (~plane.capped() if upper else (plane.w_min > 0))
+    slope = _node_slopes(plane, W)
+    f = np.full(s.size, np.nan)
+    for k in np.flatnonzero(valid):
+        f[k] = 2.0 * _feasible_sddot(plane.rows[k], W[k]) - slope[k]
+    # Upper: sink f > 0 then source f < 0.  Lower: sink f < 0 then source f > 0.
+    sign = 1.0 if upper else -1.0
+    curve = _ExactCurve(plane, upper)
+    found: list[SwitchingPoint] = []
+    lo_s, hi_s = s_range if s_range is not None else (s[0], s[-1])
+    for k in range(s.size - 1):
+        j = k + 1
+        if not (valid[k] and valid[j]) or s[j] <= s[k] or np.isnan(f[k]) or np.isnan(f[j]):
+            continue
+        if not (lo_s <= s[k] <= hi_s):
+            continue
+        if sign * f[k] > 0 and sign * f[j] < 0:
+            seed = plane.coefficients[k].q
+            root = _refine(curve, s[k], s[j], f[k], seed)
+            w_root, rows = curve.W(root, seed)
+            found.append(SwitchingPoint(root, float(np.sqrt(max(w_root, 0.0))), "tangency/critical",
+                                        "uvc" if upper else "lvc", j, rows))
+    found += _discontinuity_points(plane, upper, f, W, lo_s, hi_s)
+    found.sort(key=lambda p: p.s)
+    return found
+
+
+def _discontinuity_points(plane: PhasePlane, upper: bool, f: np.ndarray, W: np.ndarray, lo_s: float,
+                          hi_s: float) -> list[SwitchingPoint]:
+    out = []
+    s, side = plane.s, plane.side
+    for k in range(s.size - 1):
+        left, right = k, k + 1
+        if not (side[left] == -1 and side[right] == 1 and s[left] == s[right]) or not lo_s <= s[k] <= hi_s:
+            continue
+        if not (plane.admissible[left] and plane.admissible[right]):
+            continue
+        wl, wr = W[left], W[right]
+        if upper:
+            if wl < wr and f[left] > 0:  # (a): left limit is a sink
+                out.append(SwitchingPoint(float(s[k]), float(np.sqrt(wl)), "discontinuity (a)", "uvc", right,
+                                          plane.rows[right]))
+            elif wl > wr and f[right] < 0:  # (b): right limit is a source
+                out.append(SwitchingPoint(float(s[k]), float(np.sqrt(wr)), "discontinuity (b)", "uvc", right,
+                                          plane.rows[right]))
+        else:
+            if wl > wr and wl > 0 and f[left] < 0:  # (c)
+                out.append(SwitchingPoint(float(s[k]), float(np.sqrt(wl)), "discontinuity (c)", "lvc", right,
+                                          plane.rows[right]))
+            elif wl < wr and wr > 0 and f[right] > 0:  # (d)
+                out.append(SwitchingPoint(float(s[k]), float(np.sqrt(wr)), "discontinuity (d)", "lvc", right,
+                                          plane.rows[right]))
+    return out

@@ -1,0 +1,183 @@
+"""Trackability by the thesis's 13-step procedure (2.2.5), with its reason, and the full report.
+
+Steps 1–2: forward s̈_max from (s0, 0) and backward s̈_min from (sf, 0) — upper boundary curves (a)
+and (b). If (b) meets the UVC left of where (a) met it, the path is trackable. Otherwise steps 3–6:
+the UVC must exist on [s_u0, s_uf]; from each upper switching point there, forward s̈_max (c) and
+backward s̈_min (d). Any upper boundary curve that hits the LVC or the s-axis (or runs into a locally
+untrackable region) makes the path untrackable. Steps 7–13 compute the lower boundary curves
+(c), (d) from lower switching points and (a), (b) from the s-axis regions of strictly positive /
+negative slope; they bound trajectories from below and do not change the verdict.
+A second verdict by discrete reachability (:mod:`.reachability`) is computed on the same nodes.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..model import ClosedChainRobot
+from ..path.base import Path
+from ..path_dynamics import PathDynamics
+from .boundary_curves import BoundaryCurve, integrate_curve
+from .phase_plane import DEFAULT_GRID_POINTS, PhasePlane, build_phase_plane
+from .reachability import ReachabilityVerdict, reachability_verdict
+from .switching_points import SwitchingPoint, find_switching_points
+
+FAILING_ENDS = ("lvc", "s-axis", "untrackable")
+
+
+@dataclasses.dataclass
+class Verification:
+    """Everything the verification found, and why it decided as it did."""
+
+    trackable: bool
+    locally_trackable: bool
+    reason: str
+    failure_s: Optional[list[float]]
+    plane: PhasePlane
+    switching_points: list[SwitchingPoint]
+    boundary_curves: list[BoundaryCurve]
+    reachability: ReachabilityVerdict
+    timings: dict[str, float]
+
+    def __repr__(self) -> str:
+        return (f"Verification(path={self.plane.dynamics.path.name!r}, trackable={self.trackable}, "
+                f"reason={self.reason!r}, reachability_trackable={self.reachability.trackable})")
+
+    @property
+    def singular_s(self) -> list[float]:
+        return self.plane.singular_s
+
+    def as_dict(self) -> dict:
+        plane = self.plane
+        lvc_mask = plane.admissible & (plane.w_min > 0)
+        return {
+            "path": plane.dynamics.path.name,
+            "robot": plane.dynamics.robot.name,
+            "trackable": self.trackable,
+            "locally_trackable": self.locally_trackable,
+            "reason": self.reason,
+            "failure_s": self.failure_s,
+            "singular_s": list(plane.singular_s),
+            "switching_points": [p.as_dict() for p in self.switching_points],
+            "uvc": {"s": plane.s[plane.admissible].tolist(), "sdot": plane.uvc[plane.admissible].tolist()},
+            "lvc": {"s": plane.s[lvc_mask].tolist(), "sdot": plane.lvc[lvc_mask].tolist()},
+            "boundary_curves": [
+                {"type": c.type, "s": c.s.tolist(), "sdot": c.sdot.tolist(), "end": c.end_reason,
+                 "end_s": c.end_s} for c in self.boundary_curves
+            ],
+            "reachability_trackable": self.reachability.trackable,
+            "reachability_reason": self.reachability.reason,
+            "grid_points": int(plane.s.size),
+            "elapsed_s": self.timings.get("total", 0.0),
+            "timings_s": self.timings,
+        }
+
+
+def _hit(curve: BoundaryCurve) -> Optional[str]:
+    if curve.end_reason not in FAILING_ENDS:
+        return None
+    where = {"lvc": "hits the LVC", "s-axis": "hits the s-axis", "untrackable": "runs into a locally untrackable region"}
+    return f"an {curve.type} boundary curve {where[curve.end_reason]} at s = {curve.end_s:.4g}"
+
+
+def _curves_from(plane: PhasePlane, point: SwitchingPoint, forward_type: str, backward_type: str,
+                 forward_extreme: str, backward_extreme: str) -> list[BoundaryCurve]:
+    w0 = point.sdot**2
+    if point.kind.startswith("discontinuity"):
+        right = point.node
+        return [
+            integrate_curve(plane, forward_type, +1, forward_extreme, right, w0, grace=True),
+            integrate_curve(plane, backward_type, -1, backward_extreme, right - 1, w0, grace=True),
+        ]
+    return [
+        integrate_curve(plane, forward_type, +1, forward_extreme, point.node, w0, point.s, point.rows),
+        integrate_curve(plane, backward_type, -1, backward_extreme, point.node - 1, w0, point.s, point.rows),
+    ]
+
+
+def _axis_regions(plane: PhasePlane) -> tuple[list[int], list[int]]:
+    """Left-most nodes of s-axis regions with s̈ > 0 strictly, right-most of regions with s̈ < 0."""
+    positive, negative = np.zeros(len(plane), bool), np.zeros(len(plane), bool)
+    for k in range(len(plane)):
+        if plane.admissible[k] and plane.w_min[k] <= 0.0:
+            lo, hi = plane.sddot(k, 0.0)
+            positive[k] = lo > 0
+            negative[k] = hi < 0
+    starts = [k for k in range(len(plane)) if positive[k] and (k == 0 or not positive[k - 1])]
+    ends = [k for k in range(len(plane)) if negative[k] and (k == len(plane) - 1 or not negative[k + 1])]
+    return starts, ends
+
+
+def lower_boundary_curves(plane: PhasePlane) -> tuple[list[SwitchingPoint], list[BoundaryCurve]]:
+    """Steps 7–13."""
+    points = find_switching_points(plane, upper=False)
+    curves: list[BoundaryCurve] = []
+    for p in points:
+        curves += _curves_from(plane, p, "lower (c)", "lower (d)", "min", "max")
+    starts, ends = _axis_regions(plane)
+    for k in starts:
+        if k > 0:  # a region starting at s0 has no inaccessible region to its left
+            curves.append(integrate_curve(plane, "lower (a)", +1, "min", k, 0.0, grace=True))
+    for k in ends:
+        if k < len(plane) - 1:
+            curves.append(integrate_curve(plane, "lower (b)", -1, "max", k, 0.0, grace=True))
+    return points, curves
+
+
+def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_GRID_POINTS,
+                sdot_upper_bound: Optional[float] = None,
+                progress: Optional[Callable[[int, int], None]] = None) -> Verification:
+    """Run the full verification of ``path`` for ``robot``."""
+    t0 = time.perf_counter()
+    dynamics = PathDynamics(robot, path)
+    kwargs = {} if sdot_upper_bound is None else {"sdot_upper_bound": sdot_upper_bound}
+    plane = build_phase_plane(dynamics, grid_points, progress=progress, **kwargs)
+    t_model = time.perf_counter()
+    reach = reachability_verdict(plane)
+    t_reach = time.perf_counter()
+
+    curves: list[BoundaryCurve] = []
+    switching: list[SwitchingPoint] = []
+    reason, failure = "trackable", None
+    untrackable = plane.untrackable_intervals()
+    locally = not untrackable
+    if untrackable:
+        a, b = untrackable[0]
+        reason, failure = f"locally untrackable on [{a:.4g}, {b:.4g}]", [a, b]
+        if len(untrackable) > 1:
+            reason += " (and " + ", ".join(f"[{x:.4g}, {y:.4g}]" for x, y in untrackable[1:]) + ")"
+    # Steps 1 and 2.
+    curve_a = integrate_curve(plane, "upper (a)", +1, "max", 0, 0.0)
+    curve_b = integrate_curve(plane, "upper (b)", -1, "min", len(plane) - 1, 0.0)
+    curves += [curve_a, curve_b]
+    decided = not locally
+    for curve in (curve_a, curve_b):
+        message = _hit(curve)
+        if message and not decided:
+            reason, failure, decided = message, [curve.end_s, curve.end_s], True
+    if not decided:
+        s_u0 = curve_a.end_s if curve_a.end_reason == "uvc" else plane.s[-1]
+        s_uf = curve_b.end_s if curve_b.end_reason == "uvc" else plane.s[0]
+        if s_uf >= s_u0:
+            # Steps 3–6: switching points between, and curves (c), (d) from each.
+            switching = find_switching_points(plane, upper=True, s_range=(s_u0, s_uf))
+            for p in switching:
+                for curve in _curves_from(plane, p, "upper (c)", "upper (d)", "max", "min"):
+                    curves.append(curve)
+                    message = _hit(curve)
+                    if message and not decided:
+                        reason, failure, decided = message, [curve.end_s, curve.end_s], True
+    trackable = not decided
+    # Steps 7–13 (lower boundary curves), for the picture and for trajectory planning.
+    if locally:
+        lower_points, lower_curves = lower_boundary_curves(plane)
+        switching += lower_points
+        curves += lower_curves
+    t_end = time.perf_counter()
+    timings = {"model_sampling": t_model - t0, "reachability": t_reach - t_model,
+               "boundary_analysis": t_end - t_reach, "total": t_end - t0}
+    return Verification(trackable, locally, reason, failure, plane, switching, curves, reach, timings)

@@ -1,0 +1,115 @@
+"""Path dynamics: the robot's task dynamics along x = r(s) (thesis 2.1.1).
+
+With ẋ = r′ṡ and ẍ = r′s̈ + r″ṡ² (2.1, 2.2), and b(x, ẋ) = b_v(x, ẋ) + g(x) quadratic in ẋ,
+
+    a(s) s̈ + c(s) ṡ² + g(s) = J(s) τ,     a = M r′ (= a_c),   c = M r″ + b_v(r, r′),   (2.5)
+
+so b_c = c ṡ² + g. At breakpoints r″ jumps and c(s) has a left and a right value (``side``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Iterable, Optional, Sequence
+
+import numpy as np
+
+from ..model import ClosedChainRobot, WorkspaceError
+from ..path.base import Path
+from ..path.exceptions import PathSpecError, PathWorkspaceError
+
+
+@dataclasses.dataclass(frozen=True)
+class PathCoefficients:
+    """a, c, g, J at one s (units: a in N s² per unit s, c in N s² per unit s², g in N)."""
+
+    s: float
+    side: int
+    a: np.ndarray
+    c: np.ndarray
+    g: np.ndarray
+    J: np.ndarray
+    M: np.ndarray
+    r: np.ndarray
+    r1: np.ndarray
+    r2: np.ndarray
+    q: np.ndarray
+
+    def b_c(self, sdot: float) -> np.ndarray:
+        """b_c = c ṡ² + g (2.5)."""
+        return self.c * sdot * sdot + self.g
+
+    @property
+    def sigma_ratio(self) -> float:
+        """σ_min(J)/σ_max(J) (0 at a force singularity)."""
+        sv = np.linalg.svd(self.J, compute_uv=False)
+        return float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0
+
+    def __repr__(self) -> str:
+        return f"PathCoefficients(s={self.s:.6g}, side={self.side}, sigma_ratio={self.sigma_ratio:.3g})"
+
+
+def node_grid(path: Path, count: int, extra: Iterable[float] = ()) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes in s: ``count`` uniform points, extra points, and each breakpoint twice (sides −1, +1)."""
+    if count < 2:
+        raise PathSpecError("a grid needs at least 2 points")
+    s = list(np.linspace(path.s_start, path.s_end, count))
+    side = [0] * len(s)
+    tolerance = 1e-12 * max(1.0, path.s_end - path.s_start)
+    for b in path.breakpoints:
+        keep = [k for k, v in enumerate(s) if abs(v - b) > tolerance]
+        s, side = [s[k] for k in keep], [side[k] for k in keep]
+        s += [b, b]
+        side += [-1, 1]
+    for e in extra:
+        if path.s_start < e < path.s_end and all(abs(e - v) > tolerance for v in s):
+            s.append(float(e))
+            side.append(0)
+    order = np.lexsort((np.array(side), np.array(s)))
+    return np.array(s)[order], np.array(side)[order]
+
+
+class PathDynamics:
+    """Evaluate the path-dynamics coefficients of a robot along a path."""
+
+    def __init__(self, robot: ClosedChainRobot, path: Path) -> None:
+        if path.coordinate_size != robot.task.coordinate_size or path.dim != robot.task.dim:
+            raise PathSpecError(
+                f"{path.name}: path has {path.coordinate_size} coordinates, the robot's task "
+                f"{robot.task!r} needs {robot.task.coordinate_size}"
+            )
+        if (path.kind == "se3") != (robot.task.coordinate_size == 7 and robot.task.dim == 6):
+            raise PathSpecError(f"{path.name}: a {path.kind} path does not fit the task {robot.task!r}")
+        self.robot = robot
+        self.path = path
+        self.tau_min = robot.force_min.copy()
+        self.tau_max = robot.force_max.copy()
+        self._seed: Optional[np.ndarray] = None
+
+    def __repr__(self) -> str:
+        return f"PathDynamics(robot={self.robot.name!r}, path={self.path!r})"
+
+    def at(self, s: float, side: int = 0, q_seed: Optional[np.ndarray] = None) -> PathCoefficients:
+        """Coefficients at s (side −1 / +1: left / right limit of r″ at a breakpoint)."""
+        path = self.path
+        r, r1, r2 = path.position(s), path.first(s), path.second(s, side)
+        try:
+            state = self.robot.dynamics(r, r1, q_seed)
+        except WorkspaceError as exc:
+            raise PathWorkspaceError(f"{path.name} at s = {s:.6g}: {exc}", s) from None
+        return PathCoefficients(
+            s=float(s), side=int(side), a=state.M @ r1, c=state.M @ r2 + state.b_velocity, g=state.b_gravity,
+            J=state.J, M=state.M, r=r, r1=r1, r2=r2, q=state.q,
+        )
+
+    def sample(self, s: Sequence[float], side: Optional[Sequence[int]] = None,
+               progress=None) -> list[PathCoefficients]:
+        """Coefficients at nodes in increasing s, warm-starting each from the previous one."""
+        side = [0] * len(s) if side is None else side
+        self.robot.reset_warm_start()
+        out = []
+        for k, (value, sd) in enumerate(zip(s, side)):
+            out.append(self.at(float(value), int(sd)))
+            if progress is not None:
+                progress(k + 1, len(s))
+        return out
