@@ -13,13 +13,14 @@ from typing import Optional
 
 import numpy as np
 
-from ..feasibility.canonical import Rows, sddot_interval
 from .phase_plane import PhasePlane
 
 #: Relative tolerance on w when testing whether a curve crossed a velocity limit curve.
 CROSSING_TOLERANCE = 1e-9
-#: A curve started on a VLC may ride along it for this many nodes without that counting as a hit.
+#: A curve started on a VLC is checked with GRACE_TOLERANCE for this many nodes.
 START_GRACE_NODES = 3
+#: Relative excursion beyond a VLC treated as rounding near a curve's start.
+GRACE_TOLERANCE = 1e-6
 
 END_REASONS = ("end", "uvc", "lvc", "s-axis", "untrackable")
 
@@ -50,46 +51,37 @@ def _pick(interval: tuple[float, float], extreme: str) -> float:
 
 
 def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, start_node: int, w0: float,
-                    start_s: Optional[float] = None, start_rows: Optional[Rows] = None,
-                    stop_at_uvc: bool = True, grace: bool = False) -> BoundaryCurve:
-    """Integrate from (start_s or s[start_node], w0) towards the next nodes in ``direction``.
+                    prepend: Optional[tuple[float, float]] = None, grace: bool = False) -> BoundaryCurve:
+    """Integrate from node ``start_node`` at w = ṡ² = w0 towards the next nodes in ``direction``.
 
-    With ``start_s``/``start_rows`` the curve starts between nodes (at a refined switching point):
-    the first step goes from start_s to ``start_node``. ``grace`` (implied by start_s) lets a curve
-    that starts on a VLC ride along it for a few nodes without counting as a hit.
+    With ``prepend`` = (s*, w*) the curve starts at that point between nodes (a refined switching
+    point): the first, partial step to ``start_node`` uses the extremal s̈ of ``start_node``'s
+    feasible set at w* — the side the curve moves into — and ``w0`` is ignored. ``grace`` is for
+    curves that start on a VLC: during the first START_GRACE_NODES steps an excursion beyond that VLC
+    smaller than GRACE_TOLERANCE (relative) is rounding and is clamped rather than reported as a hit.
     """
-    grace = grace or start_s is not None
     s_nodes, w_lo, w_hi = plane.s, plane.w_min, plane.w_max
     n = s_nodes.size
-    points_s: list[float] = []
-    points_w: list[float] = []
+    points_s: list[float] = [] if prepend is None else [float(prepend[0])]
+    points_w: list[float] = [] if prepend is None else [float(prepend[1])]
 
     def finish(reason: str, s_end: float, w_end: float) -> BoundaryCurve:
-        points_s.append(s_end)
-        points_w.append(max(w_end, 0.0))
-        return BoundaryCurve(kind, direction, extreme, np.array(points_s), np.sqrt(np.array(points_w)),
+        points_s.append(float(s_end))
+        points_w.append(max(float(w_end), 0.0))
+        return BoundaryCurve(kind, direction, extreme, np.array(points_s), np.sqrt(np.maximum(points_w, 0.0)),
                              reason, float(s_end))
 
-    if start_s is not None:
-        rows = start_rows
-        interval = sddot_interval(rows.P, rows.q, w0)
-        if np.isnan(interval[0]):  # rounding at the VLC: step off it slightly
-            interval = sddot_interval(rows.P, rows.q, w0 * (1 - 1e-9))
-        points_s.append(start_s)
-        points_w.append(w0)
+    k, w, steps = start_node, float(w0), 0
+    if prepend is not None:
+        s_star, w_star = float(prepend[0]), float(prepend[1])
+        w_side = _clamp_start(w_star, k, w_lo, w_hi)
+        interval = plane.sddot(k, w_side)
         if np.isnan(interval[0]):
-            return finish("untrackable", start_s, w0)
-        w = w0 + 2.0 * (s_nodes[start_node] - start_s) * _pick(interval, extreme)
-        k = start_node
-        steps = 0
-        w = _clamp_start(w, k, w_lo, w_hi)
-    else:
-        k, w, steps = start_node, w0, 0
-        if grace:
-            w = _clamp_start(w, k, w_lo, w_hi)
+            return finish("untrackable", s_nodes[k], w_side)
+        w = w_star + 2.0 * (s_nodes[k] - s_star) * _pick(interval, extreme)
+    if grace:
+        w = _clamp_start(w, k, w_lo, w_hi) if _near_vlc(w, k, w_lo, w_hi) else w
     while True:
-        points_s.append(float(s_nodes[k]))
-        points_w.append(w)
         if np.isnan(w_hi[k]):
             return finish("untrackable", s_nodes[k], w)
         interval = plane.sddot(k, w)
@@ -100,6 +92,8 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
             if w < w_lo[k] + tol:
                 return finish("lvc" if w_lo[k] > 0 else "s-axis", s_nodes[k], w)
             return finish("untrackable", s_nodes[k], w)
+        points_s.append(float(s_nodes[k]))
+        points_w.append(w)
         u = _pick(interval, extreme)
         k_next = k + direction
         if k_next < 0 or k_next >= n:
@@ -113,28 +107,38 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
             if not np.isnan(corrector[0]):
                 w_new = w + h * (u + _pick(corrector, extreme))
         steps += 1
-        in_grace = grace and steps <= START_GRACE_NODES
+        soft = GRACE_TOLERANCE * (1.0 + w) if grace and steps <= START_GRACE_NODES else 0.0
         if w_new < 0.0:
-            frac = w / (w - w_new) if w != w_new else 0.0
-            return finish("s-axis", s_nodes[k] + frac * h, 0.0)
+            if w_new > -soft:
+                w_new = 0.0
+            else:
+                frac = w / (w - w_new) if w != w_new else 0.0
+                return finish("s-axis", s_nodes[k] + frac * h, 0.0)
         if np.isnan(w_hi[k_next]):
             return finish("untrackable", s_nodes[k_next], w_new)
         tol = CROSSING_TOLERANCE * (1.0 + w_hi[k_next])
         if w_new > w_hi[k_next] + tol:
-            if in_grace or not stop_at_uvc:
-                w_new = w_hi[k_next]
+            if w_new <= w_hi[k_next] + soft:
+                w_new = float(w_hi[k_next])
             else:
                 before, after = w - w_hi[k], w_new - w_hi[k_next]
                 frac = before / (before - after) if before != after and before <= 0 else 1.0
                 return finish("uvc", s_nodes[k] + frac * h, w_hi[k] + frac * (w_hi[k_next] - w_hi[k]))
         if w_lo[k_next] > 0 and w_new < w_lo[k_next] - tol:
-            if in_grace:
-                w_new = w_lo[k_next]
+            if w_new >= w_lo[k_next] - soft:
+                w_new = float(w_lo[k_next])
             else:
                 before, after = w - w_lo[k], w_new - w_lo[k_next]
                 frac = before / (before - after) if before != after and before >= 0 else 1.0
                 return finish("lvc", s_nodes[k] + frac * h, w_lo[k] + frac * (w_lo[k_next] - w_lo[k]))
         k, w = k_next, w_new
+
+
+def _near_vlc(w: float, k: int, w_lo: np.ndarray, w_hi: np.ndarray) -> bool:
+    if np.isnan(w_hi[k]):
+        return False
+    soft = GRACE_TOLERANCE * (1.0 + abs(w))
+    return w_hi[k] < w <= w_hi[k] + soft or w_lo[k] - soft <= w < w_lo[k]
 
 
 def _clamp_start(w: float, k: int, w_lo: np.ndarray, w_hi: np.ndarray) -> float:

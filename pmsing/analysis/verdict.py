@@ -86,16 +86,23 @@ def _hit(curve: BoundaryCurve) -> Optional[str]:
 
 def _curves_from(plane: PhasePlane, point: SwitchingPoint, forward_type: str, backward_type: str,
                  forward_extreme: str, backward_extreme: str) -> list[BoundaryCurve]:
-    w0 = point.sdot**2
+    """The two boundary curves from a switching point (forward from its right, backward from its left).
+
+    A tangency or critical point lies between nodes j−1 and j: both curves start at the refined point,
+    the forward one stepping into node j, the backward one into node j−1 (each with that node's
+    feasible accelerations). A discontinuity point starts at the breakpoint's right / left node.
+    """
+    right = point.node
+    start = (point.s, point.sdot**2)
     if point.kind.startswith("discontinuity"):
-        right = point.node
+        w0 = point.sdot**2
         return [
             integrate_curve(plane, forward_type, +1, forward_extreme, right, w0, grace=True),
             integrate_curve(plane, backward_type, -1, backward_extreme, right - 1, w0, grace=True),
         ]
     return [
-        integrate_curve(plane, forward_type, +1, forward_extreme, point.node, w0, point.s, point.rows),
-        integrate_curve(plane, backward_type, -1, backward_extreme, point.node - 1, w0, point.s, point.rows),
+        integrate_curve(plane, forward_type, +1, forward_extreme, right, start[1], start, grace=True),
+        integrate_curve(plane, backward_type, -1, backward_extreme, right - 1, start[1], start, grace=True),
     ]
 
 

@@ -8,7 +8,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from ..model.exceptions import TaskCoordinateError
+from ..model import ClosedChainRobot, load_robot
+from ..model.example_robots import example_robot_path
+from ..model.exceptions import RobotFileFormatError, TaskCoordinateError
 
 #: Options whose values are comma-separated numbers and may start with a minus sign.
 NUMERIC_LIST_OPTIONS = ("--x", "--xdot")
@@ -59,3 +61,15 @@ def to_json(value: Any) -> Any:
 def print_json(payload: dict) -> None:
     json.dump(to_json(payload), sys.stdout, indent=2)
     sys.stdout.write("\n")
+
+
+def resolve_robot(spec: str, open_chain: bool) -> ClosedChainRobot:
+    """A robot file, or ``example-robot-data:NAME`` (an open chain, e.g. ur5)."""
+    if spec.startswith("example-robot-data:"):
+        return load_robot(example_robot_path(spec.split(":", 1)[1]), open_chain=True)
+    try:
+        return load_robot(spec, open_chain=open_chain)
+    except RobotFileFormatError as exc:
+        if "<pmsing>" in str(exc) and not open_chain:
+            raise RobotFileFormatError(f"{exc} (for a plain URDF use --open-chain)") from None
+        raise

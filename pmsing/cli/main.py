@@ -12,12 +12,12 @@ from typing import Optional, Sequence
 
 from .. import __version__
 from ..exceptions import PmsingError
-from . import inspect_command
+from . import inspect_command, verify_command
 from .arguments import join_negative_values
 
 DESCRIPTION = "pmsing: path tracking of parallel manipulators through force singularities."
 
-SUBCOMMANDS = (inspect_command,)
+SUBCOMMANDS = (inspect_command, verify_command)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -41,6 +41,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except PmsingError as exc:
         print(f"pmsing: error: {exc}", file=sys.stderr)
         return 1
+    except argparse.ArgumentTypeError as exc:
+        print(f"pmsing: error: {exc}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("pmsing: interrupted", file=sys.stderr)
         return 130

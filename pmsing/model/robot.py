@@ -19,7 +19,7 @@ from .exceptions import (
     WorkspaceError,
 )
 from .kinematics import JOINT_LIMIT_SLACK
-from .robot_file import ClosureDeclaration, RobotFile, load_robot_file
+from .robot_file import ClosureDeclaration, RobotFile, load_open_chain_file, load_robot_file
 from .task_dynamics import RANK_TOLERANCE, TaskDynamics, task_dynamics
 from .task_space import JointTask, SE3Task, TaskSpace, TranslationTask
 
@@ -264,6 +264,9 @@ class ClosedChainRobot:
         return models
 
 
-def load_robot(path: str | os.PathLike[str]) -> ClosedChainRobot:
-    """Load a closed-chain robot file."""
+def load_robot(path: str | os.PathLike[str], open_chain: bool = False) -> ClosedChainRobot:
+    """Load a closed-chain robot file, or with ``open_chain`` a plain URDF as an open chain
+    (task = joint space, all revolute/prismatic joints actuated with their URDF effort limits)."""
+    if open_chain:
+        return ClosedChainRobot(load_open_chain_file(path))
     return ClosedChainRobot.from_file(path)

@@ -235,6 +235,32 @@ def read_urdf_text(path: str | os.PathLike[str]) -> str:
         raise RobotFileFormatError(f"{path}: not UTF-8 text") from None
 
 
+def open_chain_declarations(root: Element, path: str) -> RobotDeclarations:
+    """Declarations for a plain URDF used as an open chain: task = joint space, every revolute and
+    prismatic joint actuated with its URDF effort limit [−effort, effort], gravity −9.81 m/s² in z."""
+    actuators = []
+    for joint in root.findall("joint"):
+        if joint.get("type") not in ("revolute", "prismatic"):
+            continue
+        limit = joint.find("limit")
+        name = joint.get("name", "?")
+        effort = float(limit.get("effort", "0")) if limit is not None else 0.0
+        if not effort > 0:
+            raise RobotFileFormatError(f"{path}: joint {name!r} has no positive effort limit to actuate it with")
+        actuators.append(ActuatorDeclaration(joint=name, force_min=-effort, force_max=effort))
+    if not actuators:
+        raise RobotFileFormatError(f"{path}: no revolute or prismatic joint to actuate")
+    return RobotDeclarations(task=TaskDeclaration(type="joints"), closures=(), actuators=tuple(actuators),
+                             gravity=(0.0, 0.0, -9.81), home_x=None, home_seed={})
+
+
+def load_open_chain_file(path: str | os.PathLike[str]) -> RobotFile:
+    """Read a plain URDF as an open chain (see :func:`open_chain_declarations`)."""
+    text = read_urdf_text(path)
+    root, text = parse_robot_text(text, os.fspath(path))
+    return RobotFile(path=os.fspath(path), urdf_text=text, declarations=open_chain_declarations(root, os.fspath(path)))
+
+
 def load_robot_file(path: str | os.PathLike[str]) -> RobotFile:
     """Read and check a closed-chain robot file (URDF + ``<pmsing>`` declarations)."""
     text = read_urdf_text(path)
