@@ -1,13 +1,20 @@
 """Second verdict: discrete reachability by controllable sets (TOPP-RA's idea, exact at singular J).
 
-On the phase plane's nodes, with u_i = s̈ constant on [s_i, s_{i+1}] so that w_{i+1} = w_i + 2 Δ_i u_i,
-the controllable set K_i is the set of w_i from which the end (s_N, ṡ = 0) can be reached:
+On the phase plane's nodes the controllable set K_i is the set of w_i = ṡ_i² from which the end
+(s_N, ṡ = 0) can be reached. TOPP-RA holds s̈ constant on each interval (w_{i+1} = w_i + 2 Δ_i u_i,
+first order in Δ); pmsing uses the trapezoidal rule, second order like the boundary curves' Heun
+steps, with an s̈ at each end of the interval:
 
-    K_N = {0} ∩ admissible,   K_i = { w : ∃u, (u, w) ∈ P_i,  w + 2 Δ_i u ∈ K_{i+1} }.
+    w_{i+1} = w_i + Δ_i (u_i + u'_{i+1}),   (u_i, w_i) ∈ P_i,   (u'_{i+1}, w_{i+1}) ∈ P_{i+1}.
 
-P_i is the exact feasible polygon at node i (so at a singular node only one s̈ per w is allowed,
-and actuator forces are the eliminated variables); each K_i is an interval computed exactly by
-Fourier–Motzkin on two extra rows. The path is trackable iff 0 ∈ K_0.
+With V_{i+1} = { w − Δ_i u' : (u', w) ∈ P_{i+1}, w ∈ K_{i+1} } (an interval), the recursion is
+
+    K_N = {0} ∩ admissible,   K_i = { w : ∃u, (u, w) ∈ P_i,  w + Δ_i u ∈ V_{i+1} }.
+
+P_i is the exact feasible polygon at node i (at a singular node only one s̈ per w is allowed; the
+actuator forces are the eliminated variables), so each V and K is an interval computed exactly by
+Fourier–Motzkin on two extra rows. v = w_i + Δ_i u_i = w_{i+1} − Δ_i u'_{i+1} is the trapezoid's
+estimate of ṡ² at mid-interval and is kept ≥ 0. The path is trackable iff 0 ∈ K_0.
 """
 
 from __future__ import annotations
@@ -44,17 +51,33 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
         lo[-1], hi[-1] = 0.0, 0.0
     else:
         return lo, hi
+    band = np.array([[0.0, 1.0], [0.0, -1.0]])
     for i in range(n - 2, -1, -1):
         if np.isnan(lo[i + 1]) or not plane.admissible[i]:
             break
         h = plane.s[i + 1] - plane.s[i]
-        extra = np.array([[2 * h, 1.0], [-2 * h, -1.0]])
-        norms = np.linalg.norm(extra, axis=1)
-        rows = plane.rows[i]
-        P = np.vstack([rows.P, extra / norms[:, None]])
-        q = np.concatenate([rows.q, np.array([hi[i + 1], -lo[i + 1]]) / norms])
+        # V_{i+1}: range of v = w − h u' over P_{i+1} ∩ {w ∈ K_{i+1}}; in (u', v), w = v + h u'.
+        nxt = plane.rows[i + 1]
+        P_next = np.vstack([nxt.P, band])
+        q_next = np.concatenate([nxt.q, [hi[i + 1], -lo[i + 1]]])
+        P_v = np.column_stack([P_next[:, 0] + h * P_next[:, 1], P_next[:, 1]])
+        # v is also the trapezoid's estimate of w at mid-interval: it must not be negative (a start
+        # from rest needs s̈ ≥ 0, an arrival at rest s̈ ≤ 0) — hence the clamp to v ≥ 0.
+        v_lo, v_hi = w_interval(*_normalised(P_v, q_next), clamp=True)
+        if np.isnan(v_lo):
+            break
+        # K_i: w-range of P_i ∩ {v_lo ≤ w + h u ≤ v_hi}.
+        extra = np.array([[h, 1.0], [-h, -1.0]])
+        here = plane.rows[i]
+        P, q = _normalised(np.vstack([here.P, extra]), np.concatenate([here.q, [v_hi, -v_lo]]))
         lo[i], hi[i] = w_interval(P, q)
     return lo, hi
+
+
+def _normalised(P: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    norms = np.linalg.norm(P, axis=1)
+    norms[norms == 0] = 1.0
+    return P / norms[:, None], q / norms
 
 
 def reachability_verdict(plane: PhasePlane) -> ReachabilityVerdict:

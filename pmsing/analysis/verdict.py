@@ -106,6 +106,49 @@ def _curves_from(plane: PhasePlane, point: SwitchingPoint, forward_type: str, ba
     ]
 
 
+#: Relative slack (in ṡ²) before a lower boundary above an upper one counts as closing the corridor.
+CORRIDOR_TOLERANCE = 1e-6
+
+
+def _curve_on_nodes(curve: BoundaryCurve, s_nodes: np.ndarray) -> np.ndarray:
+    """The curve's ṡ² at the nodes it spans (nan elsewhere)."""
+    order = np.argsort(curve.s, kind="stable")
+    s_sorted, w_sorted = curve.s[order], curve.sdot[order] ** 2
+    inside = (s_nodes >= s_sorted[0]) & (s_nodes <= s_sorted[-1])
+    out = np.full(s_nodes.size, np.nan)
+    out[inside] = np.interp(s_nodes[inside], s_sorted, w_sorted)
+    return out
+
+
+def corridor_gap(plane: PhasePlane, curves: list[BoundaryCurve]) -> Optional[tuple[float, str, str]]:
+    """Where the lower boundary rises above the upper one, closing the corridor from (s0, 0) to (sf, 0).
+
+    Feasible trajectories lie below every upper boundary curve and the UVC and above every lower
+    boundary curve, the LVC and the s-axis (2.2.4); if at some s the lowest upper bound is below the
+    highest lower bound, no trajectory passes. Returns (s, upper curve type, lower curve type).
+    """
+    s_nodes = plane.s
+    upper_w = np.where(plane.admissible, plane.w_max, np.nan)
+    upper_name = np.array(["UVC"] * s_nodes.size, dtype=object)
+    lower_w = np.where(plane.admissible, np.maximum(plane.w_min, 0.0), np.nan)
+    lower_name = np.array(["LVC/s-axis"] * s_nodes.size, dtype=object)
+    for curve in curves:
+        w = _curve_on_nodes(curve, s_nodes)
+        known = ~np.isnan(w)
+        if curve.type.startswith("upper"):
+            better = known & (w < upper_w)
+            upper_w[better], upper_name[better] = w[better], curve.type
+        else:
+            better = known & (w > lower_w)
+            lower_w[better], lower_name[better] = w[better], curve.type
+    gap = lower_w - upper_w
+    closed = np.flatnonzero(gap > CORRIDOR_TOLERANCE * (1.0 + np.abs(upper_w)))
+    if closed.size == 0:
+        return None
+    k = int(closed[0])
+    return float(s_nodes[k]), str(upper_name[k]), str(lower_name[k])
+
+
 def _axis_regions(plane: PhasePlane) -> tuple[list[int], list[int]]:
     """Left-most nodes of s-axis regions with s̈ > 0 strictly, right-most of regions with s̈ < 0."""
     positive, negative = np.zeros(len(plane), bool), np.zeros(len(plane), bool)
@@ -178,12 +221,19 @@ def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_
                     message = _hit(curve)
                     if message and not decided:
                         reason, failure, decided = message, [curve.end_s, curve.end_s], True
-    trackable = not decided
-    # Steps 7–13 (lower boundary curves), for the picture and for trajectory planning.
+    # Steps 7–13 (lower boundary curves); they bound trajectories from below, so the corridor between
+    # the lower and the upper boundaries must stay open from (s0, 0) to (sf, 0).
     if locally:
         lower_points, lower_curves = lower_boundary_curves(plane)
         switching += lower_points
         curves += lower_curves
+        gap = None if decided else corridor_gap(plane, curves)
+        if gap is not None:
+            s_gap, upper_name, lower_name = gap
+            reason = (f"the {lower_name} boundary rises above the {upper_name} boundary at s = {s_gap:.4g}: "
+                      "no trajectory gets through")
+            failure, decided = [s_gap, s_gap], True
+    trackable = not decided
     t_end = time.perf_counter()
     timings = {"model_sampling": t_model - t0, "reachability": t_reach - t_model,
                "boundary_analysis": t_end - t_reach, "total": t_end - t0}

@@ -129,8 +129,12 @@ def sddot_interval(P: np.ndarray, q: np.ndarray, w: float) -> tuple[float, float
     return float(lower), float(upper)
 
 
-def w_interval(P: np.ndarray, q: np.ndarray) -> tuple[float, float]:
-    """[w_min, w_max] of the polygon (Fourier–Motzkin on u); (nan, nan) when it is empty."""
+def w_interval(P: np.ndarray, q: np.ndarray, clamp: bool = True) -> tuple[float, float]:
+    """[w_min, w_max] of the polygon (Fourier–Motzkin on u); (nan, nan) when it is empty.
+
+    With ``clamp`` (the default) the interval is clipped to w ≥ 0; without, the second coordinate
+    may be any linear quantity the caller substituted for w.
+    """
     alpha = P[:, 0]
     pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
     zero = ~(pos | neg)
@@ -151,6 +155,8 @@ def w_interval(P: np.ndarray, q: np.ndarray) -> tuple[float, float]:
     w_min = np.max(delta[down] / gamma[down]) if down.any() else -np.inf
     if w_min > w_max + FEASIBILITY_SLACK * (1.0 + abs(w_max)):
         return np.nan, np.nan
+    if not clamp:
+        return float(w_min), float(max(w_max, w_min))
     return float(max(w_min, 0.0)), float(max(w_max, max(w_min, 0.0)))
 
 
