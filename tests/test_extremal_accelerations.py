@@ -1,0 +1,128 @@
+"""Algorithms I and II and the canonical form against the thesis's Examples 1–4 and each other."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pmsing.feasibility import (
+    FeasibilityError, algorithm_one, algorithm_two, inverse_dynamics, joint_bounds, pseudo_inverse, rows_at,
+    sddot_interval,
+)
+
+TAU_MIN, TAU_MAX = np.array([-1800.0, -1800.0]), np.array([2100.0, 2100.0])
+# Printed inputs (the printed J of Examples 1–4 is the transpose of the physical J: fed as printed).
+EX1 = dict(a_c=np.array([-1.03, 0.59]), b_c=np.array([-299.0, -253.0]), J=np.array([[0.979, 0.206], [-0.975, 0.224]]))
+EX2 = dict(a_c=np.array([0.39, 1.03]), b_c=np.array([-1451.0, 542.0]), J=np.array([[1.0, 0.0], [-1.0, 0.0]]))
+
+
+def close(value, reference, rel=0.01):
+    return abs(value - reference) <= rel * abs(reference)
+
+
+def canonical(ex, w=None):
+    """Canonical rows with c = 0, g = b_c: the s̈ interval at the example's own ṡ."""
+    rows = rows_at(ex["a_c"], np.zeros(2), ex["b_c"], ex["J"], TAU_MIN, TAU_MAX)
+    return sddot_interval(rows.P, rows.q, 0.0 if w is None else w)
+
+
+def test_example_1_algorithm_one():
+    result = algorithm_one(EX1["a_c"], EX1["b_c"], EX1["J"], TAU_MIN, TAU_MAX)
+    assert close(result.sddot_min, -2542.0) and close(result.sddot_max, 506.0)
+    facets = {(f.actuator, f.bound): f for f in result.facets}
+    # Printed h_c: min 1 [2101, -0.4] miss; min 2 [506, 0.344] hit; max 1 [-2542, 0.8] hit; max 2 miss.
+    assert close(facets[(0, "min")].h_c[0], 2101.0) and not facets[(0, "min")].crosses
+    assert close(facets[(1, "min")].h_c[1], 0.344) and facets[(1, "min")].crosses
+    assert close(facets[(0, "max")].h_c[1], 0.8) and facets[(0, "max")].crosses
+    assert not facets[(1, "max")].crosses and facets[(1, "max")].h_c[1] > 1.0
+
+
+def test_example_3_algorithm_two():
+    result = algorithm_two(EX1["a_c"], EX1["b_c"], EX1["J"], TAU_MIN, TAU_MAX)
+    assert close(result.sddot_min, -2542.0) and close(result.sddot_max, 506.0)
+    a_hat = np.linalg.solve(EX1["J"], EX1["a_c"])
+    b_hat = np.linalg.solve(EX1["J"], EX1["b_c"])
+    assert np.allclose(a_hat, [-0.840, -1.025], rtol=0.01)
+    assert np.allclose(b_hat, [-35.2, -1282.0], rtol=0.01)
+    bounds = joint_bounds(EX1["a_c"], EX1["b_c"], EX1["J"], TAU_MIN, TAU_MAX)
+    # Printed [-2542, 2101] and [-3297, 506]; the three-figure inputs move -3297 by 1.05 %.
+    assert np.allclose(bounds, [[-2542.0, 2101.0], [-3297.0, 506.0]], rtol=0.011)
+
+
+def test_example_2_singular_single_acceleration():
+    result = algorithm_one(EX2["a_c"], EX2["b_c"], EX2["J"], TAU_MIN, TAU_MAX)
+    assert result.feasible and close(result.sddot_min, 639.0) and close(result.sddot_max, 639.0)
+    lo, hi = canonical(EX2)
+    assert close(lo, 639.0) and hi == pytest.approx(lo, rel=1e-9)
+    with pytest.raises(FeasibilityError):
+        algorithm_two(EX2["a_c"], EX2["b_c"], EX2["J"], TAU_MIN, TAU_MAX)
+
+
+def test_example_4_inverse_dynamics():
+    assert np.allclose(pseudo_inverse(EX2["J"], 1e-9), [[0.5, -0.5], [0.0, 0.0]])
+    tau = inverse_dynamics(EX2["J"], EX2["a_c"], EX2["b_c"], 639.0)
+    assert np.allclose(tau, [-1202.0, 0.0], rtol=0.01, atol=1.0)
+    # With s̈ = 500 the required force has a component in the singular direction: not producible.
+    force = EX2["a_c"] * 500.0 + EX2["b_c"]
+    produced = EX2["J"] @ inverse_dynamics(EX2["J"], EX2["a_c"], EX2["b_c"], 500.0)
+    assert np.linalg.norm(produced - force) > 100.0
+
+
+def test_canonical_form_matches_example_1():
+    lo, hi = canonical(EX1)
+    reference = algorithm_two(EX1["a_c"], EX1["b_c"], EX1["J"], TAU_MIN, TAU_MAX)
+    assert lo == pytest.approx(reference.sddot_min, rel=1e-12)
+    assert hi == pytest.approx(reference.sddot_max, rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_three_formulations_agree_on_random_data(seed):
+    rng = np.random.default_rng(seed)
+    n = 2 + seed % 3
+    J = rng.standard_normal((n, n))
+    a_c, c, g = rng.standard_normal(n), rng.standard_normal(n), 50 * rng.standard_normal(n)
+    tau_min, tau_max = -rng.uniform(50, 200, n), rng.uniform(50, 200, n)
+    w = rng.uniform(0, 20)
+    b_c = c * w + g
+    one = algorithm_one(a_c, b_c, J, tau_min, tau_max)
+    two = algorithm_two(a_c, b_c, J, tau_min, tau_max)
+    rows = rows_at(a_c, c, g, J, tau_min, tau_max)
+    lo, hi = sddot_interval(rows.P, rows.q, w)
+    assert one.feasible == two.feasible == (not np.isnan(lo))
+    if two.feasible:
+        for value in (one.sddot_min, lo):
+            assert value == pytest.approx(two.sddot_min, rel=1e-7, abs=1e-7)
+        for value in (one.sddot_max, hi):
+            assert value == pytest.approx(two.sddot_max, rel=1e-7, abs=1e-7)
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_singular_canonical_matches_algorithm_one(seed):
+    """Rank-deficient J: Algorithm I and the exact canonical form find the same single s̈."""
+    rng = np.random.default_rng(100 + seed)
+    u = rng.standard_normal(2)
+    J = np.column_stack([u, -u * rng.uniform(0.5, 2)])  # rank 1
+    tau_min, tau_max = -rng.uniform(500, 2000, 2), rng.uniform(500, 2000, 2)
+    a_c = rng.standard_normal(2)
+    b_c = 100 * rng.standard_normal(2)
+    one = algorithm_one(a_c, b_c, J, tau_min, tau_max)
+    rows = rows_at(a_c, np.zeros(2), b_c, J, tau_min, tau_max)
+    lo, hi = sddot_interval(rows.P, rows.q, 0.0)
+    assert rows.singular
+    assert one.feasible == (not np.isnan(lo))
+    if one.feasible:
+        assert lo == pytest.approx(hi, rel=1e-9, abs=1e-9)
+        assert lo == pytest.approx(one.sddot_min, rel=1e-7, abs=1e-6)
+        # The force is producible: J J# f = f for the required force at that s̈.
+        force = a_c * lo + b_c
+        tau = pseudo_inverse(J, 1e-9) @ force
+        assert np.allclose(J @ tau, force, atol=1e-6 * np.abs(force).max())
+
+
+def test_bad_inputs():
+    with pytest.raises(FeasibilityError):
+        algorithm_one([1.0], [1.0, 2.0], np.eye(2), TAU_MIN, TAU_MAX)
+    with pytest.raises(FeasibilityError):
+        algorithm_two([np.nan, 0.0], [1.0, 2.0], np.eye(2), TAU_MIN, TAU_MAX)
+    with pytest.raises(FeasibilityError):
+        algorithm_two([1.0, 0.0], [1.0, 2.0], np.eye(2), TAU_MAX, TAU_MIN)

@@ -1,0 +1,173 @@
+"""The verification against the thesis's findings (notes §9) and its own consistency."""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pmsing.analysis import verify_path
+from pmsing.feasibility import rows_at, sddot_interval
+from pmsing.model import load_robot
+from pmsing.model.example_robots import example_robot_path
+from pmsing.path import PiecewiseExpressionPath, load_path
+from pmsing.path.thesis import THESIS_PATHS
+from pmsing.path_dynamics import PathDynamics
+
+from conftest import PLANAR, ROBOTS, STEWART, path2
+
+EXPECTED = {1: (False, True), 2: (True, True), 3: (True, True), 4: (False, False), 5: (True, True), 6: (False, False)}
+
+
+@pytest.fixture(scope="module")
+def results(planar):
+    return {n: verify_path(planar, load_path(f"thesis:{n}")) for n in range(1, 7)}
+
+
+@pytest.mark.parametrize("number", range(1, 7))
+def test_thesis_verdicts(results, number):
+    result = results[number]
+    assert (result.trackable, result.locally_trackable) == EXPECTED[number], result.reason
+    assert result.reachability.trackable == result.trackable, result.reachability.reason
+
+
+def test_untrackable_reasons(results):
+    assert re.search(r"boundary curve hits the s-axis", results[1].reason)
+    lo, hi = results[4].failure_s
+    assert results[4].reason.startswith("locally untrackable") and -0.9 < lo < hi < -0.7
+    lo, hi = results[6].failure_s
+    assert 1.45 < lo < hi < 1.75
+
+
+@pytest.mark.parametrize("number,expected", [(2, [-0.3213, 3.4629]), (3, [1.033, 2.108]), (5, [math.pi / 2])])
+def test_singular_positions(results, number, expected):
+    assert np.allclose(results[number].singular_s, expected, atol=1e-3)
+
+
+def test_path3_has_an_lvc(results):
+    plane = results[3].plane
+    with_lvc = plane.s[plane.admissible & (plane.w_min > 0)]
+    assert with_lvc.size > 0 and 1.5 < with_lvc.min() and with_lvc.max() < 1.65
+
+
+def test_path5_discontinuity_switching_point(results):
+    points = [p for p in results[5].switching_points if p.kind.startswith("discontinuity")]
+    assert len(points) == 1
+    point = points[0]
+    assert point.kind == "discontinuity (b)" and point.curve == "uvc"
+    assert point.s == pytest.approx(math.pi) and point.sdot == pytest.approx(23.61, rel=0.01)
+
+
+def test_single_acceleration_at_singular_state_with_physical_J(planar):
+    """With the model's own J, the state of Example 2 allows the single s̈ ≈ −525 (notes §3)."""
+    dynamics = PathDynamics(planar, load_path("thesis:2"))
+    c = dynamics.at(-0.3213)
+    rows = rows_at(c.a, c.c, c.g, c.J, dynamics.tau_min, dynamics.tau_max)
+    lo, hi = sddot_interval(rows.P, rows.q, 35.0**2)
+    assert lo == pytest.approx(hi, abs=1.0) and lo == pytest.approx(-525.0, rel=0.02)
+
+
+class TransposedJ(PathDynamics):
+    """The thesis's printed (transposed) J, to show the verdicts depend on it."""
+
+    def at(self, s, side=0, q_seed=None):
+        c = super().at(s, side, q_seed)
+        import dataclasses
+
+        return dataclasses.replace(c, J=c.J.T.copy())
+
+
+def test_transposed_J_changes_verdicts(planar, monkeypatch):
+    import pmsing.analysis.verdict as verdict_module
+
+    monkeypatch.setattr(verdict_module, "PathDynamics", TransposedJ)
+    assert not verify_path(planar, load_path("thesis:2"), grid_points=400).trackable
+    assert verify_path(planar, load_path("thesis:4"), grid_points=400).trackable
+
+
+def reparameterised(number: int, scale: float, shift: float) -> PiecewiseExpressionPath:
+    """Thesis path with s = scale·σ + shift, as expressions of σ (named s in the grammar)."""
+    bounds, pieces = THESIS_PATHS[number]
+    substituted = [[re.sub(r"\bs\b", f"({scale}*s + {shift})", e) for e in piece] for piece in pieces]
+    return PiecewiseExpressionPath([(b - shift) / scale for b in bounds], substituted, name=f"affine{number}")
+
+
+@pytest.mark.parametrize("number", [1, 2, 5])
+def test_verdict_invariant_under_affine_reparameterisation(planar, results, number):
+    path = reparameterised(number, 0.5, 1.0)
+    path.check()
+    result = verify_path(planar, path)
+    assert result.trackable == results[number].trackable
+    # ṡ scales with 1/scale: the UVC maximum of the new parameterisation is twice the old one.
+    ratio = np.nanmax(result.plane.uvc) / np.nanmax(results[number].plane.uvc)
+    assert ratio == pytest.approx(2.0, rel=0.01)
+
+
+@pytest.mark.parametrize("number", [2, 3, 5])
+def test_larger_actuator_limits_keep_trackable(planar, number):
+    stronger = planar.copy()
+    stronger.force_min = planar.force_min * 1.5
+    stronger.force_max = planar.force_max * 1.5
+    assert verify_path(stronger, load_path(f"thesis:{number}"), grid_points=400).trackable
+
+
+def test_stewart_path_through_singular_pose(stewart, tmp_path):
+    from pmsing.views import plot_verification
+
+    result = verify_path(stewart, load_path(str(ROBOTS / "paths" / "stewart_through_singularity.yaml")))
+    assert result.singular_s and result.singular_s[0] == pytest.approx(2.0, abs=1e-6)
+    assert result.trackable == result.reachability.trackable
+    target = tmp_path / "stewart.png"
+    plot_verification(result, target)
+    assert target.stat().st_size > 10_000
+
+
+def test_ur5_open_chain_joint_spline():
+    robot = load_robot(example_robot_path("ur5"), open_chain=True)
+    result = verify_path(robot, load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml")), grid_points=400)
+    assert result.trackable and result.reachability.trackable
+    assert result.singular_s == []
+
+
+def test_path_leaving_the_workspace(planar):
+    from pmsing.path import PathWorkspaceError
+
+    path = PiecewiseExpressionPath([0, 1], [["0.5 + 0.4*s", "0.2"]], name="outward")
+    with pytest.raises(PathWorkspaceError, match=r"outward at s = "):
+        verify_path(planar, path, grid_points=50)
+
+
+def test_path_of_wrong_dimension(stewart):
+    from pmsing.path import PathSpecError
+
+    with pytest.raises(PathSpecError, match="needs 7"):
+        verify_path(stewart, load_path("thesis:2"))
+
+
+@pytest.mark.parametrize("number", [1, 4, 5])
+def test_cli_verify_json(number, tmp_path):
+    plot = tmp_path / "plane.png"
+    out = subprocess.run([sys.executable, "-m", "pmsing", "verify", str(PLANAR), "--path", f"thesis:{number}",
+                          "--json", "--plot", str(plot)], capture_output=True, text=True, timeout=300, check=True)
+    report = json.loads(out.stdout)
+    keys = {"trackable", "locally_trackable", "reason", "failure_s", "singular_s", "switching_points", "uvc", "lvc",
+            "boundary_curves", "reachability_trackable", "elapsed_s"}
+    assert keys <= report.keys()
+    assert (report["trackable"], report["locally_trackable"]) == EXPECTED[number]
+    assert report["reachability_trackable"] == report["trackable"]
+    assert plot.stat().st_size > 10_000
+    for point in report["switching_points"]:
+        assert {"s", "sdot", "kind", "curve"} <= point.keys()
+
+
+def test_cli_verify_errors():
+    for args, fragment in [(["--path", "thesis:0"], "thesis path 0"), (["--path", "nowhere.yaml"], "unknown path")]:
+        out = subprocess.run([sys.executable, "-m", "pmsing", "verify", str(PLANAR), *args],
+                             capture_output=True, text=True, timeout=120)
+        assert out.returncode != 0 and "Traceback" not in out.stderr
+        assert len(out.stderr.strip().splitlines()) == 1 and fragment in out.stderr
