@@ -36,6 +36,11 @@ class BoundaryCurve:
     sdot: np.ndarray
     end_reason: str
     end_s: float
+    #: s̈ at each sample: the extremal acceleration the curve follows there.
+    sddot: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    #: Position of each sample in the phase plane's node order (fractional between nodes); it orders
+    #: samples with equal s at a breakpoint (left limit before right limit).
+    order: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
 
     def __repr__(self) -> str:
         return (f"BoundaryCurve({self.type!r}, {'forward' if self.direction > 0 else 'backward'} {self.extreme}, "
@@ -64,12 +69,19 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
     n = s_nodes.size
     points_s: list[float] = [] if prepend is None else [float(prepend[0])]
     points_w: list[float] = [] if prepend is None else [float(prepend[1])]
+    points_u: list[float] = []
+    points_key: list[float] = [] if prepend is None else [start_node - 0.5 * direction]
 
-    def finish(reason: str, s_end: float, w_end: float) -> BoundaryCurve:
+    def result(reason: str, s_end: float) -> BoundaryCurve:
+        u = np.array(points_u + [points_u[-1] if points_u else 0.0] * (len(points_s) - len(points_u)))
+        return BoundaryCurve(kind, direction, extreme, np.array(points_s), np.sqrt(np.maximum(points_w, 0.0)),
+                             reason, float(s_end), u, np.array(points_key))
+
+    def finish(reason: str, s_end: float, w_end: float, key: Optional[float] = None) -> BoundaryCurve:
         points_s.append(float(s_end))
         points_w.append(max(float(w_end), 0.0))
-        return BoundaryCurve(kind, direction, extreme, np.array(points_s), np.sqrt(np.maximum(points_w, 0.0)),
-                             reason, float(s_end))
+        points_key.append(float(k if key is None else key))
+        return result(reason, s_end)
 
     k, w, steps = start_node, float(w0), 0
     if prepend is not None:
@@ -78,6 +90,7 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
         interval = plane.sddot(k, w_side)
         if np.isnan(interval[0]):
             return finish("untrackable", s_nodes[k], w_side)
+        points_u.append(_pick(interval, extreme))
         w = w_star + 2.0 * (s_nodes[k] - s_star) * _pick(interval, extreme)
     if grace:
         w = _clamp_start(w, k, w_lo, w_hi) if _near_vlc(w, k, w_lo, w_hi) else w
@@ -94,11 +107,12 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
             return finish("untrackable", s_nodes[k], w)
         points_s.append(float(s_nodes[k]))
         points_w.append(w)
+        points_key.append(float(k))
         u = _pick(interval, extreme)
+        points_u.append(u)
         k_next = k + direction
         if k_next < 0 or k_next >= n:
-            return BoundaryCurve(kind, direction, extreme, np.array(points_s), np.sqrt(np.maximum(points_w, 0.0)),
-                                 "end", float(s_nodes[k]))
+            return result("end", float(s_nodes[k]))
         h = s_nodes[k_next] - s_nodes[k]
         w_pred = w + 2.0 * h * u
         w_new = w_pred
@@ -113,9 +127,9 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
                 w_new = 0.0
             else:
                 frac = w / (w - w_new) if w != w_new else 0.0
-                return finish("s-axis", s_nodes[k] + frac * h, 0.0)
+                return finish("s-axis", s_nodes[k] + frac * h, 0.0, k + 0.5 * direction)
         if np.isnan(w_hi[k_next]):
-            return finish("untrackable", s_nodes[k_next], w_new)
+            return finish("untrackable", s_nodes[k_next], w_new, k_next)
         tol = CROSSING_TOLERANCE * (1.0 + w_hi[k_next])
         if w_new > w_hi[k_next] + tol:
             if w_new <= w_hi[k_next] + soft:
@@ -123,14 +137,16 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
             else:
                 before, after = w - w_hi[k], w_new - w_hi[k_next]
                 frac = before / (before - after) if before != after and before <= 0 else 1.0
-                return finish("uvc", s_nodes[k] + frac * h, w_hi[k] + frac * (w_hi[k_next] - w_hi[k]))
+                return finish("uvc", s_nodes[k] + frac * h, w_hi[k] + frac * (w_hi[k_next] - w_hi[k]),
+                              k + 0.5 * direction)
         if w_lo[k_next] > 0 and w_new < w_lo[k_next] - tol:
             if w_new >= w_lo[k_next] - soft:
                 w_new = float(w_lo[k_next])
             else:
                 before, after = w - w_lo[k], w_new - w_lo[k_next]
                 frac = before / (before - after) if before != after and before >= 0 else 1.0
-                return finish("lvc", s_nodes[k] + frac * h, w_lo[k] + frac * (w_lo[k_next] - w_lo[k]))
+                return finish("lvc", s_nodes[k] + frac * h, w_lo[k] + frac * (w_lo[k_next] - w_lo[k]),
+                              k + 0.5 * direction)
         k, w = k_next, w_new
 
 

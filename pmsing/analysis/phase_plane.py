@@ -86,14 +86,25 @@ class PhasePlane:
 
 def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POINTS,
                       sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND,
-                      progress: Optional[Callable[[int, int], None]] = None) -> PhasePlane:
-    """Sample the path, locate singular positions, add them as nodes, and build the rows."""
+                      progress: Optional[Callable[[int, int], None]] = None,
+                      singular_refinement: int = 0) -> PhasePlane:
+    """Sample the path, locate singular positions, add them as nodes, and build the rows.
+
+    ``singular_refinement`` = m adds m nodes on each side of every singular position, spaced a tenth
+    of the grid step (trajectory planning: the single admissible s̈ changes fastest there).
+    """
     path = dynamics.path
     s, side = node_grid(path, grid_points)
     coefficients = dynamics.sample(s, side, progress)
     singular = find_singular_positions(dynamics, coefficients)
     if singular:
-        s_all, side_all = node_grid(path, grid_points, singular)
+        extra = list(singular)
+        if singular_refinement:
+            step = (path.s_end - path.s_start) / (grid_points - 1) / 10.0
+            offsets = step * np.arange(1, singular_refinement + 1)
+            for value in singular:
+                extra += list(value - offsets) + list(value + offsets)
+        s_all, side_all = node_grid(path, grid_points, extra)
         extra = {float(v) for v in singular}
         by_key = {(c.s, c.side): c for c in coefficients}
         merged = []

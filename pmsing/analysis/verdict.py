@@ -182,10 +182,18 @@ def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_
                 sdot_upper_bound: Optional[float] = None,
                 progress: Optional[Callable[[int, int], None]] = None) -> Verification:
     """Run the full verification of ``path`` for ``robot``."""
+    return verify_dynamics(PathDynamics(robot, path), grid_points, sdot_upper_bound, progress)
+
+
+def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POINTS,
+                    sdot_upper_bound: Optional[float] = None,
+                    progress: Optional[Callable[[int, int], None]] = None,
+                    singular_refinement: int = 0) -> Verification:
+    """Verify with given path dynamics (e.g. with force limits narrowed by a margin)."""
     t0 = time.perf_counter()
-    dynamics = PathDynamics(robot, path)
     kwargs = {} if sdot_upper_bound is None else {"sdot_upper_bound": sdot_upper_bound}
-    plane = build_phase_plane(dynamics, grid_points, progress=progress, **kwargs)
+    plane = build_phase_plane(dynamics, grid_points, progress=progress, singular_refinement=singular_refinement,
+                              **kwargs)
     t_model = time.perf_counter()
     reach = reachability_verdict(plane)
     t_reach = time.perf_counter()

@@ -1,0 +1,234 @@
+"""Timed trajectories in the phase plane: ṡ(s), s̈(s), t(s) along a path (thesis 2.3).
+
+A trajectory is a sequence of nodes (s_k, ṡ_k, s̈_k), non-decreasing in s; a repeated s marks a jump
+of s̈ (bang-bang switches, breakpoints). Between nodes, w = ṡ² is the cubic Hermite interpolant of
+the node values w_k and slopes dw/ds = 2 s̈_k, so s̈(s) = w′(s)/2 is continuous within an interval
+and equals the node values at its ends. This is the representation every planner writes and
+``pmsing check`` reads: nothing is assumed about the planner's grid.
+
+Timing (2.27): t(s) = ∫ ds / ṡ. On each interval the substitution s = s_k + h (1 − cos θ)/2 removes
+the integrable 1/√w singularity where ṡ = 0 at an end, and Gauss–Legendre quadrature on θ is then
+exact to rounding for the smooth integrand; an interval with ṡ = 0 at both ends and in between is a
+stop of infinite duration and is rejected.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from typing import Optional
+
+import numpy as np
+
+from .exceptions import TrajectoryError, TrajectoryFileError
+
+#: Gauss–Legendre points for the timing integral per interval.
+TIMING_POINTS = 24
+#: Negative w (ṡ²) above this magnitude (relative to the interval's scale) is an error, not rounding.
+NEGATIVE_W_TOLERANCE = 1e-9
+
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(TIMING_POINTS)
+
+
+def hermite_w(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """w(s) and s̈(s) = w′(s)/2 of the cubic Hermite on [s0, s1] with slopes 2u0, 2u1."""
+    h = s1 - s0
+    x = (np.asarray(s, dtype=float) - s0) / h
+    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
+    h00, h10, h01, h11 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x, -2 * x**3 + 3 * x**2, x**3 - x**2
+    w = h00 * w0 + h10 * m0 + h01 * w1 + h11 * m1
+    d00, d10, d01, d11 = 6 * x**2 - 6 * x, 3 * x**2 - 4 * x + 1, -6 * x**2 + 6 * x, 3 * x**2 - 2 * x
+    dw = (d00 * w0 + d10 * m0 + d01 * w1 + d11 * m1) / h
+    return w, 0.5 * dw
+
+
+@dataclasses.dataclass
+class PhaseTrajectory:
+    """Nodes (s, ṡ, s̈) with Hermite interpolation of ṡ² in between, and their times."""
+
+    s: np.ndarray
+    sdot: np.ndarray
+    sddot: np.ndarray
+    method: str = ""
+    path_name: str = ""
+    t: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    meta: dict = dataclasses.field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.s = np.asarray(self.s, dtype=float)
+        self.sdot = np.asarray(self.sdot, dtype=float)
+        self.sddot = np.asarray(self.sddot, dtype=float)
+        if not (self.s.shape == self.sdot.shape == self.sddot.shape) or self.s.ndim != 1 or self.s.size < 2:
+            raise TrajectoryError("a trajectory needs equally long s, sdot, sddot with at least 2 nodes")
+        for name in ("s", "sdot", "sddot"):
+            if not np.all(np.isfinite(getattr(self, name))):
+                raise TrajectoryError(f"trajectory {name} contains a non-finite value")
+        if np.any(np.diff(self.s) < 0):
+            k = int(np.argmax(np.diff(self.s) < 0))
+            raise TrajectoryError(f"trajectory s decreases at node {k + 1} (s = {self.s[k + 1]:.6g})")
+        if np.any(self.sdot < 0):
+            raise TrajectoryError(f"trajectory sdot is negative at s = {self.s[np.argmax(self.sdot < 0)]:.6g}")
+        if self.t.size == 0:
+            self.t = self._times()
+
+    def __repr__(self) -> str:
+        return (f"PhaseTrajectory({self.method!r}, path={self.path_name!r}, nodes={self.s.size}, "
+                f"duration={self.duration:.4g} s)")
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0])
+
+    @property
+    def intervals(self) -> list[int]:
+        """Indices k of the intervals [s_k, s_{k+1}] of positive length."""
+        return [k for k in range(self.s.size - 1) if self.s[k + 1] > self.s[k]]
+
+    def interval_samples(self, k: int, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(ṡ², s̈) at points s of interval k."""
+        w, u = hermite_w(self.s[k], self.s[k + 1], self.sdot[k] ** 2, self.sdot[k + 1] ** 2,
+                         self.sddot[k], self.sddot[k + 1], s)
+        scale = NEGATIVE_W_TOLERANCE * (1.0 + max(self.sdot[k], self.sdot[k + 1]) ** 2)
+        if np.any(w < -scale):
+            raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[k]:.6g}, {self.s[k + 1]:.6g}]")
+        return np.maximum(w, 0.0), u
+
+    def _interval_time(self, k: int) -> float:
+        s0, s1 = self.s[k], self.s[k + 1]
+        h = s1 - s0
+        theta = 0.5 * np.pi * (_GL_X + 1.0)
+        points = s0 + 0.5 * h * (1.0 - np.cos(theta))
+        w, _ = self.interval_samples(k, points)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            integrand = 0.5 * h * np.sin(theta) / np.sqrt(w)
+        if not np.all(np.isfinite(integrand)):
+            raise TrajectoryError(f"the trajectory stops inside [{s0:.6g}, {s1:.6g}] (ṡ = 0 there): infinite time")
+        return float(0.5 * np.pi * np.dot(_GL_W, integrand))
+
+    def _times(self) -> np.ndarray:
+        t = np.zeros(self.s.size)
+        for k in range(self.s.size - 1):
+            t[k + 1] = t[k] + (self._interval_time(k) if self.s[k + 1] > self.s[k] else 0.0)
+        return t
+
+    def state_at_time(self, time: float) -> tuple[float, float, float]:
+        """(s, ṡ, s̈) at time t, by bisection on t(s) inside the interval (clamped to the ends)."""
+        time = min(max(time, self.t[0]), self.t[-1])
+        k = int(np.clip(np.searchsorted(self.t, time, side="right") - 1, 0, self.s.size - 2))
+        while k < self.s.size - 2 and self.s[k + 1] == self.s[k]:
+            k += 1
+        if self.s[k + 1] == self.s[k]:
+            return float(self.s[k]), float(self.sdot[k]), float(self.sddot[k])
+        lo, hi = self.s[k], self.s[k + 1]
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if self._time_to(k, mid) < time:
+                lo = mid
+            else:
+                hi = mid
+        s = 0.5 * (lo + hi)
+        w, u = self.interval_samples(k, np.array([s]))
+        return float(s), float(np.sqrt(w[0])), float(u[0])
+
+    def _time_to(self, k: int, s_end: float) -> float:
+        """t at s_end inside interval k (the same quadrature on [s_k, s_end])."""
+        s0, h = self.s[k], s_end - self.s[k]
+        theta = 0.5 * np.pi * (_GL_X + 1.0)
+        points = s0 + 0.5 * h * (1.0 - np.cos(theta))
+        w, _ = self.interval_samples(k, points)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            integrand = np.where(w > 0, 0.5 * h * np.sin(theta) / np.sqrt(np.maximum(w, 1e-300)), 0.0)
+        return float(self.t[k] + 0.5 * np.pi * np.dot(_GL_W, integrand))
+
+    # -- files --------------------------------------------------------------------------------
+    def as_dict(self) -> dict:
+        return {
+            "format": "pmsing-trajectory-1",
+            "interpolation": "cubic Hermite in sdot^2 between nodes; repeated s = jump of sddot",
+            "method": self.method,
+            "path": self.path_name,
+            "s": self.s.tolist(),
+            "sdot": self.sdot.tolist(),
+            "sddot": self.sddot.tolist(),
+            "t": self.t.tolist(),
+            "duration": self.duration,
+            "meta": self.meta,
+        }
+
+    def save(self, filename: str | os.PathLike[str]) -> None:
+        with open(filename, "w", encoding="utf-8") as stream:
+            json.dump(self.as_dict(), stream)
+
+    @classmethod
+    def load(cls, filename: str | os.PathLike[str]) -> "PhaseTrajectory":
+        name = os.fspath(filename)
+        try:
+            with open(name, encoding="utf-8") as stream:
+                doc = json.load(stream)
+        except FileNotFoundError:
+            raise TrajectoryFileError(f"{name}: no such trajectory file") from None
+        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+            raise TrajectoryFileError(f"{name}: not a trajectory JSON file ({exc})") from None
+        if not isinstance(doc, dict) or not all(k in doc for k in ("s", "sdot", "sddot")):
+            raise TrajectoryFileError(f"{name}: needs the keys s, sdot, sddot")
+        try:
+            trajectory = cls(doc["s"], doc["sdot"], doc["sddot"], str(doc.get("method", "")), str(doc.get("path", "")),
+                             meta=dict(doc.get("meta", {})))
+        except (TypeError, ValueError) as exc:
+            raise TrajectoryFileError(f"{name}: {exc}") from None
+        except TrajectoryError as exc:
+            raise TrajectoryFileError(f"{name}: {exc}") from None
+        return trajectory
+
+
+class HermiteCurve:
+    """A phase-plane curve through samples (s, w = ṡ², u = s̈), interpolated like a trajectory.
+
+    Samples are ordered by ``order`` (the phase plane's node order); two samples with the same s are
+    the left and right limits of a jump of s̈, so evaluation takes a ``side`` there.
+    """
+
+    def __init__(self, s: np.ndarray, w: np.ndarray, u: np.ndarray, order: Optional[np.ndarray] = None,
+                 name: str = "") -> None:
+        keys = np.asarray(s, dtype=float) if order is None or len(order) != len(s) else np.asarray(order)
+        idx = np.argsort(keys, kind="stable")
+        self.s, self.w, self.u = np.asarray(s, float)[idx], np.asarray(w, float)[idx], np.asarray(u, float)[idx]
+        self.name = name
+
+    def __repr__(self) -> str:
+        return f"HermiteCurve({self.name!r}, s=[{self.s[0]:.4g}, {self.s[-1]:.4g}])"
+
+    def covers(self, s: float) -> bool:
+        return self.s[0] - 1e-12 <= s <= self.s[-1] + 1e-12
+
+    def jumps(self) -> np.ndarray:
+        """s values where the curve's s̈ jumps (repeated samples)."""
+        return self.s[1:][np.diff(self.s) == 0]
+
+    def __call__(self, s: float, side: int = 0) -> tuple[float, float]:
+        n = self.s.size
+        if n == 1:
+            return float(self.w[0]), float(self.u[0])
+        if side < 0:
+            k = int(np.searchsorted(self.s, s, side="left")) - 1
+            k = min(max(k, 0), n - 2)
+        else:
+            k = int(np.searchsorted(self.s, s, side="right")) - 1
+            k = min(max(k, 0), n - 2)
+            while k < n - 2 and self.s[k + 1] == self.s[k]:
+                k += 1
+        while k > 0 and self.s[k + 1] == self.s[k]:
+            k -= 1
+        if self.s[k + 1] == self.s[k]:
+            return float(self.w[k]), float(self.u[k])
+        w, u = hermite_w(self.s[k], self.s[k + 1], self.w[k], self.w[k + 1], self.u[k], self.u[k + 1], np.array([s]))
+        return float(w[0]), float(u[0])
+
+
+def from_samples(s: np.ndarray, w: np.ndarray, u: np.ndarray, method: str, path_name: str,
+                 meta: Optional[dict] = None) -> PhaseTrajectory:
+    """Trajectory from node values of ṡ² (clipped at 0) and s̈."""
+    return PhaseTrajectory(np.asarray(s), np.sqrt(np.maximum(np.asarray(w, dtype=float), 0.0)), np.asarray(u),
+                           method, path_name, meta=meta or {})

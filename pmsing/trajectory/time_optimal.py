@@ -1,0 +1,158 @@
+"""Time-optimal trajectories: the lowest of the upper boundary curves (thesis 2.2.4, beyond 2.3).
+
+The fastest admissible trajectory from (s0, 0) to (sf, 0) runs along the upper boundary: at each s
+the lowest of the upper boundary curves (a)–(d) — forward maximum-acceleration curves from the
+start and from switching points, backward minimum-acceleration curves from the end and from
+switching points. It is bang-bang: where the lowest curve changes, s̈ jumps (a repeated node).
+
+Feasibility between grid points: the curves follow the extremal s̈ at every node and are stored
+with it, so the trajectory's Hermite interpolation of ṡ² (slopes 2 s̈) matches them to third order;
+singular positions are nodes, refined around (``SINGULAR_REFINEMENT``) where the single admissible
+s̈ changes fastest. A small ``interpolation_margin`` (a fraction of each actuator's range, reserved
+while planning) absorbs what remains, so that ``pmsing check`` finds the trajectory feasible
+between nodes as well. ``margin`` reserves a larger fraction for feedback (Examples 17, 18).
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..analysis.verdict import verify_dynamics
+from ..model import ClosedChainRobot
+from ..path.base import Path
+from ..path_dynamics import PathDynamics
+from .exceptions import TrajectoryError
+from .profile import HermiteCurve, PhaseTrajectory, from_samples
+
+#: Fraction of each actuator's range kept in reserve against interpolation error between nodes.
+INTERPOLATION_MARGIN = 0.002
+#: Extra nodes on each side of a singular position (spacing grid/10 over ±5 grid steps).
+SINGULAR_REFINEMENT = 50
+
+
+def reserved_dynamics(robot: ClosedChainRobot, path: Path, margin: float) -> PathDynamics:
+    """Path dynamics whose force limits keep ``margin`` of each actuator's range in reserve."""
+    if not 0.0 <= margin < 1.0:
+        raise TrajectoryError(f"margin {margin} must be in [0, 1)")
+    dynamics = PathDynamics(robot, path)
+    half = 0.5 * margin * (dynamics.tau_max - dynamics.tau_min)
+    dynamics.tau_min = dynamics.tau_min + half
+    dynamics.tau_max = dynamics.tau_max - half
+    return dynamics
+
+
+#: The UVC rider runs this fraction below the UVC (w = ṡ²).
+UVC_RIDER_OFFSET = 1e-6
+
+
+def uvc_rider(plane) -> HermiteCurve:
+    """A curve just below the UVC with s̈ = W′/2 (clipped into the feasible interval).
+
+    Where no upper boundary curve bounds the trajectory (a forward curve reached the UVC in a region
+    where trajectories just below it are pushed up again, before the next backward curve leaves it),
+    the fastest trajectory slides along the UVC; this curve represents that arc.
+    """
+    from ..analysis.switching_points import _node_slopes
+
+    W = plane.w_max * (1.0 - UVC_RIDER_OFFSET)
+    slope = _node_slopes(plane, plane.w_max)
+    keep = plane.admissible & ~plane.capped() & np.isfinite(slope)
+    u = np.zeros(plane.s.size)
+    for k in np.flatnonzero(keep):
+        lo, hi = plane.sddot(k, W[k])
+        u[k] = np.clip(0.5 * slope[k], lo, hi) if not np.isnan(lo) else 0.5 * slope[k]
+    order = np.arange(plane.s.size, dtype=float)
+    return HermiteCurve(plane.s[keep], W[keep], u[keep], order[keep], "UVC arc")
+
+
+def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, breakpoints=(),
+                    fallback: Optional[HermiteCurve] = None) -> tuple[list, list, list]:
+    """Nodes (s, w, u) of the pointwise lowest curve, with repeated nodes where s̈ jumps.
+
+    s̈ jumps where the lowest curve changes (located by bisection between sample points) and at the
+    path's breakpoints (left and right limits). Where no curve covers s, ``fallback`` (the UVC arc)
+    is used.
+    """
+    if fallback is not None:
+        curves = list(curves) + [fallback]
+    n_regular = len(curves) - (fallback is not None)
+    points = np.unique(np.concatenate([c.s for c in curves[:n_regular]] + [np.asarray(breakpoints, float)]))
+    points = points[(points >= s_start - 1e-12) & (points <= s_end + 1e-12)]
+    jumps = set(float(b) for b in breakpoints)
+
+    def lowest(s: float, side: int) -> tuple[int, float, float]:
+        best = (-1, np.inf, 0.0)
+        for i, c in enumerate(curves[:n_regular]):
+            if c.covers(s):
+                w, u = c(s, side)
+                if w < best[1] - 1e-12 * (1 + abs(w)):
+                    best = (i, w, u)
+        if best[0] < 0 and fallback is not None and fallback.covers(s):
+            w, u = fallback(s, side)
+            best = (n_regular, w, u)
+        if best[0] < 0:
+            raise TrajectoryError(f"no boundary curve bounds the trajectory at s = {s:.6g}")
+        return best
+
+    out_s: list[float] = []
+    out_w: list[float] = []
+    out_u: list[float] = []
+
+    def emit(s: float, w: float, u: float) -> None:
+        out_s.append(float(s)), out_w.append(float(w)), out_u.append(float(u))
+
+    if fallback is not None:
+        # Nodes of the UVC arc inside gaps between regular curves.
+        gap_points = [x for x in fallback.s if not any(c.covers(x) for c in curves[:n_regular])]
+        points = np.unique(np.concatenate([points, np.asarray(gap_points, float)]))
+    previous = lowest(points[0], +1)
+    emit(points[0], previous[1], previous[2])
+    for p in points[1:]:
+        left = lowest(p, -1)
+        if left[0] != previous[0]:
+            a, b = curves[previous[0]], curves[left[0]]
+            lo, hi = out_s[-1], p
+            if a.covers(hi) and b.covers(lo):
+                for _ in range(60):  # bisection on w_a − w_b (≤ 0 at lo, > 0 at hi)
+                    mid = 0.5 * (lo + hi)
+                    if a(mid)[0] <= b(mid)[0]:
+                        lo = mid
+                    else:
+                        hi = mid
+                s_x = 0.5 * (lo + hi)
+            else:
+                s_x = lo if b.covers(lo) else hi
+            if s_x > out_s[-1]:
+                w_a = a(s_x, -1)
+                emit(s_x, w_a[0], w_a[1])
+            w_b = b(s_x, +1)
+            if s_x < p:
+                emit(s_x, w_b[0], w_b[1])
+        emit(p, left[1], left[2])
+        right = lowest(p, +1)
+        if float(p) in jumps or right[0] != left[0] or right[2] != left[2]:
+            if p < points[-1]:
+                emit(p, right[1], right[2])
+        previous = right
+    return out_s, out_w, out_u
+
+
+def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 1000, margin: float = 0.0,
+                      interpolation_margin: float = INTERPOLATION_MARGIN,
+                      progress: Optional[Callable[[int, int], None]] = None) -> PhaseTrajectory:
+    """The fastest trajectory the boundary curves allow, with ``margin`` of the range in reserve."""
+    dynamics = reserved_dynamics(robot, path, margin + interpolation_margin)
+    result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT)
+    if not result.trackable:
+        raise TrajectoryError(f"{path.name} is not trackable with margin {margin:g}: {result.reason}")
+    curves = [HermiteCurve(c.s, c.sdot**2, c.sddot, c.order, c.type) for c in result.boundary_curves
+              if c.type.startswith("upper") and c.s.size >= 2]
+    s, w, u = lowest_envelope(curves, path.s_start, path.s_end, path.breakpoints, uvc_rider(result.plane))
+    if s[0] > path.s_start + 1e-9 or s[-1] < path.s_end - 1e-9:
+        raise TrajectoryError("the upper boundary curves do not span the path")
+    w[0], w[-1] = 0.0, 0.0
+    meta = {"margin": margin, "interpolation_margin": interpolation_margin, "grid_points": grid_points,
+            "singular_s": result.singular_s}
+    return from_samples(np.array(s), np.array(w), np.array(u), "time-optimal", path.name, meta)
