@@ -51,8 +51,28 @@ class BoundaryCurve:
         return float(self.s[0]), float(self.sdot[0])
 
 
-def _pick(interval: tuple[float, float], extreme: str) -> float:
-    return interval[1] if extreme == "max" else interval[0]
+def _pick(interval: tuple[float, float], extreme) -> float:
+    """The extremal s̈ ("max"/"min") or, for a number η ∈ [0, 1], η (s̈_max − s̈_min) + s̈_min (2.26)."""
+    if extreme == "max":
+        return interval[1]
+    if extreme == "min":
+        return interval[0]
+    return interval[0] + float(extreme) * (interval[1] - interval[0])
+
+
+def integrate_eta_curve(plane: PhasePlane, kind: str, direction: int, eta: float, s0: float, w0: float
+                        ) -> BoundaryCurve:
+    """A curve with s̈ = η (s̈_max − s̈_min) + s̈_min from (s0, w0) (thesis 2.26), stopped like the others."""
+    s_nodes = plane.s
+    if not s_nodes[0] - 1e-12 <= s0 <= s_nodes[-1] + 1e-12:
+        raise ValueError(f"start s = {s0} is outside the path")
+    exact = np.flatnonzero(np.abs(s_nodes - s0) <= 1e-12)
+    if exact.size:
+        node = int(exact[-1] if direction > 0 else exact[0])
+        return integrate_curve(plane, kind, direction, eta, node, w0, grace=True)
+    right = int(np.searchsorted(s_nodes, s0))
+    node = right if direction > 0 else right - 1
+    return integrate_curve(plane, kind, direction, eta, node, w0, prepend=(s0, w0), grace=True)
 
 
 def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, start_node: int, w0: float,

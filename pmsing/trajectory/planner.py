@@ -1,0 +1,58 @@
+"""One entry point for the planners (used by the CLI)."""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Callable, Optional
+
+from ..analysis.phase_plane import build_phase_plane
+from ..model import ClosedChainRobot
+from ..path.base import Path
+from .exceptions import TrajectoryError, TrajectoryFileError
+from .profile import PhaseTrajectory
+from .segments import TABLE_2_2, integrate_segments, link_segments, parse_segments
+from .time_optimal import INTERPOLATION_MARGIN, plan_time_optimal, reserved_dynamics
+from .trapezoid import plan_trapezoid
+
+METHODS = ("time-optimal", "eta", "trapezoid")
+
+
+def read_segments(filename: str | os.PathLike[str]) -> list:
+    """A JSON file: a list of [direction, s, sdot, eta_percent] rows."""
+    try:
+        with open(filename, encoding="utf-8") as stream:
+            rows = json.load(stream)
+    except FileNotFoundError:
+        raise TrajectoryFileError(f"{filename}: no such segments file") from None
+    except (OSError, json.JSONDecodeError) as exc:
+        raise TrajectoryFileError(f"{filename}: not a JSON list of segments ({exc})") from None
+    return parse_segments(rows)
+
+
+def plan(robot: ClosedChainRobot, path: Path, method: str, margin: float = 0.0, grid_points: int = 1000,
+         segments_file: Optional[str] = None, sdot_peak: Optional[float] = None, ramp: Optional[float] = None,
+         progress: Optional[Callable[[int, int], None]] = None) -> PhaseTrajectory:
+    """Plan a trajectory by ``method`` (time-optimal, eta, trapezoid)."""
+    if method == "time-optimal":
+        return plan_time_optimal(robot, path, grid_points, margin, progress=progress)
+    if method == "trapezoid":
+        kwargs = {k: v for k, v in (("sdot_peak", sdot_peak), ("ramp", ramp)) if v is not None}
+        return plan_trapezoid(path, **kwargs)
+    if method == "eta":
+        if segments_file is not None:
+            segments = read_segments(segments_file)
+        elif path.name.startswith("thesis:") and int(path.name.split(":")[1]) in TABLE_2_2:
+            segments = parse_segments(TABLE_2_2[int(path.name.split(":")[1])])
+        else:
+            raise TrajectoryError(f"{path.name}: no η-segments known; give --segments FILE")
+        dynamics = reserved_dynamics(robot, path, margin)
+        plane = build_phase_plane(dynamics, grid_points, progress=progress)
+        trajectory = link_segments(integrate_segments(plane, segments), path.s_start, path.s_end, path.name)
+        trajectory.meta.update({"margin": margin, "segments": [[g.direction, g.s, g.sdot, 100 * g.eta]
+                                                              for g in segments]})
+        return trajectory
+    raise TrajectoryError(f"unknown method {method!r}: one of {', '.join(METHODS)}")
+
+
+__all__ = ["INTERPOLATION_MARGIN", "METHODS", "plan", "read_segments"]
