@@ -122,13 +122,21 @@ class PhaseTrajectory:
         if self.s[k + 1] == self.s[k]:
             return float(self.s[k]), float(self.sdot[k]), float(self.sddot[k])
         lo, hi = self.s[k], self.s[k + 1]
+        # Safeguarded Newton on t(s) − time (dt/ds = 1/ṡ), bisection when a step leaves the bracket.
+        s = lo + (hi - lo) * (time - self.t[k]) / max(self.t[k + 1] - self.t[k], 1e-300)
         for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            if self._time_to(k, mid) < time:
-                lo = mid
+            residual = self._time_to(k, s) - time
+            if abs(residual) <= 1e-12 * (1.0 + abs(time)):
+                break
+            if residual < 0:
+                lo = s
             else:
-                hi = mid
-        s = 0.5 * (lo + hi)
+                hi = s
+            w, _ = self.interval_samples(k, np.array([s]))
+            step = residual * np.sqrt(w[0]) if w[0] > 0 else np.inf
+            s = s - step if lo < s - step < hi else 0.5 * (lo + hi)
+            if hi - lo <= 1e-14 * (1.0 + abs(hi)):
+                break
         w, u = self.interval_samples(k, np.array([s]))
         return float(s), float(np.sqrt(w[0])), float(u[0])
 

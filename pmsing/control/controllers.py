@@ -1,0 +1,126 @@
+"""The thesis's two controllers, on the measured task state (x, ẋ), at a fixed control rate.
+
+Conventional (2.29, 2.30), with the timed reference r(t) = r(s(t)):
+
+    ẍ_c = r̈ − K_p (x − r) − K_v (ẋ − ṙ) − K_i ∫(x − r) dt,      τ = J#(x) (M(x) ẍ_c + b(x, ẋ)).
+
+Modified (Dahl and Nielsen; 3.1–3.7): s and ṡ are controller states, the reference is ṡ_r(s) of
+a planned trajectory with s̈_r(s) = ṡ_r′(s) ṡ_r(s) (3.2), and
+
+    ẍ_c = −K_p (x − r(s)) − K_v (ẋ − r′(s) ṡ) − K_i ∫(x − r(s)) dt                    (3.3)
+    s̈_c = s̈_r(s) + (α/2)(ṡ_r(s)² − ṡ²)                                               (3.4)
+    a_c = M r′,  b_c = M (r″ ṡ² + ẍ_c) + b;  s̈_c clipped into [s̈_min, s̈_max]          (3.6)
+    τ_c = J# (M (r′ s̈_c + ẍ_c + r″ ṡ²) + b)                                             (3.7)
+
+with M, b, J of the controller's (nominal) model at the measured state. When no s̈ is feasible, ẍ_c
+and s̈_c stay unclipped and the actuators saturate (thesis 3.1). J# drops singular values below
+``CONTROL_SIGMA_TOLERANCE`` times the largest (2.15, 2.16). The bounds of (3.6) come from pmsing's
+exact canonical form, which equals Algorithm I's result for square J (see the tests) and also
+handles singular J.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..feasibility.canonical import rows_at, sddot_interval
+from ..feasibility.extremal_accelerations import pseudo_inverse
+from ..model import ClosedChainRobot
+from ..path.base import Path
+from ..trajectory.profile import HermiteCurve, PhaseTrajectory
+
+#: Relative σ_tol of the controllers' pseudo-inverse J# (2.15, 2.16).
+CONTROL_SIGMA_TOLERANCE = 1e-6
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerGains:
+    """Diagonal gains (thesis ch. 3): K_p = 10000, K_v = 200, K_i = 40, α = 40."""
+
+    kp: float = 10000.0
+    kv: float = 200.0
+    ki: float = 40.0
+    alpha: float = 40.0
+
+
+def _pinv(J: np.ndarray) -> np.ndarray:
+    sv = np.linalg.svd(J, compute_uv=False)
+    return pseudo_inverse(J, CONTROL_SIGMA_TOLERANCE * sv[0])
+
+
+class _Controller:
+    def __init__(self, robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory,
+                 gains: ControllerGains = ControllerGains()) -> None:
+        self.robot, self.path, self.trajectory, self.gains = robot, path, trajectory, gains
+        self.integral = np.zeros(robot.dim)
+        self.saturated_requests = 0
+
+    def _error(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
+        return -self.robot.task.difference(x, r)  # x ⊖ r
+
+    def _side(self, s: float) -> int:
+        return 1
+
+
+class ConventionalController(_Controller):
+    """Computed torque on the timed reference r(t) (2.29, 2.30)."""
+
+    name = "conventional"
+
+    def reference(self, t: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+        s, sdot, sddot = self.trajectory.state_at_time(t)
+        path = self.path
+        r, r1, r2 = path.position(s), path.first(s), path.second(s)
+        return s, r, r1 * sdot, r1 * sddot + r2 * sdot * sdot
+
+    def command(self, t: float, x: np.ndarray, xdot: np.ndarray, dt: float) -> tuple[np.ndarray, float, np.ndarray]:
+        """(τ, s of the reference, reference position)."""
+        g = self.gains
+        s, r, rdot, rddot = self.reference(t)
+        e = self._error(x, r)
+        self.integral += e * dt
+        xddot_c = rddot - g.kp * e - g.kv * (xdot - rdot) - g.ki * self.integral
+        state = self.robot.dynamics(x, xdot)
+        tau = _pinv(state.J) @ (state.M @ xddot_c + state.b)
+        return tau, s, r
+
+
+class ModifiedController(_Controller):
+    """Path-velocity control with online time scaling (3.1–3.7)."""
+
+    name = "modified"
+
+    def __init__(self, robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory,
+                 gains: ControllerGains = ControllerGains()) -> None:
+        super().__init__(robot, path, trajectory, gains)
+        self.s = float(trajectory.s[0])
+        self.sdot = float(trajectory.sdot[0])
+        self._reference = HermiteCurve(trajectory.s, trajectory.sdot**2, trajectory.sddot,
+                                       np.arange(trajectory.s.size, dtype=float), "reference")
+        self.infeasible_steps = 0
+
+    def command(self, t: float, x: np.ndarray, xdot: np.ndarray, dt: float) -> tuple[np.ndarray, float, np.ndarray]:
+        g, path = self.gains, self.path
+        s = min(max(self.s, path.s_start), path.s_end)
+        r, r1, r2 = path.position(s), path.first(s), path.second(s)
+        e = self._error(x, r)
+        self.integral += e * dt
+        xddot_c = -g.kp * e - g.kv * (xdot - r1 * self.sdot) - g.ki * self.integral  # (3.3)
+        w_r, sddot_r = self._reference(s, +1)  # ṡ_r², s̈_r (3.2)
+        sddot_c = sddot_r + 0.5 * g.alpha * (w_r - self.sdot**2)  # (3.4)
+        state = self.robot.dynamics(x, xdot)
+        a_c = state.M @ r1
+        b_c = state.M @ (r2 * self.sdot**2 + xddot_c) + state.b
+        rows = rows_at(a_c, np.zeros_like(a_c), b_c, state.J, self.robot.force_min, self.robot.force_max)
+        lo, hi = sddot_interval(rows.P, rows.q, 0.0)
+        if np.isnan(lo):
+            self.infeasible_steps += 1  # keep s̈_c unclipped: the actuators saturate
+        else:
+            sddot_c = min(max(sddot_c, lo), hi)  # (3.6)
+        tau = _pinv(state.J) @ (state.M @ (r1 * sddot_c + xddot_c + r2 * self.sdot**2) + state.b)  # (3.7)
+        # Controller states: semi-implicit Euler at the control rate; ṡ ≥ 0 (the path is not reversed).
+        self.sdot = max(self.sdot + sddot_c * dt, 0.0)
+        self.s = self.s + self.sdot * dt
+        return tau, s, r

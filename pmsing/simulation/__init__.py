@@ -1,0 +1,5 @@
+"""Simulation of the real closed chain: Pinocchio's constrained forward dynamics on the full tree."""
+
+from .plant import ClosedChainPlant, PlantParameters
+
+__all__ = ["ClosedChainPlant", "PlantParameters"]

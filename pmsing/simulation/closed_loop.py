@@ -1,0 +1,114 @@
+"""Closed-loop runs: a controller on the plant at a fixed control rate, with the tracking record."""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..control import ControllerGains, ConventionalController, ModifiedController
+from ..model import ClosedChainRobot
+from ..path.base import Path
+from ..trajectory.profile import PhaseTrajectory
+from .plant import ClosedChainPlant, PlantParameters
+
+#: Control rate (Hz).
+CONTROL_RATE = 1000.0
+#: A run is abandoned as lost when ‖x − r‖ exceeds this (m or rad-weighted).
+LOST_DEVIATION = 0.01
+#: An actuator within this fraction of its range from a limit counts as saturated.
+SATURATION_BAND = 1e-6
+#: The end counts as reached when the final deviation is below this (m).
+END_TOLERANCE = 0.005
+#: The modified controller has reached the end when s is this close to sf (fraction of the path).
+END_S_TOLERANCE = 1e-3
+#: Extra time allowed beyond the trajectory's duration (factor, plus seconds).
+TIME_ALLOWANCE = (3.0, 1.0)
+
+
+@dataclasses.dataclass
+class SimulationResult:
+    """What a closed-loop run did."""
+
+    controller: str
+    reached_end: bool
+    final_s: float
+    max_deviation: float
+    rms_deviation: float
+    saturated_fraction: float
+    elapsed_s: float
+    simulated_s: float
+    max_closure_drift: float
+    reason: str
+    time: np.ndarray
+    s: np.ndarray
+    x: np.ndarray
+    reference: np.ndarray
+    tau: np.ndarray
+
+    def __repr__(self) -> str:
+        return (f"SimulationResult({self.controller}, reached_end={self.reached_end}, final_s={self.final_s:.4g}, "
+                f"max_deviation={self.max_deviation * 1e3:.3g} mm, saturated={self.saturated_fraction:.1%})")
+
+    def as_dict(self) -> dict:
+        return {"controller": self.controller, "reached_end": self.reached_end, "final_s": self.final_s,
+                "max_deviation": self.max_deviation, "rms_deviation": self.rms_deviation,
+                "saturated_fraction": self.saturated_fraction, "elapsed_s": self.elapsed_s,
+                "simulated_s": self.simulated_s, "max_closure_drift": self.max_closure_drift, "reason": self.reason}
+
+
+def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
+             plant_parameters: PlantParameters = PlantParameters(), gains: ControllerGains = ControllerGains(),
+             progress: Optional[Callable[[int, int], None]] = None) -> SimulationResult:
+    """Track ``trajectory`` along ``path`` with ``controller`` on the plant; record the run."""
+    start = time.perf_counter()
+    nominal = robot.copy()  # the controller's model, with its own warm starts
+    plant = ClosedChainPlant(robot.copy(), plant_parameters)
+    x0 = path.position(path.s_start)
+    plant.reset(x0, path.first(path.s_start) * trajectory.sdot[0])
+    ctrl = (ModifiedController if controller == "modified" else ConventionalController)(nominal, path, trajectory, gains)
+    dt = 1.0 / CONTROL_RATE
+    t_max = TIME_ALLOWANCE[0] * trajectory.duration + TIME_ALLOWANCE[1]
+    steps = int(np.ceil(t_max / dt))
+    times, s_log, x_log, r_log, tau_log, dev, saturated = [], [], [], [], [], [], 0
+    limit_band = SATURATION_BAND * (robot.force_max - robot.force_min)
+    reason = "time limit reached before the end of the path"
+    t = 0.0
+    done = False
+    for k in range(steps):
+        x, xdot = plant.measure()
+        tau, s_ref, r = ctrl.command(t, x, xdot, dt)
+        applied = plant.step(tau, dt)
+        at_limit = np.minimum(np.abs(applied - robot.force_min), np.abs(applied - robot.force_max)) <= limit_band
+        if np.any(np.abs(applied - tau) > 1e-9 * (1 + np.abs(tau))) or np.any(at_limit):
+            saturated += 1
+        deviation = float(np.linalg.norm(robot.task.difference(r, x)))
+        times.append(t), s_log.append(s_ref), x_log.append(x), r_log.append(r), tau_log.append(applied)
+        dev.append(deviation)
+        t += dt
+        if progress is not None and k % 100 == 0:
+            progress(k, steps)
+        if not np.isfinite(deviation) or deviation > LOST_DEVIATION:
+            reason = f"lost the path at s = {s_ref:.4g} (deviation {deviation * 1e3:.3g} mm)"
+            break
+        finished = (ctrl.s >= path.s_end - END_S_TOLERANCE * (path.s_end - path.s_start)) if controller == "modified" \
+            else (t >= trajectory.duration)
+        if finished:
+            done = True
+            break
+    x_end, _ = plant.measure()
+    final_error = float(np.linalg.norm(robot.task.difference(path.position(path.s_end), x_end)))
+    reached = done and final_error <= END_TOLERANCE and max(dev) <= LOST_DEVIATION
+    if done:
+        reason = "reached the end" if reached else f"ended {final_error * 1e3:.3g} mm from the path's end"
+    if progress is not None:
+        progress(steps, steps)
+    deviations = np.array(dev)
+    return SimulationResult(
+        controller=controller, reached_end=bool(reached), final_s=float(s_log[-1]),
+        max_deviation=float(deviations.max()), rms_deviation=float(np.sqrt(np.mean(deviations**2))),
+        saturated_fraction=saturated / len(dev), elapsed_s=time.perf_counter() - start, simulated_s=t,
+        max_closure_drift=plant.max_closure_drift, reason=reason, time=np.array(times), s=np.array(s_log),
+        x=np.array(x_log), reference=np.array(r_log), tau=np.array(tau_log))
