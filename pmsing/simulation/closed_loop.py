@@ -1,4 +1,8 @@
-"""Closed-loop runs: a controller on the plant at a fixed control rate, with the tracking record."""
+"""Closed-loop runs: a controller on the plant at a fixed control rate, with the tracking record.
+
+Deviation ‖x − r‖ is the position error (m) of the task frame; for SE(3) tasks the orientation error
+(rad) is reported separately as ``max_rotation_deviation``.
+"""
 
 from __future__ import annotations
 
@@ -42,6 +46,7 @@ class SimulationResult:
     simulated_s: float
     max_closure_drift: float
     reason: str
+    max_rotation_deviation: float
     time: np.ndarray
     s: np.ndarray
     x: np.ndarray
@@ -56,7 +61,8 @@ class SimulationResult:
         return {"controller": self.controller, "reached_end": self.reached_end, "final_s": self.final_s,
                 "max_deviation": self.max_deviation, "rms_deviation": self.rms_deviation,
                 "saturated_fraction": self.saturated_fraction, "elapsed_s": self.elapsed_s,
-                "simulated_s": self.simulated_s, "max_closure_drift": self.max_closure_drift, "reason": self.reason}
+                "simulated_s": self.simulated_s, "max_closure_drift": self.max_closure_drift, "reason": self.reason,
+                "max_rotation_deviation": self.max_rotation_deviation}
 
 
 def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
@@ -74,6 +80,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
     steps = int(np.ceil(t_max / dt))
     times, s_log, x_log, r_log, tau_log, dev, saturated = [], [], [], [], [], [], 0
     limit_band = SATURATION_BAND * (robot.force_max - robot.force_min)
+    max_rotation = 0.0
     reason = "time limit reached before the end of the path"
     t = 0.0
     done = False
@@ -84,7 +91,11 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         at_limit = np.minimum(np.abs(applied - robot.force_min), np.abs(applied - robot.force_max)) <= limit_band
         if np.any(np.abs(applied - tau) > 1e-9 * (1 + np.abs(tau))) or np.any(at_limit):
             saturated += 1
-        deviation = float(np.linalg.norm(robot.task.difference(r, x)))
+        error = robot.task.difference(r, x)
+        deviation = float(np.linalg.norm(error[:3])) if robot.task.dim == 6 and robot.task.coordinate_size == 7 \
+            else float(np.linalg.norm(error))
+        if robot.task.coordinate_size == 7:
+            max_rotation = max(max_rotation, float(np.linalg.norm(error[3:])))
         times.append(t), s_log.append(s_ref), x_log.append(x), r_log.append(r), tau_log.append(applied)
         dev.append(deviation)
         t += dt
@@ -99,7 +110,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
             done = True
             break
     x_end, _ = plant.measure()
-    final_error = float(np.linalg.norm(robot.task.difference(path.position(path.s_end), x_end)))
+    final_error = float(np.linalg.norm(robot.task.difference(path.position(path.s_end), x_end)[:3]))
     reached = done and final_error <= END_TOLERANCE and max(dev) <= LOST_DEVIATION
     if done:
         reason = "reached the end" if reached else f"ended {final_error * 1e3:.3g} mm from the path's end"
@@ -110,5 +121,6 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         controller=controller, reached_end=bool(reached), final_s=float(s_log[-1]),
         max_deviation=float(deviations.max()), rms_deviation=float(np.sqrt(np.mean(deviations**2))),
         saturated_fraction=saturated / len(dev), elapsed_s=time.perf_counter() - start, simulated_s=t,
-        max_closure_drift=plant.max_closure_drift, reason=reason, time=np.array(times), s=np.array(s_log),
+        max_closure_drift=plant.max_closure_drift, reason=reason, max_rotation_deviation=max_rotation,
+        time=np.array(times), s=np.array(s_log),
         x=np.array(x_log), reference=np.array(r_log), tau=np.array(tau_log))

@@ -1,0 +1,55 @@
+"""``pmsing simulate``: track a planned trajectory on the simulated closed chain."""
+
+from __future__ import annotations
+
+import argparse
+
+from ..path import load_path
+from ..simulation import PlantParameters
+from ..simulation.closed_loop import simulate
+from ..trajectory import PhaseTrajectory
+from .arguments import parse_numbers, print_json, resolve_robot
+from .progress import progress_bar
+
+HELP = "simulate tracking of a trajectory on the real closed chain (constrained dynamics, model errors)"
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    p = subparsers.add_parser("simulate", help=HELP, description=HELP + ".",
+                              formatter_class=argparse.RawDescriptionHelpFormatter, epilog="""examples:
+  pmsing simulate robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json --controller modified \\
+      --mass-scale 1.1 --damping 1,3 --json""")
+    p.add_argument("robot", metavar="ROBOT")
+    p.add_argument("--open-chain", action="store_true")
+    p.add_argument("--path", required=True, metavar="SPEC")
+    p.add_argument("--trajectory", required=True, metavar="TRAJ.json")
+    p.add_argument("--controller", required=True, choices=("modified", "conventional"))
+    p.add_argument("--mass-scale", type=float, default=1.0, metavar="K", help="plant masses and inertias ×K")
+    p.add_argument("--damping", metavar="REV,PRISM",
+                   help="viscous damping at every revolute (N·m·s/rad) and prismatic (N·s/m) joint")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    if not args.mass_scale > 0:
+        raise argparse.ArgumentTypeError("--mass-scale must be positive")
+    damping = (None, None)
+    if args.damping is not None:
+        values = parse_numbers(args.damping, "--damping")
+        if values.size != 2 or values.min() < 0:
+            raise argparse.ArgumentTypeError("--damping takes two non-negative numbers REV,PRISM")
+        damping = (float(values[0]), float(values[1]))
+    robot = resolve_robot(args.robot, args.open_chain)
+    path = load_path(args.path)
+    trajectory = PhaseTrajectory.load(args.trajectory)
+    result = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *damping),
+                      progress=progress_bar("simulating"))
+    if args.json:
+        print_json(result.as_dict())
+    else:
+        print(f"{args.controller} controller on {path.name}: {result.reason}; max deviation "
+              f"{result.max_deviation * 1e3:.3g} mm, RMS {result.rms_deviation * 1e3:.3g} mm, saturated "
+              f"{result.saturated_fraction:.1%} of the time, final s = {result.final_s:.4g} "
+              f"({result.elapsed_s:.1f} s wall for {result.simulated_s:.2f} s simulated)")
+    return 0

@@ -1,0 +1,134 @@
+#!/usr/bin/env python3
+"""Reproduce the thesis's tracking experiments (ch. 3, Examples 15–18) and the Stewart singular path.
+
+Writes docs/experiments.md: one row per run — path, trajectory, controller, plant error, whether the
+end was reached, max and RMS path deviation, fraction of time saturated — and, per thesis outcome,
+whether pmsing reproduces it (with the reason where it does not).
+
+    python scripts/run_experiments.py [--out docs/experiments.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+import time
+
+from pmsing.model import load_robot
+from pmsing.path import load_path
+from pmsing.simulation import PlantParameters
+from pmsing.simulation.closed_loop import simulate
+from pmsing.trajectory import plan
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+EXACT = PlantParameters(1.0, 0.0, 0.0)
+EX16 = PlantParameters(1.10, 1.0, 3.0)
+EX17 = PlantParameters(1.15, 3.0, 6.0)
+EX18 = PlantParameters(1.20, 3.0, 6.0)
+TRACKED_MM = 2.0  # "tracks the path": reaches the end with max deviation below this
+
+
+def run(label, robot, path_spec, method, controller, plant, margin=0.0, **kwargs):
+    path = load_path(path_spec)
+    trajectory = plan(robot, path, method, margin=margin, **kwargs)
+    result = simulate(robot, path, trajectory, controller, plant)
+    tracked = result.reached_end and result.max_deviation * 1e3 < TRACKED_MM
+    name = method if not margin else f"{method}, margin {margin:g}"
+    print(f"{label:8s} {path_spec:12s} {name:26s} {controller:12s} {result!r}", file=sys.stderr)
+    return {"label": label, "path": path.name, "trajectory": f"{name} ({trajectory.duration:.3f} s)",
+            "controller": controller, "plant": plant.describe(), "reached": result.reached_end,
+            "max_mm": result.max_deviation * 1e3, "rms_mm": result.rms_deviation * 1e3,
+            "saturated": result.saturated_fraction, "tracked": tracked, "reason": result.reason}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", default=str(ROOT / "docs" / "experiments.md"))
+    args = parser.parse_args()
+    start = time.perf_counter()
+    planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
+    stewart = load_robot(ROOT / "robots" / "stewart_platform.urdf")
+    rows, outcomes = [], []
+
+    def outcome(text, expected, got, reason=""):
+        outcomes.append((text, "reproduced" if expected == got else f"not reproduced — {reason}"))
+
+    # Example 15: exact model, conventional control; planned (η) trajectories vs trapezoids.
+    for n in (2, 3, 5):
+        r = run("Ex. 15", planar, f"thesis:{n}", "eta", "conventional", EXACT)
+        rows.append(r)
+        outcome(f"Ex. 15, path {n}: the planned trajectory stays on the path (conventional, exact model)", True,
+                r["tracked"], f"max deviation {r['max_mm']:.3g} mm")
+        t = run("Ex. 15", planar, f"thesis:{n}", "trapezoid", "conventional", EXACT, sdot_peak=10.0)
+        rows.append(t)
+        outcome(f"Ex. 15, path {n}: a trapezoidal profile deviates (conventional, exact model)", False, t["tracked"],
+                f"it tracked with {t['max_mm']:.3g} mm")
+    # Example 16: +10 %, damping 1 and 3; both controllers on the planned trajectories.
+    for n in (2, 3, 5):
+        for controller in ("modified", "conventional"):
+            r = run("Ex. 16", planar, f"thesis:{n}", "eta", controller, EX16)
+            rows.append(r)
+            expected = controller == "modified" or n == 3
+            outcome(f"Ex. 16, path {n}: {controller} {'tracks' if expected else 'fails'}", expected, r["tracked"],
+                    f"{'tracked' if r['tracked'] else 'failed'}: {r['reason']}, max {r['max_mm']:.3g} mm; pmsing's "
+                    "plant (constrained tree dynamics, joint damping) is not the thesis's simulator")
+    # Example 17: +15 %, damping 3 and 6, path 3, modified: the thesis's trajectory fails; a margin one.
+    r = run("Ex. 17", planar, "thesis:3", "eta", "modified", EX17)
+    rows.append(r)
+    outcome("Ex. 17, path 3: modified control fails on the thesis's trajectory (too slow, crosses the LVC)", False,
+            r["tracked"], f"it tracked ({r['max_mm']:.3g} mm)")
+    r = run("beyond", planar, "thesis:3", "time-optimal", "modified", EX17, margin=0.4)
+    rows.append(r)
+    outcome("Beyond the thesis, Ex. 17 plant, path 3: a margin-planned (40 %) time-optimal trajectory is tracked "
+            "by the modified controller within 2 mm", True, r["tracked"], f"max {r['max_mm']:.3g} mm")
+    # Example 18: +20 %, damping 3 and 6, path 2: a trajectory away from the boundary curves succeeds.
+    r = run("Ex. 18", planar, "thesis:2", "time-optimal", "modified", EX18, margin=0.25)
+    rows.append(r)
+    outcome("Ex. 18, path 2: trajectory 1 (kept away from the boundary curves) succeeds", True, r["tracked"],
+            f"max {r['max_mm']:.3g} mm")
+    r = run("Ex. 18", planar, "thesis:2", "eta", "modified", EX18)
+    rows.append(r)
+    outcome("Ex. 18, path 2: trajectory 2 (close to a lower boundary curve) stalls near s = -0.32", False,
+            r["tracked"], "Fig. 3.6's trajectory 2 is not given numerically; the Table 2.2 trajectory was "
+            f"used and {'was tracked' if r['tracked'] else 'failed: ' + r['reason']}")
+    # The Stewart platform through its singular pose.
+    spec = str(ROOT / "robots" / "paths" / "stewart_through_singularity.yaml")
+    r = run("Stewart", stewart, spec, "time-optimal", "modified", EX16, margin=0.5, grid_points=600)
+    r["path"] = "stewart_through_singularity"
+    rows.append(r)
+    outcome("Stewart platform: a planned trajectory through the singular pose is tracked by the modified "
+            "controller (end reached, < 2 mm)", True, r["tracked"], f"max {r['max_mm']:.3g} mm")
+    t = run("Stewart", stewart, spec, "trapezoid", "conventional", EX16, sdot_peak=4.0)
+    t["path"] = "stewart_through_singularity"
+    rows.append(t)
+    outcome("Stewart platform: a trapezoid with the conventional controller saturates and loses the path", False,
+            t["tracked"], f"it tracked ({t['max_mm']:.3g} mm)")
+
+    lines = [
+        "# Tracking experiments",
+        "",
+        "Written by `python scripts/run_experiments.py` — do not edit by hand. Plant: the full URDF tree with",
+        "its loop closures under Pinocchio's constrained forward dynamics, masses and inertias scaled, viscous",
+        "damping at every revolute and prismatic joint, actuator saturation; controllers at 1 kHz on the",
+        "nominal model with K_p = 10000, K_v = 200, K_i = 40, α = 40. 'Tracked' = end reached with max",
+        f"deviation < {TRACKED_MM:g} mm. Trajectories: `eta` = Table 2.2's segments as printed; `time-optimal`",
+        "with a margin = fraction of each actuator's range reserved for feedback; `trapezoid` = ṡ_peak 10 (planar)",
+        "or 4 (Stewart), ramps over 20 % of the path.",
+        "",
+        "| run | path | trajectory | controller | plant | end reached | max dev. (mm) | RMS dev. (mm) | saturated | tracked |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for r in rows:
+        lines.append(f"| {r['label']} | {r['path']} | {r['trajectory']} | {r['controller']} | {r['plant']} | "
+                     f"{'yes' if r['reached'] else 'no: ' + r['reason']} | {r['max_mm']:.3g} | {r['rms_mm']:.3g} | "
+                     f"{r['saturated']:.1%} | {'yes' if r['tracked'] else 'no'} |")
+    lines += ["", "## Thesis outcomes", "", "| outcome | pmsing |", "| --- | --- |"]
+    lines += [f"| {text} | {verdict} |" for text, verdict in outcomes]
+    lines += ["", f"Total wall time {time.perf_counter() - start:.0f} s.", ""]
+    pathlib.Path(args.out).write_text("\n".join(lines), encoding="utf-8")
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
