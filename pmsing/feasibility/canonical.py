@@ -129,6 +129,20 @@ def sddot_interval(P: np.ndarray, q: np.ndarray, w: float) -> tuple[float, float
     return float(lower), float(upper)
 
 
+def w_interval_at_u(P: np.ndarray, q: np.ndarray, u: float) -> tuple[float, float]:
+    """[w_min, w_max] of ṡ² for which the acceleration s̈ = u is feasible; (nan, nan) if none."""
+    beta, rhs = P[:, 1], q - P[:, 0] * u
+    up, down = beta > COEFFICIENT_TOLERANCE, beta < -COEFFICIENT_TOLERANCE
+    flat = ~(up | down)
+    if np.any(rhs[flat] < -FEASIBILITY_SLACK * (1.0 + abs(u))):
+        return np.nan, np.nan
+    w_max = np.min(rhs[up] / beta[up]) if up.any() else np.inf
+    w_min = np.max(rhs[down] / beta[down]) if down.any() else -np.inf
+    if w_min > w_max:
+        return np.nan, np.nan
+    return float(max(w_min, 0.0)), float(w_max)
+
+
 def w_interval(P: np.ndarray, q: np.ndarray, clamp: bool = True) -> tuple[float, float]:
     """[w_min, w_max] of the polygon (Fourier–Motzkin on u); (nan, nan) when it is empty.
 

@@ -56,13 +56,23 @@ def uvc_rider(plane) -> HermiteCurve:
     """
     from ..analysis.switching_points import _node_slopes
 
+    from ..feasibility.canonical import w_interval_at_u
+
     W = plane.w_max * (1.0 - UVC_RIDER_OFFSET)
     slope = _node_slopes(plane, plane.w_max)
     keep = plane.admissible & ~plane.capped() & np.isfinite(slope)
     u = np.zeros(plane.s.size)
     for k in np.flatnonzero(keep):
-        lo, hi = plane.sddot(k, W[k])
-        u[k] = np.clip(0.5 * slope[k], lo, hi) if not np.isnan(lo) else 0.5 * slope[k]
+        # Slide along the UVC with s̈ = W′/2, at the highest ṡ² where that s̈ is feasible (just below
+        # the UVC where the polygon's top is a sharp vertex).
+        target = 0.5 * slope[k]
+        lo_w, hi_w = w_interval_at_u(plane.rows[k].P, plane.rows[k].q, target)
+        if not np.isnan(hi_w) and hi_w >= 0.9 * W[k]:
+            W[k] = min(W[k], hi_w * (1.0 - UVC_RIDER_OFFSET))
+            u[k] = target
+        else:
+            lo, hi = plane.sddot(k, W[k])
+            u[k] = np.clip(target, lo, hi) if not np.isnan(lo) else target
     order = np.arange(plane.s.size, dtype=float)
     return HermiteCurve(plane.s[keep], W[keep], u[keep], order[keep], "UVC arc")
 
@@ -139,6 +149,46 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
     return out_s, out_w, out_u
 
 
+def _gaps(plane, curves) -> list[tuple[int, int]]:
+    """Runs of nodes (first, last) that no upper boundary curve covers."""
+    covered = np.zeros(len(plane), dtype=bool)
+    for c in curves:
+        covered |= (plane.s >= c.s.min() - 1e-12) & (plane.s <= c.s.max() + 1e-12)
+    runs, k = [], 0
+    while k < covered.size:
+        if not covered[k]:
+            j = k
+            while j + 1 < covered.size and not covered[j + 1]:
+                j += 1
+            runs.append((k, j))
+            k = j + 1
+        else:
+            k += 1
+    return runs
+
+
+def gap_curves(plane, curves) -> list:
+    """Extra boundary curves from the UVC at the ends of uncovered stretches.
+
+    A forward curve that reached the UVC and the next backward curve may leave a stretch of the UVC
+    between them. If trajectories cannot slide along it there, the fastest trajectory leaves the UVC
+    earlier: a backward minimum-acceleration curve from the UVC at the stretch's right end (a (d)
+    curve) and a forward maximum-acceleration curve from its left end (a (c) curve) bound it.
+    """
+    from ..analysis.boundary_curves import integrate_curve
+
+    extra = []
+    for first, last in _gaps(plane, curves):
+        for k, direction, extreme, kind in ((last, -1, "min", "upper (d)"), (first, +1, "max", "upper (c)")):
+            if not plane.admissible[k]:
+                continue
+            w0 = plane.w_max[k] * (1.0 - UVC_RIDER_OFFSET)
+            curve = integrate_curve(plane, kind, direction, extreme, k, w0, grace=True)
+            if curve.s.size >= 2:
+                extra.append(curve)
+    return extra
+
+
 def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 1000, margin: float = 0.0,
                       interpolation_margin: float = INTERPOLATION_MARGIN,
                       progress: Optional[Callable[[int, int], None]] = None) -> PhaseTrajectory:
@@ -147,8 +197,9 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT)
     if not result.trackable:
         raise TrajectoryError(f"{path.name} is not trackable with margin {margin:g}: {result.reason}")
-    curves = [HermiteCurve(c.s, c.sdot**2, c.sddot, c.order, c.type) for c in result.boundary_curves
-              if c.type.startswith("upper") and c.s.size >= 2]
+    upper = [c for c in result.boundary_curves if c.type.startswith("upper") and c.s.size >= 2]
+    upper += gap_curves(result.plane, upper)
+    curves = [HermiteCurve(c.s, c.sdot**2, c.sddot, c.order, c.type) for c in upper]
     s, w, u = lowest_envelope(curves, path.s_start, path.s_end, path.breakpoints, uvc_rider(result.plane))
     if s[0] > path.s_start + 1e-9 or s[-1] < path.s_end - 1e-9:
         raise TrajectoryError("the upper boundary curves do not span the path")

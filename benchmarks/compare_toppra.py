@@ -1,0 +1,77 @@
+#!/usr/bin/env python3
+"""pmsing's time-optimal planner against TOPP-RA (toppra) on the same models and grids.
+
+Per case: durations of pmsing's time-optimal trajectory and of toppra's collocation optimum on the
+same nodes, the dense force check of both (``pmsing check``: excess over the limits, N), and — on
+paths without singularities, where toppra's standard ``SecondOrderConstraint`` route applies — the
+end-to-end wall time of both from the same model functions on the same grid.
+
+    python benchmarks/compare_toppra.py [--samples 10] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import statistics
+import sys
+import time
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+
+from toppra_reference import toppra_on_rows, toppra_second_order, zoh_trajectory  # noqa: E402
+
+from pmsing.analysis.phase_plane import build_phase_plane  # noqa: E402
+from pmsing.model import load_robot  # noqa: E402
+from pmsing.model.example_robots import example_robot_path  # noqa: E402
+from pmsing.path import load_path  # noqa: E402
+from pmsing.path_dynamics import PathDynamics  # noqa: E402
+from pmsing.trajectory import check_trajectory, plan_time_optimal  # noqa: E402
+from pmsing.trajectory.time_optimal import SINGULAR_REFINEMENT  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+GRID = 1000
+
+
+def median_time(function, repeat: int):
+    times, value = [], None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        value = function()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times), value
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--samples", type=int, default=10, help="check samples per interval")
+    parser.add_argument("--repeat", type=int, default=3)
+    args = parser.parse_args()
+    planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
+    ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
+    cases = [(f"planar thesis:{n}", planar, f"thesis:{n}", True) for n in (2, 3, 5)]
+    cases += [("planar away from y=0", planar, str(ROOT / "robots/paths/planar_away_from_singularity.yaml"), False),
+              ("UR5 joint spline", ur5, str(ROOT / "robots/paths/ur5_joint_spline.yaml"), False)]
+    print(f"{'case':<22}{'pmsing T':>10}{'toppra T':>10}{'ratio':>8}{'pmsing excess N':>17}{'toppra excess N':>17}"
+          f"{'pmsing s':>10}{'toppra s':>10}{'speed-up':>9}")
+    for name, robot, spec, singular in cases:
+        path = load_path(spec)
+        t_pmsing, ours = median_time(lambda: plan_time_optimal(robot, path, GRID), args.repeat)
+        plane = build_phase_plane(PathDynamics(robot, path), GRID, singular_refinement=SINGULAR_REFINEMENT)
+        grid, sd, t_collocation = toppra_on_rows(plane)
+        ours_excess = check_trajectory(PathDynamics(robot, path), ours, args.samples).max_force_excess
+        theirs_excess = check_trajectory(PathDynamics(robot, path), zoh_trajectory(grid, sd, path.name),
+                                         args.samples).max_force_excess
+        end_to_end = "—"
+        speed = "—"
+        if not singular:
+            uniform = plane.s[[k for k in range(len(plane)) if k + 1 == len(plane) or plane.s[k + 1] > plane.s[k]]]
+            t_toppra, _ = median_time(lambda: toppra_second_order(PathDynamics(robot, path), uniform), args.repeat)
+            end_to_end = f"{t_toppra:.3f}"
+            speed = f"{t_toppra / t_pmsing:.2f}×"
+        print(f"{name:<22}{ours.duration:>10.4f}{t_collocation:>10.4f}{ours.duration / t_collocation:>8.4f}"
+              f"{ours_excess:>17.3g}{theirs_excess:>17.3g}{t_pmsing:>10.3f}{end_to_end:>10}{speed:>9}")
+
+
+if __name__ == "__main__":
+    main()
