@@ -76,7 +76,8 @@ def integrate_eta_curve(plane: PhasePlane, kind: str, direction: int, eta: float
 
 
 def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, start_node: int, w0: float,
-                    prepend: Optional[tuple[float, float]] = None, grace: bool = False) -> BoundaryCurve:
+                    prepend: Optional[tuple[float, float]] = None, grace: bool = False,
+                    slide: bool = False) -> BoundaryCurve:
     """Integrate from node ``start_node`` at w = ṡ² = w0 towards the next nodes in ``direction``.
 
     With ``prepend`` = (s*, w*) the curve starts at that point between nodes (a refined switching
@@ -84,6 +85,9 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
     feasible set at w* — the side the curve moves into — and ``w0`` is ignored. ``grace`` is for
     curves that start on a VLC: during the first START_GRACE_NODES steps an excursion beyond that VLC
     smaller than GRACE_TOLERANCE (relative) is rounding and is clamped rather than reported as a hit.
+    With ``slide`` a curve that reaches the UVC follows it while that is feasible — s̈ = W′/2 allowed
+    at both ends of the step just below the UVC — and ends only where it is forced out (trajectory
+    planning; the verdict's boundary curves do not slide).
     """
     s_nodes, w_lo, w_hi = plane.s, plane.w_min, plane.w_max
     n = s_nodes.size
@@ -152,8 +156,12 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
             return finish("untrackable", s_nodes[k_next], w_new, k_next)
         tol = CROSSING_TOLERANCE * (1.0 + w_hi[k_next])
         if w_new > w_hi[k_next] + tol:
+            slid = _slide(plane, k, k_next, h) if slide else None
             if w_new <= w_hi[k_next] + soft:
                 w_new = float(w_hi[k_next])
+            elif slid is not None:
+                points_w[-1], points_u[-1] = slid[0], slid[1]
+                w_new = slid[2]
             else:
                 before, after = w - w_hi[k], w_new - w_hi[k_next]
                 frac = before / (before - after) if before != after and before <= 0 else 1.0
@@ -168,6 +176,22 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
                 return finish("lvc", s_nodes[k] + frac * h, w_lo[k] + frac * (w_lo[k_next] - w_lo[k]),
                               k + 0.5 * direction)
         k, w = k_next, w_new
+
+
+def _slide(plane: PhasePlane, k: int, k_next: int, h: float) -> Optional[tuple[float, float, float]]:
+    """(w_k, u, w_next) of a step along the UVC from node k to k_next, or None if infeasible there."""
+    from ..feasibility.canonical import w_interval_at_u
+
+    if np.isnan(plane.w_max[k]) or np.isnan(plane.w_max[k_next]) or h == 0.0:
+        return None
+    w_k = plane.w_max[k] * (1.0 - GRACE_TOLERANCE)
+    w_next = plane.w_max[k_next] * (1.0 - GRACE_TOLERANCE)
+    u = (w_next - w_k) / (2.0 * h)
+    for node, w in ((k, w_k), (k_next, w_next)):
+        lo, hi = w_interval_at_u(plane.rows[node].P, plane.rows[node].q, u)
+        if np.isnan(hi) or not lo <= w <= hi * (1.0 + GRACE_TOLERANCE):
+            return None
+    return w_k, u, w_next
 
 
 def _near_vlc(w: float, k: int, w_lo: np.ndarray, w_hi: np.ndarray) -> bool:

@@ -168,25 +168,31 @@ def _gaps(plane, curves) -> list[tuple[int, int]]:
 
 
 def gap_curves(plane, curves) -> list:
-    """Extra boundary curves from the UVC at the ends of uncovered stretches.
+    """Extra, sliding boundary curves across stretches that no upper boundary curve covers.
 
-    A forward curve that reached the UVC and the next backward curve may leave a stretch of the UVC
-    between them. If trajectories cannot slide along it there, the fastest trajectory leaves the UVC
-    earlier: a backward minimum-acceleration curve from the UVC at the stretch's right end (a (d)
-    curve) and a forward maximum-acceleration curve from its left end (a (c) curve) bound it.
+    A forward curve that reached the UVC and the next backward curve may leave a stretch between
+    them. From the left end of the curve bounding the stretch on the right, a backward
+    minimum-acceleration curve, and from the right end of the curve bounding it on the left, a
+    forward maximum-acceleration curve, both sliding along the UVC where that is feasible, bound it.
     """
     from ..analysis.boundary_curves import integrate_curve
 
     extra = []
     for first, last in _gaps(plane, curves):
-        for k, direction, extreme, kind in ((last, -1, "min", "upper (d)"), (first, +1, "max", "upper (c)")):
-            if not plane.admissible[k]:
-                continue
-            w0 = plane.w_max[k] * (1.0 - UVC_RIDER_OFFSET)
-            curve = integrate_curve(plane, kind, direction, extreme, k, w0, grace=True)
-            if curve.s.size >= 2:
-                extra.append(curve)
-    return extra
+        s_first, s_last = plane.s[first], plane.s[last]
+        right = [c for c in curves if c.s.min() > s_last]
+        left = [c for c in curves if c.s.max() < s_first]
+        if right:
+            c = min(right, key=lambda c: c.s.min())
+            j = int(np.argmin(c.s))
+            start = (float(c.s[j]), float(c.sdot[j] ** 2))
+            extra.append(integrate_curve(plane, "upper (d)", -1, "min", last, start[1], start, grace=True, slide=True))
+        if left:
+            c = max(left, key=lambda c: c.s.max())
+            j = int(np.argmax(c.s))
+            start = (float(c.s[j]), float(c.sdot[j] ** 2))
+            extra.append(integrate_curve(plane, "upper (c)", +1, "max", first, start[1], start, grace=True, slide=True))
+    return [c for c in extra if c.s.size >= 2]
 
 
 def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 1000, margin: float = 0.0,
