@@ -188,14 +188,18 @@ def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_
 def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POINTS,
                     sdot_upper_bound: Optional[float] = None,
                     progress: Optional[Callable[[int, int], None]] = None,
-                    singular_refinement: int = 0) -> Verification:
-    """Verify with given path dynamics (e.g. with force limits narrowed by a margin)."""
+                    singular_refinement: int = 0, reachability: bool = True) -> Verification:
+    """Verify with given path dynamics (e.g. with force limits narrowed by a margin).
+
+    ``reachability=False`` skips the second verdict (trajectory planning needs only the curves); the
+    result's ``reachability`` then repeats the 13-step verdict.
+    """
     t0 = time.perf_counter()
     kwargs = {} if sdot_upper_bound is None else {"sdot_upper_bound": sdot_upper_bound}
     plane = build_phase_plane(dynamics, grid_points, progress=progress, singular_refinement=singular_refinement,
                               **kwargs)
     t_model = time.perf_counter()
-    reach = reachability_verdict(plane)
+    reach = reachability_verdict(plane) if reachability else None
     t_reach = time.perf_counter()
 
     curves: list[BoundaryCurve] = []
@@ -243,6 +247,9 @@ def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POIN
             failure, decided = [s_gap, s_gap], True
     trackable = not decided
     t_end = time.perf_counter()
+    if reach is None:
+        nan = np.full(len(plane), np.nan)
+        reach = ReachabilityVerdict(trackable, "not computed (same as the 13-step verdict)", failure, nan, nan)
     timings = {"model_sampling": t_model - t0, "reachability": t_reach - t_model,
                "boundary_analysis": t_end - t_reach, "total": t_end - t0}
     return Verification(trackable, locally, reason, failure, plane, switching, curves, reach, timings)

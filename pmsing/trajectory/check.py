@@ -15,6 +15,7 @@ with the SVD J = U Σ Vᵀ (singular values below σ_tol·σ_max dropped, 2.15�
 from __future__ import annotations
 
 import dataclasses
+import os
 from typing import Callable, Optional
 
 import numpy as np
@@ -79,6 +80,8 @@ def check_trajectory(dynamics: PathDynamics, trajectory: PhaseTrajectory,
                      progress: Optional[Callable[[int, int], None]] = None) -> CheckReport:
     """Evaluate the trajectory's forces densely against the robot's real limits (no margins)."""
     path = dynamics.path
+    if trajectory.path_name and os.path.basename(trajectory.path_name) != os.path.basename(path.name):
+        raise TrajectoryError(f"the trajectory was planned for {trajectory.path_name}, not {path.name}")
     if abs(trajectory.s[0] - path.s_start) > 1e-9 or abs(trajectory.s[-1] - path.s_end) > 1e-9:
         raise TrajectoryError(
             f"the trajectory spans [{trajectory.s[0]:.6g}, {trajectory.s[-1]:.6g}], the path "

@@ -200,7 +200,8 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
                       progress: Optional[Callable[[int, int], None]] = None) -> PhaseTrajectory:
     """The fastest trajectory the boundary curves allow, with ``margin`` of the range in reserve."""
     dynamics = reserved_dynamics(robot, path, margin + interpolation_margin)
-    result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT)
+    result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT,
+                             reachability=False)
     if not result.trackable:
         raise TrajectoryError(f"{path.name} is not trackable with margin {margin:g}: {result.reason}")
     upper = [c for c in result.boundary_curves if c.type.startswith("upper") and c.s.size >= 2]

@@ -1,0 +1,97 @@
+"""The plant and the controllers: consistency, Examples 16 and 17, the Stewart platform."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pmsing.path import load_path
+from pmsing.simulation import ClosedChainPlant, PlantParameters
+from pmsing.simulation.closed_loop import simulate
+from pmsing.trajectory import plan
+
+from conftest import PLANAR, ROBOTS
+
+EX16 = PlantParameters(1.10, 1.0, 3.0)
+EX17 = PlantParameters(1.15, 3.0, 6.0)
+
+
+def test_nominal_plant_holds_still_under_the_reduced_models_gravity_forces(planar):
+    plant = ClosedChainPlant(planar, PlantParameters())
+    x = np.array([0.5, 0.25])
+    plant.reset(x, np.zeros(2))
+    state = planar.dynamics(x)
+    tau = np.linalg.solve(state.J, state.b)  # J τ = b at rest
+    for _ in range(200):
+        plant.step(tau, 1e-3)
+    position, velocity = plant.measure()
+    assert np.allclose(position, x, atol=1e-9) and np.allclose(velocity, 0.0, atol=1e-8)
+    assert plant.max_closure_drift < 1e-9
+
+
+def test_heavier_plant_sags(planar):
+    plant = ClosedChainPlant(planar, PlantParameters(mass_scale=1.2))
+    x = np.array([0.5, 0.25])
+    plant.reset(x, np.zeros(2))
+    state = planar.dynamics(x)
+    for _ in range(100):
+        plant.step(np.linalg.solve(state.J, state.b), 1e-3)
+    position, _ = plant.measure()
+    gravity_direction = np.array([2.0, -8.0]) / np.linalg.norm([2.0, -8.0])
+    assert (position - x) @ gravity_direction > 1e-4
+
+
+def test_saturation(planar):
+    plant = ClosedChainPlant(planar)
+    plant.reset(np.array([0.5, 0.25]), np.zeros(2))
+    applied = plant.step(np.array([1e6, -1e6]), 1e-3)
+    assert np.allclose(applied, [2100.0, -1800.0])
+
+
+def test_example_16_modified_tracks_path_2(planar):
+    path = load_path("thesis:2")
+    result = simulate(planar, path, plan(planar, path, "eta", grid_points=600), "modified", EX16)
+    assert result.reached_end and result.max_deviation < 2e-3, result
+
+
+def test_conventional_with_trapezoid_loses_path_2(planar):
+    path = load_path("thesis:2")
+    result = simulate(planar, path, plan(planar, path, "trapezoid"), "conventional", PlantParameters())
+    assert not result.reached_end and result.final_s < 0.0  # lost before the first singular position
+
+
+def test_example_17_with_margin_planned_trajectory(planar):
+    path = load_path("thesis:3")
+    trajectory = plan(planar, path, "time-optimal", margin=0.4, grid_points=600)
+    result = simulate(planar, path, trajectory, "modified", EX17)
+    assert result.reached_end and result.max_deviation < 2e-3, result
+
+
+def test_stewart_through_its_singular_pose(stewart):
+    path = load_path(str(ROBOTS / "paths" / "stewart_through_singularity.yaml"))
+    trajectory = plan(stewart, path, "time-optimal", margin=0.5, grid_points=500)
+    tracked = simulate(stewart, path, trajectory, "modified", EX16)
+    assert tracked.reached_end and tracked.max_deviation < 2e-3, tracked
+    assert tracked.max_closure_drift < 1e-6
+    trapezoid = simulate(stewart, path, plan(stewart, path, "trapezoid", sdot_peak=4.0), "conventional", EX16)
+    assert not trapezoid.reached_end and trapezoid.saturated_fraction > 0
+
+
+def test_cli_simulate(tmp_path):
+    out = tmp_path / "eta.json"
+    subprocess.run([sys.executable, "-m", "pmsing", "plan", str(PLANAR), "--path", "thesis:5", "--method", "eta",
+                    "--grid", "400", "--out", str(out)], check=True, capture_output=True, timeout=300)
+    result = subprocess.run([sys.executable, "-m", "pmsing", "simulate", str(PLANAR), "--path", "thesis:5",
+                             "--trajectory", str(out), "--controller", "modified", "--mass-scale", "1.1",
+                             "--damping", "1,3", "--json"], check=True, capture_output=True, text=True, timeout=300)
+    report = json.loads(result.stdout)
+    assert {"reached_end", "final_s", "max_deviation", "rms_deviation", "saturated_fraction", "elapsed_s"} <= report.keys()
+    assert report["reached_end"] and report["max_deviation"] < 2e-3
+    bad = subprocess.run([sys.executable, "-m", "pmsing", "simulate", str(PLANAR), "--path", "thesis:5",
+                          "--trajectory", str(out), "--controller", "modified", "--damping", "1"],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode != 0 and len(bad.stderr.strip().splitlines()) == 1

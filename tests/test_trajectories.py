@@ -1,0 +1,188 @@
+"""Trajectories: timing, files, the thesis's η-segments, time-optimal planning, margins, the check."""
+
+from __future__ import annotations
+
+import json
+import pathlib
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from pmsing.path import load_path
+from pmsing.path_dynamics import PathDynamics
+from pmsing.trajectory import (
+    PhaseTrajectory, TrajectoryError, TrajectoryFileError, check_trajectory, plan, plan_time_optimal, plan_trapezoid,
+)
+from pmsing.trajectory.time_optimal import reserved_dynamics
+
+from conftest import PLANAR, ROBOTS
+
+RANGE = 3900.0  # N, actuator range of the leg pair
+ONE_PERCENT = 0.01 * RANGE
+CHECK_SAMPLES = 10  # per interval in the suite (the CLI default is 50; see the README for those numbers)
+
+
+def test_timing_is_exact_for_constant_acceleration():
+    accel = 3.0
+    s = np.linspace(0.0, 2.0, 7)
+    trajectory = PhaseTrajectory(s, np.sqrt(2 * accel * s), np.full(s.size, accel))
+    assert np.allclose(trajectory.t, np.sqrt(2 * s / accel), rtol=1e-12, atol=1e-12)
+    s_at, sdot_at, sddot_at = trajectory.state_at_time(0.7)
+    assert s_at == pytest.approx(0.5 * accel * 0.49) and sdot_at == pytest.approx(accel * 0.7)
+    assert sddot_at == pytest.approx(accel)
+
+
+def test_timing_with_stop_at_both_ends():
+    # ṡ² = 4 s (1 − s) on [0, 1]: t = ∫ ds / (2 √(s(1−s))) = π/2 exactly.
+    s = np.linspace(0.0, 1.0, 201)
+    trajectory = PhaseTrajectory(s, 2 * np.sqrt(s * (1 - s)), 2 - 4 * s)
+    assert trajectory.duration == pytest.approx(np.pi / 2, rel=1e-6)
+
+
+def test_file_round_trip_and_errors(tmp_path):
+    s = np.linspace(0.0, 1.0, 5)
+    trajectory = PhaseTrajectory(s, np.sqrt(2 * s), np.ones(5), "test", "p")
+    target = tmp_path / "t.json"
+    trajectory.save(target)
+    loaded = PhaseTrajectory.load(target)
+    assert np.allclose(loaded.t, trajectory.t) and loaded.method == "test"
+    doc = json.loads(target.read_text())
+    assert {"s", "sdot", "sddot", "t", "duration"} <= doc.keys()
+    with pytest.raises(TrajectoryFileError, match="no such"):
+        PhaseTrajectory.load(tmp_path / "missing.json")
+    (tmp_path / "bad.json").write_text("{not json")
+    with pytest.raises(TrajectoryFileError, match="not a trajectory"):
+        PhaseTrajectory.load(tmp_path / "bad.json")
+    doc["s"] = doc["s"][::-1]
+    (tmp_path / "reversed.json").write_text(json.dumps(doc))
+    with pytest.raises(TrajectoryFileError, match="decreases"):
+        PhaseTrajectory.load(tmp_path / "reversed.json")
+    with pytest.raises(TrajectoryError, match="stops inside"):
+        PhaseTrajectory(np.array([0.0, 1.0]), np.zeros(2), np.zeros(2))
+
+
+@pytest.fixture(scope="module")
+def planned(planar):
+    out = {}
+    for n in (2, 3, 5):
+        path = load_path(f"thesis:{n}")
+        out[n] = (path, plan_time_optimal(planar, path, grid_points=600))
+    return out
+
+
+@pytest.mark.parametrize("number", [2, 3, 5])
+def test_time_optimal_is_feasible_between_grid_points(planar, planned, number):
+    path, trajectory = planned[number]
+    report = check_trajectory(PathDynamics(planar, path), trajectory, CHECK_SAMPLES)
+    assert report.max_force_excess <= ONE_PERCENT, report
+    assert report.max_unproducible < 1e-3
+    assert report.singular_s  # the check found the singular positions and sampled them
+
+
+@pytest.mark.parametrize("number,expected", [(2, 0.408), (3, 0.339), (5, 0.326)])
+def test_time_optimal_durations(planned, number, expected):
+    assert planned[number][1].duration == pytest.approx(expected, rel=0.01)
+
+
+@pytest.mark.parametrize("number", [2, 3, 5])
+def test_thesis_segments_link_as_printed(planar, number):
+    path = load_path(f"thesis:{number}")
+    trajectory = plan(planar, path, "eta", grid_points=600)
+    assert trajectory.s[0] == path.s_start and trajectory.s[-1] == path.s_end
+    assert trajectory.sdot[0] == 0.0 and trajectory.sdot[-1] == 0.0
+    report = check_trajectory(PathDynamics(planar, path), trajectory, 5)
+    assert report.max_force_excess <= ONE_PERCENT, report
+    # The heuristic trajectory is slower than the time-optimal one.
+    assert trajectory.duration > 1.5 * plan_time_optimal(planar, path, grid_points=300).duration
+
+
+def test_margin_keeps_forces_inside_the_reduced_box(planar):
+    path = load_path("thesis:3")
+    fast = plan_time_optimal(planar, path, grid_points=1000)
+    safe = plan_time_optimal(planar, path, grid_points=1000, margin=0.2)
+    assert safe.duration > fast.duration
+    report = check_trajectory(reserved_dynamics(planar, path, 0.2), safe, 5)
+    assert report.max_force_excess <= ONE_PERCENT
+    with pytest.raises(TrajectoryError, match="not trackable with margin 0.6"):
+        plan_time_optimal(planar, load_path("thesis:2"), grid_points=300, margin=0.6)
+
+
+def test_trapezoid_demands_unbounded_forces_at_singularities(planar):
+    path = load_path("thesis:2")
+    trajectory = plan_trapezoid(path, sdot_peak=10.0)
+    report = check_trajectory(PathDynamics(planar, path), trajectory, 5)
+    assert report.max_force_excess > 1e4
+    assert min(abs(report.worst_s - s) for s in report.singular_s) < 0.05
+
+
+def test_untrackable_path_is_refused(planar):
+    with pytest.raises(TrajectoryError, match="not trackable"):
+        plan_time_optimal(planar, load_path("thesis:1"), grid_points=300)
+
+
+def test_cli_plan_and_check(tmp_path):
+    out = tmp_path / "traj.json"
+    subprocess.run([sys.executable, "-m", "pmsing", "plan", str(PLANAR), "--path", "thesis:5", "--method",
+                    "time-optimal", "--grid", "300", "--out", str(out)], check=True, capture_output=True, timeout=300)
+    doc = json.loads(out.read_text())
+    assert {"s", "sdot", "sddot", "t", "duration"} <= doc.keys()
+    result = subprocess.run([sys.executable, "-m", "pmsing", "check", str(PLANAR), "--path", "thesis:5",
+                             "--trajectory", str(out), "--samples", "5", "--json"], check=True, capture_output=True,
+                            text=True, timeout=300)
+    report = json.loads(result.stdout)
+    assert {"max_force_excess", "max_unproducible", "worst_s", "samples"} <= report.keys()
+    assert report["max_force_excess"] <= ONE_PERCENT
+    bad = subprocess.run([sys.executable, "-m", "pmsing", "check", str(PLANAR), "--path", "thesis:2",
+                          "--trajectory", str(out)], capture_output=True, text=True, timeout=300)
+    assert bad.returncode != 0 and "planned for thesis:5" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
+
+
+toppra_reference = None
+
+
+def _toppra():
+    global toppra_reference
+    pytest.importorskip("toppra")
+    if toppra_reference is None:
+        import importlib.util
+
+        spec = importlib.util.spec_from_file_location("toppra_reference",
+                                                      pathlib.Path(__file__).parent.parent / "benchmarks" / "toppra_reference.py")
+        toppra_reference = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(toppra_reference)
+    return toppra_reference
+
+
+def _collocation(robot, path, grid_points):
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.trajectory.time_optimal import SINGULAR_REFINEMENT
+
+    plane = build_phase_plane(PathDynamics(robot, path), grid_points, singular_refinement=SINGULAR_REFINEMENT)
+    return _toppra().toppra_on_rows(plane)
+
+
+@pytest.mark.parametrize("number", [2, 3, 5])
+def test_close_to_collocation_optimum_which_is_infeasible_between_nodes(planar, planned, number):
+    path, trajectory = planned[number]
+    grid, sdot, duration = _collocation(planar, path, 600)
+    assert trajectory.duration <= 1.02 * duration
+    collocation = _toppra().zoh_trajectory(grid, sdot, path.name)
+    assert check_trajectory(PathDynamics(planar, path), collocation, 5).max_force_excess > 1000.0
+
+
+@pytest.mark.parametrize("case", ["planar", "ur5"])
+def test_equals_toppra_without_singularities(planar, case):
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+
+    if case == "planar":
+        robot, path = planar, load_path(str(ROBOTS / "paths" / "planar_away_from_singularity.yaml"))
+    else:
+        robot, path = load_robot(example_robot_path("ur5"), open_chain=True), load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
+    ours = plan_time_optimal(robot, path, grid_points=1000)
+    _, _, duration = _collocation(robot, path, 1000)
+    assert ours.duration == pytest.approx(duration, rel=0.005)
+    limit = 0.01 * float(np.min(robot.force_max - robot.force_min))
+    assert check_trajectory(PathDynamics(robot, path), ours, 3).max_force_excess <= limit
