@@ -26,7 +26,6 @@ import dataclasses
 import numpy as np
 
 from ..feasibility.canonical import rows_at, sddot_interval
-from ..feasibility.extremal_accelerations import pseudo_inverse
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..trajectory.profile import HermiteCurve, PhaseTrajectory
@@ -46,8 +45,10 @@ class ControllerGains:
 
 
 def _pinv(J: np.ndarray) -> np.ndarray:
-    sv = np.linalg.svd(J, compute_uv=False)
-    return pseudo_inverse(J, CONTROL_SIGMA_TOLERANCE * sv[0])
+    """J# with singular values below CONTROL_SIGMA_TOLERANCE·σ_max dropped (2.15, 2.16); one SVD."""
+    U, S, Vt = np.linalg.svd(J)
+    keep = S > CONTROL_SIGMA_TOLERANCE * S[0]
+    return (Vt[: S.size][keep].T / S[keep]) @ U[:, : S.size][:, keep].T
 
 
 class _Controller:

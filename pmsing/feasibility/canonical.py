@@ -80,6 +80,10 @@ def rows_at(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min:
     n, na = J.shape
     if a.shape != (n,) or c.shape != (n,) or g.shape != (n,) or tau_min.shape != (na,):
         raise FeasibilityError("coefficient shapes do not match J")
+    if n == na:
+        fast = _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_tolerance)
+        if fast is not None:
+            return fast
     U, S, Vt = np.linalg.svd(J)
     sigma_max = S[0] if S.size else 0.0
     rank = int(np.sum(S > singular_tolerance * max(sigma_max, 1e-300)))
@@ -108,6 +112,31 @@ def rows_at(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min:
     P, q = _normalise(P, q)
     ratio = float(S[-1] / sigma_max) if sigma_max > 0 and S.size == min(n, na) else 0.0
     return Rows(P=P, q=q, singular=rank < n, sigma_ratio=ratio if rank == min(n, na) else 0.0)
+
+
+#: The fast path (τ = J⁻¹ y) is used while the 1-norm condition estimate of J stays below this; the
+#: SVD path takes over near singularities, so the two meet far from σ_tol.
+FAST_PATH_CONDITION = 1e6
+
+
+def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_tolerance) -> Optional[Rows]:
+    """Rows for a well-conditioned square J: τ = J⁻¹(a u + c w + g) (Algorithm II's slabs)."""
+    try:
+        inverse = np.linalg.inv(J)
+    except np.linalg.LinAlgError:
+        return None
+    condition = np.abs(J).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max()
+    if not np.isfinite(condition) or condition > FAST_PATH_CONDITION:
+        return None
+    coefficients = inverse @ np.column_stack([a, c, g])
+    P = np.vstack([coefficients[:, :2], -coefficients[:, :2], _BOUNDS_P])
+    q = np.concatenate([tau_max - coefficients[:, 2], coefficients[:, 2] - tau_min,
+                        [0.0, sdot_upper_bound**2, SDDOT_CAP, SDDOT_CAP]])
+    P, q = _normalise(P, q)
+    return Rows(P=P, q=q, singular=False, sigma_ratio=1.0 / condition)
+
+
+_BOUNDS_P = np.array([[0.0, -1.0], [0.0, 1.0], [1.0, 0.0], [-1.0, 0.0]])
 
 
 def sddot_interval(P: np.ndarray, q: np.ndarray, w: float) -> tuple[float, float]:
