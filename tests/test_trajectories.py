@@ -186,3 +186,13 @@ def test_equals_toppra_without_singularities(planar, case):
     assert ours.duration == pytest.approx(duration, rel=0.005)
     limit = 0.01 * float(np.min(robot.force_max - robot.force_min))
     assert check_trajectory(PathDynamics(robot, path), ours, 3).max_force_excess <= limit
+
+
+def test_automatic_eta_search_elsewhere(planar):
+    path = load_path(str(ROBOTS / "paths" / "planar_away_from_singularity.yaml"))
+    trajectory = plan(planar, path, "eta", grid_points=500)
+    assert trajectory.meta["automatic"] and trajectory.meta["segments"][0][0] == "F"
+    assert trajectory.sdot[0] == 0.0 and trajectory.sdot[-1] == 0.0
+    assert check_trajectory(PathDynamics(planar, path), trajectory, 5).max_force_excess <= ONE_PERCENT
+    fastest = plan_time_optimal(planar, path, grid_points=500).duration
+    assert fastest < trajectory.duration < 1.5 * fastest

@@ -96,3 +96,76 @@ def link_segments(curves: Sequence[BoundaryCurve], s_start: float, s_end: float,
         raise TrajectoryError(f"the last segment does not end at (sf, 0) (ends at s = {out_s[-1]:.6g})")
     out_w[0], out_w[-1] = 0.0, 0.0
     return from_samples(np.array(out_s), np.array(out_w), np.array(out_u), "eta", name)
+
+
+#: Candidate (η_forward, relative ṡ reduction δ at switching points) tried by the automatic search,
+#: fastest first; backward segments use η_backward = 1 − η_forward (decelerating as hard as the
+#: forward ones accelerate).
+AUTO_ETAS = (0.9, 0.8, 0.7, 0.6, 0.5)
+AUTO_DROPS = (0.05, 0.1, 0.2, 0.3)
+
+
+def automatic_segments(plane: PhasePlane, switching_points, s_start: float, s_end: float,
+                       lower_curves=()) -> tuple[list[Segment], PhaseTrajectory]:
+    """Search η-segments and link points automatically (what the thesis did by trial and error).
+
+    The segments mirror the time-optimal structure with η strictly inside (0, 1): forward from
+    (s0, 0) and from just below every upper switching point with η_f, backward into (sf, 0) and into
+    those points with 1 − η_f. The trajectory follows the lowest of them; a candidate is accepted when
+    the lowest curve covers the whole path (no segment runs into the UVC first) and stays above the
+    lower boundary curves. The fastest accepted candidate wins.
+    """
+    from .time_optimal import lowest_envelope
+
+    best: tuple[float, list[Segment], PhaseTrajectory] | None = None
+    lower = [HermiteCurve(c.s, c.sdot**2, c.sddot, c.order, c.type) for c in lower_curves if c.s.size >= 2]
+    for eta in AUTO_ETAS:
+        for drop in AUTO_DROPS:
+            segments = [Segment("F", s_start, 0.0, eta)]
+            for p in switching_points:
+                if p.curve != "uvc":
+                    continue
+                sdot = (1.0 - drop) * p.sdot
+                segments += [Segment("B", p.s, sdot, 1.0 - eta), Segment("F", p.s, sdot, eta)]
+            segments.append(Segment("B", s_end, 0.0, 1.0 - eta))
+            curves = integrate_segments(plane, segments)
+            if any(c.end_reason in ("lvc", "s-axis", "untrackable") and c.type == "segment a" for c in curves[:1]):
+                continue
+            hermites = [HermiteCurve(c.s, c.sdot**2, c.sddot, c.order, c.type) for c in curves if c.s.size >= 2]
+            try:
+                s, w, u = lowest_envelope(hermites, s_start, s_end, plane.dynamics.path.breakpoints)
+            except TrajectoryError:
+                continue
+            s_arr, w_arr = np.array(s), np.array(w)
+            if s_arr[0] > s_start + 1e-9 or s_arr[-1] < s_end - 1e-9 or w_arr[0] > 1e-6 or w_arr[-1] > 1e-6:
+                continue
+            if _below_lower(s_arr, w_arr, lower) or _beyond_uvc(plane, s_arr, w_arr):
+                continue
+            w_arr[0] = w_arr[-1] = 0.0
+            try:
+                trajectory = from_samples(s_arr, w_arr, np.array(u), "eta", plane.dynamics.path.name)
+            except TrajectoryError:
+                continue
+            if best is None or trajectory.duration < best[0]:
+                best = (trajectory.duration, segments, trajectory)
+        if best is not None:
+            break  # the largest η that works is the fastest family; smaller η only slow down
+    if best is None:
+        raise TrajectoryError("the automatic η search found no linked trajectory; give --segments")
+    _, segments, trajectory = best
+    trajectory.meta["segments"] = [[g.direction, g.s, g.sdot, 100 * g.eta] for g in segments]
+    trajectory.meta["automatic"] = True
+    return segments, trajectory
+
+
+def _below_lower(s: np.ndarray, w: np.ndarray, lower: list[HermiteCurve]) -> bool:
+    for curve in lower:
+        for x, value in zip(s, w):
+            if curve.covers(x) and value < curve(x)[0] * (1 - 1e-6) - 1e-9:
+                return True
+    return False
+
+
+def _beyond_uvc(plane: PhasePlane, s: np.ndarray, w: np.ndarray) -> bool:
+    top = np.interp(s, plane.s, np.where(np.isnan(plane.w_max), -1.0, plane.w_max))
+    return bool(np.any(w > top * (1 + 1e-6) + 1e-9))
