@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 import pinocchio as pin
+from scipy.linalg import lapack
 
 from .exceptions import WorkspaceError
 
@@ -36,14 +37,14 @@ KINEMATICS_MAX_ITERATIONS = 40
 KINEMATICS_MAX_STEP = 0.3
 #: Joint limits are accepted with this slack (m or rad).
 JOINT_LIMIT_SLACK = 1e-9
-#: The square fast-path system is trusted while its 1-norm condition estimate stays below this.
-SQUARE_SYSTEM_MAX_CONDITION = 1e10
 
 
 def closure_residual(robot: "ClosedChainRobot") -> np.ndarray:
     """All closure residual rows at the frame placements in ``robot.data``."""
     if not robot.closures:
         return np.zeros(0)
+    if len(robot.closures) == 1:
+        return robot.closures[0].residual(robot.data)
     return np.concatenate([c.residual(robot.data) for c in robot.closures])
 
 
@@ -51,22 +52,16 @@ def closure_jacobian(robot: "ClosedChainRobot") -> np.ndarray:
     """All closure Jacobian rows K (rows × nv) at the joint Jacobians in ``robot.data``."""
     if not robot.closures:
         return np.zeros((0, robot.model.nv))
+    if len(robot.closures) == 1:
+        return robot.closures[0].jacobian(robot.model, robot.data)
     return np.vstack([c.jacobian(robot.model, robot.data) for c in robot.closures])
 
 
-def checked_inverse(matrix: np.ndarray) -> np.ndarray | None:
-    """Inverse of a square matrix, or None when it is singular or ill-conditioned (callers fall back).
-
-    The condition number is estimated in the 1-norm, ‖A‖₁ ‖A⁻¹‖₁, which costs no extra factorisation.
-    """
-    try:
-        inverse = np.linalg.inv(matrix)
-    except np.linalg.LinAlgError:
-        return None
-    condition = np.abs(matrix).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max()
-    if not np.isfinite(condition) or condition > SQUARE_SYSTEM_MAX_CONDITION:
-        return None
-    return inverse
+def square_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
+    """LAPACK's dgesv (LU with partial pivoting) — far less call overhead than numpy.linalg.solve
+    on these small systems; None when the matrix is exactly singular."""
+    _, _, solution, info = lapack.dgesv(matrix, rhs)
+    return solution if info == 0 else None
 
 
 def newton_solve(
@@ -92,7 +87,7 @@ def newton_solve(
         r_extra = extra_residual(q)
         closure_norm = float(abs(r_closure).max()) if r_closure.size else 0.0
         residual_norm = max(closure_norm, float(abs(r_extra).max()) if r_extra.size else 0.0)
-        if not np.isfinite(residual_norm):
+        if residual_norm != residual_norm or residual_norm == np.inf:  # NaN or inf
             break
         if residual_norm < KINEMATICS_TOLERANCE:
             robot.check_joint_limits(q, what)
@@ -103,13 +98,10 @@ def newton_solve(
         step = None
         if rows is not None and rows.size + J_extra.shape[0] == model.nv:
             # No condition estimate here: a poor step shows in the next residual, checked on all rows.
-            try:
-                step = np.linalg.solve(np.vstack([K[rows], J_extra]), -np.concatenate([r_closure[rows], r_extra]))
-            except np.linalg.LinAlgError:
-                step = None
+            step = square_solve(np.vstack([K[rows], J_extra]), -np.concatenate([r_closure[rows], r_extra]))
         if step is None or not np.all(np.isfinite(step)):
             step = np.linalg.lstsq(np.vstack([K, J_extra]), -np.concatenate([r_closure, r_extra]), rcond=None)[0]
-        norm = np.linalg.norm(step)
+        norm = float(np.sqrt(step @ step))
         if norm > KINEMATICS_MAX_STEP:
             step *= KINEMATICS_MAX_STEP / norm
         q = pin.integrate(model, q, step)

@@ -70,6 +70,7 @@ class ClosedChainRobot:
         #: Largest closure residual (m, rad) at the last kinematics solution.
         self.last_closure_residual = 0.0
         self._limited_q, self._lower, self._upper = self._limited_joints()
+        self._lower_slack, self._upper_slack = self._lower - JOINT_LIMIT_SLACK, self._upper + JOINT_LIMIT_SLACK
         #: Rows of the closure Jacobian chosen as independent (set at load; see kinematics).
         self.independent_rows: Optional[np.ndarray] = None
 
@@ -86,6 +87,9 @@ class ClosedChainRobot:
             pin.framesForwardKinematics(self.model, self.data, self.home_q)
             self.home_x = self.task.coordinates(self.data, self.home_q)
         self.independent_rows = self._check_degrees_of_freedom(self.home_q)
+        all_rows = np.arange(sum(c.rows for c in self.closures))
+        #: Closure rows left out of the square solves (checked against Φ at every evaluation).
+        self.redundant_rows = np.setdiff1d(all_rows, self.independent_rows)
         self.reset_warm_start()
 
     # -- construction -------------------------------------------------------------------------
@@ -199,8 +203,8 @@ class ClosedChainRobot:
     def check_joint_limits(self, q: np.ndarray, what: Callable[[], str]) -> None:
         """Raise :class:`WorkspaceError` naming the first one-DOF joint outside its URDF limits."""
         values = q[self._limited_q]
-        outside = (values < self._lower - JOINT_LIMIT_SLACK) | (values > self._upper + JOINT_LIMIT_SLACK)
-        if np.any(outside):
+        outside = (values < self._lower_slack) | (values > self._upper_slack)
+        if outside.any():
             k = int(np.argmax(outside))
             joint_id = next(j for j in range(1, self.model.njoints)
                             if self.model.joints[j].idx_q == self._limited_q[k] and self.model.joints[j].nq == 1)

@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import WorkspaceError
-from .kinematics import checked_inverse, closure_jacobian
+from .kinematics import closure_jacobian, square_solve
 
 if TYPE_CHECKING:
     from .robot import ClosedChainRobot
@@ -39,6 +39,8 @@ if TYPE_CHECKING:
 RANK_TOLERANCE = 1e-9
 #: Task coordinates must fix the configuration: σ_min(J_x N) / σ_max(J_x N) above this.
 TASK_CONDITION_TOLERANCE = 1e-10
+#: The fast path's inverse of [K_sel; J_x] is rejected when an entry exceeds this (ill-conditioned).
+MAX_FAST_INVERSE_ENTRY = 1e8
 #: The fast path's Φ is accepted when max |K Φ| ≤ this × (1 + max |Φ|).
 NULL_SPACE_TOLERANCE = 1e-9
 
@@ -98,15 +100,24 @@ class VelocityMap:
         self._inverse = self._square_inverse()
         if self._inverse is not None:
             self.phi = self._inverse[:, self.rows.size:]
-            if self.K.size and abs(self.K @ self.phi).max() > NULL_SPACE_TOLERANCE * (1 + abs(self.phi).max()):
-                self._inverse = None  # the selected rows no longer span K's row space
+            other = robot.redundant_rows
+            # K_sel Φ = 0 by construction; the redundant rows must vanish too, or the selection no
+            # longer spans K's row space (then the SVD path decides).
+            if other.size and abs(self.K[other] @ self.phi).max() > NULL_SPACE_TOLERANCE * (1 + abs(self.phi).max()):
+                self._inverse = None
         if self._inverse is None:
             self._svd_path()
 
     def _square_inverse(self) -> np.ndarray | None:
         if self.rows is None or self.rows.size + self.n != self.nv:
             return None
-        return checked_inverse(np.vstack([self.K[self.rows], self.J_x]))
+        inverse = square_solve(np.vstack([self.K[self.rows], self.J_x]), np.eye(self.nv))
+        if inverse is None:
+            return None
+        # An ill-conditioned square system shows as huge entries; the SVD path then decides.
+        if not abs(inverse).max() < MAX_FAST_INVERSE_ENTRY:
+            return None
+        return inverse
 
     def _svd_path(self) -> None:
         if self.K.shape[0]:
@@ -148,7 +159,11 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
     # Drifts γ = J̇ q̇ from classical accelerations at q̈ = 0.
     pin.forwardKinematics(model, data, q, qdot, robot.zero_v)
     gamma_x = robot.task.drift(model, data)
-    gamma_K = np.concatenate([c.drift(model, data) for c in robot.closures]) if robot.closures else np.zeros(0)
+    closures = robot.closures
+    if len(closures) == 1:
+        gamma_K = closures[0].drift(model, data)
+    else:
+        gamma_K = np.concatenate([c.drift(model, data) for c in closures]) if closures else np.zeros(0)
     qddot_d = velocity_map.drift_acceleration(gamma_K, gamma_x)
 
     M_tree = pin.crba(model, data, q)  # upper triangle filled
@@ -156,10 +171,10 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
     h_tree = pin.nonLinearEffects(model, data, q, qdot)
     g_tree = pin.computeGeneralizedGravity(model, data, q)
 
-    M = phi.T @ M_tree @ phi
-    M = 0.5 * (M + M.T)
-    b_gravity = phi.T @ g_tree
-    b_velocity = phi.T @ (M_tree @ qddot_d + h_tree - g_tree)
+    phi_T = phi.T
+    M = phi_T @ (M_tree @ phi)  # symmetric to rounding (M_tree is symmetrised above)
+    b_gravity = phi_T @ g_tree
+    b_velocity = phi_T @ (M_tree @ qddot_d + h_tree) - b_gravity
     return TaskDynamics(
         x=np.array(x, dtype=float),
         xdot=np.array(xdot, dtype=float),
