@@ -12,12 +12,12 @@ from typing import Optional, Sequence
 
 from .. import __version__
 from ..exceptions import PmsingError
-from . import inspect_command, plan_command, simulate_command, verify_command
+from . import inspect_command, plan_command, simulate_command, verify_command, view_command
 from .arguments import join_negative_values
 
 DESCRIPTION = "pmsing: path tracking of parallel manipulators through force singularities."
 
-SUBCOMMANDS = (inspect_command, verify_command, plan_command, simulate_command)
+SUBCOMMANDS = (inspect_command, verify_command, plan_command, simulate_command, view_command)
 
 
 def build_parser() -> argparse.ArgumentParser:

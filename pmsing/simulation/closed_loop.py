@@ -52,6 +52,7 @@ class SimulationResult:
     x: np.ndarray
     reference: np.ndarray
     tau: np.ndarray
+    q: np.ndarray  # the plant's tree configuration at every control step (for animations)
 
     def __repr__(self) -> str:
         return (f"SimulationResult({self.controller}, reached_end={self.reached_end}, final_s={self.final_s:.4g}, "
@@ -79,6 +80,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
     t_max = TIME_ALLOWANCE[0] * trajectory.duration + TIME_ALLOWANCE[1]
     steps = int(np.ceil(t_max / dt))
     times, s_log, x_log, r_log, tau_log, dev, saturated = [], [], [], [], [], [], 0
+    q_log = []
     limit_band = SATURATION_BAND * (robot.force_max - robot.force_min)
     max_rotation = 0.0
     reason = "time limit reached before the end of the path"
@@ -97,6 +99,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         if robot.task.coordinate_size == 7:
             max_rotation = max(max_rotation, float(np.linalg.norm(error[3:])))
         times.append(t), s_log.append(s_ref), x_log.append(x), r_log.append(r), tau_log.append(applied)
+        q_log.append(plant.q.copy())
         dev.append(deviation)
         t += dt
         if progress is not None and k % 100 == 0:
@@ -123,4 +126,4 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         saturated_fraction=saturated / len(dev), elapsed_s=time.perf_counter() - start, simulated_s=t,
         max_closure_drift=plant.max_closure_drift, reason=reason, max_rotation_deviation=max_rotation,
         time=np.array(times), s=np.array(s_log),
-        x=np.array(x_log), reference=np.array(r_log), tau=np.array(tau_log))
+        x=np.array(x_log), reference=np.array(r_log), tau=np.array(tau_log), q=np.array(q_log))

@@ -1,4 +1,4 @@
-"""Views of results: phase-plane plots (matplotlib)."""
+"""Views of results: phase-plane plots (matplotlib) and meshcat scenes and animations."""
 
 from .phase_plane_plot import plot_verification
 

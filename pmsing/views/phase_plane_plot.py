@@ -46,8 +46,11 @@ def _portrait(ax, verification: Verification, sdot_top: float, count: int = 28) 
 
 
 def plot_verification(verification: Verification, filename: Optional[str | os.PathLike[str]] = None,
-                      portrait: bool = False, title: Optional[str] = None):
-    """Draw the phase plane of a verification; save to ``filename`` (PNG, SVG, PDF) if given."""
+                      portrait: bool = False, title: Optional[str] = None, trajectories=()):
+    """Draw the phase plane of a verification; save to ``filename`` (PNG, SVG, PDF) if given.
+
+    ``trajectories``: (label, PhaseTrajectory) pairs drawn over the phase plane.
+    """
     plane = verification.plane
     fig, ax = plt.subplots(figsize=(10, 5.2), dpi=120)
     s = plane.s
@@ -69,6 +72,9 @@ def plot_verification(verification: Verification, filename: Optional[str | os.Pa
         label = curve.type if curve.type not in seen else None
         seen.add(curve.type)
         ax.plot(curve.s, curve.sdot, style, color=_COLOURS.get(curve.type, "grey"), lw=1.3, label=label, zorder=4)
+    for k, (label, trajectory) in enumerate(trajectories):
+        ax.plot(trajectory.s, trajectory.sdot, color=("#111111", "#e6550d", "#31a354")[k % 3], lw=2.0, ls="-.",
+                label=f"{label} ({trajectory.duration:.3f} s)", zorder=6)
     for p in verification.switching_points:
         marker = "o" if p.kind.startswith("tangency") else "s"
         ax.plot(p.s, p.sdot, marker, ms=6, mfc="white", mec="black", zorder=5)

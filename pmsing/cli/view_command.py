@@ -1,0 +1,146 @@
+"""``pmsing view``, ``pmsing animate`` and ``pmsing demo``: the robot and its motion in the browser."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+from ..analysis import verify_path
+from ..model import load_robot
+from ..path import load_path
+from ..simulation import PlantParameters
+from ..simulation.closed_loop import simulate
+from ..trajectory import PhaseTrajectory, plan
+from .arguments import parse_numbers, print_json, resolve_robot
+from .progress import progress_bar
+
+VIEW_HELP = "serve the robot in meshcat on localhost and print the URL (Ctrl-C to stop)"
+ANIMATE_HELP = "write a standalone HTML page animating a planned or simulated motion (works offline)"
+DEMO_HELP = "verify, plan and simulate thesis path 2; write a phase-plane plot and an HTML animation"
+DEMO_ROBOT = os.path.join(os.path.dirname(__file__), "..", "..", "robots", "planar_2rpr.urdf")
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    v = subparsers.add_parser("view", help=VIEW_HELP, description=VIEW_HELP + ".")
+    v.add_argument("robot", metavar="ROBOT")
+    v.add_argument("--open-chain", action="store_true")
+    v.add_argument("--x", help="task coordinates to show (default: home)")
+    v.add_argument("--seconds", type=float, default=None, help="serve this long, then exit (default: until Ctrl-C)")
+    v.set_defaults(run=run_view)
+
+    a = subparsers.add_parser("animate", help=ANIMATE_HELP, description=ANIMATE_HELP + ".",
+                              formatter_class=argparse.RawDescriptionHelpFormatter, epilog="""examples:
+  pmsing animate robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json --html motion.html
+  pmsing animate robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json --simulate \\
+      --controller modified --mass-scale 1.1 --damping 1,3 --html tracked.html""")
+    a.add_argument("robot", metavar="ROBOT")
+    a.add_argument("--open-chain", action="store_true")
+    a.add_argument("--path", required=True, metavar="SPEC")
+    a.add_argument("--trajectory", required=True, metavar="TRAJ.json")
+    a.add_argument("--simulate", action="store_true", help="animate the simulated (tracked) motion")
+    a.add_argument("--controller", choices=("modified", "conventional"), default="modified")
+    a.add_argument("--mass-scale", type=float, default=1.0, metavar="K")
+    a.add_argument("--damping", metavar="REV,PRISM")
+    a.add_argument("--html", required=True, metavar="OUT.html")
+    a.add_argument("--json", action="store_true")
+    a.set_defaults(run=run_animate)
+
+    d = subparsers.add_parser("demo", help=DEMO_HELP, description=DEMO_HELP + " (the README's main job).")
+    d.add_argument("--out", default="pmsing-demo", metavar="DIR", help="output folder (default ./pmsing-demo)")
+    d.add_argument("--json", action="store_true")
+    d.set_defaults(run=run_demo)
+
+
+def run_view(args: argparse.Namespace) -> int:
+    from ..views.meshcat_view import RobotView
+
+    robot = resolve_robot(args.robot, args.open_chain)
+    x = robot.home_x if args.x is None else robot.task.parse(parse_numbers(args.x, "--x"), "--x")
+    view = RobotView(robot)
+    view.display(robot.configuration(x, robot.home_q))
+    print(f"meshcat: {view.url}", flush=True)
+    try:
+        deadline = None if args.seconds is None else time.monotonic() + args.seconds
+        while deadline is None or time.monotonic() < deadline:
+            time.sleep(0.2)
+    except KeyboardInterrupt:
+        pass
+    return 0
+
+
+def _damping(text):
+    if text is None:
+        return None, None
+    values = parse_numbers(text, "--damping")
+    if values.size != 2 or values.min() < 0:
+        raise argparse.ArgumentTypeError("--damping takes two non-negative numbers REV,PRISM")
+    return float(values[0]), float(values[1])
+
+
+def animate(robot, path, trajectory, html, simulate_run=None) -> dict:
+    from ..views.meshcat_view import export_motion_html
+    from ..views.motion import planned_motion, singular_points
+
+    path_points = path.sample(np.linspace(path.s_start, path.s_end, 400))[0]
+    if simulate_run is None:
+        times, configurations, trace = planned_motion(robot, path, trajectory)
+    else:
+        step = max(1, int(round(len(simulate_run.time) / max(1.0, simulate_run.simulated_s * 200))))
+        times, configurations, trace = simulate_run.time[::step], list(simulate_run.q[::step]), simulate_run.x[::step]
+    export_motion_html(robot, path_points, configurations, times, html, trace, singular_points(robot, path, trajectory))
+    return {"html": os.path.abspath(html), "frames": len(configurations), "duration": float(times[-1])}
+
+
+def run_animate(args: argparse.Namespace) -> int:
+    robot = resolve_robot(args.robot, args.open_chain)
+    path = load_path(args.path)
+    trajectory = PhaseTrajectory.load(args.trajectory)
+    run = None
+    if args.simulate:
+        run = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *_damping(args.damping)),
+                       progress=progress_bar("simulating"))
+    summary = animate(robot, path, trajectory, args.html, run)
+    if args.json:
+        print_json(summary)
+    else:
+        print(f"animation of {summary['duration']:.3f} s ({summary['frames']} frames) written to {summary['html']}")
+    return 0
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    from ..views import plot_verification
+
+    start = time.perf_counter()
+    os.makedirs(args.out, exist_ok=True)
+    robot = load_robot(os.path.normpath(DEMO_ROBOT))
+    path = load_path("thesis:2")
+    print("1/4 verifying thesis path 2 ...", flush=True)
+    verification = verify_path(robot, path)
+    print(f"    {'trackable' if verification.trackable else 'untrackable'}: {verification.reason}; singular at "
+          + ", ".join(f"s = {s:.4f}" for s in verification.singular_s), flush=True)
+    print("2/4 planning the time-optimal trajectory with a 25 % margin ...", flush=True)
+    trajectory = plan(robot, path, "time-optimal", margin=0.25)
+    trajectory_file = os.path.join(args.out, "trajectory.json")
+    trajectory.save(trajectory_file)
+    print(f"    duration {trajectory.duration:.3f} s", flush=True)
+    print("3/4 simulating the modified controller on a plant with +10 % mass and joint friction ...", flush=True)
+    run = simulate(robot, path, trajectory, "modified", PlantParameters(1.1, 1.0, 3.0))
+    print(f"    {run.reason}; max deviation {run.max_deviation * 1e3:.3g} mm", flush=True)
+    print("4/4 writing the phase-plane plot and the animation ...", flush=True)
+    plot = os.path.join(args.out, "phase_plane.png")
+    plot_verification(verification, plot, trajectories=[("time-optimal, 25 % margin", trajectory)])
+    html = os.path.join(args.out, "tracking.html")
+    animate(robot, path, trajectory, html, run)
+    summary = {"phase_plane_png": os.path.abspath(plot), "animation_html": os.path.abspath(html),
+               "trajectory_json": os.path.abspath(trajectory_file), "trackable": verification.trackable,
+               "duration": trajectory.duration, "reached_end": run.reached_end, "max_deviation": run.max_deviation,
+               "elapsed_s": time.perf_counter() - start}
+    if args.json:
+        print_json(summary)
+    else:
+        print(f"phase plane  {summary['phase_plane_png']}\nanimation    {summary['animation_html']}\n"
+              f"trajectory   {summary['trajectory_json']}\ndone in {summary['elapsed_s']:.1f} s")
+    return 0
