@@ -20,8 +20,21 @@ DESCRIPTION = "pmsing: path tracking of parallel manipulators through force sing
 SUBCOMMANDS = (inspect_command, verify_command, plan_command, simulate_command, view_command)
 
 
+EPILOG = """examples:
+  pmsing demo
+  pmsing inspect robots/planar_2rpr.urdf --x 0.5601,0 --json
+  pmsing verify robots/planar_2rpr.urdf --path thesis:2 --plot path2.png
+  pmsing plan robots/planar_2rpr.urdf --path thesis:2 --method time-optimal --margin 0.25 --out t.json
+  pmsing check robots/planar_2rpr.urdf --path thesis:2 --trajectory t.json
+  pmsing simulate robots/planar_2rpr.urdf --path thesis:2 --trajectory t.json --controller modified --mass-scale 1.1
+  pmsing animate robots/planar_2rpr.urdf --path thesis:2 --trajectory t.json --simulate --html motion.html
+
+Every subcommand takes --json; 'pmsing COMMAND --help' describes its options."""
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pmsing", description=DESCRIPTION)
+    parser = argparse.ArgumentParser(prog="pmsing", description=DESCRIPTION, epilog=EPILOG,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"pmsing {__version__}")
     subparsers = parser.add_subparsers(title="subcommands", metavar="COMMAND")
     for module in SUBCOMMANDS:

@@ -10,13 +10,10 @@ from __future__ import annotations
 import os
 from typing import Optional
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from ..analysis.verdict import Verification  # noqa: E402
+from ..analysis.verdict import Verification
 
 _COLOURS = {
     "upper (a)": "#1f77b4", "upper (b)": "#ff7f0e", "upper (c)": "#2ca02c", "upper (d)": "#d62728",
@@ -52,7 +49,13 @@ def plot_verification(verification: Verification, filename: Optional[str | os.Pa
     ``trajectories``: (label, PhaseTrajectory) pairs drawn over the phase plane.
     """
     plane = verification.plane
-    fig, ax = plt.subplots(figsize=(10, 5.2), dpi=120)
+    if filename is None:
+        import matplotlib.pyplot as plt  # shown by the caller's backend (e.g. inline in notebooks)
+
+        fig, ax = plt.subplots(figsize=(10, 5.2), dpi=120)
+    else:
+        fig = Figure(figsize=(10, 5.2), dpi=120)  # no pyplot state: safe on headless machines
+        ax = fig.add_subplot()
     s = plane.s
     uvc = np.where(plane.capped(), np.nan, plane.uvc)
     finite = uvc[np.isfinite(uvc)]
@@ -91,5 +94,4 @@ def plot_verification(verification: Verification, filename: Optional[str | os.Pa
     fig.tight_layout()
     if filename is not None:
         fig.savefig(filename)
-        plt.close(fig)
     return fig
