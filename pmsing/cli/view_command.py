@@ -29,6 +29,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     v.add_argument("--open-chain", action="store_true")
     v.add_argument("--x", help="task coordinates to show (default: home)")
     v.add_argument("--seconds", type=float, default=None, help="serve this long, then exit (default: until Ctrl-C)")
+    v.add_argument("--json", action="store_true", help="print {\"url\": ...} as JSON")
     v.set_defaults(run=run_view)
 
     a = subparsers.add_parser("animate", help=ANIMATE_HELP, description=ANIMATE_HELP + ".",
@@ -61,7 +62,10 @@ def run_view(args: argparse.Namespace) -> int:
     x = robot.home_x if args.x is None else robot.task.parse(parse_numbers(args.x, "--x"), "--x")
     view = RobotView(robot)
     view.display(robot.configuration(x, robot.home_q))
-    print(f"meshcat: {view.url}", flush=True)
+    if args.json:
+        print_json({"url": view.url, "x": x})
+    else:
+        print(f"meshcat: {view.url}", flush=True)
     try:
         deadline = None if args.seconds is None else time.monotonic() + args.seconds
         while deadline is None or time.monotonic() < deadline:

@@ -45,7 +45,7 @@ MAX_FAST_INVERSE_ENTRY = 1e8
 NULL_SPACE_TOLERANCE = 1e-9
 
 
-@dataclasses.dataclass(frozen=True)
+@dataclasses.dataclass(slots=True)
 class TaskDynamics:
     """M(x) ẍ + b(x, ẋ) = J(x) τ at one state, with the quantities it was computed from.
 
@@ -171,13 +171,19 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
     h_tree = pin.nonLinearEffects(model, data, q, qdot)
     g_tree = pin.computeGeneralizedGravity(model, data, q)
 
-    phi_T = phi.T
-    M = phi_T @ (M_tree @ phi)  # symmetric to rounding (M_tree is symmetrised above)
-    b_gravity = phi_T @ g_tree
-    b_velocity = phi_T @ (M_tree @ qddot_d + h_tree) - b_gravity
+    n = phi.shape[1]
+    # One product for M = Φᵀ M_t Φ (symmetric to rounding), Φᵀ(M_t q̈_d + h_t) and Φᵀ g_t.
+    columns = np.empty((model.nv, n + 2))
+    columns[:, : n + 1] = M_tree @ np.column_stack([phi, qddot_d])
+    columns[:, n] += h_tree
+    columns[:, n + 1] = g_tree
+    projected = phi.T @ columns
+    M = projected[:, :n]
+    b_gravity = projected[:, n + 1]
+    b_velocity = projected[:, n] - b_gravity
     return TaskDynamics(
-        x=np.array(x, dtype=float),
-        xdot=np.array(xdot, dtype=float),
+        x=np.asarray(x, dtype=float),
+        xdot=np.asarray(xdot, dtype=float),
         q=q,
         qdot=qdot,
         M=M,
