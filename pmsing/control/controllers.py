@@ -73,7 +73,7 @@ class ConventionalController(_Controller):
     def reference(self, t: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
         s, sdot, sddot = self.trajectory.state_at_time(t)
         path = self.path
-        r, r1, r2 = path.position(s), path.first(s), path.second(s)
+        r, r1, r2 = path.derivatives(s)
         return s, r, r1 * sdot, r1 * sddot + r2 * sdot * sdot
 
     def command(self, t: float, x: np.ndarray, xdot: np.ndarray, dt: float) -> tuple[np.ndarray, float, np.ndarray]:
@@ -105,7 +105,7 @@ class ModifiedController(_Controller):
     def command(self, t: float, x: np.ndarray, xdot: np.ndarray, dt: float) -> tuple[np.ndarray, float, np.ndarray]:
         g, path = self.gains, self.path
         s = min(max(self.s, path.s_start), path.s_end)
-        r, r1, r2 = path.position(s), path.first(s), path.second(s)
+        r, r1, r2 = path.derivatives(s)
         e = self._error(x, r)
         self.integral += e * dt
         xddot_c = -g.kp * e - g.kv * (xdot - r1 * self.sdot) - g.ki * self.integral  # (3.3)

@@ -55,6 +55,10 @@ class Path(abc.ABC):
             f"breakpoints={[round(b, 6) for b in self.breakpoints]})"
         )
 
+    def derivatives(self, s: float, side: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """r, r′, r″ at s (r″ on ``side`` at a breakpoint); pieces may do this in one lookup."""
+        return self.position(s), self.first(s), self.second(s, side)
+
     def sample(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """r, r′, r″ at many s (rows); r″ is the right limit at breakpoints. Pieces may vectorise."""
         s = np.asarray(s, dtype=float)

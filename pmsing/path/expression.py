@@ -28,9 +28,16 @@ MAX_EXPRESSION_DEPTH = 60
 
 
 class Expr:
-    """A node of an expression tree in s."""
+    """A node of an expression tree in s.
+
+    ``expr(s)`` evaluates with numpy (arrays welcome); ``expr.scalar(s)`` evaluates one float with the
+    math module, which is far cheaper per call (controllers and samplers call it per step).
+    """
 
     def __call__(self, s):  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def scalar(self, s: float) -> float:  # pragma: no cover - abstract
         raise NotImplementedError
 
     def diff(self) -> "Expr":  # pragma: no cover - abstract
@@ -43,6 +50,9 @@ class Const(Expr):
 
     def __call__(self, s):
         return self.value + 0.0 * np.asarray(s, dtype=float)
+
+    def scalar(self, s: float) -> float:
+        return self.value
 
     def diff(self) -> Expr:
         return ZERO
@@ -57,6 +67,9 @@ ZERO, ONE = Const(0.0), Const(1.0)
 class Var(Expr):
     def __call__(self, s):
         return np.asarray(s, dtype=float) + 0.0
+
+    def scalar(self, s: float) -> float:
+        return s
 
     def diff(self) -> Expr:
         return ONE
@@ -127,6 +140,23 @@ class Binary(Expr):
             return x / y
         return np.power(x, y)
 
+    def scalar(self, s: float) -> float:
+        x, y = self.a.scalar(s), self.b.scalar(s)
+        op = self.op
+        if op == "+":
+            return x + y
+        if op == "-":
+            return x - y
+        if op == "*":
+            return x * y
+        try:
+            if op == "/":
+                return x / y
+            value = x**y
+            return value if isinstance(value, float) else math.nan  # complex: outside the domain
+        except (ZeroDivisionError, OverflowError, ValueError):
+            return math.nan
+
     def diff(self) -> Expr:
         a, b, da, db = self.a, self.b, self.a.diff(), self.b.diff()
         if self.op == "+":
@@ -168,6 +198,10 @@ _FUNCTIONS = {
     "sinh": np.sinh, "cosh": np.cosh, "tanh": np.tanh, "asin": np.arcsin, "acos": np.arccos, "atan": np.arctan,
 }
 _RULES = _derivative_rules()
+_SCALAR_FUNCTIONS = {
+    "sin": math.sin, "cos": math.cos, "tan": math.tan, "exp": math.exp, "log": math.log, "sqrt": math.sqrt,
+    "sinh": math.sinh, "cosh": math.cosh, "tanh": math.tanh, "asin": math.asin, "acos": math.acos, "atan": math.atan,
+}
 
 
 class Func(Expr):
@@ -176,6 +210,12 @@ class Func(Expr):
 
     def __call__(self, s):
         return _FUNCTIONS[self.name](self.arg(s))
+
+    def scalar(self, s: float) -> float:
+        try:
+            return _SCALAR_FUNCTIONS[self.name](self.arg.scalar(s))
+        except (ValueError, OverflowError):  # outside the function's domain, like numpy's nan
+            return math.nan
 
     def diff(self) -> Expr:
         return mul(_RULES[self.name](self.arg), self.arg.diff())

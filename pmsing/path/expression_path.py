@@ -51,8 +51,13 @@ class PiecewiseExpressionPath(Path):
 
     @staticmethod
     def _eval(exprs: list[Expr], s: float) -> np.ndarray:
-        with np.errstate(all="ignore"):
-            return np.array([float(e(s)) for e in exprs])
+        s = float(s)
+        return np.array([e.scalar(s) for e in exprs])
+
+    def derivatives(self, s: float, side: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """r, r′, r″ at s in one call (r″ from the piece on ``side``)."""
+        k, k2 = self._piece(s), self._piece(s, side)
+        return self._eval(self._r[k], s), self._eval(self._dr[k], s), self._eval(self._ddr[k2], s)
 
     def position(self, s: float) -> np.ndarray:
         return self._eval(self._r[self._piece(s)], s)

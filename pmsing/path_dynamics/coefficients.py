@@ -92,7 +92,7 @@ class PathDynamics:
     def at(self, s: float, side: int = 0, q_seed: Optional[np.ndarray] = None) -> PathCoefficients:
         """Coefficients at s (side −1 / +1: left / right limit of r″ at a breakpoint)."""
         path = self.path
-        r, r1, r2 = path.position(s), path.first(s), path.second(s, side)
+        r, r1, r2 = path.derivatives(s, side)
         try:
             state = self.robot.dynamics(r, r1, q_seed)
         except WorkspaceError as exc:
