@@ -1,6 +1,6 @@
 """Feasible path accelerations: the thesis's Algorithms I and II and pmsing's exact canonical form."""
 
-from .canonical import CanonicalForm, Rows, rows_at, sddot_interval, w_interval
+from .canonical import Rows, rows_at, sddot_interval, w_interval, w_interval_at_u
 from .exceptions import FeasibilityError
 from .extremal_accelerations import (
     ExtremalAccelerations,
@@ -12,6 +12,6 @@ from .extremal_accelerations import (
 )
 
 __all__ = [
-    "CanonicalForm", "ExtremalAccelerations", "FeasibilityError", "Rows", "algorithm_one", "algorithm_two",
-    "inverse_dynamics", "joint_bounds", "pseudo_inverse", "rows_at", "sddot_interval", "w_interval",
+    "ExtremalAccelerations", "FeasibilityError", "Rows", "algorithm_one", "algorithm_two",
+    "inverse_dynamics", "joint_bounds", "pseudo_inverse", "rows_at", "sddot_interval", "w_interval", "w_interval_at_u",
 ]

@@ -201,38 +201,3 @@ def w_interval(P: np.ndarray, q: np.ndarray, clamp: bool = True) -> tuple[float,
     if not clamp:
         return float(w_min), float(max(w_max, w_min))
     return float(max(w_min, 0.0)), float(max(w_max, max(w_min, 0.0)))
-
-
-@dataclasses.dataclass
-class CanonicalForm:
-    """The rows at every node of a grid in s (nodes may repeat at breakpoints, with sides −1, +1)."""
-
-    s: np.ndarray
-    side: np.ndarray
-    rows: list[Rows]
-
-    def __len__(self) -> int:
-        return self.s.size
-
-    def __repr__(self) -> str:
-        return f"CanonicalForm(nodes={self.s.size}, s=[{self.s[0]:g}, {self.s[-1]:g}], singular={int(self.singular.sum())})"
-
-    @property
-    def singular(self) -> np.ndarray:
-        return np.array([r.singular for r in self.rows])
-
-    def sddot_interval(self, i: int, w: float) -> tuple[float, float]:
-        r = self.rows[i]
-        return sddot_interval(r.P, r.q, w)
-
-    def w_interval(self, i: int) -> tuple[float, float]:
-        r = self.rows[i]
-        return w_interval(r.P, r.q)
-
-
-def rows_from_coefficients(coefficients, tau_min, tau_max, sdot_upper_bound: Optional[float] = None,
-                           singular_tolerance: float = SINGULAR_TOLERANCE) -> Rows:
-    """Rows from a :class:`~pmsing.path_dynamics.PathCoefficients`-like object (a, c, g, J)."""
-    return rows_at(coefficients.a, coefficients.c, coefficients.g, coefficients.J, tau_min, tau_max,
-                   DEFAULT_SDOT_UPPER_BOUND if sdot_upper_bound is None else sdot_upper_bound,
-                   singular_tolerance)
