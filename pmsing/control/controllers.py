@@ -51,6 +51,36 @@ def _pinv(J: np.ndarray) -> np.ndarray:
     return (Vt[: S.size][keep].T / S[keep]) @ U[:, : S.size][:, keep].T
 
 
+#: Below this 1-norm condition estimate J is inverted directly (J# = J⁻¹); above, the SVD is used.
+REGULAR_CONDITION = 1e6
+
+
+def _regular_inverse(J: np.ndarray):
+    """J⁻¹ when J is square and well conditioned, else None."""
+    if J.shape[0] != J.shape[1]:
+        return None
+    try:
+        inverse = np.linalg.inv(J)
+    except np.linalg.LinAlgError:
+        return None
+    if np.abs(J).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max() > REGULAR_CONDITION:
+        return None
+    return inverse
+
+
+def _algorithm_two(a_hat: np.ndarray, b_hat: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray):
+    """[s̈_min, s̈_max] of â s̈ + b̂ ∈ [τ_min, τ_max] (2.10–2.13); (nan, nan) when empty."""
+    lower, upper = -np.inf, np.inf
+    for a, b, lo, hi in zip(a_hat.tolist(), b_hat.tolist(), tau_min.tolist(), tau_max.tolist()):
+        if a > 0.0:
+            lower, upper = max(lower, (lo - b) / a), min(upper, (hi - b) / a)
+        elif a < 0.0:
+            lower, upper = max(lower, (hi - b) / a), min(upper, (lo - b) / a)
+        elif not lo <= b <= hi:
+            return np.nan, np.nan
+    return (lower, upper) if lower <= upper else (np.nan, np.nan)
+
+
 class _Controller:
     def __init__(self, robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory,
                  gains: ControllerGains = ControllerGains()) -> None:
@@ -114,13 +144,18 @@ class ModifiedController(_Controller):
         state = self.robot.dynamics(x, xdot)
         a_c = state.M @ r1
         b_c = state.M @ (r2 * self.sdot**2 + xddot_c) + state.b
-        rows = rows_at(a_c, np.zeros_like(a_c), b_c, state.J, self.robot.force_min, self.robot.force_max)
-        lo, hi = sddot_interval(rows.P, rows.q, 0.0)
+        J_inv = _regular_inverse(state.J)
+        if J_inv is not None:
+            lo, hi = _algorithm_two(J_inv @ a_c, J_inv @ b_c, self.robot.force_min, self.robot.force_max)
+        else:  # at or near a singularity: the exact canonical form (any rank)
+            rows = rows_at(a_c, np.zeros_like(a_c), b_c, state.J, self.robot.force_min, self.robot.force_max)
+            lo, hi = sddot_interval(rows.P, rows.q, 0.0)
         if np.isnan(lo):
             self.infeasible_steps += 1  # keep s̈_c unclipped: the actuators saturate
         else:
             sddot_c = min(max(sddot_c, lo), hi)  # (3.6)
-        tau = _pinv(state.J) @ (state.M @ (r1 * sddot_c + xddot_c + r2 * self.sdot**2) + state.b)  # (3.7)
+        force = state.M @ (r1 * sddot_c + xddot_c + r2 * self.sdot**2) + state.b
+        tau = (J_inv if J_inv is not None else _pinv(state.J)) @ force  # (3.7); J# = J⁻¹ at full rank
         # Controller states: semi-implicit Euler at the control rate; ṡ ≥ 0 (the path is not reversed).
         self.sdot = max(self.sdot + sddot_c * dt, 0.0)
         self.s = self.s + self.sdot * dt

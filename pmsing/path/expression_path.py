@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import bisect
 from typing import Sequence
 
 import numpy as np
@@ -33,6 +34,7 @@ class PiecewiseExpressionPath(Path):
             raise PathSpecError(f"{name}: every piece needs the same number of coordinates")
         self.dim = self.coordinate_size = width
         self.breakpoints = tuple(float(b) for b in self.bounds[1:-1])
+        self._bounds_list = [float(b) for b in self.bounds]
         self._r: list[list[Expr]] = []
         for k, piece in enumerate(pieces):
             exprs = []
@@ -46,7 +48,9 @@ class PiecewiseExpressionPath(Path):
         self._ddr = [[e.diff() for e in piece] for piece in self._dr]
 
     def _piece(self, s: float, side: int = 0) -> int:
-        k = int(np.searchsorted(self.bounds, s, side="left" if side < 0 else "right")) - 1
+        if len(self._r) == 1:
+            return 0
+        k = (bisect.bisect_left if side < 0 else bisect.bisect_right)(self._bounds_list, s) - 1
         return min(max(k, 0), len(self._r) - 1)
 
     @staticmethod

@@ -44,6 +44,18 @@ def hermite_w(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, 
     return w, 0.5 * dw
 
 
+def hermite_scalar(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: float) -> tuple[float, float]:
+    """:func:`hermite_w` at one point, in plain floats (per-step use in controllers)."""
+    h = s1 - s0
+    x = (s - s0) / h
+    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
+    x2 = x * x
+    x3 = x2 * x
+    w = (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1
+    dw = ((6 * x2 - 6 * x) * w0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * w1 + (3 * x2 - 2 * x) * m1) / h
+    return w, 0.5 * dw
+
+
 @dataclasses.dataclass
 class PhaseTrajectory:
     """Nodes (s, ṡ, s̈) with Hermite interpolation of ṡ² in between, and their times."""
@@ -231,8 +243,8 @@ class HermiteCurve:
             k -= 1
         if self.s[k + 1] == self.s[k]:
             return float(self.w[k]), float(self.u[k])
-        w, u = hermite_w(self.s[k], self.s[k + 1], self.w[k], self.w[k + 1], self.u[k], self.u[k + 1], np.array([s]))
-        return float(w[0]), float(u[0])
+        return hermite_scalar(float(self.s[k]), float(self.s[k + 1]), float(self.w[k]), float(self.w[k + 1]),
+                              float(self.u[k]), float(self.u[k + 1]), float(s))
 
 
 def from_samples(s: np.ndarray, w: np.ndarray, u: np.ndarray, method: str, path_name: str,
