@@ -22,7 +22,6 @@ START_GRACE_NODES = 3
 #: Relative excursion beyond a VLC treated as rounding near a curve's start.
 GRACE_TOLERANCE = 1e-6
 
-END_REASONS = ("end", "uvc", "lvc", "s-axis", "untrackable")
 
 
 @dataclasses.dataclass

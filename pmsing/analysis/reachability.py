@@ -23,7 +23,7 @@ import dataclasses
 
 import numpy as np
 
-from ..feasibility.canonical import w_interval
+from ..feasibility.canonical import _normalise, w_interval
 from .phase_plane import PhasePlane
 
 #: 0 ∈ K_0 is accepted with this slack on w (1/s²).
@@ -63,21 +63,15 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
         P_v = np.column_stack([P_next[:, 0] + h * P_next[:, 1], P_next[:, 1]])
         # v is also the trapezoid's estimate of w at mid-interval: it must not be negative (a start
         # from rest needs s̈ ≥ 0, an arrival at rest s̈ ≤ 0) — hence the clamp to v ≥ 0.
-        v_lo, v_hi = w_interval(*_normalised(P_v, q_next), clamp=True)
+        v_lo, v_hi = w_interval(*_normalise(P_v, q_next), clamp=True)
         if np.isnan(v_lo):
             break
         # K_i: w-range of P_i ∩ {v_lo ≤ w + h u ≤ v_hi}.
         extra = np.array([[h, 1.0], [-h, -1.0]])
         here = plane.rows[i]
-        P, q = _normalised(np.vstack([here.P, extra]), np.concatenate([here.q, [v_hi, -v_lo]]))
+        P, q = _normalise(np.vstack([here.P, extra]), np.concatenate([here.q, [v_hi, -v_lo]]))
         lo[i], hi[i] = w_interval(P, q)
     return lo, hi
-
-
-def _normalised(P: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    norms = np.linalg.norm(P, axis=1)
-    norms[norms == 0] = 1.0
-    return P / norms[:, None], q / norms
 
 
 def reachability_verdict(plane: PhasePlane) -> ReachabilityVerdict:

@@ -25,7 +25,7 @@ import dataclasses
 
 import numpy as np
 
-from ..feasibility.canonical import rows_at, sddot_interval
+from ..feasibility.canonical import regular_inverse, rows_at, sddot_interval
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..trajectory.profile import HermiteCurve, PhaseTrajectory
@@ -51,23 +51,6 @@ def _pinv(J: np.ndarray) -> np.ndarray:
     return (Vt[: S.size][keep].T / S[keep]) @ U[:, : S.size][:, keep].T
 
 
-#: Below this 1-norm condition estimate J is inverted directly (J# = J⁻¹); above, the SVD is used.
-REGULAR_CONDITION = 1e6
-
-
-def _regular_inverse(J: np.ndarray):
-    """J⁻¹ when J is square and well conditioned, else None."""
-    if J.shape[0] != J.shape[1]:
-        return None
-    try:
-        inverse = np.linalg.inv(J)
-    except np.linalg.LinAlgError:
-        return None
-    if np.abs(J).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max() > REGULAR_CONDITION:
-        return None
-    return inverse
-
-
 def _algorithm_two(a_hat: np.ndarray, b_hat: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray):
     """[s̈_min, s̈_max] of â s̈ + b̂ ∈ [τ_min, τ_max] (2.10–2.13); (nan, nan) when empty."""
     lower, upper = -np.inf, np.inf
@@ -86,13 +69,9 @@ class _Controller:
                  gains: ControllerGains = ControllerGains()) -> None:
         self.robot, self.path, self.trajectory, self.gains = robot, path, trajectory, gains
         self.integral = np.zeros(robot.dim)
-        self.saturated_requests = 0
 
     def _error(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
         return -self.robot.task.difference(x, r)  # x ⊖ r
-
-    def _side(self, s: float) -> int:
-        return 1
 
 
 class ConventionalController(_Controller):
@@ -144,7 +123,7 @@ class ModifiedController(_Controller):
         state = self.robot.dynamics(x, xdot)
         a_c = state.M @ r1
         b_c = state.M @ (r2 * self.sdot**2 + xddot_c) + state.b
-        J_inv = _regular_inverse(state.J)
+        J_inv = regular_inverse(state.J)  # J# = J⁻¹ while J is well conditioned
         if J_inv is not None:
             lo, hi = _algorithm_two(J_inv @ a_c, J_inv @ b_c, self.robot.force_min, self.robot.force_max)
         else:  # at or near a singularity: the exact canonical form (any rank)

@@ -119,14 +119,28 @@ def rows_at(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min:
 FAST_PATH_CONDITION = 1e6
 
 
-def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_tolerance) -> Optional[Rows]:
-    """Rows for a well-conditioned square J: τ = J⁻¹(a u + c w + g) (Algorithm II's slabs)."""
+def _inverse_and_condition(J: np.ndarray) -> tuple[Optional[np.ndarray], float]:
+    """(J⁻¹, ‖J‖₁‖J⁻¹‖₁) for square J, or (None, inf) when it is not square or exactly singular."""
+    if J.shape[0] != J.shape[1]:
+        return None, np.inf
     try:
         inverse = np.linalg.inv(J)
     except np.linalg.LinAlgError:
-        return None
+        return None, np.inf
     condition = np.abs(J).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max()
-    if not np.isfinite(condition) or condition > FAST_PATH_CONDITION:
+    return inverse, (condition if np.isfinite(condition) else np.inf)
+
+
+def regular_inverse(J: np.ndarray, max_condition: float = FAST_PATH_CONDITION) -> Optional[np.ndarray]:
+    """J⁻¹ when J is square and its 1-norm condition estimate ‖J‖₁‖J⁻¹‖₁ is below max_condition."""
+    inverse, condition = _inverse_and_condition(J)
+    return inverse if condition <= max_condition else None
+
+
+def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_tolerance) -> Optional[Rows]:
+    """Rows for a well-conditioned square J: τ = J⁻¹(a u + c w + g) (Algorithm II's slabs)."""
+    inverse, condition = _inverse_and_condition(J)
+    if condition > FAST_PATH_CONDITION:
         return None
     coefficients = inverse @ np.column_stack([a, c, g])
     P = np.vstack([coefficients[:, :2], -coefficients[:, :2], _BOUNDS_P])

@@ -12,8 +12,6 @@ import math
 from .exceptions import PathSpecError
 from .expression_path import PiecewiseExpressionPath
 
-S_RANGE = (-2.0, 5.0)
-
 THESIS_PATHS: dict[int, tuple[list[float], list[list[str]]]] = {
     1: ([-2.0, 5.0], [["0.47 + 0.085*cos(s)", "0.05 + 0.085*sin(s)"]]),
     2: ([-2.0, 5.0], [["0.47 + 0.095*cos(s)", "0.03 + 0.095*sin(s)"]]),

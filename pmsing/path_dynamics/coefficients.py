@@ -84,7 +84,6 @@ class PathDynamics:
         self.path = path
         self.tau_min = robot.force_min.copy()
         self.tau_max = robot.force_max.copy()
-        self._seed: Optional[np.ndarray] = None
 
     def __repr__(self) -> str:
         return f"PathDynamics(robot={self.robot.name!r}, path={self.path!r})"
