@@ -126,3 +126,27 @@ def test_bad_inputs():
         algorithm_two([np.nan, 0.0], [1.0, 2.0], np.eye(2), TAU_MIN, TAU_MAX)
     with pytest.raises(FeasibilityError):
         algorithm_two([1.0, 0.0], [1.0, 2.0], np.eye(2), TAU_MAX, TAU_MIN)
+
+
+@pytest.mark.parametrize("number", [2, 5])
+def test_batched_feasible_sets_equal_the_per_node_ones(number):
+    """The phase plane's batched rows, w-intervals and s̈ table give the per-node functions' results."""
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.feasibility.canonical import w_interval
+    from pmsing.model import load_robot
+    from pmsing.path import load_path
+    from pmsing.path_dynamics import PathDynamics
+
+    from conftest import ROBOTS
+
+    dynamics = PathDynamics(load_robot(ROBOTS / "planar_2rpr.urdf"), load_path(f"thesis:{number}"))
+    plane = build_phase_plane(dynamics, 300)
+    assert any(r.singular for r in plane.rows)  # both kinds of node are covered
+    for k, c in enumerate(plane.coefficients):
+        single = rows_at(c.a, c.c, c.g, c.J, dynamics.tau_min, dynamics.tau_max)
+        assert np.array_equal(single.P, plane.rows[k].P) and np.array_equal(single.q, plane.rows[k].q)
+        assert np.array_equal(w_interval(single.P, single.q), [plane.w_min[k], plane.w_max[k]], equal_nan=True)
+        top = plane.w_max[k] if np.isfinite(plane.w_max[k]) else 1.0
+        for w in (0.0, 0.5 * top, top, 2.0 * top + 1.0):
+            expected = sddot_interval(single.P, single.q, w)
+            assert np.array_equal(plane.sddot(k, w), expected, equal_nan=True)

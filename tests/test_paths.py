@@ -13,7 +13,7 @@ from pmsing.path import (
     PathContinuityError, PathExpressionError, PathSpecError, PiecewiseExpressionPath, SE3SplinePath, SplinePath,
     load_path, path_from_document,
 )
-from pmsing.path.expression import parse_expression
+from pmsing.path.expression import compile_scalar, parse_expression
 
 from conftest import ROBOTS, path2
 
@@ -86,6 +86,21 @@ def test_expression_grammar_derivatives():
     for s in (-0.7, 0.2, 1.9):
         assert float(e.diff()(s)) == pytest.approx(float(fd(e, s)), rel=1e-7)
         assert float(e.diff().diff()(s)) == pytest.approx(float(fd(e.diff(), s)), rel=1e-6)
+
+
+def test_compiled_expressions_equal_the_tree_walk():
+    texts = ["0.5 + 0.1*cos(s - pi/2) + s^3/2 + exp(-s)*sqrt(s + 3) + atan(s)^2", "log(s) + 1/(s - 1)",
+             "(s - 2)^0.5 * tanh(s)", "1e300 * 1e300 * s", "asin(s / 3) + acos(s / 4) - cosh(s) / sinh(s + 5)"]
+    exprs = [parse_expression(t) for t in texts]
+    exprs += [e.diff() for e in exprs] + [e.diff().diff() for e in exprs]
+    fast = compile_scalar(exprs)
+    # Domain errors (log of a negative, 1/0, a fractional power of a negative) give nan like the tree walk.
+    for s in (-0.7, 0.0, 0.2, 1.0, 1.9, 2.5):
+        expected = [e.scalar(s) for e in exprs]
+        got = fast(s)
+        assert len(got) == len(expected)
+        for a, b in zip(got, expected):
+            assert (math.isnan(a) and math.isnan(b)) or a == pytest.approx(b, rel=1e-14, abs=1e-300)
 
 
 @pytest.mark.parametrize("text", [

@@ -15,7 +15,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, rows_at, sddot_interval, w_interval
+from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, SddotTable, rows_at_nodes, w_intervals
 from ..path_dynamics import PathCoefficients, PathDynamics, node_grid
 from .singular_positions import find_singular_positions
 
@@ -36,6 +36,7 @@ class PhasePlane:
     w_max: np.ndarray
     singular_s: list[float]
     sdot_upper_bound: float
+    _table: Optional[SddotTable] = dataclasses.field(default=None, init=False, repr=False)
 
     def __len__(self) -> int:
         return self.s.size
@@ -60,8 +61,9 @@ class PhasePlane:
 
     def sddot(self, k: int, w: float) -> tuple[float, float]:
         """[s̈_min, s̈_max] at node k and ṡ² = w (nan, nan when none)."""
-        r = self.rows[k]
-        return sddot_interval(r.P, r.q, w)
+        if self._table is None:
+            self._table = SddotTable(self.rows)
+        return self._table(k, w)
 
     def untrackable_intervals(self) -> list[tuple[float, float]]:
         """Runs of nodes with no admissible velocity, as [s_first, s_last]."""
@@ -118,6 +120,6 @@ def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_PO
                 extra.discard(float(value))
         s, side, coefficients = s_all, side_all, merged
     tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
-    rows = [rows_at(c.a, c.c, c.g, c.J, tau_min, tau_max, sdot_upper_bound) for c in coefficients]
-    w = np.array([w_interval(r.P, r.q) for r in rows])
+    rows = rows_at_nodes(coefficients, tau_min, tau_max, sdot_upper_bound)
+    w = w_intervals(rows)
     return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)

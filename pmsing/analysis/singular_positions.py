@@ -24,19 +24,31 @@ def _det_or_ratio(c: PathCoefficients) -> float:
 def find_singular_positions(dynamics: PathDynamics, nodes: Sequence[PathCoefficients]) -> list[float]:
     """s where J(s) loses rank, between the given nodes (sorted, each to ~1e-12 in s)."""
     square = nodes[0].J.shape[0] == nodes[0].J.shape[1]
-    values = np.array([_det_or_ratio(c) for c in nodes])
-    ratios = np.array([c.sigma_ratio for c in nodes])
+    J = np.array([c.J for c in nodes])
+    sv = np.linalg.svd(J, compute_uv=False)  # one batched call for all nodes
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratios = np.where(sv[:, 0] > 0, sv[:, -1] / sv[:, 0], 0.0)
+    values = np.linalg.det(J) if square else ratios
     found: list[float] = []
     for k in range(len(nodes) - 1):
         lo, hi = nodes[k], nodes[k + 1]
         if hi.s <= lo.s:
             continue
-        if lo.sigma_ratio < SINGULAR_RATIO and (lo.side == 0):
+        if ratios[k] < SINGULAR_RATIO and (lo.side == 0):
             found.append(lo.s)
         if square and values[k] * values[k + 1] < 0:
             seed = lo.q
-            root = brentq(lambda s: _det_or_ratio(dynamics.at(s, 0, seed)), lo.s, hi.s, xtol=S_TOLERANCE)
-            found.append(float(root))
+
+            def det(s: float) -> float:
+                return _det_or_ratio(dynamics.at(s, 0, seed))
+
+            # Re-evaluated from one seed, an end whose det is zero to rounding may lose its sign:
+            # then that end is the root.
+            f_lo, f_hi = det(lo.s), det(hi.s)
+            if f_lo * f_hi < 0:
+                found.append(float(brentq(det, lo.s, hi.s, xtol=S_TOLERANCE)))
+            else:
+                found.append(float(lo.s if abs(f_lo) <= abs(f_hi) else hi.s))
     # Touching zeros (no sign change): refine local minima of σ_min/σ_max.
     for k in range(1, len(nodes) - 1):
         if ratios[k] < CANDIDATE_RATIO and ratios[k] <= ratios[k - 1] and ratios[k] <= ratios[k + 1]:

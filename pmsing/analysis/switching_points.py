@@ -18,6 +18,7 @@ import dataclasses
 from typing import Optional
 
 import numpy as np
+from scipy.optimize import brentq
 
 from ..feasibility.canonical import Rows, rows_at, sddot_interval, w_interval
 from .phase_plane import PhasePlane
@@ -97,7 +98,28 @@ class _ExactCurve:
         return 2.0 * _feasible_sddot(rows, w) - slope
 
 
+class _NotANumber(Exception):
+    pass
+
+
 def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarray) -> float:
+    """Root of f in [a, b] (f(a) = fa and f(b) of opposite signs) to BISECTION_TOLERANCE.
+
+    Brent's method (bracketing, so it cannot leave [a, b]; a handful of exact-model evaluations
+    instead of bisection's ~25); where f is nan inside the bracket, plain bisection decides.
+    """
+    def f(s: float) -> float:
+        value = curve.f(s, q_seed)
+        if value != value:
+            raise _NotANumber
+        return value
+
+    try:
+        fb = f(b)
+        if (fb > 0) != (fa > 0) and fb != 0.0:
+            return float(brentq(f, a, b, xtol=BISECTION_TOLERANCE, rtol=4 * np.finfo(float).eps))
+    except (_NotANumber, ValueError):
+        pass
     while b - a > BISECTION_TOLERANCE:
         m = 0.5 * (a + b)
         fm = curve.f(m, q_seed)
@@ -119,7 +141,10 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     slope = _node_slopes(plane, W)
     f = np.full(s.size, np.nan)
     for k in np.flatnonzero(valid):
-        f[k] = 2.0 * _feasible_sddot(plane.rows[k], W[k]) - slope[k]
+        lo, hi = plane.sddot(k, W[k])
+        if lo != lo:
+            lo, hi = plane.sddot(k, W[k] * (1 - 1e-9))
+        f[k] = (lo + hi) - slope[k]  # 2 · (lo + hi)/2 − W′, as _feasible_sddot
     # Upper: sink f > 0 then source f < 0.  Lower: sink f < 0 then source f > 0.
     sign = 1.0 if upper else -1.0
     curve = _ExactCurve(plane, upper)

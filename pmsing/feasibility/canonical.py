@@ -22,6 +22,7 @@ import dataclasses
 from typing import Optional
 
 import numpy as np
+from scipy.linalg import lapack
 
 from .exceptions import FeasibilityError
 
@@ -119,16 +120,26 @@ def rows_at(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min:
 FAST_PATH_CONDITION = 1e6
 
 
+_IDENTITIES: dict[int, np.ndarray] = {}
+
+
 def _inverse_and_condition(J: np.ndarray) -> tuple[Optional[np.ndarray], float]:
-    """(J⁻¹, ‖J‖₁‖J⁻¹‖₁) for square J, or (None, inf) when it is not square or exactly singular."""
-    if J.shape[0] != J.shape[1]:
+    """(J⁻¹, ‖J‖₁‖J⁻¹‖₁) for square J, or (None, inf) when it is not square or exactly singular.
+
+    LAPACK's dgesv (LU with partial pivoting) on the identity: the same inverse as numpy.linalg.inv
+    with a fraction of its call overhead on these small matrices (controllers call this per step).
+    """
+    n = J.shape[0]
+    if n != J.shape[1]:
         return None, np.inf
-    try:
-        inverse = np.linalg.inv(J)
-    except np.linalg.LinAlgError:
+    identity = _IDENTITIES.get(n)
+    if identity is None:
+        identity = _IDENTITIES[n] = np.eye(n)
+    _, _, inverse, info = lapack.dgesv(J, identity)
+    if info != 0:
         return None, np.inf
-    condition = np.abs(J).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max()
-    return inverse, (condition if np.isfinite(condition) else np.inf)
+    condition = float(np.abs(J).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max())
+    return inverse, (condition if condition == condition and condition != np.inf else np.inf)
 
 
 def regular_inverse(J: np.ndarray, max_condition: float = FAST_PATH_CONDITION) -> Optional[np.ndarray]:
@@ -215,3 +226,127 @@ def w_interval(P: np.ndarray, q: np.ndarray, clamp: bool = True) -> tuple[float,
     if not clamp:
         return float(w_min), float(max(w_max, w_min))
     return float(max(w_min, 0.0)), float(max(w_max, max(w_min, 0.0)))
+
+
+class SddotTable:
+    """:func:`sddot_interval` for many nodes' rows, prepared once for repeated queries.
+
+    Each node's rows are split once into α > 0, α < 0 and α = 0 groups as plain floats; a query then
+    does the same arithmetic as :func:`sddot_interval` ((q − β w)/α, the same slack), so results are
+    identical, without numpy's per-call overhead on these short arrays (boundary-curve integration
+    queries the table twice per step).
+    """
+
+    def __init__(self, rows: list[Rows]) -> None:
+        self._nodes = []
+        for r in rows:
+            alpha, beta, q = r.P[:, 0], r.P[:, 1], r.q
+            pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
+            zero = ~(pos | neg)
+            self._nodes.append((
+                list(zip(q[pos].tolist(), beta[pos].tolist(), alpha[pos].tolist())),
+                list(zip(q[neg].tolist(), beta[neg].tolist(), alpha[neg].tolist())),
+                list(zip(q[zero].tolist(), beta[zero].tolist())),
+            ))
+
+    def __len__(self) -> int:
+        return len(self._nodes)
+
+    def __repr__(self) -> str:
+        return f"SddotTable(nodes={len(self._nodes)})"
+
+    def __call__(self, k: int, w: float) -> tuple[float, float]:
+        """[s̈_min, s̈_max] at node k and ṡ² = w; (nan, nan) when no s̈ is feasible."""
+        pos, neg, zero = self._nodes[k]
+        slack = FEASIBILITY_SLACK * (1.0 + abs(w))
+        for q, b in zero:
+            if q - b * w < -slack:
+                return np.nan, np.nan
+        upper = min([(q - b * w) / a for q, b, a in pos]) if pos else np.inf
+        lower = max([(q - b * w) / a for q, b, a in neg]) if neg else -np.inf
+        if lower > upper:
+            if lower - upper <= slack * (1.0 + abs(upper)):
+                middle = 0.5 * (lower + upper)
+                return middle, middle
+            return np.nan, np.nan
+        return float(lower), float(upper)
+
+
+def w_intervals(rows: list[Rows]) -> np.ndarray:
+    """:func:`w_interval` (clamped) of many nodes' rows at once: array (nodes, 2) of [w_min, w_max].
+
+    The same pairwise Fourier–Motzkin combinations and slack tests as the scalar function, on rows
+    padded to a common count (padding is masked out of every test and of the scale).
+    """
+    count = len(rows)
+    m = max(r.P.shape[0] for r in rows)
+    alpha = np.zeros((count, m))
+    beta = np.zeros((count, m))
+    q = np.zeros((count, m))
+    valid = np.zeros((count, m), dtype=bool)
+    for i, r in enumerate(rows):
+        size = r.P.shape[0]
+        alpha[i, :size], beta[i, :size], q[i, :size], valid[i, :size] = r.P[:, 0], r.P[:, 1], r.q, True
+    pos = valid & (alpha > COEFFICIENT_TOLERANCE)
+    neg = valid & (alpha < -COEFFICIENT_TOLERANCE)
+    zero = valid & ~(pos | neg)
+    pair = pos[:, :, None] & neg[:, None, :]
+    gamma_pair = alpha[:, :, None] * beta[:, None, :] - alpha[:, None, :] * beta[:, :, None]
+    delta_pair = alpha[:, :, None] * q[:, None, :] - alpha[:, None, :] * q[:, :, None]
+    gamma = np.concatenate([np.where(zero, beta, 0.0), np.where(pair, gamma_pair, 0.0).reshape(count, -1)], axis=1)
+    delta = np.concatenate([np.where(zero, q, 0.0), np.where(pair, delta_pair, 0.0).reshape(count, -1)], axis=1)
+    used = np.concatenate([zero, pair.reshape(count, -1)], axis=1)
+    scale = 1.0 + np.where(used, np.abs(delta), 0.0).max(axis=1, initial=0.0)
+    up = used & (gamma > COEFFICIENT_TOLERANCE)
+    down = used & (gamma < -COEFFICIENT_TOLERANCE)
+    flat = used & ~(up | down)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = delta / gamma
+    w_max = np.where(up, ratio, np.inf).min(axis=1, initial=np.inf)
+    w_min = np.where(down, ratio, -np.inf).max(axis=1, initial=-np.inf)
+    bad = (flat & (delta < -FEASIBILITY_SLACK * scale[:, None])).any(axis=1)
+    with np.errstate(invalid="ignore"):
+        bad |= w_min > w_max + FEASIBILITY_SLACK * (1.0 + np.abs(w_max))
+    lower = np.maximum(w_min, 0.0)
+    out = np.column_stack([lower, np.maximum(w_max, lower)])
+    out[bad] = np.nan
+    return out
+
+
+def rows_at_nodes(coefficients, tau_min: np.ndarray, tau_max: np.ndarray,
+                  sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND) -> list[Rows]:
+    """:func:`rows_at` for many nodes (objects with a, c, g, J): the regular square ones at once.
+
+    Nodes whose J is square and well conditioned get Algorithm II's slabs from one batched inverse
+    (the fast path of :func:`rows_at`, same condition test); the others go through :func:`rows_at`.
+    """
+    count = len(coefficients)
+    if count == 0:
+        return []
+    J = np.array([c.J for c in coefficients])
+    n, na = J.shape[1], J.shape[2]
+    out: list[Optional[Rows]] = [None] * count
+    if n == na:
+        inverse = np.full_like(J, np.nan)
+        for i in range(count):  # dgesv per node: one LU each, exactly as the scalar fast path
+            inv, condition = _inverse_and_condition(J[i])
+            if inv is not None and condition <= FAST_PATH_CONDITION:
+                inverse[i] = inv
+        fast = ~np.isnan(inverse[:, 0, 0])
+        if fast.any():
+            idx = np.flatnonzero(fast)
+            abc = np.array([np.column_stack([coefficients[i].a, coefficients[i].c, coefficients[i].g]) for i in idx])
+            co = inverse[idx] @ abc  # (k, na, 3)
+            k = idx.size
+            P = np.concatenate([co[:, :, :2], -co[:, :, :2], np.broadcast_to(_BOUNDS_P, (k, 4, 2))], axis=1)
+            q = np.concatenate([tau_max - co[:, :, 2], co[:, :, 2] - tau_min,
+                                np.broadcast_to([0.0, sdot_upper_bound**2, SDDOT_CAP, SDDOT_CAP], (k, 4))], axis=1)
+            P, q = _normalise(P, q)
+            conditions = np.abs(J[idx]).sum(axis=1).max(axis=1) * np.abs(inverse[idx]).sum(axis=1).max(axis=1)
+            for j, i in enumerate(idx):
+                out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=1.0 / float(conditions[j]))
+    for i in range(count):
+        if out[i] is None:
+            c = coefficients[i]
+            out[i] = rows_at(c.a, c.c, c.g, c.J, tau_min, tau_max, sdot_upper_bound)
+    return out  # type: ignore[return-value]

@@ -64,14 +64,25 @@ def square_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     return solution if info == 0 else None
 
 
+def _max_abs(values: np.ndarray) -> float:
+    """max |v| of a short vector (Python's max is cheaper than numpy's reduction at this size)."""
+    return max(map(abs, values.tolist())) if values.size else 0.0
+
+
 def newton_solve(
     robot: "ClosedChainRobot",
     q0: np.ndarray,
     extra_residual: Callable[[np.ndarray], np.ndarray],
     extra_jacobian: Callable[[], np.ndarray],
     what: Callable[[], str],
+    step_inverse: np.ndarray | None = None,
 ) -> np.ndarray:
     """Solve closures + one extra block of equations from q0 and return q.
+
+    ``step_inverse``, if given, is [K_sel; J_extra]⁻¹ at a configuration near q0 (the previous
+    solution): the first step uses it instead of a fresh factorisation (a chord step; q0 is the
+    first-order predictor, so the step's error is third order in the move). Later steps are full
+    Newton steps; convergence is always checked on every residual row.
 
     On return ``robot.data`` holds the joint Jacobians and frame placements at the solution, so
     callers may read frame Jacobians without recomputing them. ``what`` names the problem in errors.
@@ -80,27 +91,31 @@ def newton_solve(
     rows = robot.independent_rows
     q = np.array(q0, dtype=float)
     residual_norm = np.inf
-    for _ in range(KINEMATICS_MAX_ITERATIONS + 1):
+    for iteration in range(KINEMATICS_MAX_ITERATIONS + 1):
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         r_closure = closure_residual(robot)
         r_extra = extra_residual(q)
-        closure_norm = float(abs(r_closure).max()) if r_closure.size else 0.0
-        residual_norm = max(closure_norm, float(abs(r_extra).max()) if r_extra.size else 0.0)
+        closure_norm = _max_abs(r_closure)
+        residual_norm = max(closure_norm, _max_abs(r_extra))
         if residual_norm != residual_norm or residual_norm == np.inf:  # NaN or inf
             break
         if residual_norm < KINEMATICS_TOLERANCE:
             robot.check_joint_limits(q, what)
             robot.last_closure_residual = closure_norm
             return q
-        K = closure_jacobian(robot)
-        J_extra = extra_jacobian()
         step = None
-        if rows is not None and rows.size + J_extra.shape[0] == model.nv:
-            # No condition estimate here: a poor step shows in the next residual, checked on all rows.
-            step = square_solve(np.vstack([K[rows], J_extra]), -np.concatenate([r_closure[rows], r_extra]))
-        if step is None or not np.all(np.isfinite(step)):
-            step = np.linalg.lstsq(np.vstack([K, J_extra]), -np.concatenate([r_closure, r_extra]), rcond=None)[0]
+        if iteration == 0 and step_inverse is not None:
+            r = rows.size
+            step = -(step_inverse[:, :r] @ r_closure[rows] + step_inverse[:, r:] @ r_extra)
+        else:
+            K = closure_jacobian(robot)
+            J_extra = extra_jacobian()
+            if rows is not None and rows.size + J_extra.shape[0] == model.nv:
+                # No condition estimate here: a poor step shows in the next residual, checked on all rows.
+                step = square_solve(np.vstack([K[rows], J_extra]), -np.concatenate([r_closure[rows], r_extra]))
+            if step is None or not np.all(np.isfinite(step)):
+                step = np.linalg.lstsq(np.vstack([K, J_extra]), -np.concatenate([r_closure, r_extra]), rcond=None)[0]
         norm = float(np.sqrt(step @ step))
         if norm > KINEMATICS_MAX_STEP:
             step *= KINEMATICS_MAX_STEP / norm
@@ -115,8 +130,12 @@ def _describe(label: str, values: np.ndarray) -> Callable[[], str]:
     return lambda: f"{label} = {np.array2string(np.asarray(values), precision=6, separator=',')}"
 
 
-def inverse_kinematics(robot: "ClosedChainRobot", x: np.ndarray, q_seed: np.ndarray) -> np.ndarray:
-    """Tree configuration q with every closure satisfied and task coordinates x, nearest q_seed."""
+def inverse_kinematics(robot: "ClosedChainRobot", x: np.ndarray, q_seed: np.ndarray,
+                       step_inverse: np.ndarray | None = None) -> np.ndarray:
+    """Tree configuration q with every closure satisfied and task coordinates x, nearest q_seed.
+
+    ``step_inverse``: [K_sel; J_x]⁻¹ near q_seed for a first chord step (see :func:`newton_solve`).
+    """
     task, model, data = robot.task, robot.model, robot.data
     return newton_solve(
         robot,
@@ -124,6 +143,7 @@ def inverse_kinematics(robot: "ClosedChainRobot", x: np.ndarray, q_seed: np.ndar
         lambda q: task.residual(data, q, x),
         lambda: task.jacobian(model, data),
         _describe("inverse kinematics at x", x),
+        step_inverse,
     )
 
 

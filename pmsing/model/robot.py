@@ -66,7 +66,10 @@ class ClosedChainRobot:
         self.task = self._task()
         self.data = self.model.createData()
         self.zero_v = np.zeros(self.model.nv)
-        self.lower_triangle = np.tril_indices(self.model.nv, -1)
+        lower = np.tril_indices(self.model.nv, -1)
+        #: Flat indices of M's strict lower triangle and of its mirror (crba fills the upper one).
+        self.lower_flat = lower[0] * self.model.nv + lower[1]
+        self.upper_flat = lower[1] * self.model.nv + lower[0]
         #: Largest closure residual (m, rad) at the last kinematics solution.
         self.last_closure_residual = 0.0
         self._limited_q, self._lower, self._upper = self._limited_joints()
@@ -220,15 +223,18 @@ class ClosedChainRobot:
         Without a seed, the last solution (or the home configuration) is the warm start.
         """
         x = np.asarray(x, dtype=float)
+        step_inverse = None
         if q_seed is not None:
             seed = q_seed
         elif self._warm_phi is not None:
-            # First-order predictor q ⊕ Φ (x ⊖ x_prev): Newton then needs about one step.
+            # First-order predictor q ⊕ Φ (x ⊖ x_prev), then a chord step with the last Newton
+            # matrix: about one step (and no factorisation) for a nearby x.
             seed = pin.integrate(self.model, self._q_warm, self._warm_phi @ self.task.difference(self._warm_x, x))
+            step_inverse = self._warm_inverse
         else:
             seed = self._q_warm
-        q = kinematics.inverse_kinematics(self, x, seed)
-        self._q_warm, self._warm_x, self._warm_phi = q, x, None
+        q = kinematics.inverse_kinematics(self, x, seed, step_inverse)
+        self._q_warm, self._warm_x, self._warm_phi, self._warm_inverse = q, x, None, None
         return q
 
     def active_coordinates(self, x: Sequence[float], q_seed: Optional[np.ndarray] = None) -> np.ndarray:
@@ -239,7 +245,7 @@ class ClosedChainRobot:
         """Forward kinematics: task coordinates x for actuated joint positions q_a, from a seed."""
         seed = self._q_warm if q_seed is None else q_seed
         q = kinematics.forward_kinematics(self, np.asarray(q_active, dtype=float), seed)
-        self._q_warm, self._warm_phi = q, None
+        self._q_warm, self._warm_phi, self._warm_inverse = q, None, None
         return self.task.coordinates(self.data, q)
 
     def reset_warm_start(self) -> None:
@@ -247,6 +253,7 @@ class ClosedChainRobot:
         self._q_warm = self.home_q.copy()
         self._warm_x: Optional[np.ndarray] = None
         self._warm_phi: Optional[np.ndarray] = None
+        self._warm_inverse: Optional[np.ndarray] = None
 
     # -- dynamics -----------------------------------------------------------------------------
     def dynamics(
@@ -257,7 +264,7 @@ class ClosedChainRobot:
         xdot = np.zeros(self.dim) if xdot is None else np.asarray(xdot, dtype=float)
         q = self.configuration(x, q_seed)  # leaves the Jacobians at q in self.data
         state = task_dynamics(self, x, xdot, q)
-        self._warm_x, self._warm_phi = state.x, state.phi
+        self._warm_x, self._warm_phi, self._warm_inverse = state.x, state.phi, state.square_inverse
         return state
 
     def rigid_constraint_models(self) -> "pin.StdVec_RigidConstraintModel":

@@ -24,7 +24,7 @@ Otherwise an SVD of K (rank-revealing, any redundancy) gives the null space N an
 from __future__ import annotations
 
 import dataclasses
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -66,6 +66,8 @@ class TaskDynamics:
     q_active: np.ndarray
     qdot_active: np.ndarray
     closure_residual: float
+    #: [K_sel; J_x]⁻¹ at q when the fast path applied (the next inverse kinematics' Newton matrix).
+    square_inverse: Optional[np.ndarray] = None
 
     @property
     def singular_values_J(self) -> np.ndarray:
@@ -88,7 +90,11 @@ class TaskDynamics:
 
 
 class VelocityMap:
-    """Φ at one configuration and the solver of K q̈ = −γ_K, J_x q̈ = −γ_x."""
+    """Φ at one configuration and the solver of K q̈ = −γ_K, J_x q̈ = −γ_x.
+
+    ``square_inverse`` is A⁻¹ for A = [K_sel; J_x] when the fast path applies (else None); the
+    inverse kinematics reuses it as the Newton matrix of the next, nearby solve.
+    """
 
     def __init__(self, robot: "ClosedChainRobot") -> None:
         model, data = robot.model, robot.data
@@ -97,25 +103,30 @@ class VelocityMap:
         self.J_x = robot.task.jacobian(model, data)
         self.K = closure_jacobian(robot)
         self.rows = robot.independent_rows
-        self._inverse = self._square_inverse()
-        if self._inverse is not None:
-            self.phi = self._inverse[:, self.rows.size:]
+        self.square_inverse = self._square_inverse()
+        if self.square_inverse is not None:
+            self.phi = self.square_inverse[:, self.rows.size:]
             other = robot.redundant_rows
             # K_sel Φ = 0 by construction; the redundant rows must vanish too, or the selection no
             # longer spans K's row space (then the SVD path decides).
-            if other.size and abs(self.K[other] @ self.phi).max() > NULL_SPACE_TOLERANCE * (1 + abs(self.phi).max()):
-                self._inverse = None
-        if self._inverse is None:
+            if other.size and np.abs(self.K[other] @ self.phi).max() > NULL_SPACE_TOLERANCE * (
+                    1 + np.abs(self.phi).max()):
+                self.square_inverse = None
+        if self.square_inverse is None:
             self._svd_path()
 
     def _square_inverse(self) -> np.ndarray | None:
-        if self.rows is None or self.rows.size + self.n != self.nv:
+        rows = self.rows
+        if rows is None or rows.size + self.n != self.nv:
             return None
-        inverse = square_solve(np.vstack([self.K[self.rows], self.J_x]), np.eye(self.nv))
+        A = np.empty((self.nv, self.nv))
+        A[: rows.size] = self.K[rows]
+        A[rows.size:] = self.J_x
+        inverse = square_solve(A, _identity(self.nv))
         if inverse is None:
             return None
         # An ill-conditioned square system shows as huge entries; the SVD path then decides.
-        if not abs(inverse).max() < MAX_FAST_INVERSE_ENTRY:
+        if not np.abs(inverse).max() < MAX_FAST_INVERSE_ENTRY:
             return None
         return inverse
 
@@ -140,8 +151,9 @@ class VelocityMap:
 
     def drift_acceleration(self, gamma_K: np.ndarray, gamma_x: np.ndarray) -> np.ndarray:
         """q̈_d with K q̈_d = −γ_K and J_x q̈_d = −γ_x."""
-        if self._inverse is not None:
-            return self._inverse @ -np.concatenate([gamma_K[self.rows], gamma_x])
+        if self.square_inverse is not None:
+            r = self.rows.size
+            return -(self.square_inverse[:, :r] @ gamma_K[self.rows] + self.square_inverse[:, r:] @ gamma_x)
         qddot_p = -self._K_pinv @ gamma_K
         return qddot_p + self.phi @ (-gamma_x - self.J_x @ qddot_p)
 
@@ -150,6 +162,7 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
     """M, b, J at task state (x, ẋ), given the closed configuration q whose Jacobians are in data.
 
     Call right after the kinematics solved for q: it reads their Jacobians and closure residual.
+    x and ẋ must be float arrays (they are stored, not copied).
     """
     model, data = robot.model, robot.data
     velocity_map = VelocityMap(robot)
@@ -167,32 +180,38 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
     qddot_d = velocity_map.drift_acceleration(gamma_K, gamma_x)
 
     M_tree = pin.crba(model, data, q)  # upper triangle filled
-    M_tree[robot.lower_triangle] = M_tree.T[robot.lower_triangle]
+    flat = M_tree.reshape(-1)
+    flat[robot.lower_flat] = flat[robot.upper_flat]
     h_tree = pin.nonLinearEffects(model, data, q, qdot)
     g_tree = pin.computeGeneralizedGravity(model, data, q)
 
-    n = phi.shape[1]
-    # One product for M = Φᵀ M_t Φ (symmetric to rounding), Φᵀ(M_t q̈_d + h_t) and Φᵀ g_t.
-    columns = np.empty((model.nv, n + 2))
-    columns[:, : n + 1] = M_tree @ np.column_stack([phi, qddot_d])
-    columns[:, n] += h_tree
-    columns[:, n + 1] = g_tree
-    projected = phi.T @ columns
-    M = projected[:, :n]
-    b_gravity = projected[:, n + 1]
-    b_velocity = projected[:, n] - b_gravity
+    phi_T = phi.T
+    M = phi_T @ (M_tree @ phi)
+    b = phi_T @ (M_tree @ qddot_d + h_tree)
+    b_gravity = phi_T @ g_tree
     return TaskDynamics(
-        x=np.asarray(x, dtype=float),
-        xdot=np.asarray(xdot, dtype=float),
+        x=x,
+        xdot=xdot,
         q=q,
         qdot=qdot,
         M=M,
-        b=b_velocity + b_gravity,
-        b_velocity=b_velocity,
+        b=b,
+        b_velocity=b - b_gravity,
         b_gravity=b_gravity,
         J=phi[robot.active_idx_v].T,
         phi=phi,
-        q_active=q[robot.active_idx_q].copy(),
-        qdot_active=qdot[robot.active_idx_v].copy(),
+        q_active=q[robot.active_idx_q],
+        qdot_active=qdot[robot.active_idx_v],
         closure_residual=robot.last_closure_residual,
+        square_inverse=velocity_map.square_inverse,
     )
+
+
+_IDENTITIES: dict[int, np.ndarray] = {}
+
+
+def _identity(n: int) -> np.ndarray:
+    identity = _IDENTITIES.get(n)
+    if identity is None:
+        identity = _IDENTITIES[n] = np.eye(n)
+    return identity

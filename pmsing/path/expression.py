@@ -1,6 +1,6 @@
 """Expressions of the path parameter s in a restricted grammar, with exact symbolic derivatives.
 
-Grammar (nothing else is accepted; no Python code is ever evaluated)::
+Grammar (nothing else is accepted; the user's text is never evaluated as Python)::
 
     expr   := number | s | pi | e | expr (+ | - | * | / | ^) expr | -expr | +expr | (expr)
             | f(expr)     with f in sin cos tan exp log sqrt sinh cosh tanh asin acos atan
@@ -9,7 +9,8 @@ Grammar (nothing else is accepted; no Python code is ever evaluated)::
 ``eval`` mode — which only builds a syntax tree — and the tree is walked against the whitelist
 above; any other node (names, attributes, calls of anything else, subscripts, lambdas, …) is
 rejected with :class:`PathExpressionError`. Derivatives are built symbolically, so r′ and r″ are
-exact (no finite differences).
+exact (no finite differences). For speed, :func:`compile_scalar` turns validated trees (not the
+text) into one plain Python function of s whose only names are s and the whitelisted functions.
 """
 
 from __future__ import annotations
@@ -275,3 +276,61 @@ def parse_expression(text: str) -> Expr:
     except (SyntaxError, ValueError, RecursionError):
         raise PathExpressionError(f"expression {text!r} is not well-formed") from None
     return _build(tree.body, text, 0)
+
+
+def _scalar_pow(x: float, y: float) -> float:
+    try:
+        value = x**y
+    except (ZeroDivisionError, OverflowError):
+        return math.nan
+    return value if isinstance(value, float) else math.nan  # complex: outside the domain
+
+
+def compile_scalar(exprs: list[Expr]) -> Callable[[float], tuple[float, ...]]:
+    """One Python function s ↦ (e_1(s), …, e_k(s)) for a list of expression trees.
+
+    The source is generated from the *validated* trees (never from the user's text): numbers as
+    ``repr`` of floats, the variable ``s``, arithmetic operators and the whitelisted math functions,
+    evaluated in a namespace that holds only those functions. Repeated subtrees (sin s, cos s in r,
+    r′, r″) are computed once. Where the fast function meets a domain error (log of a negative
+    number, division by zero) it falls back to the tree walk, which returns nan as ``Expr.scalar`` does.
+    """
+    lines: list[str] = []
+    names: dict[str, str] = {}
+
+    def emit(e: Expr) -> str:
+        if isinstance(e, Const):
+            return repr(e.value) if math.isfinite(e.value) else ("_nan" if e.value != e.value else
+                                                                 ("_inf" if e.value > 0 else "(-_inf)"))
+        if isinstance(e, Var):
+            return "s"
+        key = repr(e)
+        if key in names:
+            return names[key]
+        if isinstance(e, Binary):
+            a, b = emit(e.a), emit(e.b)
+            code = f"_pow({a}, {b})" if e.op == "^" else f"({a} {e.op} {b})"
+        elif isinstance(e, Func):
+            code = f"_{e.name}({emit(e.arg)})"
+        else:  # pragma: no cover - every node type is handled above
+            raise PathExpressionError(f"cannot compile {e!r}")
+        name = f"t{len(names)}"
+        names[key] = name
+        lines.append(f"    {name} = {code}")
+        return name
+
+    results = [emit(e) for e in exprs]
+    source = "def _f(s):\n" + "\n".join(lines) + f"\n    return ({', '.join(results)},)\n"
+    namespace: dict = {f"_{k}": v for k, v in _SCALAR_FUNCTIONS.items()}
+    namespace.update(_pow=_scalar_pow, _inf=math.inf, _nan=math.nan)
+    namespace["__builtins__"] = {}
+    exec(compile(source, "<pmsing expression>", "exec"), namespace)  # noqa: S102 - generated from validated trees
+    fast = namespace["_f"]
+
+    def evaluate(s: float) -> tuple[float, ...]:
+        try:
+            return fast(s)
+        except (ValueError, ZeroDivisionError, OverflowError):
+            return tuple(e.scalar(s) for e in exprs)
+
+    return evaluate

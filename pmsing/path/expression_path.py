@@ -9,7 +9,7 @@ import numpy as np
 
 from .base import Path, validate_range
 from .exceptions import PathSpecError
-from .expression import Expr, parse_expression
+from .expression import Expr, compile_scalar, parse_expression
 
 
 class PiecewiseExpressionPath(Path):
@@ -46,6 +46,8 @@ class PiecewiseExpressionPath(Path):
             self._r.append(exprs)
         self._dr = [[e.diff() for e in piece] for piece in self._r]
         self._ddr = [[e.diff() for e in piece] for piece in self._dr]
+        # Per piece, one compiled function for r, r′, r″ together (shared subexpressions once).
+        self._all = [compile_scalar(r + dr + ddr) for r, dr, ddr in zip(self._r, self._dr, self._ddr)]
 
     def _piece(self, s: float, side: int = 0) -> int:
         if len(self._r) == 1:
@@ -60,14 +62,19 @@ class PiecewiseExpressionPath(Path):
 
     def derivatives(self, s: float, side: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """r, r′, r″ at s in one call (r″ from the piece on ``side``)."""
+        s = float(s)
         k, k2 = self._piece(s), self._piece(s, side)
-        return self._eval(self._r[k], s), self._eval(self._dr[k], s), self._eval(self._ddr[k2], s)
+        n = self.dim
+        values = self._all[k](s)
+        r, r1 = np.array(values[:n]), np.array(values[n:2 * n])
+        r2 = np.array(values[2 * n:] if k2 == k else self._all[k2](s)[2 * n:])
+        return r, r1, r2
 
     def position(self, s: float) -> np.ndarray:
-        return self._eval(self._r[self._piece(s)], s)
+        return np.array(self._all[self._piece(s)](float(s))[: self.dim])
 
     def first(self, s: float) -> np.ndarray:
-        return self._eval(self._dr[self._piece(s)], s)
+        return np.array(self._all[self._piece(s)](float(s))[self.dim: 2 * self.dim])
 
     def second(self, s: float, side: int = 0) -> np.ndarray:
         return self._eval(self._ddr[self._piece(s, side)], s)

@@ -90,25 +90,37 @@ class PathDynamics:
 
     def at(self, s: float, side: int = 0, q_seed: Optional[np.ndarray] = None) -> PathCoefficients:
         """Coefficients at s (side −1 / +1: left / right limit of r″ at a breakpoint)."""
-        path = self.path
-        r, r1, r2 = path.derivatives(s, side)
+        r, r1, r2 = self.path.derivatives(s, side)
+        return self._coefficients(float(s), int(side), r, r1, r2, q_seed)
+
+    def _coefficients(self, s: float, side: int, r: np.ndarray, r1: np.ndarray, r2: np.ndarray,
+                      q_seed: Optional[np.ndarray]) -> PathCoefficients:
         try:
             state = self.robot.dynamics(r, r1, q_seed)
         except WorkspaceError as exc:
-            raise PathWorkspaceError(f"{path.name} at s = {s:.6g}: {exc}", s) from None
+            raise PathWorkspaceError(f"{self.path.name} at s = {s:.6g}: {exc}", s) from None
+        M = state.M
         return PathCoefficients(
-            s=float(s), side=int(side), a=state.M @ r1, c=state.M @ r2 + state.b_velocity, g=state.b_gravity,
-            J=state.J, M=state.M, r=r, r1=r1, r2=r2, q=state.q,
+            s=s, side=side, a=M @ r1, c=M @ r2 + state.b_velocity, g=state.b_gravity,
+            J=state.J, M=M, r=r, r1=r1, r2=r2, q=state.q,
         )
 
     def sample(self, s: Sequence[float], side: Optional[Sequence[int]] = None,
                progress=None) -> list[PathCoefficients]:
-        """Coefficients at nodes in increasing s, warm-starting each from the previous one."""
-        side = [0] * len(s) if side is None else side
+        """Coefficients at nodes in increasing s, warm-starting each from the previous one.
+
+        r, r′, r″ come from one vectorised path evaluation (left limits of r″ where side = −1).
+        """
+        s = np.asarray(s, dtype=float)
+        side = np.zeros(s.size, dtype=int) if side is None else np.asarray(side, dtype=int)
+        with np.errstate(all="ignore"):
+            r, r1, r2 = (np.array(v, dtype=float).reshape(s.size, -1) for v in self.path.sample(s))
+        for k in np.flatnonzero(side < 0):
+            r2[k] = self.path.second(float(s[k]), -1)
         self.robot.reset_warm_start()
         out = []
-        for k, (value, sd) in enumerate(zip(s, side)):
-            out.append(self.at(float(value), int(sd)))
+        for k in range(s.size):
+            out.append(self._coefficients(float(s[k]), int(side[k]), r[k], r1[k], r2[k], None))
             if progress is not None:
-                progress(k + 1, len(s))
+                progress(k + 1, s.size)
         return out

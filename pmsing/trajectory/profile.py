@@ -107,22 +107,34 @@ class PhaseTrajectory:
             raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[k]:.6g}, {self.s[k + 1]:.6g}]")
         return np.maximum(w, 0.0), u
 
-    def _interval_time(self, k: int) -> float:
-        s0, s1 = self.s[k], self.s[k + 1]
-        h = s1 - s0
-        theta = 0.5 * np.pi * (_GL_X + 1.0)
-        points = s0 + 0.5 * h * (1.0 - np.cos(theta))
-        w, _ = self.interval_samples(k, points)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            integrand = 0.5 * h * np.sin(theta) / np.sqrt(w)
-        if not np.all(np.isfinite(integrand)):
-            raise TrajectoryError(f"the trajectory stops inside [{s0:.6g}, {s1:.6g}] (ṡ = 0 there): infinite time")
-        return float(0.5 * np.pi * np.dot(_GL_W, integrand))
-
     def _times(self) -> np.ndarray:
+        """t at every node: the quadrature of (2.27) on all intervals at once (see module doc)."""
         t = np.zeros(self.s.size)
-        for k in range(self.s.size - 1):
-            t[k + 1] = t[k] + (self._interval_time(k) if self.s[k + 1] > self.s[k] else 0.0)
+        k = np.flatnonzero(self.s[1:] > self.s[:-1])
+        if k.size == 0:
+            return t
+        s0, s1 = self.s[k], self.s[k + 1]
+        h = (s1 - s0)[:, None]
+        theta = 0.5 * np.pi * (_GL_X + 1.0)
+        points = s0[:, None] + 0.5 * h * (1.0 - np.cos(theta))
+        v0, v1 = self.sdot[k], self.sdot[k + 1]
+        w, _ = hermite_w(s0[:, None], s1[:, None], (v0**2)[:, None], (v1**2)[:, None], self.sddot[k][:, None],
+                         self.sddot[k + 1][:, None], points)
+        scale = NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
+        negative = np.any(w < -scale[:, None], axis=1)
+        if negative.any():
+            j = k[int(np.argmax(negative))]
+            raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}]")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            integrand = 0.5 * h * np.sin(theta) / np.sqrt(np.maximum(w, 0.0))
+        finite = np.all(np.isfinite(integrand), axis=1)
+        if not finite.all():
+            j = k[int(np.argmin(finite))]
+            raise TrajectoryError(f"the trajectory stops inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}] (ṡ = 0 there): "
+                                  "infinite time")
+        dt = np.zeros(self.s.size - 1)
+        dt[k] = 0.5 * np.pi * (integrand @ _GL_W)
+        t[1:] = np.cumsum(dt)
         return t
 
     def state_at_time(self, time: float) -> tuple[float, float, float]:

@@ -149,6 +149,16 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
     return out_s, out_w, out_u
 
 
+def _covered(curves: list[HermiteCurve], s_start: float, s_end: float) -> bool:
+    """Whether every s in [s_start, s_end] lies on some curve (with HermiteCurve.covers' tolerance)."""
+    reach = s_start
+    for a, b in sorted((float(c.s[0]), float(c.s[-1])) for c in curves):
+        if a - 1e-12 > reach + 1e-12:
+            return False
+        reach = max(reach, b)
+    return reach + 1e-12 >= s_end
+
+
 def _gaps(plane, curves) -> list[tuple[int, int]]:
     """Runs of nodes (first, last) that no upper boundary curve covers."""
     covered = np.zeros(len(plane), dtype=bool)
@@ -207,7 +217,9 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     upper = [c for c in result.boundary_curves if c.type.startswith("upper") and c.s.size >= 2]
     upper += gap_curves(result.plane, upper)
     curves = [HermiteCurve(c.s, c.sdot**2, c.sddot, c.order, c.type) for c in upper]
-    s, w, u = lowest_envelope(curves, path.s_start, path.s_end, path.breakpoints, uvc_rider(result.plane))
+    # The UVC arc is needed only where no curve bounds the trajectory (cheap to test, costly to build).
+    rider = uvc_rider(result.plane) if not _covered(curves, path.s_start, path.s_end) else None
+    s, w, u = lowest_envelope(curves, path.s_start, path.s_end, path.breakpoints, rider)
     if s[0] > path.s_start + 1e-9 or s[-1] < path.s_end - 1e-9:
         raise TrajectoryError("the upper boundary curves do not span the path")
     w[0], w[-1] = 0.0, 0.0
