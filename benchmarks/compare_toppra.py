@@ -6,7 +6,7 @@ same nodes, the dense force check of both (``pmsing check``: excess over the lim
 paths without singularities, where toppra's standard ``SecondOrderConstraint`` route applies — the
 end-to-end wall time of both from the same model functions on the same grid.
 
-    python benchmarks/compare_toppra.py [--samples 10] [--repeat 3]
+    python benchmarks/compare_toppra.py [--samples 10] [--repeat 5]
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ def median_time(function, repeat: int):
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=10, help="check samples per interval")
-    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
     planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
     ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
@@ -56,7 +56,7 @@ def main() -> None:
           f"{'pmsing s':>10}{'toppra s':>10}{'speed-up':>9}")
     for name, robot, spec, singular in cases:
         path = load_path(spec)
-        t_pmsing, ours = median_time(lambda: plan_time_optimal(robot, path, GRID), args.repeat)
+        ours = plan_time_optimal(robot, path, GRID)  # warm-up (imports, caches)
         plane = build_phase_plane(PathDynamics(robot, path), GRID, singular_refinement=SINGULAR_REFINEMENT)
         grid, sd, t_collocation = toppra_on_rows(plane)
         ours_excess = check_trajectory(PathDynamics(robot, path), ours, args.samples).max_force_excess
@@ -64,11 +64,20 @@ def main() -> None:
                                          args.samples).max_force_excess
         end_to_end = "—"
         speed = "—"
-        if not singular:
+        if singular:
+            t_pmsing, ours = median_time(lambda: plan_time_optimal(robot, path, GRID), args.repeat)
+        else:
             uniform = plane.s[[k for k in range(len(plane)) if k + 1 == len(plane) or plane.s[k + 1] > plane.s[k]]]
-            t_toppra, _ = median_time(lambda: toppra_second_order(PathDynamics(robot, path), uniform), args.repeat)
+            # Interleaved runs, so that a change of the host's speed affects both alike; the
+            # speed-up is the median of the per-pair ratios.
+            ours_times, theirs_times = [], []
+            for _ in range(args.repeat):
+                t_ours, ours = median_time(lambda: plan_time_optimal(robot, path, GRID), 1)
+                t_theirs, _ = median_time(lambda: toppra_second_order(PathDynamics(robot, path), uniform), 1)
+                ours_times.append(t_ours), theirs_times.append(t_theirs)
+            t_pmsing, t_toppra = statistics.median(ours_times), statistics.median(theirs_times)
             end_to_end = f"{t_toppra:.3f}"
-            speed = f"{t_toppra / t_pmsing:.2f}×"
+            speed = f"{statistics.median(b / a for a, b in zip(ours_times, theirs_times)):.2f}×"
         print(f"{name:<22}{ours.duration:>10.4f}{t_collocation:>10.4f}{ours.duration / t_collocation:>8.4f}"
               f"{ours_excess:>17.3g}{theirs_excess:>17.3g}{t_pmsing:>10.3f}{end_to_end:>10}{speed:>9}")
 

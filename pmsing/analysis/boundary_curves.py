@@ -88,8 +88,9 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
     at both ends of the step just below the UVC — and ends only where it is forced out (trajectory
     planning; the verdict's boundary curves do not slide).
     """
-    s_nodes, w_lo, w_hi = plane.s, plane.w_min, plane.w_max
-    n = s_nodes.size
+    s_nodes, w_lo, w_hi = plane.node_lists()  # plain floats: this loop runs per node
+    n = len(s_nodes)
+    sddot = plane.sddot
     points_s: list[float] = [] if prepend is None else [float(prepend[0])]
     points_w: list[float] = [] if prepend is None else [float(prepend[1])]
     points_u: list[float] = []
@@ -110,18 +111,18 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
     if prepend is not None:
         s_star, w_star = float(prepend[0]), float(prepend[1])
         w_side = _clamp_start(w_star, k, w_lo, w_hi)
-        interval = plane.sddot(k, w_side)
-        if np.isnan(interval[0]):
+        interval = sddot(k, w_side)
+        if interval[0] != interval[0]:
             return finish("untrackable", s_nodes[k], w_side)
         points_u.append(_pick(interval, extreme))
         w = w_star + 2.0 * (s_nodes[k] - s_star) * _pick(interval, extreme)
     if grace:
         w = _clamp_start(w, k, w_lo, w_hi) if _near_vlc(w, k, w_lo, w_hi) else w
     while True:
-        if np.isnan(w_hi[k]):
+        if w_hi[k] != w_hi[k]:
             return finish("untrackable", s_nodes[k], w)
-        interval = plane.sddot(k, w)
-        if np.isnan(interval[0]):
+        interval = sddot(k, w)
+        if interval[0] != interval[0]:
             tol = CROSSING_TOLERANCE * (1.0 + w_hi[k])
             if w > w_hi[k] - tol:
                 return finish("uvc", s_nodes[k], w)
@@ -139,9 +140,9 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
         h = s_nodes[k_next] - s_nodes[k]
         w_pred = w + 2.0 * h * u
         w_new = w_pred
-        if w_pred >= 0 and not np.isnan(w_hi[k_next]):
-            corrector = plane.sddot(k_next, w_pred)
-            if not np.isnan(corrector[0]):
+        if w_pred >= 0 and not w_hi[k_next] != w_hi[k_next]:
+            corrector = sddot(k_next, w_pred)
+            if not corrector[0] != corrector[0]:
                 w_new = w + h * (u + _pick(corrector, extreme))
         steps += 1
         soft = GRACE_TOLERANCE * (1.0 + w) if grace and steps <= START_GRACE_NODES else 0.0
@@ -151,7 +152,7 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
             else:
                 frac = w / (w - w_new) if w != w_new else 0.0
                 return finish("s-axis", s_nodes[k] + frac * h, 0.0, k + 0.5 * direction)
-        if np.isnan(w_hi[k_next]):
+        if w_hi[k_next] != w_hi[k_next]:
             return finish("untrackable", s_nodes[k_next], w_new, k_next)
         tol = CROSSING_TOLERANCE * (1.0 + w_hi[k_next])
         if w_new > w_hi[k_next] + tol:
@@ -193,14 +194,14 @@ def _slide(plane: PhasePlane, k: int, k_next: int, h: float) -> Optional[tuple[f
     return w_k, u, w_next
 
 
-def _near_vlc(w: float, k: int, w_lo: np.ndarray, w_hi: np.ndarray) -> bool:
-    if np.isnan(w_hi[k]):
+def _near_vlc(w: float, k: int, w_lo, w_hi) -> bool:
+    if w_hi[k] != w_hi[k]:
         return False
     soft = GRACE_TOLERANCE * (1.0 + abs(w))
     return w_hi[k] < w <= w_hi[k] + soft or w_lo[k] - soft <= w < w_lo[k]
 
 
-def _clamp_start(w: float, k: int, w_lo: np.ndarray, w_hi: np.ndarray) -> float:
-    if np.isnan(w_hi[k]):
+def _clamp_start(w: float, k: int, w_lo, w_hi) -> float:
+    if w_hi[k] != w_hi[k]:
         return w
     return float(min(max(w, w_lo[k]), w_hi[k]))

@@ -37,6 +37,7 @@ class PhasePlane:
     singular_s: list[float]
     sdot_upper_bound: float
     _table: Optional[SddotTable] = dataclasses.field(default=None, init=False, repr=False)
+    _lists: Optional[tuple[list, list, list]] = dataclasses.field(default=None, init=False, repr=False)
 
     def __len__(self) -> int:
         return self.s.size
@@ -58,6 +59,12 @@ class PhasePlane:
     @property
     def admissible(self) -> np.ndarray:
         return ~np.isnan(self.w_max)
+
+    def node_lists(self) -> tuple[list[float], list[float], list[float]]:
+        """(s, w_min, w_max) at the nodes as Python lists (for per-node loops)."""
+        if self._lists is None:
+            self._lists = (self.s.tolist(), self.w_min.tolist(), self.w_max.tolist())
+        return self._lists
 
     def sddot(self, k: int, w: float) -> tuple[float, float]:
         """[s̈_min, s̈_max] at node k and ṡ² = w (nan, nan when none)."""

@@ -23,10 +23,12 @@ from scipy.optimize import brentq
 from ..feasibility.canonical import Rows, rows_at, sddot_interval, w_interval
 from .phase_plane import PhasePlane
 
-#: Bisection stops when the bracket in s is this short.
-BISECTION_TOLERANCE = 1e-9
 #: Step of the central difference for W′(s) during refinement.
 SLOPE_STEP = 1e-6
+#: Refinement stops when the bracket in s is this short: a tenth of SLOPE_STEP, since closer to a
+#: critical point (a kink of the VLC) than SLOPE_STEP the central difference straddles the kink and
+#: cannot locate it any better.
+BISECTION_TOLERANCE = 1e-7
 
 
 @dataclasses.dataclass(frozen=True)

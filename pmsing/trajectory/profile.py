@@ -239,6 +239,21 @@ class HermiteCurve:
         """s values where the curve's s̈ jumps (repeated samples)."""
         return self.s[1:][np.diff(self.s) == 0]
 
+    def evaluate(self, points: np.ndarray, side: int = 0) -> tuple[np.ndarray, np.ndarray]:
+        """``self(p, side)`` for every p in ``points`` (arrays of w and u; identical values)."""
+        points = np.asarray(points, dtype=float)
+        n = self.s.size
+        if n == 1:
+            return np.full(points.size, float(self.w[0])), np.full(points.size, float(self.u[0]))
+        k = np.searchsorted(self.s, points, side="left" if side < 0 else "right") - 1
+        k = np.clip(k, 0, n - 2)
+        s0, s1 = self.s[k], self.s[k + 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w, u = _hermite_arrays(s0, s1, self.w[k], self.w[k + 1], self.u[k], self.u[k + 1], points)
+        for i in np.flatnonzero(s0 == s1):  # repeated samples: the scalar rules pick the side
+            w[i], u[i] = self(float(points[i]), side)
+        return w, u
+
     def __call__(self, s: float, side: int = 0) -> tuple[float, float]:
         n = self.s.size
         if n == 1:
@@ -257,6 +272,18 @@ class HermiteCurve:
             return float(self.w[k]), float(self.u[k])
         return hermite_scalar(float(self.s[k]), float(self.s[k + 1]), float(self.w[k]), float(self.w[k + 1]),
                               float(self.u[k]), float(self.u[k + 1]), float(s))
+
+
+def _hermite_arrays(s0, s1, w0, w1, u0, u1, s):
+    """:func:`hermite_scalar` on arrays, with the very same operations (identical results)."""
+    h = s1 - s0
+    x = (s - s0) / h
+    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
+    x2 = x * x
+    x3 = x2 * x
+    w = (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1
+    dw = ((6 * x2 - 6 * x) * w0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * w1 + (3 * x2 - 2 * x) * m1) / h
+    return w, 0.5 * dw
 
 
 def from_samples(s: np.ndarray, w: np.ndarray, u: np.ndarray, method: str, path_name: str,

@@ -92,19 +92,26 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
     points = points[(points >= s_start - 1e-12) & (points <= s_end + 1e-12)]
     jumps = set(float(b) for b in breakpoints)
 
-    def lowest(s: float, side: int) -> tuple[int, float, float]:
-        best = (-1, np.inf, 0.0)
+    def lowest_at_points(side: int) -> tuple[list, list, list]:
+        """(curve index, w, u) of the lowest curve at every point on ``side`` (−1 where none)."""
+        best_i = np.full(points.size, -1)
+        best_w = np.full(points.size, np.inf)
+        best_u = np.zeros(points.size)
         for i, c in enumerate(curves[:n_regular]):
-            if c.covers(s):
-                w, u = c(s, side)
-                if w < best[1] - 1e-12 * (1 + abs(w)):
-                    best = (i, w, u)
-        if best[0] < 0 and fallback is not None and fallback.covers(s):
-            w, u = fallback(s, side)
-            best = (n_regular, w, u)
-        if best[0] < 0:
-            raise TrajectoryError(f"no boundary curve bounds the trajectory at s = {s:.6g}")
-        return best
+            covered = (points >= c.s[0] - 1e-12) & (points <= c.s[-1] + 1e-12)
+            if not covered.any():
+                continue
+            w, u = c.evaluate(points[covered], side)
+            better = w < best_w[covered] - 1e-12 * (1 + np.abs(w))
+            idx = np.flatnonzero(covered)[better]
+            best_i[idx], best_w[idx], best_u[idx] = i, w[better], u[better]
+        missing = np.flatnonzero(best_i < 0)
+        if missing.size and fallback is not None:
+            on = (points[missing] >= fallback.s[0] - 1e-12) & (points[missing] <= fallback.s[-1] + 1e-12)
+            if on.any():
+                w, u = fallback.evaluate(points[missing[on]], side)
+                best_i[missing[on]], best_w[missing[on]], best_u[missing[on]] = n_regular, w, u
+        return best_i.tolist(), best_w.tolist(), best_u.tolist()
 
     out_s: list[float] = []
     out_w: list[float] = []
@@ -117,10 +124,22 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
         # Nodes of the UVC arc inside gaps between regular curves.
         gap_points = [x for x in fallback.s if not any(c.covers(x) for c in curves[:n_regular])]
         points = np.unique(np.concatenate([points, np.asarray(gap_points, float)]))
-    previous = lowest(points[0], +1)
+    left_i, left_w, left_u = lowest_at_points(-1)
+    right_i, right_w, right_u = lowest_at_points(+1)
+    for j, i in enumerate(right_i):
+        if i < 0 or (j > 0 and left_i[j] < 0):
+            raise TrajectoryError(f"no boundary curve bounds the trajectory at s = {points[j]:.6g}")
+
+    def lowest(j: int, side: int) -> tuple[int, float, float]:
+        if side < 0:
+            return left_i[j], left_w[j], left_u[j]
+        return right_i[j], right_w[j], right_u[j]
+
+    previous = lowest(0, +1)
     emit(points[0], previous[1], previous[2])
-    for p in points[1:]:
-        left = lowest(p, -1)
+    for j in range(1, points.size):
+        p = float(points[j])
+        left = lowest(j, -1)
         if left[0] != previous[0]:
             a, b = curves[previous[0]], curves[left[0]]
             lo, hi = out_s[-1], p
@@ -141,7 +160,7 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
             if s_x < p:
                 emit(s_x, w_b[0], w_b[1])
         emit(p, left[1], left[2])
-        right = lowest(p, +1)
+        right = lowest(j, +1)
         if float(p) in jumps or right[0] != left[0] or right[2] != left[2]:
             if p < points[-1]:
                 emit(p, right[1], right[2])
