@@ -128,8 +128,8 @@ def test_bad_inputs():
         algorithm_two([1.0, 0.0], [1.0, 2.0], np.eye(2), TAU_MAX, TAU_MIN)
 
 
-@pytest.mark.parametrize("number", [2, 5])
-def test_batched_feasible_sets_equal_the_per_node_ones(number):
+@pytest.mark.parametrize("spec", ["thesis:2", "thesis:5", "planar_away_from_singularity.yaml"])
+def test_batched_feasible_sets_equal_the_per_node_ones(spec):
     """The phase plane's batched rows, w-intervals and s̈ table give the per-node functions' results."""
     from pmsing.analysis.phase_plane import build_phase_plane
     from pmsing.feasibility.canonical import w_interval
@@ -139,9 +139,11 @@ def test_batched_feasible_sets_equal_the_per_node_ones(number):
 
     from conftest import ROBOTS
 
-    dynamics = PathDynamics(load_robot(ROBOTS / "planar_2rpr.urdf"), load_path(f"thesis:{number}"))
+    path = load_path(spec if spec.startswith("thesis") else str(ROBOTS / "paths" / spec))
+    dynamics = PathDynamics(load_robot(ROBOTS / "planar_2rpr.urdf"), path)
     plane = build_phase_plane(dynamics, 300)
-    assert any(r.singular for r in plane.rows)  # both kinds of node are covered
+    # Thesis paths mix singular and regular nodes (rows of different counts); the other has only regular ones.
+    assert any(r.singular for r in plane.rows) == spec.startswith("thesis")
     for k, c in enumerate(plane.coefficients):
         single = rows_at(c.a, c.c, c.g, c.J, dynamics.tau_min, dynamics.tau_max)
         assert np.array_equal(single.P, plane.rows[k].P) and np.array_equal(single.q, plane.rows[k].q)

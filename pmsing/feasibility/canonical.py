@@ -279,23 +279,33 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     padded to a common count (padding is masked out of every test and of the scale).
     """
     count = len(rows)
-    m = max(r.P.shape[0] for r in rows)
-    alpha = np.zeros((count, m))
-    beta = np.zeros((count, m))
-    q = np.zeros((count, m))
-    valid = np.zeros((count, m), dtype=bool)
-    for i, r in enumerate(rows):
-        size = r.P.shape[0]
-        alpha[i, :size], beta[i, :size], q[i, :size], valid[i, :size] = r.P[:, 0], r.P[:, 1], r.q, True
+    sizes = [r.P.shape[0] for r in rows]
+    m = max(sizes)
+    if min(sizes) == m:  # the usual case: one stacking call
+        P_all, q = np.array([r.P for r in rows]), np.array([r.q for r in rows])
+        alpha, beta = P_all[:, :, 0], P_all[:, :, 1]
+        valid = np.ones((count, m), dtype=bool)
+    else:
+        alpha, beta, q = np.zeros((count, m)), np.zeros((count, m)), np.zeros((count, m))
+        valid = np.zeros((count, m), dtype=bool)
+        for i, r in enumerate(rows):
+            size = sizes[i]
+            alpha[i, :size], beta[i, :size], q[i, :size], valid[i, :size] = r.P[:, 0], r.P[:, 1], r.q, True
     pos = valid & (alpha > COEFFICIENT_TOLERANCE)
     neg = valid & (alpha < -COEFFICIENT_TOLERANCE)
     zero = valid & ~(pos | neg)
-    pair = pos[:, :, None] & neg[:, None, :]
-    gamma_pair = alpha[:, :, None] * beta[:, None, :] - alpha[:, None, :] * beta[:, :, None]
-    delta_pair = alpha[:, :, None] * q[:, None, :] - alpha[:, None, :] * q[:, :, None]
-    gamma = np.concatenate([np.where(zero, beta, 0.0), np.where(pair, gamma_pair, 0.0).reshape(count, -1)], axis=1)
-    delta = np.concatenate([np.where(zero, q, 0.0), np.where(pair, delta_pair, 0.0).reshape(count, -1)], axis=1)
-    used = np.concatenate([zero, pair.reshape(count, -1)], axis=1)
+    # Pairs (i, j), i < j, of opposite signs; the scalar function's ordered pair is (positive,
+    # negative), so where i is the negative row both products change sign (computed as such).
+    i, j = np.triu_indices(m, 1)
+    forward = pos[:, i] & neg[:, j]
+    backward = neg[:, i] & pos[:, j]
+    a_i, a_j, b_i, b_j, q_i, q_j = alpha[:, i], alpha[:, j], beta[:, i], beta[:, j], q[:, i], q[:, j]
+    gamma_pair = np.where(forward, a_i * b_j - a_j * b_i, a_j * b_i - a_i * b_j)
+    delta_pair = np.where(forward, a_i * q_j - a_j * q_i, a_j * q_i - a_i * q_j)
+    pair = forward | backward
+    gamma = np.concatenate([np.where(zero, beta, 0.0), np.where(pair, gamma_pair, 0.0)], axis=1)
+    delta = np.concatenate([np.where(zero, q, 0.0), np.where(pair, delta_pair, 0.0)], axis=1)
+    used = np.concatenate([zero, pair], axis=1)
     scale = 1.0 + np.where(used, np.abs(delta), 0.0).max(axis=1, initial=0.0)
     up = used & (gamma > COEFFICIENT_TOLERANCE)
     down = used & (gamma < -COEFFICIENT_TOLERANCE)
@@ -327,24 +337,33 @@ def rows_at_nodes(coefficients, tau_min: np.ndarray, tau_max: np.ndarray,
     n, na = J.shape[1], J.shape[2]
     out: list[Optional[Rows]] = [None] * count
     if n == na:
-        inverse = np.full_like(J, np.nan)
-        for i in range(count):  # dgesv per node: one LU each, exactly as the scalar fast path
-            inv, condition = _inverse_and_condition(J[i])
-            if inv is not None and condition <= FAST_PATH_CONDITION:
-                inverse[i] = inv
-        fast = ~np.isnan(inverse[:, 0, 0])
+        # One batched LU-based inverse; singular matrices (and those numpy refuses) go per node.
+        try:
+            inverse = np.linalg.inv(J)
+            batched = True
+        except np.linalg.LinAlgError:
+            inverse, batched = np.full_like(J, np.nan), False
+        if not batched:
+            for i in range(count):
+                inv, _ = _inverse_and_condition(J[i])
+                if inv is not None:
+                    inverse[i] = inv
+        with np.errstate(invalid="ignore", over="ignore"):
+            conditions = np.abs(J).sum(axis=1).max(axis=1) * np.abs(inverse).sum(axis=1).max(axis=1)
+        fast = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)  # the fast path's test
         if fast.any():
             idx = np.flatnonzero(fast)
-            abc = np.array([np.column_stack([coefficients[i].a, coefficients[i].c, coefficients[i].g]) for i in idx])
+            abc = np.stack([np.array([coefficients[i].a for i in idx]), np.array([coefficients[i].c for i in idx]),
+                            np.array([coefficients[i].g for i in idx])], axis=2)  # (k, n, 3)
             co = inverse[idx] @ abc  # (k, na, 3)
             k = idx.size
             P = np.concatenate([co[:, :, :2], -co[:, :, :2], np.broadcast_to(_BOUNDS_P, (k, 4, 2))], axis=1)
             q = np.concatenate([tau_max - co[:, :, 2], co[:, :, 2] - tau_min,
                                 np.broadcast_to([0.0, sdot_upper_bound**2, SDDOT_CAP, SDDOT_CAP], (k, 4))], axis=1)
             P, q = _normalise(P, q)
-            conditions = np.abs(J[idx]).sum(axis=1).max(axis=1) * np.abs(inverse[idx]).sum(axis=1).max(axis=1)
-            for j, i in enumerate(idx):
-                out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=1.0 / float(conditions[j]))
+            ratios = (1.0 / conditions[idx]).tolist()
+            for j, i in enumerate(idx.tolist()):
+                out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j])
     for i in range(count):
         if out[i] is None:
             c = coefficients[i]
