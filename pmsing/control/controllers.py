@@ -71,7 +71,7 @@ class _Controller:
         self.integral = np.zeros(robot.dim)
 
     def _error(self, x: np.ndarray, r: np.ndarray) -> np.ndarray:
-        return -self.robot.task.difference(x, r)  # x ⊖ r
+        return self.robot.task.difference(r, x)  # x ⊖ r
 
 
 class ConventionalController(_Controller):

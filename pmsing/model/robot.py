@@ -227,9 +227,18 @@ class ClosedChainRobot:
         if q_seed is not None:
             seed = q_seed
         elif self._warm_phi is not None:
-            # First-order predictor q ⊕ Φ (x ⊖ x_prev), then a chord step with the last Newton
-            # matrix: about one step (and no factorisation) for a nearby x.
-            seed = pin.integrate(self.model, self._q_warm, self._warm_phi @ self.task.difference(self._warm_x, x))
+            # Predictor q ⊕ (Φ Δx + ½ λ² q̈_d) with Δx = x ⊖ x_prev ≈ λ ẋ_prev: second order along
+            # the last velocity (q(λ) on the line x_prev + λ ẋ_prev has q′ = Φ ẋ, q″ = q̈_d), then a
+            # chord step with the last Newton matrix: one step, no factorisation, for a nearby x.
+            dx = self.task.difference(self._warm_x, x)
+            tangent = self._warm_phi @ dx
+            v = self._warm_xdot
+            if self._warm_qddot is not None and v is not None:
+                vv = float(v @ v)
+                if vv > 0.0:
+                    lam = float(dx @ v) / vv
+                    tangent += (0.5 * lam * lam) * self._warm_qddot
+            seed = pin.integrate(self.model, self._q_warm, tangent)
             step_inverse = self._warm_inverse
         else:
             seed = self._q_warm
@@ -254,6 +263,8 @@ class ClosedChainRobot:
         self._warm_x: Optional[np.ndarray] = None
         self._warm_phi: Optional[np.ndarray] = None
         self._warm_inverse: Optional[np.ndarray] = None
+        self._warm_xdot: Optional[np.ndarray] = None
+        self._warm_qddot: Optional[np.ndarray] = None
 
     # -- dynamics -----------------------------------------------------------------------------
     def dynamics(
@@ -265,6 +276,7 @@ class ClosedChainRobot:
         q = self.configuration(x, q_seed)  # leaves the Jacobians at q in self.data
         state = task_dynamics(self, x, xdot, q)
         self._warm_x, self._warm_phi, self._warm_inverse = state.x, state.phi, state.square_inverse
+        self._warm_xdot, self._warm_qddot = state.xdot, state.qddot_drift
         return state
 
     def rigid_constraint_models(self) -> "pin.StdVec_RigidConstraintModel":

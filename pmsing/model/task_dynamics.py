@@ -68,6 +68,8 @@ class TaskDynamics:
     closure_residual: float
     #: [K_sel; J_x]⁻¹ at q when the fast path applied (the next inverse kinematics' Newton matrix).
     square_inverse: Optional[np.ndarray] = None
+    #: q̈ at ẍ = 0 (the drift acceleration q̈_d): the second derivative of q along x + λẋ.
+    qddot_drift: Optional[np.ndarray] = None
 
     @property
     def singular_values_J(self) -> np.ndarray:
@@ -204,6 +206,7 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
         qdot_active=qdot[robot.active_idx_v],
         closure_residual=robot.last_closure_residual,
         square_inverse=velocity_map.square_inverse,
+        qddot_drift=qddot_d,
     )
 
 
