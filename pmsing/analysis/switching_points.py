@@ -60,20 +60,22 @@ def _node_slopes(plane: PhasePlane, W: np.ndarray) -> np.ndarray:
     """W′ at nodes: central differences within a smooth piece, one-sided at its ends."""
     s, side = plane.s, plane.side
     n = s.size
+    left = np.zeros(n, dtype=bool)
+    right = np.zeros(n, dtype=bool)
+    # A neighbour counts if it is on the same smooth piece (not across a breakpoint's two sides).
+    left[1:] = (s[:-1] < s[1:]) & (side[1:] != 1) & (side[:-1] != -1)
+    right[:-1] = (s[1:] > s[:-1]) & (side[:-1] != -1) & (side[1:] != 1)
     slope = np.full(n, np.nan)
-    for k in range(n):
-        left = k - 1 if k > 0 and s[k - 1] < s[k] and side[k] != 1 else None
-        right = k + 1 if k + 1 < n and s[k + 1] > s[k] and side[k] != -1 else None
-        if left is not None and side[left] == -1:
-            left = None
-        if right is not None and side[right] == 1:
-            right = None
-        if left is not None and right is not None:
-            slope[k] = (W[right] - W[left]) / (s[right] - s[left])
-        elif left is not None:
-            slope[k] = (W[k] - W[left]) / (s[k] - s[left])
-        elif right is not None:
-            slope[k] = (W[right] - W[k]) / (s[right] - s[k])
+    Wl, Wr = np.empty(n), np.empty(n)
+    sl, sr = np.empty(n), np.empty(n)
+    Wl[1:], sl[1:] = W[:-1], s[:-1]
+    Wr[:-1], sr[:-1] = W[1:], s[1:]
+    both = left & right
+    only_left = left & ~right
+    only_right = right & ~left
+    slope[both] = (Wr[both] - Wl[both]) / (sr[both] - sl[both])
+    slope[only_left] = (W[only_left] - Wl[only_left]) / (s[only_left] - sl[only_left])
+    slope[only_right] = (Wr[only_right] - W[only_right]) / (sr[only_right] - s[only_right])
     return slope
 
 

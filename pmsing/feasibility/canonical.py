@@ -240,14 +240,15 @@ class SddotTable:
     def __init__(self, rows: list[Rows]) -> None:
         self._nodes = []
         for r in rows:
-            alpha, beta, q = r.P[:, 0], r.P[:, 1], r.q
-            pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
-            zero = ~(pos | neg)
-            self._nodes.append((
-                list(zip(q[pos].tolist(), beta[pos].tolist(), alpha[pos].tolist())),
-                list(zip(q[neg].tolist(), beta[neg].tolist(), alpha[neg].tolist())),
-                list(zip(q[zero].tolist(), beta[zero].tolist())),
-            ))
+            pos, neg, zero = [], [], []
+            for (a, b), q in zip(r.P.tolist(), r.q.tolist()):
+                if a > COEFFICIENT_TOLERANCE:
+                    pos.append((q, b, a))
+                elif a < -COEFFICIENT_TOLERANCE:
+                    neg.append((q, b, a))
+                else:
+                    zero.append((q, b))
+            self._nodes.append((pos, neg, zero))
 
     def __len__(self) -> int:
         return len(self._nodes)
