@@ -6,8 +6,11 @@
 
   Tree: leg 1 carries the end effector (fixed joint at its tip); leg 2 ends at its tip, which the
   3D loop closure pins to the end effector's origin. A point closure lets the two bodies rotate freely
-  about each other, so it is the passive revolute joint at the end effector; the end effector is a point
-  mass, so attaching it rigidly to leg 1's tip does not change the dynamics.
+  about each other, so it stands for the passive revolute joints at the end effector; the end effector
+  is a point mass, so attaching it rigidly to leg 1's tip does not change the inertial dynamics. Joint
+  friction does see both end-effector joints: one per leg, in series through the end effector, whose
+  rotational inertia is neglected, so a damping d per joint acts as d/2 on the relative rotation of the
+  two legs (joints_in_series="2").
 
   Joint coordinates: the prismatic joint's position is the leg length (base joint to end effector, m).
   The base joints' zero angle points the leg along world +y; positive angles turn it counter-clockwise.
@@ -123,7 +126,8 @@
   <pmsing version="1">
     <task frame="end_effector" type="translation" axes="x y"/>
     <gravity xyz="2 -8 0"/>
-    <closure name="end_effector_joint" type="point" link_a="end_effector" link_b="leg2_upper"/>
+    <closure name="end_effector_joint" type="point" link_a="end_effector" link_b="leg2_upper"
+             damping="0" joints_in_series="2"/>
     <actuator joint="leg1_slide" min="-1800" max="2100"/>
     <actuator joint="leg2_slide" min="-1800" max="2100"/>
     <home x="0.5 0.25">

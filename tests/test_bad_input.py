@@ -22,6 +22,9 @@ from pmsing.model import (
 
 from conftest import PLANAR
 
+CLOSURE = """<closure name="end_effector_joint" type="point" link_a="end_effector" link_b="leg2_upper"
+             damping="0" joints_in_series="2"/>"""
+
 
 def variant(tmp_path: pathlib.Path, old: str, new: str, name: str = "variant.urdf") -> pathlib.Path:
     text = PLANAR.read_text()
@@ -73,16 +76,22 @@ def bad_files(tmp_path: pathlib.Path) -> dict[str, tuple[pathlib.Path, type, str
             UnknownJointError, "leg1_tip",
         ),
         "dof_mismatch": (
-            variant(tmp_path, 'type="point" link_a', 'type="frame" link_a', "dof.urdf"),
+            variant(tmp_path, CLOSURE, CLOSURE.replace('type="point"', 'type="frame"').replace(
+                ' damping="0" joints_in_series="2"', ""), "dof.urdf"),
             DegreeOfFreedomError, "independent closure rows",
         ),
-        "no_closure": (
-            variant(
-                tmp_path,
-                '<closure name="end_effector_joint" type="point" link_a="end_effector" link_b="leg2_upper"/>',
-                "", "no_closure.urdf",
-            ),
-            DegreeOfFreedomError, "task has 2 coordinates",
+        "no_closure": (variant(tmp_path, CLOSURE, "", "no_closure.urdf"), DegreeOfFreedomError, "task has 2 coordinates"),
+        "frame_closure_damping": (
+            variant(tmp_path, CLOSURE, CLOSURE.replace('type="point"', 'type="frame"'), "frame_damping.urdf"),
+            RobotFileFormatError, "point closures",
+        ),
+        "negative_closure_damping": (
+            variant(tmp_path, 'damping="0" joints_in_series', 'damping="-1" joints_in_series', "negative_damping.urdf"),
+            RobotFileFormatError, "must not be negative",
+        ),
+        "fractional_joints_in_series": (
+            variant(tmp_path, 'joints_in_series="2"', 'joints_in_series="1.5"', "series.urdf"),
+            RobotFileFormatError, "joints_in_series",
         ),
         "asymmetric_limits_reversed": (
             variant(tmp_path, 'joint="leg1_slide" min="-1800" max="2100"', 'joint="leg1_slide" min="2100" max="-1800"',
@@ -96,7 +105,8 @@ def bad_files(tmp_path: pathlib.Path) -> dict[str, tuple[pathlib.Path, type, str
 @pytest.mark.parametrize(
     "case",
     ["missing", "malformed", "xxe", "unknown_link", "unknown_joint", "fixed_joint_actuated", "dof_mismatch",
-     "no_closure", "asymmetric_limits_reversed", "no_pmsing_block"],
+     "no_closure", "frame_closure_damping", "negative_closure_damping", "fractional_joints_in_series",
+     "asymmetric_limits_reversed", "no_pmsing_block"],
 )
 def test_bad_robot_file(tmp_path, case):
     path, error, fragment = bad_files(tmp_path)[case]

@@ -45,6 +45,31 @@ def test_heavier_plant_sags(planar):
     assert (position - x) @ gravity_direction > 1e-4
 
 
+def test_damping_dissipates_as_declared_at_every_joint(planar, stewart):
+    """Power of the plant's damping forces = −Σ d q̇_j² over tree joints − Σ d_c ‖ω_a − ω_b‖² over point
+    closures, with the relative angular velocity from Pinocchio's frame velocities (a second path)."""
+    import pinocchio as pin
+
+    from pmsing.model.task_space import LWA
+
+    rng = np.random.default_rng(3)
+    for robot, per_joint_factor in ((planar, 0.5), (stewart, 1.0)):  # the leg pair: 2 joints in series
+        plant = ClosedChainPlant(robot, PlantParameters(1.0, 1.5, 4.0))
+        assert len(plant.closure_damping) == sum(c.rows == 3 for c in robot.closures) > 0
+        q = robot.home_q
+        v = robot.dynamics(robot.home_x, rng.standard_normal(robot.dim) * 0.3).qdot
+        power = float(v @ plant.damping_force(q, v))
+        data = robot.model.createData()
+        pin.forwardKinematics(robot.model, data, q, v)
+        expected = -float(np.sum(plant.damping * v * v))
+        for c in robot.closures:
+            w = (pin.getFrameVelocity(robot.model, data, c.frame_a, LWA).angular
+                 - pin.getFrameVelocity(robot.model, data, c.frame_b, LWA).angular)
+            expected -= 1.5 * per_joint_factor * float(w @ w)
+        assert power < 0 and power == pytest.approx(expected, rel=1e-12)
+        assert any(c.rows == 3 for c in robot.closures)
+
+
 def test_saturation(planar):
     plant = ClosedChainPlant(planar)
     plant.reset(np.array([0.5, 0.25]), np.zeros(2))
@@ -56,6 +81,14 @@ def test_example_16_modified_tracks_path_2(planar):
     path = load_path("thesis:2")
     result = simulate(planar, path, plan(planar, path, "eta", grid_points=600), "modified", EX16)
     assert result.reached_end and result.max_deviation < 2e-3, result
+
+
+@pytest.mark.parametrize("number,tracks", [(2, False), (3, True)])
+def test_example_16_conventional_tracks_path_3_only(planar, number, tracks):
+    """Thesis Ex. 16: the conventional controller is satisfactory on path 3 only (path 5 in the experiments)."""
+    path = load_path(f"thesis:{number}")
+    result = simulate(planar, path, plan(planar, path, "eta", grid_points=600), "conventional", EX16)
+    assert (result.reached_end and result.max_deviation < 2e-3) == tracks, result
 
 
 def test_conventional_with_trapezoid_loses_path_2(planar):

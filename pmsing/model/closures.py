@@ -16,12 +16,17 @@ from .task_space import LWA
 class LoopClosure:
     """Closure between frames ``frame_a`` and ``frame_b`` of a Pinocchio model."""
 
-    def __init__(self, name: str, closure_type: str, frame_a: int, frame_b: int, model: pin.Model) -> None:
+    def __init__(self, name: str, closure_type: str, frame_a: int, frame_b: int, model: pin.Model,
+                 damping: float = 0.0, joints_in_series: int = 1) -> None:
         self.name = name
         self.type = closure_type
         self.frame_a = frame_a
         self.frame_b = frame_b
         self.rows = 3 if closure_type == "point" else 6
+        #: A point closure is a rotational joint: its viscous damping (N m s/rad per joint) and the
+        #: number of such joints in series it stands for (see :class:`ClosureDeclaration`).
+        self.damping = float(damping)
+        self.joints_in_series = int(joints_in_series)
         self._names = (model.frames[frame_a].name, model.frames[frame_b].name)
 
     def __repr__(self) -> str:
@@ -54,6 +59,11 @@ class LoopClosure:
             - pin.getFrameAcceleration(model, data, self.frame_b, LWA).angular
         )
         return np.concatenate([linear, angular])
+
+    def relative_rotation_jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        """D (3 × nv) with ω_a − ω_b = D q̇ (world axes); joint Jacobians up to date."""
+        return (pin.getFrameJacobian(model, data, self.frame_a, LWA)[3:]
+                - pin.getFrameJacobian(model, data, self.frame_b, LWA)[3:])
 
     def rigid_constraint_model(self, model: pin.Model) -> pin.RigidConstraintModel:
         """The same closure as Pinocchio's ``RigidConstraintModel`` (for constrained dynamics)."""

@@ -139,7 +139,7 @@ class ClosedChainRobot:
         what = f"closure {c.name!r}"
         frame_a = self._offset_frame(c.link_a, c.xyz_a, c.rpy_a, f"{c.name}_a", what)
         frame_b = self._offset_frame(c.link_b, c.xyz_b, c.rpy_b, f"{c.name}_b", what)
-        return LoopClosure(c.name, c.type, frame_a, frame_b, self.model)
+        return LoopClosure(c.name, c.type, frame_a, frame_b, self.model, c.damping, c.joints_in_series)
 
     def _task(self) -> TaskSpace:
         declaration = self.robot_file.declarations.task

@@ -7,7 +7,8 @@ URDF parsers (Pinocchio, yourdfpy, ROS) ignore::
       <task frame="end_effector" type="translation" axes="x y"/>   <!-- or type="se3", or "joints" -->
       <gravity xyz="2 -8 0"/>                                       <!-- m/s^2, world frame -->
       <closure name="c1" type="point" link_a="ee" link_b="leg2_tip"
-               xyz_a="0 0 0" rpy_a="0 0 0" xyz_b="0 0 0" rpy_b="0 0 0"/>  <!-- or type="frame" -->
+               xyz_a="0 0 0" rpy_a="0 0 0" xyz_b="0 0 0" rpy_b="0 0 0"    <!-- or type="frame" -->
+               damping="0" joints_in_series="1"/>     <!-- point closures: the joint's damping -->
       <actuator joint="leg1_slide" min="-1800" max="2100"/>         <!-- N (prismatic) or N m (revolute) -->
       <home x="0.5 0.25"> <seed joint="leg1_base" position="-1.107"/> </home>
     </pmsing>
@@ -48,6 +49,13 @@ class ClosureDeclaration:
     rpy_a: tuple[float, float, float] = (0.0, 0.0, 0.0)
     xyz_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
     rpy_b: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    #: Viscous damping of each rotational joint the point closure stands for (N m s/rad), as URDF
+    #: ``<dynamics damping>`` for tree joints.
+    damping: float = 0.0
+    #: Rotational joints in series that the closure stands for, through bodies whose rotational
+    #: inertia is neglected (the leg pair's end effector: one revolute joint per leg). A damping d per
+    #: joint then acts as d / joints_in_series on the relative rotation of the two frames.
+    joints_in_series: int = 1
 
 
 @dataclasses.dataclass(frozen=True)
@@ -138,10 +146,22 @@ def _parse_closure(element: Element, index: int) -> ClosureDeclaration:
     closure_type = _required(element, "type", where)
     if closure_type not in CLOSURE_TYPES:
         raise RobotFileFormatError(f"{where}: type {closure_type!r} is not one of point, frame")
-    kwargs = {}
+    kwargs: dict = {}
     for key in ("xyz_a", "rpy_a", "xyz_b", "rpy_b"):
         if element.get(key) is not None:
             kwargs[key] = _floats(element.get(key), 3, f"{where} {key}")
+    if element.get("damping") is not None:
+        if closure_type != "point":
+            raise RobotFileFormatError(f"{where}: damping applies to point closures (rotational joints) only")
+        (kwargs["damping"],) = _floats(element.get("damping"), 1, f"{where} damping")
+        if kwargs["damping"] < 0:
+            raise RobotFileFormatError(f"{where}: damping {kwargs['damping']} must not be negative")
+    if element.get("joints_in_series") is not None:
+        text = element.get("joints_in_series").strip()
+        if closure_type != "point" or not text.isdigit() or int(text) < 1:
+            raise RobotFileFormatError(
+                f"{where}: joints_in_series must be a whole number ≥ 1 on a point closure, got {text!r}")
+        kwargs["joints_in_series"] = int(text)
     return ClosureDeclaration(
         name=name,
         type=closure_type,

@@ -6,7 +6,10 @@ independent model — the tree with the closures as Pinocchio ``RigidConstraintM
 
 * every link's and the payload's mass and rotational inertia scaled by ``mass_scale``;
 * viscous damping τ_d = −d q̇ at every revolute and prismatic joint, passive ones too (URDF
-  ``<dynamics damping>``, or an override for all revolute / all prismatic joints);
+  ``<dynamics damping>``, or an override for all revolute / all prismatic joints); a point closure
+  is a rotational joint too (the leg pair's end-effector joints, a Stewart leg's spherical joint):
+  a torque −d_c (ω_a − ω_b) between its two bodies, τ = −d_c Dᵀ D q̇ with ω_a − ω_b = D q̇, where
+  d_c = d / joints_in_series (the closure's declared damping, or the revolute override);
 * actuator saturation: commanded forces are clipped to [τ_min, τ_max];
 * closure drift stabilised by Baumgarte correction (Kp, Kd) and reported.
 
@@ -57,6 +60,13 @@ class ClosedChainPlant:
             self.model.inertias[i] = pin.Inertia(inertia.mass * parameters.mass_scale, inertia.lever,
                                                  inertia.inertia * parameters.mass_scale)
         self.damping = self._damping_vector()
+        #: (closure, d_c): the point closures' rotational damping (N m s/rad) on ω_a − ω_b.
+        self.closure_damping = []
+        for c in robot.closures:
+            if c.rows == 3:
+                per_joint = parameters.damping_revolute if parameters.damping_revolute is not None else c.damping
+                if per_joint > 0.0:
+                    self.closure_damping.append((c, per_joint / c.joints_in_series))
         self.data = self.model.createData()
         self.constraints = robot.rigid_constraint_models()
         for c in self.constraints:
@@ -93,9 +103,19 @@ class ClosedChainPlant:
         state = self.robot.dynamics(x, xdot, self.robot.home_q)
         self.q, self.v = state.q.copy(), state.qdot.copy()
 
+    def damping_force(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """Generalized viscous forces of the tree joints and of the point closures' joints (N, N m)."""
+        tau = -self.damping * v
+        if self.closure_damping:
+            pin.computeJointJacobians(self.model, self.data, q)
+            for closure, d in self.closure_damping:
+                D = closure.relative_rotation_jacobian(self.model, self.data)
+                tau -= d * (D.T @ (D @ v))
+        return tau
+
     def _acceleration(self, q: np.ndarray, v: np.ndarray, tau_tree: np.ndarray) -> np.ndarray:
-        return pin.constraintDynamics(self.model, self.data, q, v, tau_tree - self.damping * v, self.constraints,
-                                      self.constraint_data, self.settings)
+        return pin.constraintDynamics(self.model, self.data, q, v, tau_tree + self.damping_force(q, v),
+                                      self.constraints, self.constraint_data, self.settings)
 
     def step(self, tau_active: np.ndarray, dt: float) -> np.ndarray:
         """Advance by dt with actuator forces held (saturated); returns the applied forces."""

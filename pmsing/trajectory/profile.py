@@ -14,6 +14,7 @@ stop of infinite duration and is rejected.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import json
 import os
@@ -228,6 +229,8 @@ class HermiteCurve:
         idx = np.argsort(keys, kind="stable")
         self.s, self.w, self.u = np.asarray(s, float)[idx], np.asarray(w, float)[idx], np.asarray(u, float)[idx]
         self.name = name
+        # Plain-float copies for scalar evaluation (controllers evaluate the reference every step).
+        self._s, self._w, self._u = self.s.tolist(), self.w.tolist(), self.u.tolist()
 
     def __repr__(self) -> str:
         return f"HermiteCurve({self.name!r}, s=[{self.s[0]:.4g}, {self.s[-1]:.4g}])"
@@ -255,23 +258,23 @@ class HermiteCurve:
         return w, u
 
     def __call__(self, s: float, side: int = 0) -> tuple[float, float]:
-        n = self.s.size
+        ss, ws, us = self._s, self._w, self._u
+        n = len(ss)
         if n == 1:
-            return float(self.w[0]), float(self.u[0])
+            return ws[0], us[0]
         if side < 0:
-            k = int(np.searchsorted(self.s, s, side="left")) - 1
+            k = bisect.bisect_left(ss, s) - 1
             k = min(max(k, 0), n - 2)
         else:
-            k = int(np.searchsorted(self.s, s, side="right")) - 1
+            k = bisect.bisect_right(ss, s) - 1
             k = min(max(k, 0), n - 2)
-            while k < n - 2 and self.s[k + 1] == self.s[k]:
+            while k < n - 2 and ss[k + 1] == ss[k]:
                 k += 1
-        while k > 0 and self.s[k + 1] == self.s[k]:
+        while k > 0 and ss[k + 1] == ss[k]:
             k -= 1
-        if self.s[k + 1] == self.s[k]:
-            return float(self.w[k]), float(self.u[k])
-        return hermite_scalar(float(self.s[k]), float(self.s[k + 1]), float(self.w[k]), float(self.w[k + 1]),
-                              float(self.u[k]), float(self.u[k + 1]), float(s))
+        if ss[k + 1] == ss[k]:
+            return ws[k], us[k]
+        return hermite_scalar(ss[k], ss[k + 1], ws[k], ws[k + 1], us[k], us[k + 1], float(s))
 
 
 def _hermite_arrays(s0, s1, w0, w1, u0, u1, s):
