@@ -174,13 +174,18 @@ def sddot_interval(P: np.ndarray, q: np.ndarray, w: float) -> tuple[float, float
         return np.nan, np.nan
     upper = np.min(rhs[pos] / alpha[pos]) if pos.any() else np.inf
     lower = np.max(rhs[neg] / alpha[neg]) if neg.any() else -np.inf
+    return _interval(float(lower), float(upper), slack)
+
+
+def _interval(lower: float, upper: float, slack: float) -> tuple[float, float]:
+    """[lower, upper], or (nan, nan) when empty beyond the slack."""
     if lower > upper:
         # Equality rows (singular s) meet at one s̈ up to rounding: accept a gap within the slack.
         if lower - upper <= slack * (1.0 + abs(upper)):
             middle = 0.5 * (lower + upper)
             return middle, middle
         return np.nan, np.nan
-    return float(lower), float(upper)
+    return lower, upper
 
 
 def w_interval_at_u(P: np.ndarray, q: np.ndarray, u: float) -> tuple[float, float]:
@@ -265,12 +270,7 @@ class SddotTable:
                 return np.nan, np.nan
         upper = min([(q - b * w) / a for q, b, a in pos]) if pos else np.inf
         lower = max([(q - b * w) / a for q, b, a in neg]) if neg else -np.inf
-        if lower > upper:
-            if lower - upper <= slack * (1.0 + abs(upper)):
-                middle = 0.5 * (lower + upper)
-                return middle, middle
-            return np.nan, np.nan
-        return float(lower), float(upper)
+        return _interval(lower, upper, slack)
 
 
 def w_intervals(rows: list[Rows]) -> np.ndarray:

@@ -18,7 +18,7 @@ import bisect
 import dataclasses
 import json
 import os
-from typing import Optional
+from typing import Optional, Union
 
 import numpy as np
 
@@ -45,8 +45,14 @@ def hermite_w(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, 
     return w, 0.5 * dw
 
 
-def hermite_scalar(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: float) -> tuple[float, float]:
-    """:func:`hermite_w` at one point, in plain floats (per-step use in controllers)."""
+#: A float, or an array of them (elementwise evaluation).
+Value = Union[float, np.ndarray]
+
+
+def hermite_scalar(s0: Value, s1: Value, w0: Value, w1: Value, u0: Value, u1: Value, s: Value
+                   ) -> tuple[Value, Value]:
+    """:func:`hermite_w` at one point in plain floats (per-step use in controllers) — or elementwise on
+    arrays of intervals and points, with the very same operations and so identical values."""
     h = s1 - s0
     x = (s - s0) / h
     m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
@@ -252,7 +258,7 @@ class HermiteCurve:
         k = np.clip(k, 0, n - 2)
         s0, s1 = self.s[k], self.s[k + 1]
         with np.errstate(divide="ignore", invalid="ignore"):
-            w, u = _hermite_arrays(s0, s1, self.w[k], self.w[k + 1], self.u[k], self.u[k + 1], points)
+            w, u = hermite_scalar(s0, s1, self.w[k], self.w[k + 1], self.u[k], self.u[k + 1], points)
         for i in np.flatnonzero(s0 == s1):  # repeated samples: the scalar rules pick the side
             w[i], u[i] = self(float(points[i]), side)
         return w, u
@@ -275,18 +281,6 @@ class HermiteCurve:
         if ss[k + 1] == ss[k]:
             return ws[k], us[k]
         return hermite_scalar(ss[k], ss[k + 1], ws[k], ws[k + 1], us[k], us[k + 1], float(s))
-
-
-def _hermite_arrays(s0, s1, w0, w1, u0, u1, s):
-    """:func:`hermite_scalar` on arrays, with the very same operations (identical results)."""
-    h = s1 - s0
-    x = (s - s0) / h
-    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
-    x2 = x * x
-    x3 = x2 * x
-    w = (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1
-    dw = ((6 * x2 - 6 * x) * w0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * w1 + (3 * x2 - 2 * x) * m1) / h
-    return w, 0.5 * dw
 
 
 def from_samples(s: np.ndarray, w: np.ndarray, u: np.ndarray, method: str, path_name: str,
