@@ -171,3 +171,38 @@ def test_cli_verify_errors():
                              capture_output=True, text=True, timeout=120)
         assert out.returncode != 0 and "Traceback" not in out.stderr
         assert len(out.stderr.strip().splitlines()) == 1 and fragment in out.stderr
+
+
+def test_critical_points_located_on_the_binding_constraints_agree_with_bisection(planar):
+    """Kinks of the UVC found as roots of w_a − w_b of the two binding constraints (a few model
+    evaluations) equal the bisection of the discontinuous f(s) = 2ū − W′ (the slow second path)."""
+    import pmsing.analysis.switching_points as sp
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.path_dynamics import PathDynamics
+
+    plane = build_phase_plane(PathDynamics(planar, load_path(str(ROBOTS / "paths" / "planar_away_from_singularity.yaml"))),
+                              1000)
+    curve = sp._ExactCurve(plane, True)
+    W = plane.w_max
+    slope = sp._node_slopes(plane, W)
+    kinks = 0
+    for k in range(len(plane) - 1):
+        f_k = 2 * sp._feasible_sddot(plane.rows[k], W[k]) - slope[k]
+        f_j = 2 * sp._feasible_sddot(plane.rows[k + 1], W[k + 1]) - slope[k + 1]
+        if not (f_k > 0 > f_j) or plane.capped()[k] or plane.capped()[k + 1]:
+            continue
+        seed = plane.coefficients[k].q
+        root = sp._critical_point(curve, plane, k, k + 1, 1.0, seed)
+        if root is None:
+            continue
+        kinks += 1
+        a, b = plane.s[k], plane.s[k + 1]
+        while b - a > sp.BISECTION_TOLERANCE:  # plain bisection on f
+            m = 0.5 * (a + b)
+            if curve.f(m, seed) > 0:
+                a = m
+            else:
+                b = m
+        bisected = 0.5 * (a + b)
+        assert abs(root - bisected) <= 2 * sp.BISECTION_TOLERANCE
+    assert kinks == 2

@@ -20,7 +20,7 @@ from typing import Optional
 import numpy as np
 from scipy.optimize import brentq
 
-from ..feasibility.canonical import Rows, rows_at, sddot_interval, w_interval
+from ..feasibility.canonical import Rows, binding_constraint, constraint_w, rows_at, sddot_interval, w_interval
 from .phase_plane import PhasePlane
 
 #: Step of the central difference for W′(s) during refinement.
@@ -136,6 +136,64 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarra
     return 0.5 * (a + b)
 
 
+#: A kink is accepted as the switching point when the binding constraints' w agree with the exact
+#: VLC there to this relative tolerance.
+KINK_TOLERANCE = 1e-9
+
+
+def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign: float, q_seed: np.ndarray
+                    ) -> Optional[float]:
+    """A critical point (kink of the VLC) between nodes k and j, located exactly; None otherwise.
+
+    If a different constraint binds the VLC at the two nodes, the kink is the root of the smooth
+    w_a(s) − w_b(s) of the two constraints (Brent's method, one model evaluation per step, instead
+    of bisecting the discontinuous f). It is the switching point if the VLC really is w_a = w_b
+    there and turns from sink (slope of a) to source (slope of b); otherwise None, and the caller
+    bisects f as before.
+    """
+    rows_k, rows_j = plane.rows[k], plane.rows[j]
+    if rows_k.P.shape != rows_j.P.shape:
+        return None
+    a = binding_constraint(rows_k.P, rows_k.q, curve.upper)
+    b = binding_constraint(rows_j.P, rows_j.q, curve.upper)
+    if a is None or b is None or a == b:
+        return None
+    cache: dict[float, Rows] = {}
+
+    def rows(s: float) -> Rows:
+        if s not in cache:
+            cache[s] = curve.rows(s, q_seed)
+        return cache[s]
+
+    def g(s: float) -> float:
+        r = rows(s)
+        return constraint_w(r.P, r.q, a) - constraint_w(r.P, r.q, b)
+
+    s_k, s_j = float(plane.s[k]), float(plane.s[j])
+    try:
+        g_k, g_j = g(s_k), g(s_j)
+        if not (np.isfinite(g_k) and np.isfinite(g_j)) or g_k * g_j >= 0:
+            return None
+        root = float(brentq(g, s_k, s_j, xtol=1e-12, rtol=4 * np.finfo(float).eps))
+    except (ValueError, ZeroDivisionError):
+        return None
+    r = rows(root)
+    w_a, w_b = constraint_w(r.P, r.q, a), constraint_w(r.P, r.q, b)
+    lo, hi = w_interval(r.P, r.q)
+    w_exact = hi if curve.upper else lo
+    if not abs(w_exact - w_a) <= KINK_TOLERANCE * (1.0 + abs(w_a)):
+        return None  # another constraint binds there: not a simple kink
+    # Sink on the left (slope of a), source on the right (slope of b).
+    h = SLOPE_STEP
+    left, right = rows(root - h), rows(root + h)
+    slope_a = (w_a - constraint_w(left.P, left.q, a)) / h
+    slope_b = (constraint_w(right.P, right.q, b) - w_b) / h
+    u = _feasible_sddot(r, w_exact)
+    if sign * (2.0 * u - slope_a) > 0 and sign * (2.0 * u - slope_b) < 0:
+        return root
+    return None
+
+
 def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tuple[float, float]] = None
                           ) -> list[SwitchingPoint]:
     """Switching points on the UVC (upper=True) or LVC, optionally within s_range."""
@@ -162,7 +220,9 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
             continue
         if sign * f[k] > 0 and sign * f[j] < 0:
             seed = plane.coefficients[k].q
-            root = _refine(curve, s[k], s[j], f[k], seed)
+            root = _critical_point(curve, plane, k, j, sign, seed)
+            if root is None:
+                root = _refine(curve, s[k], s[j], f[k], seed)
             w_root, rows = curve.W(root, seed)
             found.append(SwitchingPoint(root, float(np.sqrt(max(w_root, 0.0))), "tangency/critical",
                                         "uvc" if upper else "lvc", j, rows))

@@ -370,3 +370,39 @@ def rows_at_nodes(coefficients, tau_min: np.ndarray, tau_max: np.ndarray,
             c = coefficients[i]
             out[i] = rows_at(c.a, c.c, c.g, c.J, tau_min, tau_max, sdot_upper_bound)
     return out  # type: ignore[return-value]
+
+
+def binding_constraint(P: np.ndarray, q: np.ndarray, upper: bool) -> Optional[tuple[int, int]]:
+    """The constraint of the polygon that sets w_max (``upper``) or w_min, as row indices.
+
+    (i, −1): a row with α = 0 (w ≤ or ≥ q_i/β_i); (i, j): the Fourier–Motzkin pair of rows i and j.
+    None when no constraint bounds w on that side. :func:`constraint_w` evaluates the same
+    constraint on other rows of the same structure (the next node's), so that where the binding
+    constraint changes — a kink of the VLC — can be located on smooth functions of s.
+    """
+    alpha, beta = P[:, 0], P[:, 1]
+    pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
+    best, key = (np.inf if upper else -np.inf), None
+    for i in np.flatnonzero(~(pos | neg)).tolist():
+        g = beta[i]
+        if (g > COEFFICIENT_TOLERANCE) if upper else (g < -COEFFICIENT_TOLERANCE):
+            value = q[i] / g
+            if (value < best) if upper else (value > best):
+                best, key = value, (i, -1)
+    for i in np.flatnonzero(pos).tolist():
+        for j in np.flatnonzero(neg).tolist():
+            g = alpha[i] * beta[j] - alpha[j] * beta[i]
+            if (g > COEFFICIENT_TOLERANCE) if upper else (g < -COEFFICIENT_TOLERANCE):
+                value = (alpha[i] * q[j] - alpha[j] * q[i]) / g
+                if (value < best) if upper else (value > best):
+                    best, key = value, (i, j)
+    return key
+
+
+def constraint_w(P: np.ndarray, q: np.ndarray, key: tuple[int, int]) -> float:
+    """w of constraint ``key`` (from :func:`binding_constraint`) on rows P, q (inf if degenerate)."""
+    i, j = key
+    if j < 0:
+        return float(q[i] / P[i, 1]) if P[i, 1] != 0.0 else np.inf
+    g = P[i, 0] * P[j, 1] - P[j, 0] * P[i, 1]
+    return float((P[i, 0] * q[j] - P[j, 0] * q[i]) / g) if g != 0.0 else np.inf
