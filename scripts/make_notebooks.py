@@ -84,10 +84,16 @@ NOTEBOOKS = {
                       "                    ('time-optimal, 40 % margin', plan(robot, path, 'time-optimal', margin=0.4))]:\n"
                       "    r = simulate(robot, path, traj, 'modified', ex17)\n"
                       "    print(label, f'{traj.duration:.3f} s:', r.reason, f'max {r.max_deviation * 1e3:.2f} mm')"),
-        new_markdown_cell("## Example 18 (+20 %), path 2"),
+        new_markdown_cell("## Example 18 (+20 %), path 2\nTrajectory 1 keeps well above the type (b) lower "
+                          "boundary curve near the singular position (margin 0.25); trajectory 2 runs in the narrow "
+                          "corridor just above it (margin 0.36) and stalls there: ṡ → 0, then the end effector sags off the path."),
         new_code_cell("ex18 = PlantParameters(1.20, 3.0, 6.0); path = load_path('thesis:2')\n"
-                      "r = simulate(robot, path, plan(robot, path, 'time-optimal', margin=0.25), 'modified', ex18)\n"
-                      "print(r.reason, f'max {r.max_deviation * 1e3:.2f} mm, saturated {r.saturated_fraction:.0%}')"),
+                      "plt.figure(figsize=(9, 3.5))\n"
+                      "for name, margin in [('trajectory 1', 0.25), ('trajectory 2', 0.36)]:\n"
+                      "    r = simulate(robot, path, plan(robot, path, 'time-optimal', margin=margin), 'modified', ex18)\n"
+                      "    print(name, r.reason, f'max {r.max_deviation * 1e3:.2f} mm, saturated {r.saturated_fraction:.0%}')\n"
+                      "    plt.plot(r.time, r.s, label=name)\n"
+                      "plt.axhline(-0.3213, ls=':', c='k'); plt.xlabel('t (s)'); plt.ylabel('s'); plt.legend();"),
     ],
     "04_stewart_platform.ipynb": [
         new_markdown_cell("# The Stewart platform through its singular pose\nVerify a rotation about the vertical "

@@ -27,6 +27,17 @@ EX16 = PlantParameters(1.10, 1.0, 3.0)
 EX17 = PlantParameters(1.15, 3.0, 6.0)
 EX18 = PlantParameters(1.20, 3.0, 6.0)
 TRACKED_MM = 2.0  # "tracks the path": reaches the end with max deviation below this
+STALL_STEPS, STALL_DS = 100, 1e-3  # a run that loses the path after s stood still this long stalled
+
+
+def lower_boundary_gap(robot, path_spec, trajectory, kind="lower (b)"):
+    """Smallest ṡ of the trajectory above the nominal model's ``kind`` lower boundary curves (1/s)."""
+    import numpy as np
+
+    from pmsing.analysis import verify_path
+
+    curves = [c for c in verify_path(robot, load_path(path_spec)).boundary_curves if c.type == kind]
+    return min(float(np.min(np.interp(c.s, trajectory.s, trajectory.sdot) - c.sdot)) for c in curves)
 
 
 def run(label, robot, path_spec, method, controller, plant, margin=0.0, **kwargs):
@@ -34,12 +45,17 @@ def run(label, robot, path_spec, method, controller, plant, margin=0.0, **kwargs
     trajectory = plan(robot, path, method, margin=margin, **kwargs)
     result = simulate(robot, path, trajectory, controller, plant)
     tracked = result.reached_end and result.max_deviation * 1e3 < TRACKED_MM
+    # Stalled: s advanced less than STALL_DS during the last STALL_STEPS control steps before the end.
+    s_log = result.s
+    stalled = (not result.reached_end and s_log.size > STALL_STEPS
+               and s_log[-1] - s_log[-STALL_STEPS] < STALL_DS)
     name = method if not margin else f"{method}, margin {margin:g}"
     print(f"{label:8s} {path_spec:12s} {name:26s} {controller:12s} {result!r}", file=sys.stderr)
     return {"label": label, "path": path.name, "trajectory": f"{name} ({trajectory.duration:.3f} s)",
             "controller": controller, "plant": plant.describe(), "reached": result.reached_end,
             "max_mm": result.max_deviation * 1e3, "rms_mm": result.rms_deviation * 1e3,
-            "saturated": result.saturated_fraction, "tracked": tracked, "reason": result.reason}
+            "saturated": result.saturated_fraction, "tracked": tracked, "reason": result.reason,
+            "stalled": bool(stalled), "stall_s": float(s_log[-1]), "trajectory_object": trajectory}
 
 
 def main() -> None:
@@ -82,16 +98,20 @@ def main() -> None:
     rows.append(r)
     outcome("Beyond the thesis, Ex. 17 plant, path 3: a margin-planned (40 %) time-optimal trajectory is tracked "
             "by the modified controller within 2 mm", True, r["tracked"], f"max {r['max_mm']:.3g} mm")
-    # Example 18: +20 %, damping 3 and 6, path 2: a trajectory away from the boundary curves succeeds.
-    r = run("Ex. 18", planar, "thesis:2", "time-optimal", "modified", EX18, margin=0.25)
-    rows.append(r)
-    outcome("Ex. 18, path 2: trajectory 1 (kept away from the boundary curves) succeeds", True, r["tracked"],
-            f"max {r['max_mm']:.3g} mm")
-    r = run("Ex. 18", planar, "thesis:2", "eta", "modified", EX18)
-    rows.append(r)
-    outcome("Ex. 18, path 2: trajectory 2 (close to a lower boundary curve) stalls near s = -0.32", False,
-            r["tracked"], "Fig. 3.6's trajectory 2 is not given numerically; the Table 2.2 trajectory was "
-            f"used and {'was tracked' if r['tracked'] else 'failed: ' + r['reason']}")
+    # Example 18: +20 %, damping 3 and 6, path 2. Fig. 3.6's two trajectories are pictures only; the
+    # stand-ins are time-optimal trajectories with margins 0.25 (well above the type (b) lower
+    # boundary curve near the singular position s = -0.3213) and 0.36 (in the narrow corridor just
+    # above it; with 0.38 the path is no longer trackable).
+    for label, margin, expected in (("trajectory 1 (kept away from the boundary curves) succeeds", 0.25, True),
+                                    ("trajectory 2 (close to a lower boundary curve) stalls near s = -0.32", 0.36,
+                                     False)):
+        r = run("Ex. 18", planar, "thesis:2", "time-optimal", "modified", EX18, margin=margin)
+        gap = lower_boundary_gap(planar, "thesis:2", r["trajectory_object"])
+        r["trajectory"] += f"; ≥ {gap:.2f} 1/s above the lower (b) curve"
+        rows.append(r)
+        stall = f" (pmsing: ṡ → 0 at s = {r['stall_s']:.3g}, then it leaves the path)" if r["stalled"] else ""
+        outcome(f"Ex. 18, path 2: {label}{stall}", expected, r["tracked"] if expected else not r["stalled"],
+                f"max {r['max_mm']:.3g} mm" if expected else f"it did not stall: {r['reason']}")
     # The Stewart platform through its singular pose.
     spec = str(ROOT / "robots" / "paths" / "stewart_through_singularity.yaml")
     r = run("Stewart", stewart, spec, "time-optimal", "modified", EX16, margin=0.5, grid_points=600)

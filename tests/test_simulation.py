@@ -128,3 +128,16 @@ def test_cli_simulate(tmp_path):
                           "--trajectory", str(out), "--controller", "modified", "--damping", "1"],
                          capture_output=True, text=True, timeout=120)
     assert bad.returncode != 0 and len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_example_18_trajectory_near_the_lower_boundary_stalls(planar):
+    """Ex. 18 (+20 %, damping 3 and 6): a trajectory kept away from the type (b) lower boundary curve
+    near the singular position is tracked; one in the narrow corridor just above it stalls there."""
+    path = load_path("thesis:2")
+    ex18 = PlantParameters(1.20, 3.0, 6.0)
+    away = simulate(planar, path, plan(planar, path, "time-optimal", margin=0.25), "modified", ex18)
+    assert away.reached_end and away.max_deviation < 2e-3, away
+    close = simulate(planar, path, plan(planar, path, "time-optimal", margin=0.36), "modified", ex18)
+    assert not close.reached_end
+    assert close.s[-1] - close.s[-100] < 1e-3  # ṡ → 0: stalled
+    assert -0.4 < close.s[-1] < -0.1  # in the singular region (singular position -0.3213)
