@@ -26,7 +26,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--controller", required=True, choices=("modified", "conventional"))
     p.add_argument("--mass-scale", type=float, default=1.0, metavar="K", help="plant masses and inertias ×K")
     p.add_argument("--damping", metavar="REV,PRISM",
-                   help="viscous damping at every revolute (N·m·s/rad) and prismatic (N·s/m) joint")
+                   help="viscous damping at every revolute (N·m·s/rad; point closures count as rotational joints) "
+                        "and prismatic (N·s/m) joint")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run)
 
