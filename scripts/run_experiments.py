@@ -40,6 +40,20 @@ def lower_boundary_gap(robot, path_spec, trajectory, kind="lower (b)"):
     return min(float(np.min(np.interp(c.s, trajectory.s, trajectory.sdot) - c.sdot)) for c in curves)
 
 
+def closest_to_lvc(robot, path_spec, s_log, time_log):
+    """(s, actual ṡ, LVC) where the run's ṡ came closest to the nominal LVC (where the LVC is > 0)."""
+    import numpy as np
+
+    from pmsing.analysis import verify_path
+
+    plane = verify_path(robot, load_path(path_spec)).plane
+    lvc = np.interp(s_log, plane.s, np.nan_to_num(plane.lvc))
+    sdot = np.gradient(s_log, time_log)
+    where = np.flatnonzero(lvc > 0)
+    k = where[np.argmin(sdot[where] - lvc[where])]
+    return float(s_log[k]), float(sdot[k]), float(lvc[k])
+
+
 def run(label, robot, path_spec, method, controller, plant, margin=0.0, **kwargs):
     path = load_path(path_spec)
     trajectory = plan(robot, path, method, margin=margin, **kwargs)
@@ -55,7 +69,8 @@ def run(label, robot, path_spec, method, controller, plant, margin=0.0, **kwargs
             "controller": controller, "plant": plant.describe(), "reached": result.reached_end,
             "max_mm": result.max_deviation * 1e3, "rms_mm": result.rms_deviation * 1e3,
             "saturated": result.saturated_fraction, "tracked": tracked, "reason": result.reason,
-            "stalled": bool(stalled), "stall_s": float(s_log[-1]), "trajectory_object": trajectory}
+            "stalled": bool(stalled), "stall_s": float(s_log[-1]), "trajectory_object": trajectory,
+            "s_log": s_log, "time_log": result.time}
 
 
 def main() -> None:
@@ -92,8 +107,10 @@ def main() -> None:
     # Example 17: +15 %, damping 3 and 6, path 3, modified: the thesis's trajectory fails; a margin one.
     r = run("Ex. 17", planar, "thesis:3", "eta", "modified", EX17)
     rows.append(r)
+    s_c, sdot_c, lvc_c = closest_to_lvc(planar, "thesis:3", r["s_log"], r["time_log"])
     outcome("Ex. 17, path 3: modified control fails on the thesis's trajectory (too slow, crosses the LVC)", False,
-            r["tracked"], f"it tracked ({r['max_mm']:.3g} mm)")
+            r["tracked"], f"it tracked ({r['max_mm']:.3g} mm); the actual ṡ came closest to the LVC at s = {s_c:.3g} "
+            f"with {sdot_c:.3g} 1/s against the LVC's {lvc_c:.3g} 1/s")
     r = run("beyond", planar, "thesis:3", "time-optimal", "modified", EX17, margin=0.4)
     rows.append(r)
     outcome("Beyond the thesis, Ex. 17 plant, path 3: a margin-planned (40 %) time-optimal trajectory is tracked "
