@@ -19,7 +19,7 @@ polygon (Fourier–Motzkin on u), which gives the velocity limit curves without 
 from __future__ import annotations
 
 import dataclasses
-from typing import Optional
+from typing import Any, Optional, Sequence
 
 import numpy as np
 from scipy.linalg import lapack
@@ -324,7 +324,7 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     return out
 
 
-def rows_at_nodes(coefficients, tau_min: np.ndarray, tau_max: np.ndarray,
+def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.ndarray,
                   sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND) -> list[Rows]:
     """:func:`rows_at` for many nodes (objects with a, c, g, J): the regular square ones at once.
 
