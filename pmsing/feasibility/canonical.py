@@ -22,8 +22,8 @@ import dataclasses
 from typing import Any, Optional, Sequence
 
 import numpy as np
-from scipy.linalg import lapack
 
+from ..linalg import identity, square_solve
 from .exceptions import FeasibilityError
 
 #: Relative singular-value threshold σ_tol/σ_max below which J is treated as rank deficient.
@@ -120,25 +120,24 @@ def rows_at(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min:
 FAST_PATH_CONDITION = 1e6
 
 
-_IDENTITIES: dict[int, np.ndarray] = {}
+def _one_norm_condition(J: np.ndarray, inverse: np.ndarray) -> np.ndarray:
+    """‖J‖₁ ‖J⁻¹‖₁ (largest column sums) of one matrix or of a stack of them."""
+    return np.abs(J).sum(axis=-2).max(axis=-1) * np.abs(inverse).sum(axis=-2).max(axis=-1)
 
 
 def _inverse_and_condition(J: np.ndarray) -> tuple[Optional[np.ndarray], float]:
     """(J⁻¹, ‖J‖₁‖J⁻¹‖₁) for square J, or (None, inf) when it is not square or exactly singular.
 
-    LAPACK's dgesv (LU with partial pivoting) on the identity: the same inverse as numpy.linalg.inv
-    with a fraction of its call overhead on these small matrices (controllers call this per step).
+    LAPACK's dgesv on the identity: the same inverse as numpy.linalg.inv with a fraction of its call
+    overhead on these small matrices (controllers call this per step).
     """
     n = J.shape[0]
     if n != J.shape[1]:
         return None, np.inf
-    identity = _IDENTITIES.get(n)
-    if identity is None:
-        identity = _IDENTITIES[n] = np.eye(n)
-    _, _, inverse, info = lapack.dgesv(J, identity)
-    if info != 0:
+    inverse = square_solve(J, identity(n))
+    if inverse is None:
         return None, np.inf
-    condition = float(np.abs(J).sum(axis=0).max() * np.abs(inverse).sum(axis=0).max())
+    condition = float(_one_norm_condition(J, inverse))
     return inverse, (condition if condition == condition and condition != np.inf else np.inf)
 
 
@@ -153,15 +152,22 @@ def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_toler
     inverse, condition = _inverse_and_condition(J)
     if condition > FAST_PATH_CONDITION:
         return None
-    coefficients = inverse @ np.column_stack([a, c, g])
-    P = np.vstack([coefficients[:, :2], -coefficients[:, :2], _BOUNDS_P])
-    q = np.concatenate([tau_max - coefficients[:, 2], coefficients[:, 2] - tau_min,
-                        [0.0, sdot_upper_bound**2, SDDOT_CAP, SDDOT_CAP]])
-    P, q = _normalise(P, q)
+    P, q = _slab_rows(inverse @ np.column_stack([a, c, g]), tau_min, tau_max, sdot_upper_bound)
     return Rows(P=P, q=q, singular=False, sigma_ratio=1.0 / condition)
 
 
 _BOUNDS_P = np.array([[0.0, -1.0], [0.0, 1.0], [1.0, 0.0], [-1.0, 0.0]])
+
+
+def _slab_rows(co: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray, sdot_upper_bound: float
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """Normalised rows of τ = co · (u, w, 1) ∈ [τ_min, τ_max] plus the bound rows, for co = J⁻¹[a c g]
+    of shape (n_a, 3) or a stack (k, n_a, 3) of them."""
+    stack = co.shape[:-2]
+    P = np.concatenate([co[..., :2], -co[..., :2], np.broadcast_to(_BOUNDS_P, stack + (4, 2))], axis=-2)
+    bounds_q = np.broadcast_to([0.0, sdot_upper_bound**2, SDDOT_CAP, SDDOT_CAP], stack + (4,))
+    q = np.concatenate([tau_max - co[..., 2], co[..., 2] - tau_min, bounds_q], axis=-1)
+    return _normalise(P, q)
 
 
 def sddot_interval(P: np.ndarray, q: np.ndarray, w: float) -> tuple[float, float]:
@@ -338,30 +344,23 @@ def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.
     n, na = J.shape[1], J.shape[2]
     out: list[Optional[Rows]] = [None] * count
     if n == na:
-        # One batched LU-based inverse; singular matrices (and those numpy refuses) go per node.
+        # One batched LU-based inverse; if any matrix is exactly singular, one inverse per node.
         try:
             inverse = np.linalg.inv(J)
-            batched = True
         except np.linalg.LinAlgError:
-            inverse, batched = np.full_like(J, np.nan), False
-        if not batched:
+            inverse = np.full_like(J, np.nan)
             for i in range(count):
                 inv, _ = _inverse_and_condition(J[i])
                 if inv is not None:
                     inverse[i] = inv
         with np.errstate(invalid="ignore", over="ignore"):
-            conditions = np.abs(J).sum(axis=1).max(axis=1) * np.abs(inverse).sum(axis=1).max(axis=1)
+            conditions = _one_norm_condition(J, inverse)
         fast = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)  # the fast path's test
         if fast.any():
             idx = np.flatnonzero(fast)
             abc = np.stack([np.array([coefficients[i].a for i in idx]), np.array([coefficients[i].c for i in idx]),
                             np.array([coefficients[i].g for i in idx])], axis=2)  # (k, n, 3)
-            co = inverse[idx] @ abc  # (k, na, 3)
-            k = idx.size
-            P = np.concatenate([co[:, :, :2], -co[:, :, :2], np.broadcast_to(_BOUNDS_P, (k, 4, 2))], axis=1)
-            q = np.concatenate([tau_max - co[:, :, 2], co[:, :, 2] - tau_min,
-                                np.broadcast_to([0.0, sdot_upper_bound**2, SDDOT_CAP, SDDOT_CAP], (k, 4))], axis=1)
-            P, q = _normalise(P, q)
+            P, q = _slab_rows(inverse[idx] @ abc, tau_min, tau_max, sdot_upper_bound)
             ratios = (1.0 / conditions[idx]).tolist()
             for j, i in enumerate(idx.tolist()):
                 out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j])

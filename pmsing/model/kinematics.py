@@ -22,8 +22,8 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 import pinocchio as pin
-from scipy.linalg import lapack
 
+from ..linalg import square_solve
 from .exceptions import WorkspaceError
 
 if TYPE_CHECKING:
@@ -55,13 +55,6 @@ def closure_jacobian(robot: "ClosedChainRobot") -> np.ndarray:
     if len(robot.closures) == 1:
         return robot.closures[0].jacobian(robot.model, robot.data)
     return np.vstack([c.jacobian(robot.model, robot.data) for c in robot.closures])
-
-
-def square_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
-    """LAPACK's dgesv (LU with partial pivoting) — far less call overhead than numpy.linalg.solve
-    on these small systems; None when the matrix is exactly singular."""
-    _, _, solution, info = lapack.dgesv(matrix, rhs)
-    return solution if info == 0 else None
 
 
 def _max_abs(values: np.ndarray) -> float:

@@ -30,7 +30,8 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import WorkspaceError
-from .kinematics import closure_jacobian, square_solve
+from ..linalg import identity, square_solve
+from .kinematics import closure_jacobian
 
 if TYPE_CHECKING:
     from .robot import ClosedChainRobot
@@ -124,7 +125,7 @@ class VelocityMap:
         A = np.empty((self.nv, self.nv))
         A[: rows.size] = self.K[rows]
         A[rows.size:] = self.J_x
-        inverse = square_solve(A, _identity(self.nv))
+        inverse = square_solve(A, identity(self.nv))
         if inverse is None:
             return None
         # An ill-conditioned square system shows as huge entries; the SVD path then decides.
@@ -209,12 +210,3 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
         qddot_drift=qddot_d,
     )
 
-
-_IDENTITIES: dict[int, np.ndarray] = {}
-
-
-def _identity(n: int) -> np.ndarray:
-    identity = _IDENTITIES.get(n)
-    if identity is None:
-        identity = _IDENTITIES[n] = np.eye(n)
-    return identity
