@@ -15,7 +15,7 @@ discontinuity points (types a–d, Fig. 2.21) come from the left and right limit
 from __future__ import annotations
 
 import dataclasses
-from typing import Optional
+from typing import Callable, Optional
 
 import numpy as np
 from scipy.optimize import brentq
@@ -49,11 +49,16 @@ class SwitchingPoint:
         return {"s": self.s, "sdot": self.sdot, "kind": self.kind, "curve": self.curve}
 
 
-def _feasible_sddot(rows: Rows, w: float) -> float:
-    lo, hi = sddot_interval(rows.P, rows.q, w)
-    if np.isnan(lo):
-        lo, hi = sddot_interval(rows.P, rows.q, w * (1 - 1e-9))
+def _middle_sddot(interval: Callable[[float], tuple[float, float]], w: float) -> float:
+    """Middle of the s̈ interval at ṡ² = w; on a VLC, where rounding may leave it empty, just below."""
+    lo, hi = interval(w)
+    if lo != lo:
+        lo, hi = interval(w * (1 - 1e-9))
     return 0.5 * (lo + hi)
+
+
+def _feasible_sddot(rows: Rows, w: float) -> float:
+    return _middle_sddot(lambda v: sddot_interval(rows.P, rows.q, v), w)
 
 
 def _node_slopes(plane: PhasePlane, W: np.ndarray) -> np.ndarray:
@@ -202,11 +207,8 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     valid = plane.admissible & (~plane.capped() if upper else (plane.w_min > 0))
     slope = _node_slopes(plane, W)
     f = np.full(s.size, np.nan)
-    for k in np.flatnonzero(valid):
-        lo, hi = plane.sddot(k, W[k])
-        if lo != lo:
-            lo, hi = plane.sddot(k, W[k] * (1 - 1e-9))
-        f[k] = (lo + hi) - slope[k]  # 2 · (lo + hi)/2 − W′, as _feasible_sddot
+    for k in np.flatnonzero(valid).tolist():
+        f[k] = 2.0 * _middle_sddot(lambda v: plane.sddot(k, v), W[k]) - slope[k]
     # Upper: sink f > 0 then source f < 0.  Lower: sink f < 0 then source f > 0.
     sign = 1.0 if upper else -1.0
     curve = _ExactCurve(plane, upper)

@@ -379,29 +379,29 @@ def binding_constraint(P: np.ndarray, q: np.ndarray, upper: bool) -> Optional[tu
     constraint on other rows of the same structure (the next node's), so that where the binding
     constraint changes — a kink of the VLC — can be located on smooth functions of s.
     """
-    alpha, beta = P[:, 0], P[:, 1]
+    alpha = P[:, 0]
     pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
-    best, key = (np.inf if upper else -np.inf), None
-    for i in np.flatnonzero(~(pos | neg)).tolist():
-        g = beta[i]
-        if (g > COEFFICIENT_TOLERANCE) if upper else (g < -COEFFICIENT_TOLERANCE):
-            value = q[i] / g
+    keys = [(i, -1) for i in np.flatnonzero(~(pos | neg)).tolist()]
+    keys += [(i, j) for i in np.flatnonzero(pos).tolist() for j in np.flatnonzero(neg).tolist()]
+    best, found = (np.inf if upper else -np.inf), None
+    for key in keys:
+        gamma, delta = _constraint_terms(P, q, key)
+        if (gamma > COEFFICIENT_TOLERANCE) if upper else (gamma < -COEFFICIENT_TOLERANCE):
+            value = delta / gamma
             if (value < best) if upper else (value > best):
-                best, key = value, (i, -1)
-    for i in np.flatnonzero(pos).tolist():
-        for j in np.flatnonzero(neg).tolist():
-            g = alpha[i] * beta[j] - alpha[j] * beta[i]
-            if (g > COEFFICIENT_TOLERANCE) if upper else (g < -COEFFICIENT_TOLERANCE):
-                value = (alpha[i] * q[j] - alpha[j] * q[i]) / g
-                if (value < best) if upper else (value > best):
-                    best, key = value, (i, j)
-    return key
+                best, found = value, key
+    return found
+
+
+def _constraint_terms(P: np.ndarray, q: np.ndarray, key: tuple[int, int]) -> tuple[float, float]:
+    """(γ, δ) of constraint ``key``: it reads γ w ≤ δ (as :func:`w_interval` combines rows)."""
+    i, j = key
+    if j < 0:
+        return float(P[i, 1]), float(q[i])
+    return (float(P[i, 0] * P[j, 1] - P[j, 0] * P[i, 1]), float(P[i, 0] * q[j] - P[j, 0] * q[i]))
 
 
 def constraint_w(P: np.ndarray, q: np.ndarray, key: tuple[int, int]) -> float:
     """w of constraint ``key`` (from :func:`binding_constraint`) on rows P, q (inf if degenerate)."""
-    i, j = key
-    if j < 0:
-        return float(q[i] / P[i, 1]) if P[i, 1] != 0.0 else np.inf
-    g = P[i, 0] * P[j, 1] - P[j, 0] * P[i, 1]
-    return float((P[i, 0] * q[j] - P[j, 0] * q[i]) / g) if g != 0.0 else np.inf
+    gamma, delta = _constraint_terms(P, q, key)
+    return delta / gamma if gamma != 0.0 else np.inf
