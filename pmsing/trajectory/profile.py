@@ -241,8 +241,9 @@ class HermiteCurve:
     def __repr__(self) -> str:
         return f"HermiteCurve({self.name!r}, s=[{self.s[0]:.4g}, {self.s[-1]:.4g}])"
 
-    def covers(self, s: float) -> bool:
-        return self.s[0] - 1e-12 <= s <= self.s[-1] + 1e-12
+    def covers(self, s: Value) -> Union[bool, np.ndarray]:
+        """Whether s (a float, or elementwise an array) lies in the curve's range, to 1e-12."""
+        return (s >= self.s[0] - 1e-12) & (s <= self.s[-1] + 1e-12)
 
     def jumps(self) -> np.ndarray:
         """s values where the curve's s̈ jumps (repeated samples)."""

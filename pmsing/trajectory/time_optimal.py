@@ -98,7 +98,7 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
         best_w = np.full(points.size, np.inf)
         best_u = np.zeros(points.size)
         for i, c in enumerate(curves[:n_regular]):
-            covered = (points >= c.s[0] - 1e-12) & (points <= c.s[-1] + 1e-12)
+            covered = c.covers(points)
             if not covered.any():
                 continue
             w, u = c.evaluate(points[covered], side)
@@ -107,7 +107,7 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
             best_i[idx], best_w[idx], best_u[idx] = i, w[better], u[better]
         missing = np.flatnonzero(best_i < 0)
         if missing.size and fallback is not None:
-            on = (points[missing] >= fallback.s[0] - 1e-12) & (points[missing] <= fallback.s[-1] + 1e-12)
+            on = fallback.covers(points[missing])
             if on.any():
                 w, u = fallback.evaluate(points[missing[on]], side)
                 best_i[missing[on]], best_w[missing[on]], best_u[missing[on]] = n_regular, w, u
@@ -168,18 +168,8 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
     return out_s, out_w, out_u
 
 
-def _covered(curves: list[HermiteCurve], s_start: float, s_end: float) -> bool:
-    """Whether every s in [s_start, s_end] lies on some curve (with HermiteCurve.covers' tolerance)."""
-    reach = s_start
-    for a, b in sorted((float(c.s[0]), float(c.s[-1])) for c in curves):
-        if a - 1e-12 > reach + 1e-12:
-            return False
-        reach = max(reach, b)
-    return reach + 1e-12 >= s_end
-
-
 def _gaps(plane, curves) -> list[tuple[int, int]]:
-    """Runs of nodes (first, last) that no upper boundary curve covers."""
+    """Runs of nodes (first, last) that no upper boundary curve (or HermiteCurve) covers."""
     covered = np.zeros(len(plane), dtype=bool)
     for c in curves:
         covered |= (plane.s >= c.s.min() - 1e-12) & (plane.s <= c.s.max() + 1e-12)
@@ -236,8 +226,9 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     upper = [c for c in result.boundary_curves if c.type.startswith("upper") and c.s.size >= 2]
     upper += gap_curves(result.plane, upper)
     curves = [HermiteCurve(c.s, c.sdot**2, c.sddot, c.order, c.type) for c in upper]
-    # The UVC arc is needed only where no curve bounds the trajectory (cheap to test, costly to build).
-    rider = uvc_rider(result.plane) if not _covered(curves, path.s_start, path.s_end) else None
+    # The UVC arc is needed only at nodes no curve covers (the envelope's points are nodes and curve
+    # samples); it is costly to build, so only then.
+    rider = uvc_rider(result.plane) if _gaps(result.plane, curves) else None
     s, w, u = lowest_envelope(curves, path.s_start, path.s_end, path.breakpoints, rider)
     if s[0] > path.s_start + 1e-9 or s[-1] < path.s_end - 1e-9:
         raise TrajectoryError("the upper boundary curves do not span the path")
