@@ -140,9 +140,9 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
         h = s_nodes[k_next] - s_nodes[k]
         w_pred = w + 2.0 * h * u
         w_new = w_pred
-        if w_pred >= 0 and not w_hi[k_next] != w_hi[k_next]:
+        if w_pred >= 0 and w_hi[k_next] == w_hi[k_next]:  # (x == x: not nan)
             corrector = sddot(k_next, w_pred)
-            if not corrector[0] != corrector[0]:
+            if corrector[0] == corrector[0]:
                 w_new = w + h * (u + _pick(corrector, extreme))
         steps += 1
         soft = GRACE_TOLERANCE * (1.0 + w) if grace and steps <= START_GRACE_NODES else 0.0
@@ -194,14 +194,14 @@ def _slide(plane: PhasePlane, k: int, k_next: int, h: float) -> Optional[tuple[f
     return w_k, u, w_next
 
 
-def _near_vlc(w: float, k: int, w_lo, w_hi) -> bool:
+def _near_vlc(w: float, k: int, w_lo: list[float], w_hi: list[float]) -> bool:
     if w_hi[k] != w_hi[k]:
         return False
     soft = GRACE_TOLERANCE * (1.0 + abs(w))
     return w_hi[k] < w <= w_hi[k] + soft or w_lo[k] - soft <= w < w_lo[k]
 
 
-def _clamp_start(w: float, k: int, w_lo, w_hi) -> float:
+def _clamp_start(w: float, k: int, w_lo: list[float], w_hi: list[float]) -> float:
     if w_hi[k] != w_hi[k]:
         return w
     return float(min(max(w, w_lo[k]), w_hi[k]))

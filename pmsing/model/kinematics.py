@@ -73,9 +73,9 @@ def newton_solve(
     """Solve closures + one extra block of equations from q0 and return q.
 
     ``step_inverse``, if given, is [K_sel; J_extra]⁻¹ at a configuration near q0 (the previous
-    solution): the first step uses it instead of a fresh factorisation (a chord step; q0 is the
-    first-order predictor, so the step's error is third order in the move). Later steps are full
-    Newton steps; convergence is always checked on every residual row.
+    solution): the first step uses it instead of a fresh factorisation (a chord step; with the
+    robot's second-order predictor as q0 the step's error is fourth order in the move). Later steps
+    are full Newton steps; convergence is always checked on every residual row.
 
     On return ``robot.data`` holds the joint Jacobians and frame placements at the solution, so
     callers may read frame Jacobians without recomputing them. ``what`` names the problem in errors.

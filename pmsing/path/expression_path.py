@@ -55,29 +55,26 @@ class PiecewiseExpressionPath(Path):
         k = (bisect.bisect_left if side < 0 else bisect.bisect_right)(self._bounds_list, s) - 1
         return min(max(k, 0), len(self._r) - 1)
 
-    @staticmethod
-    def _eval(exprs: list[Expr], s: float) -> np.ndarray:
-        s = float(s)
-        return np.array([e.scalar(s) for e in exprs])
+    def _values(self, k: int, s: float) -> tuple[float, ...]:
+        """(r, r′, r″) of piece k at s, flattened, from its compiled function."""
+        return self._all[k](float(s))
 
     def derivatives(self, s: float, side: int = 0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """r, r′, r″ at s in one call (r″ from the piece on ``side``)."""
-        s = float(s)
         k, k2 = self._piece(s), self._piece(s, side)
         n = self.dim
-        values = self._all[k](s)
-        r, r1 = np.array(values[:n]), np.array(values[n:2 * n])
-        r2 = np.array(values[2 * n:] if k2 == k else self._all[k2](s)[2 * n:])
-        return r, r1, r2
+        values = self._values(k, s)
+        r2 = values[2 * n:] if k2 == k else self._values(k2, s)[2 * n:]
+        return np.array(values[:n]), np.array(values[n:2 * n]), np.array(r2)
 
     def position(self, s: float) -> np.ndarray:
-        return np.array(self._all[self._piece(s)](float(s))[: self.dim])
+        return np.array(self._values(self._piece(s), s)[: self.dim])
 
     def first(self, s: float) -> np.ndarray:
-        return np.array(self._all[self._piece(s)](float(s))[self.dim: 2 * self.dim])
+        return np.array(self._values(self._piece(s), s)[self.dim: 2 * self.dim])
 
     def second(self, s: float, side: int = 0) -> np.ndarray:
-        return self._eval(self._ddr[self._piece(s, side)], s)
+        return np.array(self._values(self._piece(s, side), s)[2 * self.dim:])
 
     def sample(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         s = np.asarray(s, dtype=float)
@@ -92,5 +89,5 @@ class PiecewiseExpressionPath(Path):
         return out[0], out[1], out[2]
 
     def one_sided(self, s: float, side: int) -> tuple[np.ndarray, np.ndarray]:
-        k = self._piece(s, side)
-        return self._eval(self._r[k], s), self._eval(self._dr[k], s)
+        values = self._values(self._piece(s, side), s)
+        return np.array(values[: self.dim]), np.array(values[self.dim: 2 * self.dim])
