@@ -11,10 +11,14 @@ whether pmsing reproduces it (with the reason where it does not).
 from __future__ import annotations
 
 import argparse
+import functools
 import pathlib
 import sys
 import time
 
+import numpy as np
+
+from pmsing.analysis import verify_path
 from pmsing.model import load_robot
 from pmsing.path import load_path
 from pmsing.simulation import PlantParameters
@@ -30,23 +34,21 @@ TRACKED_MM = 2.0  # "tracks the path": reaches the end with max deviation below 
 STALL_STEPS, STALL_DS = 100, 1e-3  # a run that loses the path after s stood still this long stalled
 
 
+@functools.lru_cache(maxsize=None)
+def nominal_verification(robot, path_spec):
+    """The nominal model's verification of a path (boundary curves, LVC), computed once per path."""
+    return verify_path(robot, load_path(path_spec))
+
+
 def lower_boundary_gap(robot, path_spec, trajectory, kind="lower (b)"):
     """Smallest ṡ of the trajectory above the nominal model's ``kind`` lower boundary curves (1/s)."""
-    import numpy as np
-
-    from pmsing.analysis import verify_path
-
-    curves = [c for c in verify_path(robot, load_path(path_spec)).boundary_curves if c.type == kind]
+    curves = [c for c in nominal_verification(robot, path_spec).boundary_curves if c.type == kind]
     return min(float(np.min(np.interp(c.s, trajectory.s, trajectory.sdot) - c.sdot)) for c in curves)
 
 
 def closest_to_lvc(robot, path_spec, s_log, time_log):
     """(s, actual ṡ, LVC) where the run's ṡ came closest to the nominal LVC (where the LVC is > 0)."""
-    import numpy as np
-
-    from pmsing.analysis import verify_path
-
-    plane = verify_path(robot, load_path(path_spec)).plane
+    plane = nominal_verification(robot, path_spec).plane
     lvc = np.interp(s_log, plane.s, np.nan_to_num(plane.lvc))
     sdot = np.gradient(s_log, time_log)
     where = np.flatnonzero(lvc > 0)
