@@ -54,27 +54,22 @@ def cli_active(robot_path, x) -> np.ndarray:
     return np.array(inspect_json(str(robot_path), "--x", fmt(x))["q_active"])
 
 
-def test_finite_differences_of_J_through_cli_planar():
-    x = np.array([0.45, 0.12])
-    J = np.array(inspect_json(str(PLANAR), "--x", fmt(x))["J"])
+@pytest.mark.parametrize("robot,x,rows,rtol,atol_scaled", [
+    (PLANAR, [0.45, 0.12], 2, 1e-6, False),
+    # Stewart: the translation rows (the pose is position + quaternion).
+    (STEWART, [0.02, -0.01, 0.72, 0.0, 0.0, 0.0, 1.0], 3, 1e-5, True),
+])
+def test_finite_differences_of_J_through_cli(robot, x, rows, rtol, atol_scaled):
+    """Rows of Jᵀ = ∂q_a/∂x by central finite differences of q_a through the CLI."""
+    x = np.array(x)
+    J = np.array(inspect_json(str(robot), "--x", fmt(x))["J"])
+    atol = 1e-6 * np.abs(J).max() if atol_scaled else 1e-6
     h = 1e-6
-    for i in range(2):
-        e = np.zeros(2)
+    for i in range(rows):
+        e = np.zeros(x.size)
         e[i] = h
-        row = (cli_active(PLANAR, x + e) - cli_active(PLANAR, x - e)) / (2 * h)
-        assert np.allclose(row, J[i], rtol=1e-6, atol=1e-6)
-
-
-def test_finite_differences_of_J_through_cli_stewart():
-    """Translation rows of Jᵀ by finite differences of q_a through the CLI (pose is position+quaternion)."""
-    x = np.array([0.02, -0.01, 0.72, 0.0, 0.0, 0.0, 1.0])
-    J = np.array(inspect_json(str(STEWART), "--x", fmt(x))["J"])
-    h = 1e-6
-    for i in range(3):
-        e = np.zeros(7)
-        e[i] = h
-        row = (cli_active(STEWART, x + e) - cli_active(STEWART, x - e)) / (2 * h)
-        assert np.allclose(row, J[i], atol=1e-6 * np.abs(J).max())
+        row = (cli_active(robot, x + e) - cli_active(robot, x - e)) / (2 * h)
+        assert np.allclose(row, J[i], rtol=rtol, atol=atol)
 
 
 def test_stewart_singular_pose_through_cli():
