@@ -3,3 +3,7 @@
 
 class PmsingError(Exception):
     """Base class of every error raised deliberately by pmsing."""
+
+
+class InputError(PmsingError, ValueError):
+    """A number or option given by the user is out of its documented range (names it, with its value)."""

@@ -17,10 +17,16 @@ import numpy as np
 
 from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, SddotTable, rows_at_nodes, w_intervals
 from ..path_dynamics import PathCoefficients, PathDynamics, node_grid
+from ..validation import check_number
 from .singular_positions import find_singular_positions
 
 #: Default number of uniform grid points.
 DEFAULT_GRID_POINTS = 1000
+#: Accepted grid sizes: fewer than 10 nodes cannot resolve a path; memory and time grow linearly
+#: (about 0.2 ms and 10 kB per node for the leg pair), so the cap keeps one plane under ~1 GB.
+MIN_GRID_POINTS, MAX_GRID_POINTS = 10, 100_000
+#: Largest accepted ṡ bound (1/s).
+MAX_SDOT_UPPER_BOUND = 1e6
 
 
 @dataclasses.dataclass
@@ -102,6 +108,9 @@ def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_PO
     ``singular_refinement`` = m adds m nodes on each side of every singular position, spaced a tenth
     of the grid step (trajectory planning: the single admissible s̈ changes fastest there).
     """
+    grid_points = int(check_number(grid_points, "grid", MIN_GRID_POINTS, MAX_GRID_POINTS, integer=True))
+    sdot_upper_bound = check_number(sdot_upper_bound, "sdot-max", 0.0, MAX_SDOT_UPPER_BOUND, low_open=True,
+                                    hint="a path velocity bound in 1/s")
     path = dynamics.path
     s, side = node_grid(path, grid_points)
     coefficients = dynamics.sample(s, side, progress)

@@ -40,16 +40,57 @@ class Verification:
     plane: PhasePlane
     switching_points: list[SwitchingPoint]
     boundary_curves: list[BoundaryCurve]
-    reachability: ReachabilityVerdict
+    #: The second verdict, or None where it was not computed (``reachability=False``).
+    reachability: Optional[ReachabilityVerdict]
     timings: dict[str, float]
+    #: Grid points asked for; ``plane`` holds the grid actually used (finer after a disagreement).
+    grid_requested: int = 0
 
     def __repr__(self) -> str:
+        second = None if self.reachability is None else self.reachability.trackable
         return (f"Verification(path={self.plane.dynamics.path.name!r}, trackable={self.trackable}, "
-                f"reason={self.reason!r}, reachability_trackable={self.reachability.trackable})")
+                f"reason={self.reason!r}, reachability_trackable={second}, verdicts_agree={self.verdicts_agree})")
 
     @property
     def singular_s(self) -> list[float]:
         return self.plane.singular_s
+
+    @property
+    def grid_points(self) -> int:
+        """Nodes of the grid the verdicts were computed on (breakpoints and singular positions included)."""
+        return int(self.plane.s.size)
+
+    @property
+    def verdicts_agree(self) -> Optional[bool]:
+        """Whether the 13-step and the reachability verdicts agree; None where only one was computed."""
+        return None if self.reachability is None else self.reachability.trackable == self.trackable
+
+    @property
+    def places_differ(self) -> bool:
+        """Both verdicts untrackable, but at places more than a grid step apart (they search from
+        opposite ends: the 13-step procedure reports the first failure along s, reachability the last)."""
+        if self.reachability is None or self.trackable or self.reachability.trackable:
+            return False
+        if self.failure_s is None or self.reachability.failure_s is None:
+            return False
+        step = float(np.max(np.diff(self.plane.s))) if self.plane.s.size > 1 else 0.0
+        a, b = self.failure_s, self.reachability.failure_s
+        return a[0] > b[1] + step or b[0] > a[1] + step
+
+    def summary(self) -> str:
+        """One sentence on how the two verdicts relate (agree, disagree, or fail at different places)."""
+        if self.reachability is None:
+            return "reachability verdict not computed"
+        r = self.reachability
+        if not self.verdicts_agree:
+            return (f"the verdicts disagree on {self.grid_points} nodes: 13-step "
+                    f"{'trackable' if self.trackable else 'untrackable'} ({self.reason}), reachability "
+                    f"{'trackable' if r.trackable else 'untrackable'} ({r.reason})")
+        if self.places_differ:
+            return (f"both verdicts untrackable, at different places: the 13-step procedure at s = "
+                    f"{self.failure_s[0]:.4g} (first failure along s), reachability at s = {r.failure_s[0]:.4g} "
+                    "(last failure, searching back from the end)")
+        return f"both verdicts {'trackable' if self.trackable else 'untrackable'}"
 
     def as_dict(self) -> dict:
         plane = self.plane
@@ -69,9 +110,13 @@ class Verification:
                 {"type": c.type, "s": c.s.tolist(), "sdot": c.sdot.tolist(), "end": c.end_reason,
                  "end_s": c.end_s} for c in self.boundary_curves
             ],
-            "reachability_trackable": self.reachability.trackable,
-            "reachability_reason": self.reachability.reason,
-            "grid_points": int(plane.s.size),
+            "reachability_trackable": None if self.reachability is None else self.reachability.trackable,
+            "reachability_reason": None if self.reachability is None else self.reachability.reason,
+            "reachability_failure_s": None if self.reachability is None else self.reachability.failure_s,
+            "verdicts_agree": self.verdicts_agree,
+            "verdicts": self.summary(),
+            "grid_points": self.grid_points,
+            "grid_requested": self.grid_requested or self.grid_points,
             "elapsed_s": self.timings.get("total", 0.0),
             "timings_s": self.timings,
         }
@@ -178,11 +223,34 @@ def lower_boundary_curves(plane: PhasePlane) -> tuple[list[SwitchingPoint], list
     return points, curves
 
 
+#: Automatic refinement after a disagreement: the grid is doubled up to this factor of the request.
+MAX_REFINEMENT_FACTOR = 16
+#: ... and never beyond this many nodes (memory and time stay bounded for any request).
+MAX_REFINED_GRID = 64000
+
+
 def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_GRID_POINTS,
                 sdot_upper_bound: Optional[float] = None,
-                progress: Optional[Callable[[int, int], None]] = None) -> Verification:
-    """Run the full verification of ``path`` for ``robot``."""
-    return verify_dynamics(PathDynamics(robot, path), grid_points, sdot_upper_bound, progress)
+                progress: Optional[Callable[[int, int], None]] = None,
+                refine: bool = True) -> Verification:
+    """Run the full verification of ``path`` for ``robot``: the 13-step verdict and the reachability
+    verdict on the same grid.
+
+    The two are independent discretisations of the same question; where they disagree, the grid is too
+    coarse for at least one of them. With ``refine`` the grid is then doubled (up to
+    ``MAX_REFINEMENT_FACTOR`` × the request, at most ``MAX_REFINED_GRID`` nodes) until they agree; a
+    disagreement that survives is reported (``verdicts_agree`` False, both reasons), never hidden.
+    """
+    dynamics = PathDynamics(robot, path)
+    result = verify_dynamics(dynamics, grid_points, sdot_upper_bound, progress)
+    result.grid_requested = grid_points
+    limit = min(grid_points * MAX_REFINEMENT_FACTOR, max(MAX_REFINED_GRID, grid_points))
+    grid = grid_points
+    while refine and result.verdicts_agree is False and 2 * grid <= limit:
+        grid *= 2
+        result = verify_dynamics(dynamics, grid, sdot_upper_bound, progress)
+        result.grid_requested = grid_points
+    return result
 
 
 def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POINTS,
@@ -192,7 +260,7 @@ def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POIN
     """Verify with given path dynamics (e.g. with force limits narrowed by a margin).
 
     ``reachability=False`` skips the second verdict (trajectory planning needs only the curves); the
-    result's ``reachability`` then repeats the 13-step verdict.
+    result's ``reachability`` is then None and ``verdicts_agree`` None. No grid refinement here.
     """
     t0 = time.perf_counter()
     kwargs = {} if sdot_upper_bound is None else {"sdot_upper_bound": sdot_upper_bound}
@@ -247,9 +315,6 @@ def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POIN
             failure, decided = [s_gap, s_gap], True
     trackable = not decided
     t_end = time.perf_counter()
-    if reach is None:
-        nan = np.full(len(plane), np.nan)
-        reach = ReachabilityVerdict(trackable, "not computed (same as the 13-step verdict)", failure, nan, nan)
     timings = {"model_sampling": t_model - t0, "reachability": t_reach - t_model,
                "boundary_analysis": t_end - t_reach, "total": t_end - t0}
-    return Verification(trackable, locally, reason, failure, plane, switching, curves, reach, timings)
+    return Verification(trackable, locally, reason, failure, plane, switching, curves, reach, timings, grid_points)

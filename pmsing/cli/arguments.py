@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import argparse
 import json
+import os
 import sys
-from typing import Any, Sequence
+from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
+from ..exceptions import InputError
 from ..model import ClosedChainRobot, load_robot
-from ..model.example_robots import example_robot_path
-from ..model.exceptions import RobotFileFormatError, TaskCoordinateError
+from ..model.exceptions import TaskCoordinateError
+from ..validation import check_number
 
 #: Options whose values are comma-separated numbers and may start with a minus sign.
 NUMERIC_LIST_OPTIONS = ("--x", "--xdot")
@@ -45,6 +48,60 @@ def parse_numbers(text: str, option: str) -> np.ndarray:
     return values
 
 
+def number(name: str, low: Optional[float] = None, high: Optional[float] = None, low_open: bool = False,
+           high_open: bool = False, integer: bool = False, hint: str = "") -> Callable[[str], float]:
+    """An argparse ``type``: a finite number in a documented range, else a one-line usage error that
+    shows the value as typed (``--margin 25`` → "margin 25 must be a number in [0, 1), e.g. 0.25")."""
+
+    def parse(text: str) -> float:
+        if len(text) > 64:
+            raise argparse.ArgumentTypeError(f"{name}: a number of {len(text)} characters is refused")
+        return check_number(text, name, low, high, low_open, high_open, integer, hint,
+                            error=argparse.ArgumentTypeError)
+
+    parse.__name__ = name  # argparse names the type in its messages
+    return parse
+
+
+def output_file(option: str) -> Callable[[str], str]:
+    """An argparse ``type`` for a file pmsing will write: refused up front (before any work) when it
+    names a directory, its directory does not exist, or it cannot be written there."""
+
+    def parse(text: str) -> str:
+        check_writable(text, option)
+        return text
+
+    parse.__name__ = option
+    return parse
+
+
+def check_writable(filename: str, what: str) -> None:
+    if not filename or os.path.isdir(filename):
+        raise argparse.ArgumentTypeError(f"{what} {filename!r} is a directory, not a file name")
+    folder = os.path.dirname(os.path.abspath(filename))
+    if not os.path.isdir(folder):
+        raise argparse.ArgumentTypeError(f"{what} {filename}: the directory {folder} does not exist")
+    if os.path.exists(filename) and not os.access(filename, os.W_OK):
+        raise argparse.ArgumentTypeError(f"{what} {filename}: the file is not writable")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise argparse.ArgumentTypeError(f"{what} {filename}: the directory {folder} is not writable")
+
+
+#: Largest accepted viscous damping (N·m·s/rad or N·s/m).
+MAX_DAMPING = 1e6
+
+
+def parse_damping(text: Optional[str]) -> tuple[Optional[float], Optional[float]]:
+    """``--damping REV,PRISM``: two numbers in [0, MAX_DAMPING] (None, None when not given)."""
+    if text is None:
+        return None, None
+    values = parse_numbers(text, "--damping")
+    if values.size != 2:
+        raise argparse.ArgumentTypeError(f"--damping {text}: two numbers REV,PRISM are expected")
+    return (check_number(values[0], "--damping REV", 0, MAX_DAMPING, error=argparse.ArgumentTypeError),
+            check_number(values[1], "--damping PRISM", 0, MAX_DAMPING, error=argparse.ArgumentTypeError))
+
+
 def to_json(value: Any) -> Any:
     """numpy arrays and scalars → JSON-ready lists and floats."""
     if isinstance(value, np.ndarray):
@@ -59,17 +116,15 @@ def to_json(value: Any) -> Any:
 
 
 def print_json(payload: dict) -> None:
-    json.dump(to_json(payload), sys.stdout, indent=2)
-    sys.stdout.write("\n")
+    """Print strict JSON: a NaN or infinity would make the output invalid JSON, so it is an error."""
+    try:
+        text = json.dumps(to_json(payload), indent=2, allow_nan=False)
+    except ValueError:
+        raise InputError("the result contains a non-finite number (NaN or infinity); strict JSON cannot "
+                         "carry it, nothing printed") from None
+    sys.stdout.write(text + "\n")
 
 
 def resolve_robot(spec: str, open_chain: bool) -> ClosedChainRobot:
     """A robot file, or ``example-robot-data:NAME`` (an open chain, e.g. ur5)."""
-    if spec.startswith("example-robot-data:"):
-        return load_robot(example_robot_path(spec.split(":", 1)[1]), open_chain=True)
-    try:
-        return load_robot(spec, open_chain=open_chain)
-    except RobotFileFormatError as exc:
-        if "<pmsing>" in str(exc) and not open_chain:
-            raise RobotFileFormatError(f"{exc} (for a plain URDF use --open-chain)") from None
-        raise
+    return load_robot(spec, open_chain=open_chain)

@@ -1,14 +1,19 @@
 """Entry point of the ``pmsing`` command: subcommand dispatch and error reporting.
 
 Errors that pmsing raises on purpose (:class:`pmsing.PmsingError`) become one line on stderr and
-exit status 1; usage errors exit with argparse's status 2.
+exit status 1; an invalid option value is one line and status 2; an unknown or missing option shows
+the subcommand's usage and status 2. Numpy's floating-point warnings are silenced (results are checked
+for finiteness where they matter); anything unexpected is still one line, status 70, and never a
+traceback (set ``PMSING_DEBUG=1`` to see it).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
-from typing import Optional, Sequence
+import warnings
+from typing import NoReturn, Optional, Sequence
 
 from .. import __version__
 from ..exceptions import PmsingError
@@ -19,6 +24,8 @@ DESCRIPTION = "pmsing: path tracking of parallel manipulators through force sing
 
 SUBCOMMANDS = (inspect_command, verify_command, plan_command, simulate_command, view_command)
 
+#: Exit status of an unexpected internal error (BSD's EX_SOFTWARE).
+EXIT_INTERNAL = 70
 
 EPILOG = """examples:
   pmsing demo
@@ -31,12 +38,27 @@ EPILOG = """examples:
 
 Every subcommand takes --json; 'pmsing COMMAND --help' describes its options."""
 
+#: argparse messages that mean the command line's shape is wrong: the usage helps there.
+_USAGE_MESSAGES = ("unrecognized arguments", "the following arguments are required", "invalid choice",
+                   "expected one argument", "ambiguous option", "not allowed with argument")
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="pmsing", description=DESCRIPTION, epilog=EPILOG,
-                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+
+class Parser(argparse.ArgumentParser):
+    """argparse with pmsing's error format: the usage only where the command line's shape is wrong,
+    otherwise one line ``pmsing COMMAND: error: ...``; exit status 2 either way."""
+
+    def error(self, message: str) -> NoReturn:
+        if any(m in message for m in _USAGE_MESSAGES):
+            self.print_usage(sys.stderr)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> Parser:
+    parser = Parser(prog="pmsing", description=DESCRIPTION, epilog=EPILOG,
+                    formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"pmsing {__version__}")
-    subparsers = parser.add_subparsers(title="subcommands", metavar="COMMAND")
+    subparsers = parser.add_subparsers(title="subcommands", metavar="COMMAND", dest="command",
+                                       parser_class=Parser)
     for module in SUBCOMMANDS:
         module.add_parser(subparsers)
     return parser
@@ -45,21 +67,40 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Optional[Sequence[str]] = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     parser = build_parser()
-    args = parser.parse_args(join_negative_values(argv))
+    args, extra = parser.parse_known_args(join_negative_values(argv))
     if not hasattr(args, "run"):
         parser.print_help()
         return 2
+    if extra:  # a misspelled flag: the subcommand's usage, not the top level's
+        subparsers = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        subparsers.choices[args.command].error(f"unrecognized arguments: {' '.join(extra)}")
     try:
-        return int(args.run(args))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return int(args.run(args))
     except PmsingError as exc:
-        print(f"pmsing: error: {exc}", file=sys.stderr)
+        print(f"pmsing: error: {_one_line(exc)}", file=sys.stderr)
         return 1
     except argparse.ArgumentTypeError as exc:
-        print(f"pmsing: error: {exc}", file=sys.stderr)
+        print(f"pmsing {args.command}: error: {_one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("pmsing: interrupted", file=sys.stderr)
         return 130
+    except MemoryError:
+        print("pmsing: error: out of memory", file=sys.stderr)
+        return 1
+    except Exception as exc:  # noqa: BLE001 - the last line of defence: one line, never a traceback
+        if os.environ.get("PMSING_DEBUG"):
+            raise
+        print(f"pmsing: internal error: {type(exc).__name__}: {_one_line(exc)} "
+              "(please report it; PMSING_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) <= 600 else text[:597] + "..."
 
 
 if __name__ == "__main__":

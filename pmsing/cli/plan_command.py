@@ -8,7 +8,13 @@ from ..path import load_path
 from ..path_dynamics import PathDynamics
 from ..trajectory import PhaseTrajectory, check_trajectory, plan
 from ..trajectory.planner import METHODS
-from .arguments import print_json, resolve_robot
+from ..analysis.phase_plane import MAX_GRID_POINTS, MIN_GRID_POINTS
+from ..trajectory.check import MAX_SAMPLES_PER_INTERVAL, SAMPLES_PER_INTERVAL
+from ..trajectory.trapezoid import DEFAULT_PEAK_SDOT, DEFAULT_RAMP, MAX_PEAK_SDOT
+from .arguments import number, output_file, print_json, resolve_robot
+
+#: Exit status of ``check`` when the trajectory is not feasible.
+EXIT_INFEASIBLE = 4
 from .progress import progress_bar
 
 PLAN_HELP = "plan a timed trajectory along a path (time-optimal, thesis eta-segments, trapezoid)"
@@ -25,23 +31,35 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain")
     p.add_argument("--path", required=True, metavar="SPEC", help="thesis:N or a YAML path file")
     p.add_argument("--method", required=True, choices=METHODS)
-    p.add_argument("--margin", type=float, default=0.0, metavar="F",
-                   help="fraction of each actuator's range kept in reserve for feedback (e.g. 0.15)")
+    p.add_argument("--margin", type=number("margin", 0, 1, high_open=True, hint="e.g. 0.25"), default=0.0,
+                   metavar="F", help="fraction of each actuator's range kept in reserve for feedback, in [0, 1) "
+                                     "(e.g. 0.15; default 0)")
     p.add_argument("--segments", metavar="FILE", help="eta: JSON rows [direction, s, sdot, eta_percent]")
-    p.add_argument("--grid", type=int, default=1000, metavar="N", help="grid points along s (default 1000)")
-    p.add_argument("--sdot-peak", type=float, help="trapezoid: cruise ṡ (1/s), default 10")
-    p.add_argument("--ramp", type=float, help="trapezoid: fraction of the path used to accelerate, default 0.2")
-    p.add_argument("--out", required=True, metavar="TRAJ.json")
+    p.add_argument("--grid", type=number("grid", MIN_GRID_POINTS, MAX_GRID_POINTS, integer=True), default=1000,
+                   metavar="N", help=f"grid points along s, {MIN_GRID_POINTS} to {MAX_GRID_POINTS} (default 1000)")
+    p.add_argument("--sdot-peak", type=number("sdot-peak", 0, MAX_PEAK_SDOT, low_open=True),
+                   help=f"trapezoid: cruise path velocity ṡ in 1/s, at most {MAX_PEAK_SDOT:g} (default {DEFAULT_PEAK_SDOT:g})")
+    p.add_argument("--ramp", type=number("ramp", 0, 0.5, low_open=True),
+                   help=f"trapezoid: fraction of the path used to accelerate, in (0, 0.5] (default {DEFAULT_RAMP:g})")
+    p.add_argument("--out", required=True, metavar="TRAJ.json", type=output_file("--out"),
+                   help="trajectory file to write (JSON)")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(run=run_plan)
 
-    c = subparsers.add_parser("check", help=CHECK_HELP, description=CHECK_HELP + ".")
-    c.add_argument("robot", metavar="ROBOT")
-    c.add_argument("--open-chain", action="store_true")
-    c.add_argument("--path", required=True, metavar="SPEC")
-    c.add_argument("--trajectory", required=True, metavar="TRAJ.json")
-    c.add_argument("--samples", type=int, default=50, metavar="K", help="samples per interval (default 50)")
-    c.add_argument("--json", action="store_true")
+    c = subparsers.add_parser("check", help=CHECK_HELP, description=CHECK_HELP + (
+        ". Exit status 0 when feasible (excess at most 1e-6 of the smallest actuator range), 4 when not."),
+        formatter_class=argparse.RawDescriptionHelpFormatter, epilog="""examples:
+  pmsing check robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json
+  pmsing check robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json --samples 200 --json""")
+    c.add_argument("robot", metavar="ROBOT", help="robot file, or example-robot-data:NAME")
+    c.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain")
+    c.add_argument("--path", required=True, metavar="SPEC", help="thesis:N or a YAML path file (the trajectory's path)")
+    c.add_argument("--trajectory", required=True, metavar="TRAJ.json", help="trajectory file written by 'pmsing plan'")
+    c.add_argument("--samples", type=number("samples", 1, MAX_SAMPLES_PER_INTERVAL, integer=True),
+                   default=SAMPLES_PER_INTERVAL, metavar="K",
+                   help=f"samples per trajectory interval, both ends included, 1 to {MAX_SAMPLES_PER_INTERVAL} "
+                        f"(default {SAMPLES_PER_INTERVAL})")
+    c.add_argument("--json", action="store_true", help="print the report as JSON")
     c.set_defaults(run=run_check)
 
 
@@ -52,7 +70,8 @@ def run_plan(args: argparse.Namespace) -> int:
                       progress=progress_bar("planning"))
     trajectory.save(args.out)
     summary = {"method": trajectory.method, "path": path.name, "duration": trajectory.duration,
-               "nodes": int(trajectory.s.size), "out": args.out, "margin": args.margin}
+               "nodes": int(trajectory.s.size), "out": args.out, "margin": args.margin,
+               "check": trajectory.meta.get("check")}
     if args.json:
         print_json(summary)
     else:
@@ -62,8 +81,6 @@ def run_plan(args: argparse.Namespace) -> int:
 
 
 def run_check(args: argparse.Namespace) -> int:
-    if args.samples < 1:
-        raise argparse.ArgumentTypeError("--samples must be at least 1")
     robot = resolve_robot(args.robot, args.open_chain)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
@@ -72,6 +89,10 @@ def run_check(args: argparse.Namespace) -> int:
     if args.json:
         print_json(payload)
     else:
-        print(f"max force excess {report.max_force_excess:.4g} N at s = {report.worst_s:.6g} "
-              f"(unproducible part {report.max_unproducible:.3g} N), {report.samples} samples")
-    return 0
+        unit = report.unit
+        print(f"{'feasible' if report.feasible else 'NOT FEASIBLE'}: max force excess {report.max_force_excess:.4g} "
+              f"{unit} at s = {report.worst_s:.6g}, t = {report.worst_t:.6g} s (unproducible part "
+              f"{report.max_unproducible:.3g} {unit}; tolerance {report.tolerance:.3g}), {report.samples} samples")
+        for joint, excess, unit in zip(report.actuator_names, report.actuator_excess, report.actuator_units):
+            print(f"  {joint:24s} excess {excess:.4g} {unit}")
+    return 0 if report.feasible else EXIT_INFEASIBLE

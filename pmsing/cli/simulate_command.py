@@ -8,7 +8,8 @@ from ..path import load_path
 from ..simulation import PlantParameters
 from ..simulation.closed_loop import simulate
 from ..trajectory import PhaseTrajectory
-from .arguments import parse_numbers, print_json, resolve_robot
+from ..simulation.plant import MAX_MASS_SCALE
+from .arguments import number, parse_damping, print_json, resolve_robot
 from .progress import progress_bar
 
 HELP = "simulate tracking of a trajectory on the real closed chain (constrained dynamics, model errors)"
@@ -24,7 +25,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--path", required=True, metavar="SPEC")
     p.add_argument("--trajectory", required=True, metavar="TRAJ.json")
     p.add_argument("--controller", required=True, choices=("modified", "conventional"))
-    p.add_argument("--mass-scale", type=float, default=1.0, metavar="K", help="plant masses and inertias ×K")
+    p.add_argument("--mass-scale", type=number("mass-scale", 0, MAX_MASS_SCALE, low_open=True), default=1.0,
+                   metavar="K", help=f"plant masses and inertias ×K, in (0, {MAX_MASS_SCALE:g}] (default 1)")
     p.add_argument("--damping", metavar="REV,PRISM",
                    help="viscous damping at every revolute (N·m·s/rad; point closures count as rotational joints) "
                         "and prismatic (N·s/m) joint")
@@ -33,14 +35,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if not args.mass_scale > 0:
-        raise argparse.ArgumentTypeError("--mass-scale must be positive")
-    damping = (None, None)
-    if args.damping is not None:
-        values = parse_numbers(args.damping, "--damping")
-        if values.size != 2 or values.min() < 0:
-            raise argparse.ArgumentTypeError("--damping takes two non-negative numbers REV,PRISM")
-        damping = (float(values[0]), float(values[1]))
+    damping = parse_damping(args.damping)
     robot = resolve_robot(args.robot, args.open_chain)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)

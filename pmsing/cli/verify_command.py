@@ -3,11 +3,16 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 from ..analysis import verify_path
 from ..path import load_path
-from .arguments import resolve_robot, print_json
+from ..analysis.phase_plane import MAX_GRID_POINTS, MAX_SDOT_UPPER_BOUND, MIN_GRID_POINTS
+from .arguments import number, output_file, print_json, resolve_robot
 from .progress import progress_bar
+
+#: Exit status when the 13-step and reachability verdicts still disagree after refinement.
+EXIT_VERDICTS_DISAGREE = 3
 
 HELP = "decide whether a path is trackable (phase-plane analysis) and explain why"
 EXAMPLES = """examples:
@@ -24,18 +29,19 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--open-chain", action="store_true",
                         help="read a plain URDF as an open chain: task = joint space, all joints actuated")
     parser.add_argument("--path", required=True, metavar="SPEC", help="thesis:N (1-6) or a YAML path file")
-    parser.add_argument("--grid", type=int, default=1000, metavar="N", help="grid points along s (default 1000)")
-    parser.add_argument("--sdot-max", type=float, default=None, metavar="V",
-                        help="upper bound on the path velocity ṡ (1/s), default 1000")
-    parser.add_argument("--plot", metavar="FILE", help="write the phase-plane figure (PNG, SVG or PDF)")
+    parser.add_argument("--grid", type=number("grid", MIN_GRID_POINTS, MAX_GRID_POINTS, integer=True), default=1000,
+                        metavar="N", help=f"grid points along s, {MIN_GRID_POINTS} to {MAX_GRID_POINTS} (default 1000; "
+                                          "doubled automatically while the two verdicts disagree)")
+    parser.add_argument("--sdot-max", type=number("sdot-max", 0, MAX_SDOT_UPPER_BOUND, low_open=True), default=None,
+                        metavar="V", help="upper bound on the path velocity ṡ in 1/s, > 0 (default 1000)")
+    parser.add_argument("--plot", metavar="FILE", type=output_file("--plot"),
+                        help="write the phase-plane figure (.png, .svg or .pdf)")
     parser.add_argument("--portrait", action="store_true", help="draw the phase portrait's slope arrows")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a summary")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.grid < 10:
-        raise argparse.ArgumentTypeError("--grid must be at least 10")
     robot = resolve_robot(args.robot, args.open_chain)
     path = load_path(args.path)
     result = verify_path(robot, path, grid_points=args.grid, sdot_upper_bound=args.sdot_max,
@@ -44,9 +50,10 @@ def run(args: argparse.Namespace) -> int:
         from ..views import plot_verification
 
         plot_verification(result, args.plot, portrait=args.portrait)
+    status = 0 if result.verdicts_agree else EXIT_VERDICTS_DISAGREE
     if args.json:
         print_json(result.as_dict())
-        return 0
+        return status
     print(f"path       {path.name}  s in [{path.s_start:g}, {path.s_end:g}]  on {robot.name}")
     print(f"verdict    {'TRACKABLE' if result.trackable else 'UNTRACKABLE'}: {result.reason}")
     print(f"locally trackable everywhere: {'yes' if result.locally_trackable else 'no'}")
@@ -57,7 +64,13 @@ def run(args: argparse.Namespace) -> int:
         print(f"boundary curve   {c.type:10s} from s = {c.s[0]:.4f} to {c.end_s:.4f} ({c.end_reason})")
     print(f"reachability verdict: {'trackable' if result.reachability.trackable else 'untrackable'}"
           f" ({result.reachability.reason})")
+    grid = f"{result.grid_points} nodes" + (f" (refined from {args.grid} after a disagreement)"
+                                            if result.grid_points > 2 * args.grid else "")
+    print(f"verdicts   {result.summary()}; grid {grid}")
     print(f"elapsed    {result.timings['total']:.2f} s")
     if args.plot:
         print(f"plot       {args.plot}")
-    return 0
+    if status:
+        print("pmsing: error: the two verdicts disagree even on the finest grid tried; do not rely on either",
+              file=sys.stderr)
+    return status

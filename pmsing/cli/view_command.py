@@ -9,12 +9,14 @@ import time
 import numpy as np
 
 from ..analysis import verify_path
+from ..files import OutputFileError
 from ..model import load_robot
 from ..path import load_path
 from ..simulation import PlantParameters
 from ..simulation.closed_loop import simulate
 from ..trajectory import PhaseTrajectory, plan
-from .arguments import parse_numbers, print_json, resolve_robot
+from ..simulation.plant import MAX_MASS_SCALE
+from .arguments import number, output_file, parse_damping, parse_numbers, print_json, resolve_robot
 from .progress import progress_bar
 
 VIEW_HELP = "serve the robot in meshcat on localhost and print the URL (Ctrl-C to stop)"
@@ -25,10 +27,11 @@ DEMO_ROBOT = os.path.join(os.path.dirname(__file__), "..", "..", "robots", "plan
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     v = subparsers.add_parser("view", help=VIEW_HELP, description=VIEW_HELP + ".")
-    v.add_argument("robot", metavar="ROBOT")
-    v.add_argument("--open-chain", action="store_true")
-    v.add_argument("--x", help="task coordinates to show (default: home)")
-    v.add_argument("--seconds", type=float, default=None, help="serve this long, then exit (default: until Ctrl-C)")
+    v.add_argument("robot", metavar="ROBOT", help="robot file, or example-robot-data:NAME")
+    v.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain")
+    v.add_argument("--x", help="task coordinates to show, comma-separated (default: home)")
+    v.add_argument("--seconds", type=number("seconds", 0, 1e6), default=None,
+                   help="serve this long in s, then exit (default: until Ctrl-C or SIGTERM)")
     v.add_argument("--json", action="store_true", help="print {\"url\": ...} as JSON")
     v.set_defaults(run=run_view)
 
@@ -43,9 +46,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     a.add_argument("--trajectory", required=True, metavar="TRAJ.json")
     a.add_argument("--simulate", action="store_true", help="animate the simulated (tracked) motion")
     a.add_argument("--controller", choices=("modified", "conventional"), default="modified")
-    a.add_argument("--mass-scale", type=float, default=1.0, metavar="K")
-    a.add_argument("--damping", metavar="REV,PRISM")
-    a.add_argument("--html", required=True, metavar="OUT.html")
+    a.add_argument("--mass-scale", type=number("mass-scale", 0, MAX_MASS_SCALE, low_open=True), default=1.0,
+                   metavar="K", help=f"plant masses and inertias ×K, in (0, {MAX_MASS_SCALE:g}] (default 1)")
+    a.add_argument("--damping", metavar="REV,PRISM",
+                   help="viscous damping at every revolute (N·m·s/rad) and prismatic (N·s/m) joint")
+    a.add_argument("--html", required=True, metavar="OUT.html", type=output_file("--html"),
+                   help="page to write (standalone, works offline)")
     a.add_argument("--json", action="store_true")
     a.set_defaults(run=run_animate)
 
@@ -75,18 +81,12 @@ def run_view(args: argparse.Namespace) -> int:
     return 0
 
 
-def _damping(text):
-    if text is None:
-        return None, None
-    values = parse_numbers(text, "--damping")
-    if values.size != 2 or values.min() < 0:
-        raise argparse.ArgumentTypeError("--damping takes two non-negative numbers REV,PRISM")
-    return float(values[0]), float(values[1])
-
-
 def animate(robot, path, trajectory, html, simulate_run=None) -> dict:
+    from ..trajectory.check import validate_for_path
     from ..views.meshcat_view import export_motion_html
     from ..views.motion import planned_motion, singular_points
+
+    validate_for_path(trajectory, path)
 
     path_points = path.sample(np.linspace(path.s_start, path.s_end, 400))[0]
     if simulate_run is None:
@@ -104,7 +104,7 @@ def run_animate(args: argparse.Namespace) -> int:
     trajectory = PhaseTrajectory.load(args.trajectory)
     run = None
     if args.simulate:
-        run = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *_damping(args.damping)),
+        run = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *parse_damping(args.damping)),
                        progress=progress_bar("simulating"))
     summary = animate(robot, path, trajectory, args.html, run)
     if args.json:
@@ -118,7 +118,14 @@ def run_demo(args: argparse.Namespace) -> int:
     from ..views import plot_verification
 
     start = time.perf_counter()
-    os.makedirs(args.out, exist_ok=True)
+    if os.path.exists(args.out) and not os.path.isdir(args.out):
+        raise OutputFileError(f"demo --out {args.out}: exists and is not a directory")
+    try:
+        os.makedirs(args.out, exist_ok=True)
+    except OSError as exc:
+        raise OutputFileError(f"demo --out {args.out}: the directory cannot be created ({exc.strerror})") from None
+    if not os.access(args.out, os.W_OK | os.X_OK):
+        raise OutputFileError(f"demo --out {args.out}: the directory is not writable")
     robot = load_robot(os.path.normpath(DEMO_ROBOT))
     path = load_path("thesis:2")
     print("1/4 verifying thesis path 2 ...", flush=True)

@@ -211,8 +211,9 @@ def w_interval_at_u(P: np.ndarray, q: np.ndarray, u: float) -> tuple[float, floa
 def w_interval(P: np.ndarray, q: np.ndarray, clamp: bool = True) -> tuple[float, float]:
     """[w_min, w_max] of the polygon (Fourier–Motzkin on u); (nan, nan) when it is empty.
 
-    With ``clamp`` (the default) the interval is clipped to w ≥ 0; without, the second coordinate
-    may be any linear quantity the caller substituted for w.
+    With ``clamp`` (the default) the interval is intersected with w ≥ 0 — an interval entirely below
+    0 is empty, not {0}; without, the second coordinate may be any linear quantity the caller
+    substituted for w.
     """
     alpha = P[:, 0]
     pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
@@ -236,6 +237,8 @@ def w_interval(P: np.ndarray, q: np.ndarray, clamp: bool = True) -> tuple[float,
         return np.nan, np.nan
     if not clamp:
         return float(w_min), float(max(w_max, w_min))
+    if w_max < -FEASIBILITY_SLACK * (1.0 + abs(w_max)):
+        return np.nan, np.nan  # all of it below w = 0: nothing with w ≥ 0 (not the point {0})
     return float(max(w_min, 0.0)), float(max(w_max, max(w_min, 0.0)))
 
 
@@ -324,6 +327,7 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     bad = (flat & (delta < -FEASIBILITY_SLACK * scale[:, None])).any(axis=1)
     with np.errstate(invalid="ignore"):
         bad |= w_min > w_max + FEASIBILITY_SLACK * (1.0 + np.abs(w_max))
+        bad |= w_max < -FEASIBILITY_SLACK * (1.0 + np.abs(w_max))  # entirely below w = 0: empty
     lower = np.maximum(w_min, 0.0)
     out = np.column_stack([lower, np.maximum(w_max, lower)])
     out[bad] = np.nan

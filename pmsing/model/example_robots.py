@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.metadata
 import pathlib
+import re
 import sys
 
 from .exceptions import RobotFileNotFoundError
@@ -31,10 +32,29 @@ def example_robot_data_dir() -> pathlib.Path:
     raise RobotFileNotFoundError("example-robot-data is not installed (pip install example-robot-data)")
 
 
+#: Prefix of robot specifications that name an example-robot-data URDF.
+PREFIX = "example-robot-data:"
+#: A short name: letters, digits, ``_`` and ``-`` only — no ``/``, no ``..``, nothing outside the package.
+_NAME = re.compile(r"[A-Za-z0-9_-]{1,64}")
+
+
 def example_robot_path(name: str) -> pathlib.Path:
-    """Path of an example-robot-data URDF by short name (e.g. ``ur5``) or relative path."""
-    relative = EXAMPLE_ROBOTS.get(name, name)
-    path = example_robot_data_dir() / relative
-    if not path.is_file():
-        raise RobotFileNotFoundError(f"example-robot-data has no {relative}")
-    return path
+    """Path of an example-robot-data URDF by short name: a name of :data:`EXAMPLE_ROBOTS` (``ur5``) or
+    the stem of a URDF in one of the package's ``*/urdf/`` folders (``solo`` → ``solo_description/
+    urdf/solo.urdf``). Names with path separators or dots are refused, so nothing outside the
+    package's directory is ever read."""
+    if not _NAME.fullmatch(name):
+        raise RobotFileNotFoundError(
+            f"{PREFIX}{name[:80]}: a short name of letters, digits, '_' and '-' is expected (e.g. ur5)")
+    root = example_robot_data_dir()
+    if name in EXAMPLE_ROBOTS:
+        path = root / EXAMPLE_ROBOTS[name]
+    else:
+        matches = sorted(root.glob(f"*/urdf/{name}.urdf"))
+        if not matches:
+            raise RobotFileNotFoundError(f"{PREFIX}{name}: example-robot-data has no such robot")
+        path = matches[0]
+    resolved = path.resolve()
+    if not resolved.is_file() or root.resolve() not in resolved.parents:
+        raise RobotFileNotFoundError(f"{PREFIX}{name}: example-robot-data has no such robot")
+    return resolved

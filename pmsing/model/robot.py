@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 import scipy.linalg
 
-from . import kinematics
+from . import example_robots, kinematics
 from .closures import LoopClosure
 from .exceptions import (
     DegreeOfFreedomError,
@@ -190,6 +190,11 @@ class ClosedChainRobot:
     def n_actuators(self) -> int:
         return len(self.actuated_joints)
 
+    def actuator_unit(self, joint: str) -> str:
+        """Unit of the actuator force of a joint: "N" (prismatic) or "N·m" (revolute)."""
+        shortname = self.model.joints[self.model.getJointId(joint)].shortname()
+        return "N" if "Prismatic" in shortname or shortname.startswith("JointModelP") else "N·m"
+
     def _limited_joints(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Configuration indices and URDF limits of the one-DOF joints that have limits."""
         idx, lower, upper = [], [], []
@@ -288,8 +293,17 @@ class ClosedChainRobot:
 
 
 def load_robot(path: str | os.PathLike[str], open_chain: bool = False) -> ClosedChainRobot:
-    """Load a closed-chain robot file, or with ``open_chain`` a plain URDF as an open chain
-    (task = joint space, all revolute/prismatic joints actuated with their URDF effort limits)."""
+    """Load a closed-chain robot file, ``example-robot-data:NAME`` (a plain URDF of that package, read
+    as an open chain), or with ``open_chain`` a plain URDF as an open chain (task = joint space, all
+    revolute/prismatic joints actuated with their URDF effort limits)."""
+    text = os.fspath(path)
+    if isinstance(text, str) and text.startswith(example_robots.PREFIX):
+        return ClosedChainRobot(load_open_chain_file(example_robots.example_robot_path(text[len(example_robots.PREFIX):])))
     if open_chain:
         return ClosedChainRobot(load_open_chain_file(path))
-    return ClosedChainRobot.from_file(path)
+    try:
+        return ClosedChainRobot.from_file(path)
+    except RobotFileFormatError as exc:
+        if "<pmsing>" in str(exc):
+            raise RobotFileFormatError(f"{exc} (for a plain URDF use --open-chain)") from None
+        raise

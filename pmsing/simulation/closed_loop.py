@@ -69,7 +69,12 @@ class SimulationResult:
 def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
              plant_parameters: PlantParameters = PlantParameters(), gains: ControllerGains = ControllerGains(),
              progress: Optional[Callable[[int, int], None]] = None) -> SimulationResult:
-    """Track ``trajectory`` along ``path`` with ``controller`` on the plant; record the run."""
+    """Track ``trajectory`` along ``path`` with ``controller`` on the plant; record the run.
+
+    The trajectory must belong to the path (:func:`pmsing.trajectory.check.validate_for_path`)."""
+    from ..trajectory.check import validate_for_path
+
+    validate_for_path(trajectory, path)
     start = time.perf_counter()
     nominal = robot.copy()  # the controller's model, with its own warm starts
     plant = ClosedChainPlant(robot.copy(), plant_parameters)

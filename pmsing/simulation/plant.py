@@ -27,19 +27,31 @@ import pinocchio as pin
 
 from ..model import ClosedChainRobot
 from ..model.task_space import LWA
+from ..validation import check_number
 
 #: Baumgarte gains on the closure error (1/s², 1/s).
 BAUMGARTE_KP = 400.0
 BAUMGARTE_KD = 40.0
 
 
+#: Accepted plant mass scales (0, MAX_MASS_SCALE] and damping [0, MAX_DAMPING] (N·m·s/rad, N·s/m).
+MAX_MASS_SCALE = 100.0
+MAX_DAMPING = 1e6
+
+
 @dataclasses.dataclass(frozen=True)
 class PlantParameters:
-    """The plant's deviation from the nominal model."""
+    """The plant's deviation from the nominal model (checked: finite, within documented ranges)."""
 
     mass_scale: float = 1.0
     damping_revolute: Optional[float] = None  # N m s/rad; None: URDF values
     damping_prismatic: Optional[float] = None  # N s/m; None: URDF values
+
+    def __post_init__(self) -> None:
+        check_number(self.mass_scale, "mass-scale", 0.0, MAX_MASS_SCALE, low_open=True)
+        for name, value in (("damping (revolute)", self.damping_revolute), ("damping (prismatic)", self.damping_prismatic)):
+            if value is not None:
+                check_number(value, name, 0.0, MAX_DAMPING)
 
     def describe(self) -> str:
         rev = "URDF" if self.damping_revolute is None else f"{self.damping_revolute:g}"

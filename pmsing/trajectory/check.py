@@ -1,19 +1,24 @@
 """Dense, planner-independent check of a trajectory's actuator forces (``pmsing check``).
 
-At ≥ ``samples_per_interval`` points inside every interval of the trajectory, plus at every singular
-position (found afresh from the samples), the required task force f = a s̈ + c ṡ² + g (2.5) is split
-with the SVD J = U Σ Vᵀ (singular values below σ_tol·σ_max dropped, 2.15–2.16):
+At ``samples_per_interval`` + 1 points of every interval of the trajectory — both ends included, so the
+left limit at each node (and at each breakpoint of the path, with r″'s left value) is checked as well
+as the right one — plus at every singular position (found afresh from the samples), the required task
+force f = a s̈ + c ṡ² + g (2.5) is split with the SVD J = U Σ Vᵀ (singular values below σ_tol·σ_max
+dropped, 2.15–2.16):
 
 * the *unproducible* part ‖U_⊥ᵀ f‖ — the component along singular directions, which no actuator
   forces can produce (≈ 0 for a valid trajectory);
 * the consistent actuator forces τ = V_r Σ_r⁻¹ U_rᵀ f + V_⊥ t, with the free internal forces t chosen
   to bring τ as close to its box as possible (an LP, only at singular samples).
 
-``max_force_excess`` = max over samples of (largest bound violation of τ) + unproducible part (N).
+``max_force_excess`` = max over samples of (largest bound violation of τ) + unproducible part, in the
+actuators' units (N for prismatic, N m for revolute actuators). The trajectory is ``feasible`` when it
+is at most ``FEASIBILITY_TOLERANCE`` × the smallest actuator range [τ_min, τ_max].
 """
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 import os
 from typing import Callable, Optional
@@ -24,97 +29,237 @@ from scipy.optimize import linprog
 from ..analysis.singular_positions import find_singular_positions
 from ..feasibility.canonical import SINGULAR_TOLERANCE
 from ..path_dynamics import PathCoefficients, PathDynamics
+from ..validation import check_number
 from .exceptions import TrajectoryError
 from .profile import PhaseTrajectory
 
 #: Default samples per trajectory interval.
 SAMPLES_PER_INTERVAL = 50
+#: Bounds on the check's cost: samples per interval, and samples in all.
+MAX_SAMPLES_PER_INTERVAL = 1000
+MAX_TOTAL_SAMPLES = 2_000_000
+#: Feasible: force excess at most this fraction of the smallest actuator range.
+FEASIBILITY_TOLERANCE = 1e-6
+#: A trajectory whose ends differ from the path's by more than this (relative to its length) is refused.
+RANGE_TOLERANCE = 1e-9
 
 
 @dataclasses.dataclass
 class CheckReport:
-    """Worst force excess along the trajectory and where it occurs."""
+    """Worst force excess along the trajectory, per actuator, and where and when it occurs."""
 
     max_force_excess: float
     max_unproducible: float
     worst_s: float
     samples: int
     singular_s: list[float]
-    excess_profile: tuple[np.ndarray, np.ndarray]  # (s, excess) at every sample
+    excess_profile: tuple[np.ndarray, np.ndarray]  # (s, excess) at every sample, sorted by s
+    #: Largest bound violation per actuator (after the LP at singular samples), in its unit.
+    actuator_excess: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    actuator_names: tuple[str, ...] = ()
+    actuator_units: tuple[str, ...] = ()
+    worst_t: float = 0.0
+    tolerance: float = 0.0
+    #: Actuator forces τ at every sample (rows, in the order of ``excess_profile``).
+    forces: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    #: Times t at every sample (same order).
+    times: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+
+    @property
+    def feasible(self) -> bool:
+        """Whether the excess is within :data:`FEASIBILITY_TOLERANCE` of the smallest actuator range."""
+        return bool(self.max_force_excess <= self.tolerance)
+
+    @property
+    def unit(self) -> str:
+        """The excess's unit: N or N·m when all actuators share it, else "N or N·m"."""
+        units = set(self.actuator_units)
+        return units.pop() if len(units) == 1 else "N or N·m"
 
     def __repr__(self) -> str:
-        return (f"CheckReport(max_force_excess={self.max_force_excess:.4g} N, max_unproducible="
-                f"{self.max_unproducible:.3g} N, worst_s={self.worst_s:.6g}, samples={self.samples})")
+        return (f"CheckReport(feasible={self.feasible}, max_force_excess={self.max_force_excess:.4g} {self.unit}, "
+                f"max_unproducible={self.max_unproducible:.3g}, worst_s={self.worst_s:.6g}, "
+                f"worst_t={self.worst_t:.6g}, samples={self.samples})")
 
     def as_dict(self) -> dict:
-        return {"max_force_excess": self.max_force_excess, "max_unproducible": self.max_unproducible,
-                "worst_s": self.worst_s, "samples": self.samples, "singular_s": self.singular_s}
+        return {"feasible": self.feasible, "max_force_excess": self.max_force_excess, "unit": self.unit,
+                "tolerance": self.tolerance, "max_unproducible": self.max_unproducible,
+                "worst_s": self.worst_s, "worst_t": self.worst_t, "samples": self.samples,
+                "singular_s": self.singular_s,
+                "actuators": [{"joint": j, "excess": float(e), "unit": u} for j, e, u in
+                              zip(self.actuator_names, self.actuator_excess, self.actuator_units)]}
 
 
 def force_excess(c: PathCoefficients, sdot2: float, sddot: float, tau_min: np.ndarray, tau_max: np.ndarray
                  ) -> tuple[float, float, np.ndarray]:
-    """(excess, unproducible, τ) of the required force at one state (N)."""
-    f = c.a * sddot + c.c * sdot2 + c.g
-    U, S, Vt = np.linalg.svd(c.J)
-    rank = int(np.sum(S > SINGULAR_TOLERANCE * max(S[0], 1e-300)))
-    unproducible = float(np.linalg.norm(U[:, rank:].T @ f))
-    tau = Vt[:rank].T @ ((U[:, :rank].T @ f) / S[:rank])
-    free = Vt[rank:].T
-    violation = float(max(0.0, np.max(tau - tau_max), np.max(tau_min - tau)))
-    if free.shape[1] and violation > 0:
+    """(excess, unproducible, τ) of the required force at one state (N or N m)."""
+    excess, unproducible, tau = forces_at_samples([c], np.array([sdot2]), np.array([sddot]), tau_min, tau_max)
+    return float(excess[0]), float(unproducible[0]), tau[0]
+
+
+def forces_at_samples(coefficients: list[PathCoefficients], w: np.ndarray, u: np.ndarray, tau_min: np.ndarray,
+                      tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Excess (violation + unproducible), unproducible part and τ at many states, batched.
+
+    One stacked SVD for all samples; the LP on the free internal forces runs only at rank-deficient
+    samples whose pseudo-inverse forces violate a bound.
+    """
+    n = len(coefficients)
+    a = np.array([c.a for c in coefficients])
+    cc = np.array([c.c for c in coefficients])
+    g = np.array([c.g for c in coefficients])
+    J = np.array([c.J for c in coefficients])
+    f = a * u[:, None] + cc * w[:, None] + g
+    U, S, Vt = np.linalg.svd(J)  # (n, d, d), (n, k), (n, m, m)
+    k = S.shape[1]
+    ranks = np.sum(S > SINGULAR_TOLERANCE * np.maximum(S[:, :1], 1e-300), axis=1)
+    projected = np.einsum("nij,ni->nj", U[:, :, :k], f)  # U_kᵀ f
+    safe = np.where(np.arange(k)[None, :] < ranks[:, None], S, np.inf)
+    tau = np.einsum("nji,nj->ni", Vt[:, :k, :], projected / safe)
+    unproducible = np.zeros(n)
+    d = U.shape[1]
+    for i in np.flatnonzero(ranks < d):
+        unproducible[i] = float(np.linalg.norm(U[i, :, ranks[i]:].T @ f[i]))
+    violation = np.maximum(0.0, np.maximum((tau - tau_max).max(axis=1), (tau_min - tau).max(axis=1)))
+    m = Vt.shape[1]
+    for i in np.flatnonzero((ranks < m) & (violation > 0)):
+        free = Vt[i, ranks[i]:].T
         # min ε s.t. τ_min − ε ≤ τ + V_⊥ t ≤ τ_max + ε, ε ≥ 0 (variables t, ε).
-        k = free.shape[1]
-        A = np.block([[free, -np.ones((free.shape[0], 1))], [-free, -np.ones((free.shape[0], 1))]])
-        b = np.concatenate([tau_max - tau, tau - tau_min])
-        cost = np.zeros(k + 1)
+        dim = free.shape[1]
+        A = np.block([[free, -np.ones((m, 1))], [-free, -np.ones((m, 1))]])
+        b = np.concatenate([tau_max - tau[i], tau[i] - tau_min])
+        cost = np.zeros(dim + 1)
         cost[-1] = 1.0
-        lp = linprog(cost, A_ub=A, b_ub=b, bounds=[(None, None)] * k + [(0, None)], method="highs")
+        lp = linprog(cost, A_ub=A, b_ub=b, bounds=[(None, None)] * dim + [(0, None)], method="highs")
         if lp.status == 0:
-            violation = float(lp.x[-1])
-            tau = tau + free @ lp.x[:k]
+            violation[i] = float(lp.x[-1])
+            tau[i] = tau[i] + free @ lp.x[:dim]
     return violation + unproducible, unproducible, tau
+
+
+def validate_for_path(trajectory: PhaseTrajectory, path) -> None:
+    """Refuse a trajectory planned for another path, or whose s range is not the path's.
+
+    One rule for ``check``, ``simulate`` and ``animate``: the file's path name (when it has one) must
+    name this path, and its first and last s must be the path's ends.
+    """
+    if trajectory.path_name and os.path.basename(trajectory.path_name) != os.path.basename(path.name):
+        raise TrajectoryError(f"the trajectory was planned for {trajectory.path_name}, not {path.name}")
+    tolerance = RANGE_TOLERANCE * max(1.0, path.s_end - path.s_start)
+    if abs(trajectory.s[0] - path.s_start) > tolerance or abs(trajectory.s[-1] - path.s_end) > tolerance:
+        raise TrajectoryError(
+            f"the trajectory spans s in [{trajectory.s[0]:.6g}, {trajectory.s[-1]:.6g}], the path "
+            f"[{path.s_start:.6g}, {path.s_end:.6g}]")
+
+
+class CoefficientCache:
+    """Path-dynamics coefficients by (s, side), warm-started from the nearest cached sample below.
+
+    The planner's repair loop re-checks a trajectory that changed only locally: the samples of the
+    unchanged intervals are the same s values, so only the new ones cost a model evaluation.
+    """
+
+    def __init__(self, dynamics: PathDynamics) -> None:
+        self.dynamics = dynamics
+        self._store: dict[tuple[float, int], PathCoefficients] = {}
+        self._keys: list[float] = []
+        self._last: Optional[float] = None
+
+    def get(self, s: float, side: int) -> PathCoefficients:
+        key = (s, side)
+        found = self._store.get(key)
+        if found is None:
+            i = bisect.bisect_left(self._keys, s)
+            seed = None
+            if self._keys:
+                near = self._keys[i - 1] if i > 0 else self._keys[0]
+                if near != self._last:  # a jump along s: seed from the nearest sample, not the last one
+                    seed = next(self._store[(near, d)] for d in (0, -1, 1) if (near, d) in self._store).q
+            found = self.dynamics.at(s, side, seed)
+            self._store[key] = found
+            self._last = s
+            if i >= len(self._keys) or self._keys[i] != s:
+                self._keys.insert(i, s)
+        return found
+
+
+def _sample_points(trajectory: PhaseTrajectory, path, samples_per_interval: int
+                   ) -> list[tuple[int, float, int]]:
+    """(interval, s, side) of the check's samples: both ends of every interval, K − 1 points inside."""
+    breakpoints = path.breakpoints
+    tolerance = 1e-12 * max(1.0, path.s_end - path.s_start)
+    out: list[tuple[int, float, int]] = []
+    for k in trajectory.intervals:
+        points = np.linspace(trajectory.s[k], trajectory.s[k + 1], samples_per_interval + 1)
+        for j, s in enumerate(points.tolist()):
+            at_break = any(abs(s - b) <= tolerance for b in breakpoints)
+            side = (-1 if j == samples_per_interval else 1) if at_break else 0
+            out.append((k, s, side))
+    return out
+
+
+def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,
+                      cache: Optional[CoefficientCache] = None,
+                      progress: Optional[Callable[[int, int], None]] = None):
+    """(samples, excess, unproducible, τ, singular s) at the check's samples (see the module doc)."""
+    path = dynamics.path
+    cache = cache or CoefficientCache(dynamics)
+    samples = _sample_points(trajectory, path, samples_per_interval)
+    if len(samples) > MAX_TOTAL_SAMPLES:
+        raise TrajectoryError(f"{len(samples)} check samples exceed the limit of {MAX_TOTAL_SAMPLES}; "
+                              "ask for fewer samples per interval")
+    coefficients = []
+    for i, (_, s, side) in enumerate(samples):
+        coefficients.append(cache.get(s, side))
+        if progress is not None and i % 500 == 0:
+            progress(i, len(samples))
+    unique: dict[float, PathCoefficients] = {}
+    for c, (_, s, side) in zip(coefficients, samples):
+        if side >= 0:
+            unique.setdefault(s, c)
+    singular = find_singular_positions(dynamics, [unique[s] for s in sorted(unique)])
+    for value in singular:
+        k = next(k for k in trajectory.intervals if trajectory.s[k] <= value <= trajectory.s[k + 1])
+        samples.append((k, value, 0))
+        coefficients.append(cache.get(value, 0))
+    if progress is not None:
+        progress(len(samples), len(samples))
+    w = np.empty(len(samples))
+    u = np.empty(len(samples))
+    by_interval: dict[int, list[int]] = {}
+    for i, (k, _, _) in enumerate(samples):
+        by_interval.setdefault(k, []).append(i)
+    for k, rows in by_interval.items():
+        wk, uk = trajectory.interval_samples(k, np.array([samples[i][1] for i in rows]))
+        w[rows], u[rows] = wk, uk
+    excess, unproducible, tau = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
+    return samples, excess, unproducible, tau, singular
 
 
 def check_trajectory(dynamics: PathDynamics, trajectory: PhaseTrajectory,
                      samples_per_interval: int = SAMPLES_PER_INTERVAL,
                      progress: Optional[Callable[[int, int], None]] = None) -> CheckReport:
-    """Evaluate the trajectory's forces densely against the robot's real limits (no margins)."""
-    path = dynamics.path
-    if trajectory.path_name and os.path.basename(trajectory.path_name) != os.path.basename(path.name):
-        raise TrajectoryError(f"the trajectory was planned for {trajectory.path_name}, not {path.name}")
-    if abs(trajectory.s[0] - path.s_start) > 1e-9 or abs(trajectory.s[-1] - path.s_end) > 1e-9:
-        raise TrajectoryError(
-            f"the trajectory spans [{trajectory.s[0]:.6g}, {trajectory.s[-1]:.6g}], the path "
-            f"[{path.s_start:g}, {path.s_end:g}]")
-    tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
-    intervals = trajectory.intervals
-    samples: list[tuple[int, float]] = []
-    for k in intervals:
-        for s in np.linspace(trajectory.s[k], trajectory.s[k + 1], samples_per_interval + 1)[:-1]:
-            samples.append((k, float(s)))
-    samples.append((intervals[-1], float(trajectory.s[-1])))
+    """Evaluate the trajectory's forces densely against the dynamics' force limits (no margins)."""
+    samples_per_interval = int(check_number(samples_per_interval, "samples", 1, MAX_SAMPLES_PER_INTERVAL,
+                                            integer=True, hint="samples per trajectory interval"))
+    validate_for_path(trajectory, dynamics.path)
     dynamics.robot.reset_warm_start()
-    coefficients = []
-    for i, (k, s) in enumerate(samples):
-        side = -1 if any(abs(s - b) < 1e-12 for b in path.breakpoints) and s >= trajectory.s[k + 1] else 0
-        coefficients.append(dynamics.at(s, side))
-        if progress is not None and i % 200 == 0:
-            progress(i, len(samples))
-    singular = find_singular_positions(dynamics, coefficients)
-    for value in singular:
-        k = next(k for k in intervals if trajectory.s[k] <= value <= trajectory.s[k + 1])
-        near = min(range(len(samples)), key=lambda i: abs(samples[i][1] - value))
-        samples.append((k, value))
-        coefficients.append(dynamics.at(value, 0, coefficients[near].q))
-    if progress is not None:
-        progress(len(samples), len(samples))
-    s_all = np.array([s for _, s in samples])
-    excess = np.zeros(len(samples))
-    unproducible = np.zeros(len(samples))
-    for i, ((k, s), c) in enumerate(zip(samples, coefficients)):
-        w, u = trajectory.interval_samples(k, np.array([s]))
-        excess[i], unproducible[i], _ = force_excess(c, float(w[0]), float(u[0]), tau_min, tau_max)
+    samples, excess, unproducible, tau, singular = excess_at_samples(dynamics, trajectory, samples_per_interval,
+                                                                     progress=progress)
+    s_all = np.array([s for _, s, _ in samples])
     worst = int(np.argmax(excess))
-    order = np.argsort(s_all)
+    order = np.argsort(s_all, kind="stable")
+    times = np.empty(len(samples))
+    by_interval: dict[int, list[int]] = {}
+    for i, (k, _, _) in enumerate(samples):
+        by_interval.setdefault(k, []).append(i)
+    for k, rows in by_interval.items():
+        times[rows] = trajectory.times_in_interval(k, s_all[rows])
+    tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
+    per_actuator = np.maximum(0.0, np.maximum(tau - tau_max, tau_min - tau)).max(axis=0)
+    robot = dynamics.robot
+    units = tuple(robot.actuator_unit(j) for j in robot.actuated_joints)
+    tolerance = FEASIBILITY_TOLERANCE * float(np.min(tau_max - tau_min))
     return CheckReport(float(excess[worst]), float(unproducible.max()), float(s_all[worst]), len(samples),
-                       singular, (s_all[order], excess[order]))
+                       singular, (s_all[order], excess[order]), per_actuator, tuple(robot.actuated_joints), units,
+                       float(times[worst]), tolerance, tau[order], times[order])

@@ -171,6 +171,19 @@ class PhaseTrajectory:
         w, u = self.interval_samples(k, np.array([s]))
         return float(s), float(np.sqrt(w[0])), float(u[0])
 
+    def times_in_interval(self, k: int, points: np.ndarray) -> np.ndarray:
+        """t at many points of interval k (the quadrature of :meth:`_time_to`, vectorised)."""
+        points = np.asarray(points, dtype=float)
+        s0 = self.s[k]
+        h = (points - s0)[:, None]
+        theta = 0.5 * np.pi * (_GL_X + 1.0)
+        nodes = s0 + 0.5 * h * (1.0 - np.cos(theta))[None, :]
+        w, _ = hermite_w(self.s[k], self.s[k + 1], self.sdot[k] ** 2, self.sdot[k + 1] ** 2, self.sddot[k],
+                         self.sddot[k + 1], nodes)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            integrand = np.where(w > 0, 0.5 * h * np.sin(theta)[None, :] / np.sqrt(np.maximum(w, 1e-300)), 0.0)
+        return self.t[k] + 0.5 * np.pi * (integrand @ _GL_W)
+
     def _time_to(self, k: int, s_end: float) -> float:
         """t at s_end inside interval k (the same quadrature on [s_k, s_end])."""
         s0, h = self.s[k], s_end - self.s[k]
@@ -197,8 +210,10 @@ class PhaseTrajectory:
         }
 
     def save(self, filename: str | os.PathLike[str]) -> None:
-        with open(filename, "w", encoding="utf-8") as stream:
-            json.dump(self.as_dict(), stream)
+        """Write the trajectory file (JSON), all or nothing."""
+        from ..files import write_text
+
+        write_text(filename, json.dumps(self.as_dict(), allow_nan=False), "trajectory file")
 
     @classmethod
     def load(cls, filename: str | os.PathLike[str]) -> "PhaseTrajectory":

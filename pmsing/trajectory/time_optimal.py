@@ -23,6 +23,7 @@ from ..analysis.verdict import verify_dynamics
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..path_dynamics import PathDynamics
+from ..validation import check_number
 from .exceptions import TrajectoryError
 from .profile import HermiteCurve, PhaseTrajectory, from_samples
 
@@ -34,8 +35,8 @@ SINGULAR_REFINEMENT = 50
 
 def reserved_dynamics(robot: ClosedChainRobot, path: Path, margin: float) -> PathDynamics:
     """Path dynamics whose force limits keep ``margin`` of each actuator's range in reserve."""
-    if not 0.0 <= margin < 1.0:
-        raise TrajectoryError(f"margin {margin} must be in [0, 1)")
+    margin = check_number(margin, "margin", 0.0, 1.0, high_open=True,
+                          hint="a fraction of each actuator's range, e.g. 0.25")
     dynamics = PathDynamics(robot, path)
     half = 0.5 * margin * (dynamics.tau_max - dynamics.tau_min)
     dynamics.tau_min = dynamics.tau_min + half
@@ -214,25 +215,76 @@ def gap_curves(plane, curves) -> list:
     return [c for c in extra if c.s.size >= 2]
 
 
+#: The planner's own dense check: samples per trajectory interval (ends included, as ``pmsing check``).
+REPAIR_SAMPLES = 10
+#: ... accepts a force excess up to this fraction of the smallest actuator range (``pmsing check``
+#: calls a trajectory feasible up to 1e-6; the factor 10 covers what lies between the planner's samples).
+REPAIR_TOLERANCE = 1e-7
+#: Each repair round plans again with the interpolation reserve times this factor, at most this often.
+REPAIR_FACTOR = 1.5
+MAX_REPAIR_ROUNDS = 8
+
+
 def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 1000, margin: float = 0.0,
                       interpolation_margin: float = INTERPOLATION_MARGIN,
-                      progress: Optional[Callable[[int, int], None]] = None) -> PhaseTrajectory:
-    """The fastest trajectory the boundary curves allow, with ``margin`` of the range in reserve."""
-    dynamics = reserved_dynamics(robot, path, margin + interpolation_margin)
+                      progress: Optional[Callable[[int, int], None]] = None, repair: bool = True) -> PhaseTrajectory:
+    """The fastest trajectory the boundary curves allow, with ``margin`` of the range in reserve.
+
+    The curves are planned with ``margin + interpolation_margin`` reserved. With ``repair`` the
+    trajectory is then checked densely (``REPAIR_SAMPLES`` per interval, singular positions and left
+    limits included, as ``pmsing check`` does) against the limits with only ``margin`` reserved; where
+    it exceeds them by more than ``REPAIR_TOLERANCE`` of the range — between nodes, where the envelope
+    switches curves, or at a critical point where the UVC has a kink — it is planned again with the
+    interpolation reserve ×``REPAIR_FACTOR``, until it passes (``meta["check"]`` records the rounds, the
+    reserve used and the excess found). A trajectory that cannot be made feasible so is an error.
+    """
+    from .check import CoefficientCache, excess_at_samples
+
+    margin = check_number(margin, "margin", 0.0, 1.0, high_open=True,
+                          hint="a fraction of each actuator's range, e.g. 0.25")
+    target = reserved_dynamics(robot, path, margin)
+    tolerance = REPAIR_TOLERANCE * float(np.min(target.tau_max - target.tau_min))
+    cache = CoefficientCache(target)
+    reserve = interpolation_margin
+    for round_ in range(MAX_REPAIR_ROUNDS + 1):
+        if margin + reserve >= 1.0:
+            break
+        trajectory = _plan_envelope(robot, path, grid_points, margin, reserve, progress)
+        if not repair:
+            return trajectory
+        samples, excess, _, _, _ = excess_at_samples(target, trajectory, REPAIR_SAMPLES, cache)
+        worst = int(np.argmax(excess))
+        if excess[worst] <= tolerance:
+            trajectory.meta["check"] = {"samples_per_interval": REPAIR_SAMPLES, "max_force_excess": float(excess[worst]),
+                                        "tolerance": tolerance, "repair_rounds": round_,
+                                        "interpolation_margin": reserve}
+            trajectory.meta["interpolation_margin"] = reserve
+            return trajectory
+        reserve *= REPAIR_FACTOR
+    raise TrajectoryError(
+        f"{path.name}: the time-optimal trajectory still exceeds the force limits by {excess[worst]:.3g} at "
+        f"s = {samples[worst][1]:.6g} with {reserve / REPAIR_FACTOR:.3g} of the range in reserve; try a finer --grid")
+
+
+def _plan_envelope(robot: ClosedChainRobot, path: Path, grid_points: int, margin: float, reserve: float,
+                   progress: Optional[Callable[[int, int], None]]) -> PhaseTrajectory:
+    """The lowest envelope of the upper boundary curves planned with ``margin + reserve`` reserved."""
+    dynamics = reserved_dynamics(robot, path, margin + reserve)
     result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT,
                              reachability=False)
     if not result.trackable:
         raise TrajectoryError(f"{path.name} is not trackable with margin {margin:g}: {result.reason}")
+    plane = result.plane
     upper = [c for c in result.boundary_curves if c.type.startswith("upper") and c.s.size >= 2]
-    upper += gap_curves(result.plane, upper)
+    upper += gap_curves(plane, upper)
     curves = [HermiteCurve(c.s, c.sdot**2, c.sddot, c.order, c.type) for c in upper]
     # The UVC arc is needed only at nodes no curve covers (the envelope's points are nodes and curve
     # samples); it is costly to build, so only then.
-    rider = uvc_rider(result.plane) if _gaps(result.plane, curves) else None
+    rider = uvc_rider(plane) if _gaps(plane, curves) else None
     s, w, u = lowest_envelope(curves, path.s_start, path.s_end, path.breakpoints, rider)
     if s[0] > path.s_start + 1e-9 or s[-1] < path.s_end - 1e-9:
         raise TrajectoryError("the upper boundary curves do not span the path")
     w[0], w[-1] = 0.0, 0.0
-    meta = {"margin": margin, "interpolation_margin": interpolation_margin, "grid_points": grid_points,
+    meta = {"margin": margin, "interpolation_margin": reserve, "grid_points": grid_points,
             "singular_s": result.singular_s}
     return from_samples(np.array(s), np.array(w), np.array(u), "time-optimal", path.name, meta)

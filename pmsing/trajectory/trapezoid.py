@@ -10,17 +10,20 @@ from __future__ import annotations
 import numpy as np
 
 from ..path.base import Path
+from ..validation import check_number
 from .exceptions import TrajectoryError
 from .profile import PhaseTrajectory
 
 DEFAULT_PEAK_SDOT = 10.0
 DEFAULT_RAMP = 0.2
+#: Largest accepted cruise ṡ (1/s): beyond it ṡ², s̈ and the forces overflow nothing but mean nothing.
+MAX_PEAK_SDOT = 1e4
 
 
 def plan_trapezoid(path: Path, sdot_peak: float = DEFAULT_PEAK_SDOT, ramp: float = DEFAULT_RAMP,
                    nodes_per_phase: int = 100) -> PhaseTrajectory:
-    if not sdot_peak > 0 or not 0 < ramp <= 0.5:
-        raise TrajectoryError("trapezoid needs sdot_peak > 0 and 0 < ramp ≤ 0.5")
+    sdot_peak = check_number(sdot_peak, "sdot-peak", 0.0, MAX_PEAK_SDOT, low_open=True, error=TrajectoryError)
+    ramp = check_number(ramp, "ramp", 0.0, 0.5, low_open=True, error=TrajectoryError)
     s0, sf = path.s_start, path.s_end
     length = ramp * (sf - s0)
     accel = sdot_peak**2 / (2.0 * length)

@@ -126,12 +126,9 @@ class RobotView:
         self.viewer["/Axes"].set_property("visible", False)
 
     def save_html(self, filename: str | os.PathLike[str]) -> None:
-        try:
-            html = self.viewer.static_html()
-            with open(filename, "w", encoding="utf-8") as stream:
-                stream.write(html)
-        except OSError as exc:
-            raise ViewError(f"{filename}: cannot write the page ({exc.strerror})") from None
+        from ..files import write_text
+
+        write_text(filename, self.viewer.static_html(), "page")
 
 
 def task_point(robot: ClosedChainRobot, x: np.ndarray) -> np.ndarray:

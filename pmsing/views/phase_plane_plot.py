@@ -93,5 +93,10 @@ def plot_verification(verification: Verification, filename: Optional[str | os.Pa
     ax.legend(loc="upper right", fontsize=7, ncol=3, framealpha=0.9)
     fig.tight_layout()
     if filename is not None:
-        fig.savefig(filename)
+        from ..files import OutputFileError, write_with
+
+        fmt = os.path.splitext(os.fspath(filename))[1].lstrip(".").lower() or "png"
+        if fmt not in ("png", "svg", "pdf"):
+            raise OutputFileError(f"plot {filename}: the format .{fmt} is not one of .png, .svg, .pdf")
+        write_with(filename, lambda path: fig.savefig(path, format=fmt), "plot")
     return fig

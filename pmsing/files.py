@@ -1,0 +1,68 @@
+"""Writing output files safely: all or nothing, with one-line errors.
+
+Every file pmsing writes (trajectories, pages, figures) goes to a temporary file in the target's
+directory and is renamed over the target only when complete, so an interrupted or failed write never
+leaves a truncated file, and never destroys the previous one.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from typing import Callable, Iterator
+
+from .exceptions import PmsingError
+
+
+class OutputFileError(PmsingError):
+    """An output file cannot be written (missing directory, a directory's name, no permission)."""
+
+
+def check_output_path(filename: str | os.PathLike[str], what: str = "output") -> str:
+    """The path as a string, refused with one line when it cannot be written."""
+    name = os.fspath(filename)
+    if not name or os.path.isdir(name):
+        raise OutputFileError(f"{what} {name!r} is a directory, not a file name")
+    folder = os.path.dirname(os.path.abspath(name))
+    if not os.path.isdir(folder):
+        raise OutputFileError(f"{what} {name}: the directory {folder} does not exist")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputFileError(f"{what} {name}: the directory {folder} is not writable")
+    if os.path.exists(name) and not os.access(name, os.W_OK):
+        raise OutputFileError(f"{what} {name}: the file is not writable")
+    return name
+
+
+@contextlib.contextmanager
+def atomic_path(filename: str | os.PathLike[str], what: str = "output") -> Iterator[str]:
+    """A temporary path beside ``filename``; renamed over it when the block succeeds, removed if not."""
+    name = check_output_path(filename, what)
+    folder = os.path.dirname(os.path.abspath(name))
+    suffix = os.path.splitext(name)[1]
+    try:
+        handle, temporary = tempfile.mkstemp(prefix=".pmsing-", suffix=suffix, dir=folder)
+    except OSError as exc:
+        raise OutputFileError(f"{what} {name}: cannot be written ({exc.strerror})") from None
+    os.close(handle)
+    try:
+        yield temporary
+        os.replace(temporary, name)
+    except OSError as exc:
+        raise OutputFileError(f"{what} {name}: cannot be written ({exc.strerror})") from None
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+
+
+def write_text(filename: str | os.PathLike[str], text: str, what: str = "output") -> None:
+    """Write UTF-8 text all or nothing."""
+    with atomic_path(filename, what) as temporary:
+        with open(temporary, "w", encoding="utf-8") as stream:
+            stream.write(text)
+
+
+def write_with(filename: str | os.PathLike[str], writer: Callable[[str], None], what: str = "output") -> None:
+    """Let ``writer(path)`` write a temporary file, then move it into place (figures)."""
+    with atomic_path(filename, what) as temporary:
+        writer(temporary)
