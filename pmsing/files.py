@@ -45,6 +45,9 @@ def atomic_path(filename: str | os.PathLike[str], what: str = "output") -> Itera
     except OSError as exc:
         raise OutputFileError(f"{what} {name}: cannot be written ({exc.strerror})") from None
     os.close(handle)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(temporary, 0o666 & ~umask)  # mkstemp's 0600 is for the temporary, not the result
     try:
         yield temporary
         os.replace(temporary, name)

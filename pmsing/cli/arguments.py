@@ -13,6 +13,7 @@ import numpy as np
 from ..exceptions import InputError
 from ..model import ClosedChainRobot, load_robot
 from ..model.exceptions import TaskCoordinateError
+from ..model.urdf_checks import DEFAULT_LIMITS, ResourceLimits
 from ..validation import check_number
 
 #: Options whose values are comma-separated numbers and may start with a minus sign.
@@ -125,6 +126,21 @@ def print_json(payload: dict) -> None:
     sys.stdout.write(text + "\n")
 
 
-def resolve_robot(spec: str, open_chain: bool) -> ClosedChainRobot:
-    """A robot file, or ``example-robot-data:NAME`` (an open chain, e.g. ur5)."""
-    return load_robot(spec, open_chain=open_chain)
+def add_limit_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--max-joints`` and ``--max-bytes``: the bounds on an untrusted robot file, raised on request."""
+    parser.add_argument("--max-joints", type=number("max-joints", 1, 100_000, integer=True),
+                        default=DEFAULT_LIMITS.max_joints, metavar="N",
+                        help=f"refuse robot files with more joints (default {DEFAULT_LIMITS.max_joints})")
+    parser.add_argument("--max-bytes", type=number("max-bytes", 1, 1 << 30, integer=True),
+                        default=DEFAULT_LIMITS.max_bytes, metavar="B",
+                        help=f"refuse larger robot files (default {DEFAULT_LIMITS.max_bytes} bytes)")
+
+
+def resolve_robot(spec: str, open_chain: bool, args: Optional[argparse.Namespace] = None) -> ClosedChainRobot:
+    """A robot file, or ``example-robot-data:NAME`` (an open chain, e.g. ur5), within the limits of
+    ``args`` (``--max-joints``, ``--max-bytes``)."""
+    limits = DEFAULT_LIMITS
+    if args is not None and hasattr(args, "max_joints"):
+        limits = ResourceLimits(max_bytes=int(args.max_bytes), max_joints=int(args.max_joints),
+                                max_depth=max(DEFAULT_LIMITS.max_depth, int(args.max_joints)))
+    return load_robot(spec, open_chain=open_chain, limits=limits)

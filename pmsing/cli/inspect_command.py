@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from .arguments import resolve_robot, parse_numbers, print_json
+from .arguments import add_limit_arguments, resolve_robot, parse_numbers, print_json
 
 HELP = "print M, b, J, q_a and sigma_min(J) at a task state"
 EXAMPLES = """examples:
@@ -23,6 +23,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="closed-chain robot file (URDF + <pmsing>), or example-robot-data:NAME (e.g. ur5)")
     parser.add_argument("--open-chain", action="store_true",
                         help="read a plain URDF as an open chain: task = joint space, all joints actuated")
+    add_limit_arguments(parser)
     parser.add_argument("--x", help="task coordinates, comma-separated (default: the home pose)")
     parser.add_argument("--xdot", help="task velocity, comma-separated (default: zero)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a summary")
@@ -30,7 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    robot = resolve_robot(args.robot, args.open_chain)
+    robot = resolve_robot(args.robot, args.open_chain, args)
     x = robot.home_x if args.x is None else robot.task.parse(parse_numbers(args.x, "--x"), "--x")
     xdot = np.zeros(robot.dim) if args.xdot is None else robot.task.parse_velocity(parse_numbers(args.xdot, "--xdot"))
     state = robot.dynamics(x, xdot)

@@ -11,7 +11,7 @@ from ..trajectory.planner import METHODS
 from ..analysis.phase_plane import MAX_GRID_POINTS, MIN_GRID_POINTS
 from ..trajectory.check import MAX_SAMPLES_PER_INTERVAL, SAMPLES_PER_INTERVAL
 from ..trajectory.trapezoid import DEFAULT_PEAK_SDOT, DEFAULT_RAMP, MAX_PEAK_SDOT
-from .arguments import number, output_file, print_json, resolve_robot
+from .arguments import add_limit_arguments, number, output_file, print_json, resolve_robot
 
 #: Exit status of ``check`` when the trajectory is not feasible.
 EXIT_INFEASIBLE = 4
@@ -29,6 +29,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
   pmsing plan robots/planar_2rpr.urdf --path thesis:5 --method eta --out eta.json""")
     p.add_argument("robot", metavar="ROBOT", help="robot file, or example-robot-data:NAME")
     p.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain")
+    add_limit_arguments(p)
     p.add_argument("--path", required=True, metavar="SPEC", help="thesis:N or a YAML path file")
     p.add_argument("--method", required=True, choices=METHODS)
     p.add_argument("--margin", type=number("margin", 0, 1, high_open=True, hint="e.g. 0.25"), default=0.0,
@@ -53,6 +54,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
   pmsing check robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json --samples 200 --json""")
     c.add_argument("robot", metavar="ROBOT", help="robot file, or example-robot-data:NAME")
     c.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain")
+    add_limit_arguments(c)
     c.add_argument("--path", required=True, metavar="SPEC", help="thesis:N or a YAML path file (the trajectory's path)")
     c.add_argument("--trajectory", required=True, metavar="TRAJ.json", help="trajectory file written by 'pmsing plan'")
     c.add_argument("--samples", type=number("samples", 1, MAX_SAMPLES_PER_INTERVAL, integer=True),
@@ -64,7 +66,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_plan(args: argparse.Namespace) -> int:
-    robot = resolve_robot(args.robot, args.open_chain)
+    robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = plan(robot, path, args.method, args.margin, args.grid, args.segments, args.sdot_peak, args.ramp,
                       progress=progress_bar("planning"))
@@ -81,7 +83,7 @@ def run_plan(args: argparse.Namespace) -> int:
 
 
 def run_check(args: argparse.Namespace) -> int:
-    robot = resolve_robot(args.robot, args.open_chain)
+    robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
     report = check_trajectory(PathDynamics(robot, path), trajectory, args.samples, progress_bar("checking"))

@@ -9,7 +9,7 @@ from ..simulation import PlantParameters
 from ..simulation.closed_loop import simulate
 from ..trajectory import PhaseTrajectory
 from ..simulation.plant import MAX_MASS_SCALE
-from .arguments import number, parse_damping, print_json, resolve_robot
+from .arguments import add_limit_arguments, number, parse_damping, print_json, resolve_robot
 from .progress import progress_bar
 
 HELP = "simulate tracking of a trajectory on the real closed chain (constrained dynamics, model errors)"
@@ -22,6 +22,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
       --mass-scale 1.1 --damping 1,3 --json""")
     p.add_argument("robot", metavar="ROBOT")
     p.add_argument("--open-chain", action="store_true")
+    add_limit_arguments(p)
     p.add_argument("--path", required=True, metavar="SPEC")
     p.add_argument("--trajectory", required=True, metavar="TRAJ.json")
     p.add_argument("--controller", required=True, choices=("modified", "conventional"))
@@ -36,7 +37,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     damping = parse_damping(args.damping)
-    robot = resolve_robot(args.robot, args.open_chain)
+    robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
     result = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *damping),

@@ -8,7 +8,7 @@ import sys
 from ..analysis import verify_path
 from ..path import load_path
 from ..analysis.phase_plane import MAX_GRID_POINTS, MAX_SDOT_UPPER_BOUND, MIN_GRID_POINTS
-from .arguments import number, output_file, print_json, resolve_robot
+from .arguments import add_limit_arguments, number, output_file, print_json, resolve_robot
 from .progress import progress_bar
 
 #: Exit status when the 13-step and reachability verdicts still disagree after refinement.
@@ -28,6 +28,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         help="closed-chain robot file (URDF + <pmsing>), or example-robot-data:NAME (e.g. ur5)")
     parser.add_argument("--open-chain", action="store_true",
                         help="read a plain URDF as an open chain: task = joint space, all joints actuated")
+    add_limit_arguments(parser)
     parser.add_argument("--path", required=True, metavar="SPEC", help="thesis:N (1-6) or a YAML path file")
     parser.add_argument("--grid", type=number("grid", MIN_GRID_POINTS, MAX_GRID_POINTS, integer=True), default=1000,
                         metavar="N", help=f"grid points along s, {MIN_GRID_POINTS} to {MAX_GRID_POINTS} (default 1000; "
@@ -42,7 +43,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    robot = resolve_robot(args.robot, args.open_chain)
+    robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     result = verify_path(robot, path, grid_points=args.grid, sdot_upper_bound=args.sdot_max,
                          progress=progress_bar("sampling the path"))

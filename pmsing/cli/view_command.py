@@ -16,7 +16,7 @@ from ..simulation import PlantParameters
 from ..simulation.closed_loop import simulate
 from ..trajectory import PhaseTrajectory, plan
 from ..simulation.plant import MAX_MASS_SCALE
-from .arguments import number, output_file, parse_damping, parse_numbers, print_json, resolve_robot
+from .arguments import add_limit_arguments, number, output_file, parse_damping, parse_numbers, print_json, resolve_robot
 from .progress import progress_bar
 
 VIEW_HELP = "serve the robot in meshcat on localhost and print the URL (Ctrl-C to stop)"
@@ -29,9 +29,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     v = subparsers.add_parser("view", help=VIEW_HELP, description=VIEW_HELP + ".")
     v.add_argument("robot", metavar="ROBOT", help="robot file, or example-robot-data:NAME")
     v.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain")
+    add_limit_arguments(v)
     v.add_argument("--x", help="task coordinates to show, comma-separated (default: home)")
     v.add_argument("--seconds", type=number("seconds", 0, 1e6), default=None,
                    help="serve this long in s, then exit (default: until Ctrl-C or SIGTERM)")
+    v.add_argument("--host", default="127.0.0.1",
+                   help="address the viewer listens on (default 127.0.0.1: this machine only)")
     v.add_argument("--json", action="store_true", help="print {\"url\": ...} as JSON")
     v.set_defaults(run=run_view)
 
@@ -42,6 +45,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
       --controller modified --mass-scale 1.1 --damping 1,3 --html tracked.html""")
     a.add_argument("robot", metavar="ROBOT")
     a.add_argument("--open-chain", action="store_true")
+    add_limit_arguments(a)
     a.add_argument("--path", required=True, metavar="SPEC")
     a.add_argument("--trajectory", required=True, metavar="TRAJ.json")
     a.add_argument("--simulate", action="store_true", help="animate the simulated (tracked) motion")
@@ -62,22 +66,33 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run_view(args: argparse.Namespace) -> int:
+    import signal
+
     from ..views.meshcat_view import RobotView
 
-    robot = resolve_robot(args.robot, args.open_chain)
+    robot = resolve_robot(args.robot, args.open_chain, args)
     x = robot.home_x if args.x is None else robot.task.parse(parse_numbers(args.x, "--x"), "--x")
-    view = RobotView(robot)
-    view.display(robot.configuration(x, robot.home_q))
-    if args.json:
-        print_json({"url": view.url, "x": x})
-    else:
-        print(f"meshcat: {view.url}", flush=True)
+    q = robot.configuration(x, robot.home_q)
+
+    def stop(signum, frame):  # SIGTERM: leave through the finally clause, which stops the server
+        raise SystemExit(0)
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    view = RobotView(robot, host=args.host)
     try:
+        view.display(q)
+        if args.json:
+            print_json({"url": view.url, "x": x})
+        else:
+            print(f"meshcat: {view.url}", flush=True)
         deadline = None if args.seconds is None else time.monotonic() + args.seconds
         while deadline is None or time.monotonic() < deadline:
             time.sleep(0.2)
     except KeyboardInterrupt:
         pass
+    finally:
+        view.close()
+        signal.signal(signal.SIGTERM, previous)
     return 0
 
 
@@ -99,7 +114,7 @@ def animate(robot, path, trajectory, html, simulate_run=None) -> dict:
 
 
 def run_animate(args: argparse.Namespace) -> int:
-    robot = resolve_robot(args.robot, args.open_chain)
+    robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
     run = None

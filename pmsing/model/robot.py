@@ -20,6 +20,7 @@ from .exceptions import (
 )
 from .kinematics import JOINT_LIMIT_SLACK
 from .robot_file import ClosureDeclaration, RobotFile, load_open_chain_file, load_robot_file
+from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, captured_stderr
 from .task_dynamics import RANK_TOLERANCE, TaskDynamics, task_dynamics
 from .task_space import JointTask, SE3Task, TaskSpace, TranslationTask
 
@@ -46,10 +47,13 @@ class ClosedChainRobot:
         self.robot_file = robot_file
         self.name = ""
         declarations = robot_file.declarations
+        capture = captured_stderr()
         try:
-            self.model = pin.buildModelFromXML(robot_file.urdf_text)
+            with capture:
+                self.model = pin.buildModelFromXML(robot_file.urdf_text)
         except Exception as exc:  # Pinocchio raises plain ValueError/RuntimeError
-            raise RobotFileFormatError(f"{robot_file.path}: not a valid URDF tree ({exc})") from None
+            detail = " ".join((str(exc) or capture.text).split())[:300]
+            raise RobotFileFormatError(f"{robot_file.path}: not a valid URDF tree ({detail})") from None
         self.name = self.model.name
         self.model.gravity.linear = np.asarray(declarations.gravity, dtype=float)
 
@@ -64,6 +68,11 @@ class ClosedChainRobot:
 
         self.closures = tuple(self._closure(c) for c in declarations.closures)
         self.task = self._task()
+        rows = sum(c.rows for c in self.closures)
+        if not self.model.nv - rows <= self.task.dim <= self.model.nv:  # cheap bound before any allocation
+            raise DegreeOfFreedomError(
+                f"{robot_file.path}: tree DOF {self.model.nv} with at most {rows} closure rows cannot leave "
+                f"the task's {self.task.dim} coordinates")
         self.data = self.model.createData()
         self.zero_v = np.zeros(self.model.nv)
         lower = np.tril_indices(self.model.nv, -1)
@@ -97,9 +106,9 @@ class ClosedChainRobot:
 
     # -- construction -------------------------------------------------------------------------
     @classmethod
-    def from_file(cls, path: str | os.PathLike[str]) -> "ClosedChainRobot":
+    def from_file(cls, path: str | os.PathLike[str], limits: ResourceLimits = DEFAULT_LIMITS) -> "ClosedChainRobot":
         """Load a robot file (URDF + ``<pmsing>`` declarations); see :mod:`.robot_file`."""
-        return cls(load_robot_file(path))
+        return cls(load_robot_file(path, limits))
 
     def copy(self) -> "ClosedChainRobot":
         """An independent instance (own Pinocchio data and warm start)."""
@@ -292,17 +301,19 @@ class ClosedChainRobot:
         return models
 
 
-def load_robot(path: str | os.PathLike[str], open_chain: bool = False) -> ClosedChainRobot:
+def load_robot(path: str | os.PathLike[str], open_chain: bool = False,
+               limits: ResourceLimits = DEFAULT_LIMITS) -> ClosedChainRobot:
     """Load a closed-chain robot file, ``example-robot-data:NAME`` (a plain URDF of that package, read
     as an open chain), or with ``open_chain`` a plain URDF as an open chain (task = joint space, all
     revolute/prismatic joints actuated with their URDF effort limits)."""
     text = os.fspath(path)
     if isinstance(text, str) and text.startswith(example_robots.PREFIX):
-        return ClosedChainRobot(load_open_chain_file(example_robots.example_robot_path(text[len(example_robots.PREFIX):])))
+        return ClosedChainRobot(load_open_chain_file(example_robots.example_robot_path(text[len(example_robots.PREFIX):]),
+                                                     limits))
     if open_chain:
-        return ClosedChainRobot(load_open_chain_file(path))
+        return ClosedChainRobot(load_open_chain_file(path, limits))
     try:
-        return ClosedChainRobot.from_file(path)
+        return ClosedChainRobot.from_file(path, limits)
     except RobotFileFormatError as exc:
         if "<pmsing>" in str(exc):
             raise RobotFileFormatError(f"{exc} (for a plain URDF use --open-chain)") from None

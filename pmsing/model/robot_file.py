@@ -30,6 +30,10 @@ import defusedxml.ElementTree as safe_et
 import numpy as np
 
 from .exceptions import RobotFileFormatError, RobotFileNotFoundError
+from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, check_tree, confine_meshes
+
+#: Versions of the ``<pmsing>`` element this release reads.
+SUPPORTED_VERSIONS = ("1",)
 
 #: Task types a robot file may declare.
 TASK_TYPES = ("translation", "se3", "joints")
@@ -189,6 +193,10 @@ def parse_declarations(root: Element) -> RobotDeclarations:
             f"a closed-chain robot file needs exactly one <pmsing> element, found {len(blocks)}"
         )
     block = blocks[0]
+    version = block.get("version", "1").strip()
+    if version not in SUPPORTED_VERSIONS:
+        raise RobotFileFormatError(f"<pmsing version={version[:20]!r}> is not supported; this release reads "
+                                   f"version {', '.join(SUPPORTED_VERSIONS)}")
     task = _parse_task(block.find("task"))
     closures = tuple(_parse_closure(e, i) for i, e in enumerate(block.findall("closure")))
     names = [c.name for c in closures]
@@ -224,25 +232,42 @@ def parse_declarations(root: Element) -> RobotDeclarations:
     )
 
 
-def parse_robot_text(text: str, path: str = "<string>") -> tuple[Element, str]:
-    """Parse robot XML safely: no DTD, hence no entity expansion and no external fetch."""
+def parse_robot_text(text: str, path: str = "<string>",
+                     limits: ResourceLimits = DEFAULT_LIMITS) -> tuple[Element, str]:
+    """Parse robot XML safely (no DTD, hence no entity expansion and no external fetch), check the
+    tree's size and physics (:mod:`.urdf_checks`), and confine its mesh references; returns the root
+    and the text Pinocchio is to read (mesh filenames rewritten to resolved absolute paths)."""
+    if len(text) > limits.max_bytes:
+        raise RobotFileFormatError(f"{path}: {len(text)} bytes exceed the {limits.max_bytes}-byte limit "
+                                   "(raise it with --max-bytes)")
     try:
         root = safe_et.fromstring(text, forbid_dtd=True, forbid_entities=True, forbid_external=True)
     except defusedxml.DefusedXmlException as exc:
         raise RobotFileFormatError(f"{path}: unsafe XML refused ({type(exc).__name__})") from None
     except safe_et.ParseError as exc:
         raise RobotFileFormatError(f"{path}: malformed XML: {exc}") from None
+    except RecursionError:
+        raise RobotFileFormatError(f"{path}: XML nested too deeply") from None
     if root.tag != "robot":
         raise RobotFileFormatError(f"{path}: the root element is <{root.tag}>, not <robot>")
+    check_tree(root, path, limits)
+    if confine_meshes(root, path):
+        from xml.etree.ElementTree import tostring
+
+        text = tostring(root, encoding="unicode")
     return root, text
 
 
-def read_urdf_text(path: str | os.PathLike[str]) -> str:
-    """Read a file as UTF-8 text, mapping I/O failures to :class:`RobotFileNotFoundError`."""
+def read_urdf_text(path: str | os.PathLike[str], limits: ResourceLimits = DEFAULT_LIMITS) -> str:
+    """Read a file as UTF-8 text (at most ``limits.max_bytes``), mapping I/O failures to
+    :class:`RobotFileNotFoundError`."""
     path = os.fspath(path)
     try:
         with open(path, "rb") as stream:
-            raw = stream.read()
+            raw = stream.read(limits.max_bytes + 1)
+        if len(raw) > limits.max_bytes:
+            raise RobotFileFormatError(f"{path}: larger than the {limits.max_bytes}-byte limit "
+                                       "(raise it with --max-bytes)")
     except FileNotFoundError:
         raise RobotFileNotFoundError(f"{path}: no such file") from None
     except IsADirectoryError:
@@ -264,7 +289,7 @@ def open_chain_declarations(root: Element, path: str) -> RobotDeclarations:
             continue
         limit = joint.find("limit")
         name = joint.get("name", "?")
-        effort = float(limit.get("effort", "0")) if limit is not None else 0.0
+        effort = _floats(limit.get("effort", "0"), 1, f"joint {name!r} <limit effort>")[0] if limit is not None else 0.0
         if not effort > 0:
             raise RobotFileFormatError(f"{path}: joint {name!r} has no positive effort limit to actuate it with")
         actuators.append(ActuatorDeclaration(joint=name, force_min=-effort, force_max=effort))
@@ -274,17 +299,17 @@ def open_chain_declarations(root: Element, path: str) -> RobotDeclarations:
                              gravity=(0.0, 0.0, -9.81), home_x=None, home_seed={})
 
 
-def load_open_chain_file(path: str | os.PathLike[str]) -> RobotFile:
+def load_open_chain_file(path: str | os.PathLike[str], limits: ResourceLimits = DEFAULT_LIMITS) -> RobotFile:
     """Read a plain URDF as an open chain (see :func:`open_chain_declarations`)."""
-    text = read_urdf_text(path)
-    root, text = parse_robot_text(text, os.fspath(path))
+    text = read_urdf_text(path, limits)
+    root, text = parse_robot_text(text, os.fspath(path), limits)
     return RobotFile(path=os.fspath(path), urdf_text=text, declarations=open_chain_declarations(root, os.fspath(path)))
 
 
-def load_robot_file(path: str | os.PathLike[str]) -> RobotFile:
+def load_robot_file(path: str | os.PathLike[str], limits: ResourceLimits = DEFAULT_LIMITS) -> RobotFile:
     """Read and check a closed-chain robot file (URDF + ``<pmsing>`` declarations)."""
-    text = read_urdf_text(path)
-    root, text = parse_robot_text(text, os.fspath(path))
+    text = read_urdf_text(path, limits)
+    root, text = parse_robot_text(text, os.fspath(path), limits)
     try:
         declarations = parse_declarations(root)
     except RobotFileFormatError as exc:

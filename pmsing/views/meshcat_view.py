@@ -27,7 +27,8 @@ class ViewError(PmsingError):
 ANIMATION_FPS = 30
 
 
-def _viewer():
+def _viewer(offline: bool, host: str = "127.0.0.1"):
+    """A meshcat Visualizer: recording in process (``offline``), or on a localhost server of pmsing's."""
     try:
         import meshcat
     except ImportError:  # pragma: no cover - meshcat is a dependency
@@ -35,26 +36,47 @@ def _viewer():
     import contextlib
     import io
 
+    from .meshcat_server import LocalServer, OfflineWindow
+
+    if offline:
+        return meshcat.Visualizer(window=OfflineWindow()), None
+    try:
+        server = LocalServer(host)
+    except Exception as exc:  # the server process failed to start
+        raise ViewError(f"could not start the meshcat server ({exc})") from None
     try:
         with contextlib.redirect_stdout(io.StringIO()):  # meshcat prints its URL; callers report it
-            return meshcat.Visualizer()
-    except Exception as exc:  # zmq server failed to start
-        raise ViewError(f"could not start the meshcat server ({exc})") from None
+            return meshcat.Visualizer(zmq_url=server.zmq_url), server
+    except Exception as exc:
+        server.stop()
+        raise ViewError(f"could not connect to the meshcat server ({exc})") from None
 
 
 class RobotView:
     """A robot in a meshcat scene."""
 
-    def __init__(self, robot: ClosedChainRobot, viewer=None) -> None:
+    def __init__(self, robot: ClosedChainRobot, viewer=None, offline: bool = False, host: str = "127.0.0.1") -> None:
+        """``offline``: record the scene for :meth:`save_html` only (no server, no socket); otherwise a
+        live server of pmsing's on ``host`` (127.0.0.1 unless asked), stopped by :meth:`close`."""
         from pinocchio.visualize import MeshcatVisualizer
 
         self.robot = robot
+        from ..model.urdf_checks import captured_stderr, check_mesh_file
+
         try:
-            self.visual_model = pin.buildGeomFromUrdfString(robot.model, robot.robot_file.urdf_text,
-                                                            pin.GeometryType.VISUAL)
+            with captured_stderr():
+                self.visual_model = pin.buildGeomFromUrdfString(robot.model, robot.robot_file.urdf_text,
+                                                                pin.GeometryType.VISUAL)
         except Exception as exc:
             raise ViewError(f"{robot.robot_file.path}: visual geometry could not be loaded ({exc})") from None
-        self.viewer = viewer if viewer is not None else _viewer()
+        for geometry in self.visual_model.geometryObjects:
+            if geometry.meshPath and geometry.meshPath not in ("BOX", "SPHERE", "CYLINDER", "CAPSULE", "CONE"):
+                check_mesh_file(geometry.meshPath)
+        self.server = None
+        if viewer is not None:
+            self.viewer = viewer
+        else:
+            self.viewer, self.server = _viewer(offline, host)
         self.visualizer = MeshcatVisualizer(robot.model, pin.GeometryModel(), self.visual_model)
         self.visualizer.initViewer(viewer=self.viewer)
         self.visualizer.loadViewerModel(rootNodeName="robot")
@@ -63,6 +85,18 @@ class RobotView:
 
     def __repr__(self) -> str:
         return f"RobotView({self.robot.name!r}, url={self.url!r})"
+
+    def close(self) -> None:
+        """Stop the live server, if this view started one."""
+        if self.server is not None:
+            self.server.stop()
+            self.server = None
+
+    def __enter__(self) -> "RobotView":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
     @property
     def url(self) -> str:
@@ -146,8 +180,8 @@ def task_point(robot: ClosedChainRobot, x: np.ndarray) -> np.ndarray:
 def export_motion_html(robot: ClosedChainRobot, path_points: np.ndarray, configurations: Sequence[np.ndarray],
                        times: Sequence[float], filename: str | os.PathLike[str],
                        trace_points: Optional[np.ndarray] = None, singular_points: Sequence[np.ndarray] = ()) -> RobotView:
-    """Write a standalone page animating the motion along the path."""
-    view = RobotView(robot)
+    """Write a standalone page animating the motion along the path (recorded offline: no server)."""
+    view = RobotView(robot, offline=True)
     points = np.array([task_point(robot, x) for x in path_points])
     view.add_line("path", points, 0x2266cc)
     if trace_points is not None and len(trace_points):
