@@ -53,7 +53,7 @@ def test_file_round_trip_and_errors(tmp_path):
     with pytest.raises(TrajectoryFileError, match="no such"):
         PhaseTrajectory.load(tmp_path / "missing.json")
     (tmp_path / "bad.json").write_text("{not json")
-    with pytest.raises(TrajectoryFileError, match="not a trajectory"):
+    with pytest.raises(TrajectoryFileError, match="not a trajectory file"):
         PhaseTrajectory.load(tmp_path / "bad.json")
     doc["s"] = doc["s"][::-1]
     (tmp_path / "reversed.json").write_text(json.dumps(doc))

@@ -71,8 +71,8 @@ class ClosedChainRobot:
         rows = sum(c.rows for c in self.closures)
         if not self.model.nv - rows <= self.task.dim <= self.model.nv:  # cheap bound before any allocation
             raise DegreeOfFreedomError(
-                f"{robot_file.path}: tree DOF {self.model.nv} with at most {rows} closure rows cannot leave "
-                f"the task's {self.task.dim} coordinates")
+                f"{robot_file.path}: tree DOF {self.model.nv} minus at most {rows} closure rows leaves "
+                f"{max(self.model.nv - rows, 0)} or more, but the task has {self.task.dim} coordinates")
         self.data = self.model.createData()
         self.zero_v = np.zeros(self.model.nv)
         lower = np.tril_indices(self.model.nv, -1)

@@ -19,8 +19,10 @@ from .exceptions import PathContinuityError, PathSpecError
 CONTINUITY_TOLERANCE = 1e-8
 #: ‖r′‖ below this times the path's typical ‖r′‖ counts as vanishing.
 SPEED_TOLERANCE = 1e-9
-#: Samples used to check finiteness and r′ ≠ 0.
+#: Samples used to check finiteness and to bracket the minima of ‖r′‖ (each then located exactly).
 CHECK_SAMPLES = 4001
+#: Most coordinates a path may have.
+MAX_COORDINATES = 64
 
 
 class Path(abc.ABC):
@@ -83,7 +85,34 @@ class Path(abc.ABC):
         k = int(np.argmin(speeds))
         if speeds[k] <= SPEED_TOLERANCE * scale:
             raise PathContinuityError(f"{self.name}: r'(s) vanishes at s = {samples[k]:.6g}")
+        self._check_speed_minima(samples, values[1], values[2], scale)
         self._check_joins(scale)
+
+    def _check_speed_minima(self, samples: np.ndarray, r1: np.ndarray, r2: np.ndarray, scale: float) -> None:
+        """r′ ≠ 0 everywhere, not only at the samples: every local minimum of ‖r′‖² is located exactly
+        as a root of its derivative 2 r′·r″ (a sign change from − to + between samples, Brent's
+        method on the exact derivatives), and ‖r′‖ there must exceed SPEED_TOLERANCE × the typical speed.
+        A cusp between samples (r′ = 0 at s = π/2 of an astroid, say) is found so."""
+        from scipy.optimize import brentq
+
+        slope = np.einsum("ij,ij->i", r1, r2)  # ½ d‖r′‖²/ds
+        candidates = np.flatnonzero((slope[:-1] < 0) & (slope[1:] >= 0))
+        for k in candidates.tolist():
+            lo, hi = float(samples[k]), float(samples[k + 1])
+
+            def g(s: float) -> float:
+                _, d1, d2 = self.derivatives(s, -1 if s == hi else +1)
+                return float(np.dot(d1, d2))
+
+            try:
+                root = brentq(g, lo, hi, xtol=1e-14 * max(1.0, abs(hi)), maxiter=200) if g(lo) < 0 < g(hi) else \
+                    (lo if abs(g(lo)) <= abs(g(hi)) else hi)
+            except (ValueError, RuntimeError):
+                root = 0.5 * (lo + hi)
+            speed = float(np.linalg.norm(self.first(root)))
+            if not speed > SPEED_TOLERANCE * scale:
+                raise PathContinuityError(f"{self.name}: r'(s) vanishes at s = {root:.9g} (a cusp or a stop: "
+                                          "split the path there)")
 
     def _check_joins(self, speed_scale: float) -> None:
         """Pieces must meet in r and r′ at each breakpoint (C¹)."""
@@ -109,11 +138,14 @@ def validate_range(s_start: float, s_end: float, name: str) -> tuple[float, floa
 
 
 def as_matrix(values: Sequence, name: str, width: int | None = None) -> np.ndarray:
+    if isinstance(values, (str, bytes, dict)):
+        raise PathSpecError(f"{name}: not a list of number lists")
     try:
         array = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise PathSpecError(f"{name}: not a list of number lists") from None
-    if array.ndim != 2 or (width is not None and array.shape[1] != width):
+    if array.ndim != 2 or array.shape[1] == 0 or array.shape[1] > MAX_COORDINATES or (
+            width is not None and array.shape[1] != width):
         raise PathSpecError(f"{name}: expected rows of {width if width else 'equal'} numbers, got shape {array.shape}")
     if not np.all(np.isfinite(array)):
         row = int(np.argwhere(~np.isfinite(array))[0][0])

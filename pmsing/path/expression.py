@@ -9,14 +9,22 @@ Grammar (nothing else is accepted; the user's text is never evaluated as Python)
 ``eval`` mode — which only builds a syntax tree — and the tree is walked against the whitelist
 above; any other node (names, attributes, calls of anything else, subscripts, lambdas, …) is
 rejected with :class:`PathExpressionError`. Derivatives are built symbolically, so r′ and r″ are
-exact (no finite differences). For speed, :func:`compile_scalar` turns validated trees (not the
-text) into one plain Python function of s whose only names are s and the whitelisted functions.
+exact (no finite differences).
+
+Expressions are DAGs, not trees: nodes are hash-consed (structurally equal subexpressions are one
+object) and each node's derivative is built once, so r′ and r″ of a nested expression such as
+``((s^s)^s)^s`` stay linear in its size instead of growing exponentially; every evaluation walks the
+DAG once (:func:`compile_scalar`, :func:`compile_vector`). Bounds on untrusted input: the text's
+length and nesting, and the DAG's node count after differentiation (``MAX_EXPRESSION_NODES``).
+For speed, :func:`compile_scalar` turns validated DAGs (not the text) into one plain Python function
+of s whose only names are s and the whitelisted functions.
 """
 
 from __future__ import annotations
 
 import ast
 import math
+import weakref
 from typing import Callable
 
 import numpy as np
@@ -26,6 +34,22 @@ from .exceptions import PathExpressionError
 #: Longest accepted expression (characters) and deepest nesting: bounds on untrusted input.
 MAX_EXPRESSION_LENGTH = 2000
 MAX_EXPRESSION_DEPTH = 60
+#: Most DAG nodes in one piece's r, r′ and r″ together (each costs one operation per evaluation).
+MAX_EXPRESSION_NODES = 20000
+
+#: Hash-consing table: (kind, operator or name, child ids) → the one node with that structure.
+_INTERNED: "weakref.WeakValueDictionary[tuple, Expr]" = weakref.WeakValueDictionary()
+
+
+def _interned(cls: type, key: tuple, *fields) -> "Expr":
+    node = _INTERNED.get(key)
+    if node is None:
+        node = object.__new__(cls)
+        node._set(*fields)
+        _INTERNED[key] = node
+    return node
+
+
 
 
 class Expr:
@@ -35,27 +59,43 @@ class Expr:
     math module, which is far cheaper per call (controllers and samplers call it per step).
     """
 
-    def __call__(self, s):  # pragma: no cover - abstract
+    def diff(self) -> "Expr":
+        """d/ds, built once per node (the DAG's shared subexpressions share their derivatives)."""
+        cached = self.__dict__.get("_derivative")
+        if cached is None:
+            cached = self._diff()
+            self.__dict__["_derivative"] = cached
+        return cached
+
+    def _diff(self) -> "Expr":  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def scalar(self, s: float) -> float:  # pragma: no cover - abstract
-        raise NotImplementedError
+    def __call__(self, s):
+        """Value at s (numpy, arrays welcome): one walk of the DAG."""
+        return compile_vector([self])(s)[0]
 
-    def diff(self) -> "Expr":  # pragma: no cover - abstract
-        raise NotImplementedError
+    def scalar(self, s: float) -> float:
+        """Value at one float s (math module), nan outside the domain."""
+        return compile_scalar([self])(s)[0]
 
 
 class Const(Expr):
-    def __init__(self, value: float) -> None:
-        self.value = float(value)
+    """A number; interned by value like the other nodes."""
 
-    def __call__(self, s):
-        return self.value + 0.0 * np.asarray(s, dtype=float)
+    def __new__(cls, value: float) -> "Const":
+        value = float(value)
+        return _interned(cls, ("const", repr(value)), value)  # type: ignore[return-value]
 
-    def scalar(self, s: float) -> float:
-        return self.value
+    def __init__(self, value: float) -> None:  # the field is set once, by __new__
+        pass
 
-    def diff(self) -> Expr:
+    def _set(self, value: float) -> None:
+        self.value = value
+
+    def __getnewargs__(self):
+        return (self.value,)
+
+    def _diff(self) -> Expr:
         return ZERO
 
     def __repr__(self) -> str:
@@ -66,17 +106,15 @@ ZERO, ONE = Const(0.0), Const(1.0)
 
 
 class Var(Expr):
-    def __call__(self, s):
-        return np.asarray(s, dtype=float) + 0.0
-
-    def scalar(self, s: float) -> float:
-        return s
-
-    def diff(self) -> Expr:
+    def _diff(self) -> Expr:
         return ONE
 
     def __repr__(self) -> str:
         return "s"
+
+
+#: The variable s (one node, shared by every expression).
+VAR = Var()
 
 
 def _is_const(e: Expr, value: float | None = None) -> bool:
@@ -126,39 +164,21 @@ def neg(a: Expr) -> Expr:
 
 
 class Binary(Expr):
-    def __init__(self, op: str, a: Expr, b: Expr) -> None:
+    """a op b; structurally equal nodes are one object (hash-consed)."""
+
+    def __new__(cls, op: str, a: Expr, b: Expr) -> "Binary":
+        return _interned(cls, ("binary", op, id(a), id(b)), op, a, b)  # type: ignore[return-value]
+
+    def __init__(self, op: str, a: Expr, b: Expr) -> None:  # fields are set once, by __new__
+        pass
+
+    def _set(self, op: str, a: Expr, b: Expr) -> None:
         self.op, self.a, self.b = op, a, b
 
-    def __call__(self, s):
-        x, y = self.a(s), self.b(s)
-        if self.op == "+":
-            return x + y
-        if self.op == "-":
-            return x - y
-        if self.op == "*":
-            return x * y
-        if self.op == "/":
-            return x / y
-        return np.power(x, y)
+    def __getnewargs__(self):
+        return self.op, self.a, self.b
 
-    def scalar(self, s: float) -> float:
-        x, y = self.a.scalar(s), self.b.scalar(s)
-        op = self.op
-        if op == "+":
-            return x + y
-        if op == "-":
-            return x - y
-        if op == "*":
-            return x * y
-        try:
-            if op == "/":
-                return x / y
-            value = x**y
-            return value if isinstance(value, float) else math.nan  # complex: outside the domain
-        except (ZeroDivisionError, OverflowError, ValueError):
-            return math.nan
-
-    def diff(self) -> Expr:
+    def _diff(self) -> Expr:
         a, b, da, db = self.a, self.b, self.a.diff(), self.b.diff()
         if self.op == "+":
             return add(da, db)
@@ -174,7 +194,7 @@ class Binary(Expr):
         return mul(self, add(mul(db, Func("log", a)), div(mul(b, da), a)))
 
     def __repr__(self) -> str:
-        return f"({self.a!r} {self.op} {self.b!r})"
+        return f"<{self.op} of {_count([self])} nodes>"
 
 
 def _derivative_rules() -> dict[str, Callable[[Expr], Expr]]:
@@ -206,23 +226,53 @@ _SCALAR_FUNCTIONS = {
 
 
 class Func(Expr):
-    def __init__(self, name: str, arg: Expr) -> None:
+    """f(arg) for a whitelisted function; hash-consed like :class:`Binary`."""
+
+    def __new__(cls, name: str, arg: Expr) -> "Func":
+        return _interned(cls, ("func", name, id(arg)), name, arg)  # type: ignore[return-value]
+
+    def __init__(self, name: str, arg: Expr) -> None:  # fields are set once, by __new__
+        pass
+
+    def _set(self, name: str, arg: Expr) -> None:
         self.name, self.arg = name, arg
 
-    def __call__(self, s):
-        return _FUNCTIONS[self.name](self.arg(s))
+    def __getnewargs__(self):
+        return self.name, self.arg
 
-    def scalar(self, s: float) -> float:
-        try:
-            return _SCALAR_FUNCTIONS[self.name](self.arg.scalar(s))
-        except (ValueError, OverflowError):  # outside the function's domain, like numpy's nan
-            return math.nan
-
-    def diff(self) -> Expr:
+    def _diff(self) -> Expr:
         return mul(_RULES[self.name](self.arg), self.arg.diff())
 
     def __repr__(self) -> str:
-        return f"{self.name}({self.arg!r})"
+        return f"<{self.name} of {_count([self])} nodes>"
+
+
+def _children(e: Expr) -> tuple[Expr, ...]:
+    if isinstance(e, Binary):
+        return (e.a, e.b)
+    if isinstance(e, Func):
+        return (e.arg,)
+    return ()
+
+
+def _count(exprs: list[Expr]) -> int:
+    """Distinct nodes of the DAG below ``exprs``."""
+    seen: set[int] = set()
+    stack = list(exprs)
+    while stack:
+        e = stack.pop()
+        if id(e) not in seen:
+            seen.add(id(e))
+            stack.extend(_children(e))
+    return len(seen)
+
+
+def check_size(exprs: list[Expr], what: str) -> None:
+    """Refuse a DAG (e.g. one piece's r, r′, r″) of more than ``MAX_EXPRESSION_NODES`` nodes."""
+    count = _count(exprs)
+    if count > MAX_EXPRESSION_NODES:
+        raise PathExpressionError(f"{what}: {count} operations after differentiation exceed the limit of "
+                                  f"{MAX_EXPRESSION_NODES}")
 
 
 _CONSTANTS = {"pi": math.pi, "e": math.e}
@@ -231,18 +281,21 @@ _BINARY = {ast.Add: "+", ast.Sub: "-", ast.Mult: "*", ast.Div: "/", ast.Pow: "^"
 
 def _build(node: ast.AST, text: str, depth: int) -> Expr:
     if depth > MAX_EXPRESSION_DEPTH:
-        raise PathExpressionError(f"expression {text!r} is nested too deeply")
+        raise PathExpressionError(f"expression {text} is nested too deeply")
     if isinstance(node, ast.Constant) and isinstance(node.value, (int, float)) and not isinstance(node.value, bool):
-        value = float(node.value)
+        try:
+            value = float(node.value)
+        except OverflowError:
+            value = math.inf
         if not math.isfinite(value):
-            raise PathExpressionError(f"expression {text!r}: number {node.value!r} is not finite")
+            raise PathExpressionError(f"expression {text}: a number is too large (not finite as a float)")
         return Const(value)
     if isinstance(node, ast.Name):
         if node.id == "s":
-            return Var()
+            return VAR
         if node.id in _CONSTANTS:
             return Const(_CONSTANTS[node.id])
-        raise PathExpressionError(f"expression {text!r}: unknown name {node.id!r} (allowed: s, pi, e)")
+        raise PathExpressionError(f"expression {text}: unknown name '{node.id[:40]}' (allowed: s, pi, e)")
     if isinstance(node, ast.BinOp) and type(node.op) in _BINARY:
         a, b = _build(node.left, text, depth + 1), _build(node.right, text, depth + 1)
         op = _BINARY[type(node.op)]
@@ -259,7 +312,7 @@ def _build(node: ast.AST, text: str, depth: int) -> Expr:
     ):
         return Func(node.func.id, _build(node.args[0], text, depth + 1))
     raise PathExpressionError(
-        f"expression {text!r}: {type(node).__name__} is not allowed (numbers, s, pi, e, + - * / ^ and "
+        f"expression {text}: {type(node).__name__} is not allowed (numbers, s, pi, e, + - * / ^ and "
         f"{', '.join(sorted(_FUNCTIONS))} only)"
     )
 
@@ -267,15 +320,67 @@ def _build(node: ast.AST, text: str, depth: int) -> Expr:
 def parse_expression(text: str) -> Expr:
     """Parse an expression of s; raises :class:`PathExpressionError` outside the grammar."""
     if not isinstance(text, (str, int, float)) or isinstance(text, bool):
-        raise PathExpressionError(f"expression {text!r} is not a string or number")
+        raise PathExpressionError(f"an expression must be a string or number, not a {type(text).__name__}")
     text = str(text)
     if len(text) > MAX_EXPRESSION_LENGTH:
         raise PathExpressionError(f"expression of {len(text)} characters exceeds {MAX_EXPRESSION_LENGTH}")
     try:
         tree = ast.parse(text.replace("^", "**"), mode="eval")
-    except (SyntaxError, ValueError, RecursionError):
-        raise PathExpressionError(f"expression {text!r} is not well-formed") from None
-    return _build(tree.body, text, 0)
+    except (SyntaxError, ValueError, RecursionError, MemoryError, OverflowError):
+        raise PathExpressionError(f"expression {_quote(text)} is not well-formed") from None
+    try:
+        return _build(tree.body, _quote(text), 0)
+    except RecursionError:
+        raise PathExpressionError(f"expression {_quote(text)} is nested too deeply") from None
+
+
+def _quote(text: str) -> str:
+    """The user's expression for a message: quoted, shortened past 60 characters."""
+    return '"' + (text if len(text) <= 60 else text[:57] + "...") + '"'
+
+
+
+def _emit_source(exprs: list[Expr], power: str) -> str:
+    """Source of ``def _f(s)`` returning every expression, one line per DAG node (post-order)."""
+    lines: list[str] = []
+    names: dict[int, str] = {}
+
+    def leaf(e: Expr) -> str | None:
+        if isinstance(e, Const):
+            return repr(e.value) if math.isfinite(e.value) else ("_nan" if e.value != e.value else
+                                                                 ("_inf" if e.value > 0 else "(-_inf)"))
+        if isinstance(e, Var):
+            return "s"
+        return names.get(id(e))
+
+    for root in exprs:  # iterative post-order: deep DAGs must not hit Python's recursion limit
+        stack: list[tuple[Expr, bool]] = [(root, False)]
+        while stack:
+            e, expanded = stack.pop()
+            if leaf(e) is not None:
+                continue
+            if not expanded:
+                stack.append((e, True))
+                stack.extend((c, False) for c in _children(e) if leaf(c) is None)
+                continue
+            if isinstance(e, Binary):
+                a, b = leaf(e.a), leaf(e.b)
+                code = f"{power}({a}, {b})" if e.op == "^" else f"({a} {e.op} {b})"
+            elif isinstance(e, Func):
+                code = f"_{e.name}({leaf(e.arg)})"
+            else:  # pragma: no cover - every node type is handled above
+                raise PathExpressionError(f"cannot compile {e!r}")
+            name = f"t{len(names)}"
+            names[id(e)] = name
+            lines.append(f"    {name} = {code}")
+    results = [leaf(e) for e in exprs]
+    return "def _f(s):\n" + "\n".join(lines) + f"\n    return ({', '.join(results)},)\n"
+
+
+def _compile(source: str, namespace: dict) -> Callable:
+    namespace["__builtins__"] = {}
+    exec(compile(source, "<pmsing expression>", "exec"), namespace)  # noqa: S102 - generated from validated DAGs
+    return namespace["_f"]
 
 
 def _scalar_pow(x: float, y: float) -> float:
@@ -286,51 +391,80 @@ def _scalar_pow(x: float, y: float) -> float:
     return value if isinstance(value, float) else math.nan  # complex: outside the domain
 
 
+def _safe(function: Callable[[float], float]) -> Callable[[float], float]:
+    def call(x: float) -> float:
+        try:
+            return function(x)
+        except (ValueError, OverflowError):  # outside the function's domain, like numpy's nan
+            return math.nan
+
+    return call
+
+
+def _safe_div(x: float, y: float) -> float:
+    try:
+        return x / y
+    except ZeroDivisionError:
+        return math.nan if x == 0 or x != x else math.copysign(math.inf, x) * math.copysign(1.0, y)
+
+
 def compile_scalar(exprs: list[Expr]) -> Callable[[float], tuple[float, ...]]:
-    """One Python function s ↦ (e_1(s), …, e_k(s)) for a list of expression trees.
+    """One Python function s ↦ (e_1(s), …, e_k(s)) for a list of expression DAGs.
 
-    The source is generated from the *validated* trees (never from the user's text): numbers as
+    The source is generated from the *validated* DAGs (never from the user's text): numbers as
     ``repr`` of floats, the variable ``s``, arithmetic operators and the whitelisted math functions,
-    evaluated in a namespace that holds only those functions. Repeated subtrees (sin s, cos s in r,
-    r′, r″) are computed once. Where the fast function meets a domain error (log of a negative
-    number, division by zero) it falls back to the tree walk, which returns nan as ``Expr.scalar`` does.
+    evaluated in a namespace that holds only those functions. Every node is computed once (shared
+    subexpressions such as sin s, cos s in r, r′, r″ too). Where the fast function meets a domain
+    error (log of a negative number, division by zero) it falls back to a guarded version that
+    returns nan there, as numpy does.
     """
-    lines: list[str] = []
-    names: dict[str, str] = {}
-
-    def emit(e: Expr) -> str:
-        if isinstance(e, Const):
-            return repr(e.value) if math.isfinite(e.value) else ("_nan" if e.value != e.value else
-                                                                 ("_inf" if e.value > 0 else "(-_inf)"))
-        if isinstance(e, Var):
-            return "s"
-        key = repr(e)
-        if key in names:
-            return names[key]
-        if isinstance(e, Binary):
-            a, b = emit(e.a), emit(e.b)
-            code = f"_pow({a}, {b})" if e.op == "^" else f"({a} {e.op} {b})"
-        elif isinstance(e, Func):
-            code = f"_{e.name}({emit(e.arg)})"
-        else:  # pragma: no cover - every node type is handled above
-            raise PathExpressionError(f"cannot compile {e!r}")
-        name = f"t{len(names)}"
-        names[key] = name
-        lines.append(f"    {name} = {code}")
-        return name
-
-    results = [emit(e) for e in exprs]
-    source = "def _f(s):\n" + "\n".join(lines) + f"\n    return ({', '.join(results)},)\n"
+    source = _emit_source(exprs, "_pow")
     namespace: dict = {f"_{k}": v for k, v in _SCALAR_FUNCTIONS.items()}
     namespace.update(_pow=_scalar_pow, _inf=math.inf, _nan=math.nan)
-    namespace["__builtins__"] = {}
-    exec(compile(source, "<pmsing expression>", "exec"), namespace)  # noqa: S102 - generated from validated trees
-    fast = namespace["_f"]
+    fast = _compile(source, namespace)
+    guarded_source = source.replace(" / ", " /_div/ ")
+    guarded_ns: dict = {f"_{k}": _safe(v) for k, v in _SCALAR_FUNCTIONS.items()}
+    guarded_ns.update(_pow=_scalar_pow, _inf=math.inf, _nan=math.nan)
+    guarded = None
 
     def evaluate(s: float) -> tuple[float, ...]:
+        nonlocal guarded
         try:
             return fast(s)
         except (ValueError, ZeroDivisionError, OverflowError):
-            return tuple(e.scalar(s) for e in exprs)
+            if guarded is None:
+                guarded = _compile(_emit_source_guarded(exprs), guarded_ns | {"_div": _safe_div})
+            return guarded(s)
+
+    return evaluate
+
+
+def _emit_source_guarded(exprs: list[Expr]) -> str:
+    """As :func:`_emit_source`, with division through ``_div`` (nan or ±inf instead of an exception)."""
+    source = _emit_source(exprs, "_pow")
+    out = []
+    for line in source.split("\n"):
+        if line.startswith("    t") and " / " in line:
+            name, code = line.split(" = ", 1)
+            inner = code[1:-1]  # "(a / b)"
+            a, b = inner.split(" / ")
+            line = f"{name} = _div({a}, {b})"
+        out.append(line)
+    return "\n".join(out)
+
+
+def compile_vector(exprs: list[Expr]) -> Callable[[np.ndarray], tuple[np.ndarray, ...]]:
+    """As :func:`compile_scalar`, with numpy: s an array, results arrays of its shape (nan outside
+    the domain, no warnings)."""
+    source = _emit_source(exprs, "_pow")
+    namespace: dict = {f"_{k}": v for k, v in _FUNCTIONS.items()}
+    namespace.update(_pow=np.power, _inf=math.inf, _nan=math.nan)
+    fast = _compile(source, namespace)
+
+    def evaluate(s) -> tuple[np.ndarray, ...]:
+        x = np.asarray(s, dtype=float)
+        with np.errstate(all="ignore"):
+            values = fast(x)
+        return tuple(np.broadcast_to(np.asarray(v, dtype=float), x.shape).copy() for v in values)
 
     return evaluate

@@ -9,7 +9,7 @@ import numpy as np
 
 from .base import Path, validate_range
 from .exceptions import PathSpecError
-from .expression import Expr, compile_scalar, parse_expression
+from .expression import Expr, check_size, compile_scalar, compile_vector, parse_expression
 
 
 class PiecewiseExpressionPath(Path):
@@ -46,8 +46,12 @@ class PiecewiseExpressionPath(Path):
             self._r.append(exprs)
         self._dr = [[e.diff() for e in piece] for piece in self._r]
         self._ddr = [[e.diff() for e in piece] for piece in self._dr]
-        # Per piece, one compiled function for r, r′, r″ together (shared subexpressions once).
+        for k, (r, dr, ddr) in enumerate(zip(self._r, self._dr, self._ddr)):
+            check_size(r + dr + ddr, f"{name}: piece {k + 1}")
+        # Per piece, one compiled function for r, r′, r″ together (shared subexpressions once), for
+        # floats and for arrays.
         self._all = [compile_scalar(r + dr + ddr) for r, dr, ddr in zip(self._r, self._dr, self._ddr)]
+        self._vector = [compile_vector(r + dr + ddr) for r, dr, ddr in zip(self._r, self._dr, self._ddr)]
 
     def _piece(self, s: float, side: int = 0) -> int:
         if len(self._r) == 1:
@@ -80,12 +84,13 @@ class PiecewiseExpressionPath(Path):
         s = np.asarray(s, dtype=float)
         pieces = np.clip(np.searchsorted(self.bounds, s, side="right") - 1, 0, len(self._r) - 1)
         out = [np.empty((s.size, self.dim)) for _ in range(3)]
-        with np.errstate(all="ignore"):
-            for k in np.unique(pieces):
-                mask = pieces == k
-                for table, target in zip((self._r, self._dr, self._ddr), out):
-                    for j, e in enumerate(table[k]):
-                        target[mask, j] = e(s[mask])
+        n = self.dim
+        for k in np.unique(pieces):
+            mask = pieces == k
+            values = self._vector[k](s[mask])
+            for part, target in enumerate(out):
+                for j in range(n):
+                    target[mask, j] = values[part * n + j]
         return out[0], out[1], out[2]
 
     def one_sided(self, s: float, side: int) -> tuple[np.ndarray, np.ndarray]:

@@ -19,8 +19,9 @@ Three kinds of file, told apart by ``type``::
     positions: [[0, 0, 0.7], [0.02, 0, 0.7], [0, 0, 0.7]]
     orientations: [[0, 0, 0, 1], [0, 0, 0.38268343, 0.92387953], [0, 0, 0.70710678, 0.70710678]]
 
-Path files are untrusted data: YAML goes through ``yaml.safe_load`` (no object construction) and
-expressions through the restricted grammar of :mod:`.expression`.
+Path files are untrusted data: YAML goes through a safe loader (no object construction) that also
+refuses anchors and aliases (a few hundred bytes of nested aliases expand to gigabytes) and caps the
+node count and nesting; expressions go through the restricted grammar of :mod:`.expression`.
 """
 
 from __future__ import annotations
@@ -37,8 +38,44 @@ from .expression_path import PiecewiseExpressionPath
 from .spline_path import SE3SplinePath, SplinePath
 from .thesis import thesis_path
 
-#: Largest accepted path file (bytes).
+#: Largest accepted path file (bytes), YAML nodes, nesting depth and pieces.
 MAX_PATH_FILE_SIZE = 1 << 20
+MAX_YAML_NODES = 200_000
+MAX_YAML_DEPTH = 32
+MAX_PIECES = 1000
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` without anchors and aliases, with bounded node count and depth."""
+
+    def compose_node(self, parent, index):  # type: ignore[override]
+        if self.check_event(yaml.AliasEvent) or getattr(self.peek_event(), "anchor", None):
+            mark = self.peek_event().start_mark
+            raise PathSpecError(f"YAML anchors and aliases are not accepted (line {mark.line + 1})")
+        self._nodes = getattr(self, "_nodes", 0) + 1
+        self._depth = getattr(self, "_depth", 0) + 1
+        try:
+            if self._nodes > MAX_YAML_NODES:
+                raise PathSpecError(f"more than {MAX_YAML_NODES} YAML nodes")
+            if self._depth > MAX_YAML_DEPTH:
+                raise PathSpecError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels")
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+def safe_yaml(stream, name: str) -> Any:
+    """One YAML document through :class:`_StrictLoader`; errors name the file."""
+    try:
+        return yaml.load(stream, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+    except PathSpecError as exc:
+        raise PathSpecError(f"{name}: {exc}") from None
+    except yaml.YAMLError as exc:
+        where = getattr(exc, "problem_mark", None)
+        at = f" at line {where.line + 1}" if where is not None else ""
+        raise PathSpecError(f"{name}: not valid YAML{at} (only plain data is accepted)") from None
+    except RecursionError:
+        raise PathSpecError(f"{name}: YAML nested too deeply") from None
 
 
 def _bound(value: Any, where: str) -> float:
@@ -56,6 +93,8 @@ def _expressions(doc: dict, name: str) -> PiecewiseExpressionPath:
     pieces = doc.get("pieces")
     if not isinstance(pieces, list) or not pieces:
         raise PathSpecError(f"{name}: 'pieces' must be a non-empty list")
+    if len(pieces) > MAX_PIECES:
+        raise PathSpecError(f"{name}: {len(pieces)} pieces exceed the limit of {MAX_PIECES}")
     bounds: list[float] = []
     coordinates = []
     for k, piece in enumerate(pieces):
@@ -69,8 +108,10 @@ def _expressions(doc: dict, name: str) -> PiecewiseExpressionPath:
             bounds.append(lo)
         bounds.append(hi)
         x = piece.get("x")
-        if not isinstance(x, list) or not x:
-            raise PathSpecError(f"{where}: 'x' must be a list of expressions")
+        if not isinstance(x, list) or not x or len(x) > 64:
+            raise PathSpecError(f"{where}: 'x' must be a list of at most 64 expressions")
+        if not all(isinstance(e, (str, int, float)) and not isinstance(e, bool) for e in x):
+            raise PathSpecError(f"{where}: every coordinate of 'x' must be an expression (text or number)")
         coordinates.append([str(e) if not isinstance(e, str) else e for e in x])
     return PiecewiseExpressionPath(bounds, coordinates, name=name)
 
@@ -80,7 +121,9 @@ def path_from_document(doc: Any, name: str) -> Path:
     if not isinstance(doc, dict):
         raise PathSpecError(f"{name}: a path file must be a YAML mapping with a 'type'")
     kind = doc.get("type")
-    boundary = str(doc.get("boundary", "not-a-knot"))
+    boundary = doc.get("boundary", "not-a-knot")
+    if not isinstance(boundary, str):
+        raise PathSpecError(f"{name}: boundary must be one of not-a-knot, natural, clamped")
     if kind == "expressions":
         path: Path = _expressions(doc, name)
     elif kind == "spline":
@@ -92,7 +135,7 @@ def path_from_document(doc: Any, name: str) -> Path:
             raise PathSpecError(f"{name}: an se3 path needs 'positions' and 'orientations'")
         path = SE3SplinePath(doc["positions"], doc["orientations"], doc.get("knots"), boundary, name=name)
     else:
-        raise PathSpecError(f"{name}: type {kind!r} is not one of expressions, spline, se3")
+        raise PathSpecError(f"{name}: type '{str(kind)[:40]}' is not one of expressions, spline, se3")
     path.check()
     return path
 
@@ -104,27 +147,27 @@ def load_path_file(filename: str | os.PathLike[str]) -> Path:
         if size > MAX_PATH_FILE_SIZE:
             raise PathSpecError(f"{name}: {size} bytes exceeds the {MAX_PATH_FILE_SIZE}-byte limit")
         with open(name, encoding="utf-8") as stream:
-            doc = yaml.safe_load(stream)
+            text = stream.read(MAX_PATH_FILE_SIZE + 1)
     except FileNotFoundError:
         raise PathSpecError(f"{name}: no such path file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise PathSpecError(f"{name}: cannot be read ({exc})") from None
-    except yaml.YAMLError as exc:
-        where = getattr(exc, "problem_mark", None)
-        at = f" at line {where.line + 1}" if where is not None else ""
-        raise PathSpecError(f"{name}: not valid YAML{at} (only plain data is accepted)") from None
-    return path_from_document(doc, name)
+    except IsADirectoryError:
+        raise PathSpecError(f"{name}: is a directory, not a path file") from None
+    except UnicodeDecodeError:
+        raise PathSpecError(f"{name}: not UTF-8 text") from None
+    except OSError as exc:
+        raise PathSpecError(f"{name}: cannot be read ({exc.strerror})") from None
+    return path_from_document(safe_yaml(text, name), name)
 
 
 def load_path(spec: str) -> Path:
     """``thesis:N`` (N = 1…6) or the name of a YAML path file."""
     if spec.startswith("thesis:"):
         number = spec.split(":", 1)[1]
-        if not number.isdigit():
-            raise PathSpecError(f"unknown path {spec!r}: use thesis:1 … thesis:6 or a path file")
+        if not (number.isascii() and number.isdigit() and len(number) <= 3):
+            raise PathSpecError(f"unknown path '{spec[:40]}': use thesis:1 … thesis:6 or a path file")
         path = thesis_path(int(number))
         path.check()
         return path
     if not os.path.exists(spec):
-        raise PathSpecError(f"unknown path {spec!r}: not thesis:N and no such file")
+        raise PathSpecError(f"unknown path '{spec[:200]}': not thesis:N and no such file")
     return load_path_file(spec)

@@ -24,14 +24,21 @@ SMALL_ANGLE = 1e-2
 #: Orientation waypoints must stay within this angle of the first (rad): Log is unique below π.
 MAX_WAYPOINT_ANGLE = 0.95 * np.pi
 BOUNDARY_CONDITIONS = ("not-a-knot", "natural", "clamped")
+#: Most waypoints of one spline (bounds memory and time on untrusted files).
+MAX_WAYPOINTS = 100_000
 
 
 def _knots(knots: Optional[Sequence[float]], count: int, name: str) -> np.ndarray:
     if count < 2:
         raise PathSpecError(f"{name}: a spline needs at least 2 waypoints, got {count}")
+    if count > MAX_WAYPOINTS:
+        raise PathSpecError(f"{name}: {count} waypoints exceed the limit of {MAX_WAYPOINTS}")
     if knots is None:
         return np.arange(count, dtype=float)
-    array = np.asarray(knots, dtype=float).reshape(-1)
+    try:
+        array = np.asarray(knots, dtype=float).reshape(-1)
+    except (TypeError, ValueError, OverflowError):
+        raise PathSpecError(f"{name}: knots must be a list of numbers") from None
     if array.size != count:
         raise PathSpecError(f"{name}: {count} waypoints need {count} knots, got {array.size}")
     if not np.all(np.isfinite(array)) or np.any(np.diff(array) <= 0):
@@ -41,7 +48,7 @@ def _knots(knots: Optional[Sequence[float]], count: int, name: str) -> np.ndarra
 
 def _spline(knots: np.ndarray, values: np.ndarray, boundary: str, name: str) -> CubicSpline:
     if boundary not in BOUNDARY_CONDITIONS:
-        raise PathSpecError(f"{name}: boundary {boundary!r} is not one of {', '.join(BOUNDARY_CONDITIONS)}")
+        raise PathSpecError(f"{name}: boundary '{boundary[:40]}' is not one of {', '.join(BOUNDARY_CONDITIONS)}")
     if boundary == "not-a-knot" and len(knots) < 4:
         boundary = "natural"  # not-a-knot needs four points; natural is the usual fallback
     return CubicSpline(knots, values, axis=0, bc_type=boundary)

@@ -21,14 +21,13 @@ METHODS = ("time-optimal", "eta", "trapezoid")
 
 def read_segments(filename: str | os.PathLike[str]) -> list:
     """A JSON file: a list of [direction, s, sdot, eta_percent] rows."""
+    from .profile import read_json
+
+    rows = read_json(filename, "segments file")
     try:
-        with open(filename, encoding="utf-8") as stream:
-            rows = json.load(stream)
-    except FileNotFoundError:
-        raise TrajectoryFileError(f"{filename}: no such segments file") from None
-    except (OSError, json.JSONDecodeError) as exc:
-        raise TrajectoryFileError(f"{filename}: not a JSON list of segments ({exc})") from None
-    return parse_segments(rows)
+        return parse_segments(rows)
+    except TrajectoryError as exc:
+        raise TrajectoryFileError(f"{filename}: {exc}") from None
 
 
 def plan(robot: ClosedChainRobot, path: Path, method: str, margin: float = 0.0, grid_points: int = 1000,

@@ -63,6 +63,38 @@ def hermite_scalar(s0: Value, s1: Value, w0: Value, w1: Value, u0: Value, u1: Va
     return w, 0.5 * dw
 
 
+#: Bounds on untrusted trajectory and segment files: bytes, and nodes per list.
+MAX_TRAJECTORY_FILE_SIZE = 64 << 20
+MAX_TRAJECTORY_NODES = 1_000_000
+
+
+def read_json(filename: str | os.PathLike[str], what: str):
+    """A JSON document from an untrusted file: size-bounded, nesting-safe, one-line errors."""
+    name = os.fspath(filename)
+    try:
+        with open(name, "rb") as stream:
+            raw = stream.read(MAX_TRAJECTORY_FILE_SIZE + 1)
+    except FileNotFoundError:
+        raise TrajectoryFileError(f"{name}: no such {what}") from None
+    except IsADirectoryError:
+        raise TrajectoryFileError(f"{name}: is a directory, not a {what}") from None
+    except OSError as exc:
+        raise TrajectoryFileError(f"{name}: cannot be read ({exc.strerror})") from None
+    if len(raw) > MAX_TRAJECTORY_FILE_SIZE:
+        raise TrajectoryFileError(f"{name}: larger than the {MAX_TRAJECTORY_FILE_SIZE}-byte limit for a {what}")
+    def refuse(token: str):
+        raise TrajectoryFileError(f"{name}: {token} is not a number a {what} may hold")
+
+    try:
+        return json.loads(raw.decode("utf-8"), parse_constant=refuse)
+    except UnicodeDecodeError:
+        raise TrajectoryFileError(f"{name}: not UTF-8 text") from None
+    except json.JSONDecodeError as exc:
+        raise TrajectoryFileError(f"{name}: not a {what} in JSON (line {exc.lineno}: {exc.msg})") from None
+    except RecursionError:
+        raise TrajectoryFileError(f"{name}: JSON nested too deeply for a {what}") from None
+
+
 @dataclasses.dataclass
 class PhaseTrajectory:
     """Nodes (s, ṡ, s̈) with Hermite interpolation of ṡ² in between, and their times."""
@@ -217,21 +249,25 @@ class PhaseTrajectory:
 
     @classmethod
     def load(cls, filename: str | os.PathLike[str]) -> "PhaseTrajectory":
+        """Read a trajectory file (untrusted): bounded size and nesting, numeric node lists only."""
         name = os.fspath(filename)
-        try:
-            with open(name, encoding="utf-8") as stream:
-                doc = json.load(stream)
-        except FileNotFoundError:
-            raise TrajectoryFileError(f"{name}: no such trajectory file") from None
-        except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-            raise TrajectoryFileError(f"{name}: not a trajectory JSON file ({exc})") from None
+        doc = read_json(name, "trajectory file")
         if not isinstance(doc, dict) or not all(k in doc for k in ("s", "sdot", "sddot")):
             raise TrajectoryFileError(f"{name}: needs the keys s, sdot, sddot")
+        arrays = []
+        for key in ("s", "sdot", "sddot"):
+            value = doc[key]
+            if not isinstance(value, list) or len(value) > MAX_TRAJECTORY_NODES or not all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
+                raise TrajectoryFileError(f"{name}: '{key}' must be a list of at most {MAX_TRAJECTORY_NODES} numbers")
+            try:
+                arrays.append(np.array(value, dtype=float))
+            except OverflowError:
+                raise TrajectoryFileError(f"{name}: '{key}' holds a number too large for a float") from None
+        meta = doc.get("meta", {})
         try:
-            trajectory = cls(doc["s"], doc["sdot"], doc["sddot"], str(doc.get("method", "")), str(doc.get("path", "")),
-                             meta=dict(doc.get("meta", {})))
-        except (TypeError, ValueError) as exc:
-            raise TrajectoryFileError(f"{name}: {exc}") from None
+            trajectory = cls(*arrays, str(doc.get("method", ""))[:100], str(doc.get("path", ""))[:1000],
+                             meta=dict(meta) if isinstance(meta, dict) else {})
         except TrajectoryError as exc:
             raise TrajectoryFileError(f"{name}: {exc}") from None
         return trajectory

@@ -38,16 +38,37 @@ class Segment:
     eta: float
 
     def __post_init__(self) -> None:
-        if self.direction not in ("F", "B") or not 0.0 <= self.eta <= 1.0 or self.sdot < 0:
-            raise TrajectoryError(f"bad segment {self}: direction F/B, sdot ≥ 0, eta in [0, 1]")
+        if self.direction not in ("F", "B"):
+            raise TrajectoryError(f"segment direction '{self.direction[:10]}' must be F or B")
+        for name, value in (("s", self.s), ("sdot", self.sdot), ("eta", self.eta)):
+            if not np.isfinite(value):
+                raise TrajectoryError(f"segment {name} must be a finite number")
+        if not 0.0 <= self.eta <= 1.0 or self.sdot < 0 or self.sdot > 1e6:
+            raise TrajectoryError(f"segment ({self.direction}, s = {self.s:g}, sdot = {self.sdot:g}, "
+                                  f"eta = {100 * self.eta:g} %): sdot must be in [0, 1e6], eta_percent in [0, 100]")
+
+
+#: Most η-segments a file may give.
+MAX_SEGMENTS = 1000
 
 
 def parse_segments(rows: Sequence[Sequence]) -> list[Segment]:
-    """Rows (direction, s, sdot, eta_percent) → segments."""
-    try:
-        return [Segment(str(d).upper(), float(s), float(v), float(e) / 100.0) for d, s, v, e in rows]
-    except (TypeError, ValueError):
-        raise TrajectoryError("segments must be rows [direction, s, sdot, eta_percent]") from None
+    """Rows (direction, s, sdot, eta_percent) → segments: a non-empty list, the first forward."""
+    if not isinstance(rows, list) or not rows:
+        raise TrajectoryError("segments must be a non-empty list of rows [direction, s, sdot, eta_percent]")
+    if len(rows) > MAX_SEGMENTS:
+        raise TrajectoryError(f"{len(rows)} segments exceed the limit of {MAX_SEGMENTS}")
+    out = []
+    for k, row in enumerate(rows):
+        if not isinstance(row, (list, tuple)) or len(row) != 4 or isinstance(row[0], (list, dict)) or any(
+                isinstance(v, (bool, list, dict)) for v in row[1:]):
+            raise TrajectoryError(f"segment {k + 1}: a row [direction, s, sdot, eta_percent] is expected")
+        d, s, v, e = row
+        try:
+            out.append(Segment(str(d).upper()[:10], float(s), float(v), float(e) / 100.0))
+        except (TypeError, ValueError, OverflowError):
+            raise TrajectoryError(f"segment {k + 1}: s, sdot and eta_percent must be numbers") from None
+    return out
 
 
 def integrate_segments(plane: PhasePlane, segments: Sequence[Segment]) -> list[BoundaryCurve]:
