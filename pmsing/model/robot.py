@@ -24,6 +24,10 @@ from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, captured_stderr
 from .task_dynamics import RANK_TOLERANCE, TaskDynamics, task_dynamics
 from .task_space import JointTask, SE3Task, TaskSpace, TranslationTask
 
+#: Random configurations sampled for the closures' generic rank, and the sampler's fixed seed.
+GENERIC_SAMPLES = 8
+GENERIC_SEED = 20261215
+
 #: Joint types (Pinocchio short names) that may carry an actuator.
 _ONE_DOF_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
                    "JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
@@ -90,14 +94,22 @@ class ClosedChainRobot:
         for joint_name, position in declarations.home_seed.items():
             joint_id = self._one_dof_joint(joint_name, purpose="seeded")
             seed[self.model.joints[joint_id].idx_q] = position
-        self.independent_rows = self._check_degrees_of_freedom(seed)
-        if declarations.home_x is not None:
-            self.home_x = self.task.parse(declarations.home_x, "<home> x")
-            self.home_q = kinematics.inverse_kinematics(self, self.home_x, seed)
-        else:
-            self.home_q = self._close_loops(seed)
-            pin.framesForwardKinematics(self.model, self.data, self.home_q)
-            self.home_x = self.task.coordinates(self.data, self.home_q)
+        self._degenerate_seed: Optional[tuple[int, int]] = None
+        self.independent_rows = self._check_degrees_of_freedom(seed, at_seed=True)
+        try:
+            if declarations.home_x is not None:
+                self.home_x = self.task.parse(declarations.home_x, "<home> x")
+                self.home_q = kinematics.inverse_kinematics(self, self.home_x, seed)
+            else:
+                self.home_q = self._close_loops(seed)
+                pin.framesForwardKinematics(self.model, self.data, self.home_q)
+                self.home_x = self.task.coordinates(self.data, self.home_q)
+        except WorkspaceError as exc:
+            if self._degenerate_seed is None:
+                raise
+            rank, generic = self._degenerate_seed
+            raise WorkspaceError(f"{exc}; the seed configuration is degenerate (closure rank {rank}, {generic} "
+                                 "generically): give <seed> values in <home>") from None
         self.independent_rows = self._check_degrees_of_freedom(self.home_q)
         all_rows = np.arange(sum(c.rows for c in self.closures))
         #: Closure rows left out of the square solves (checked against Φ at every evaluation).
@@ -159,21 +171,52 @@ class ClosedChainRobot:
             return SE3Task(frame_id, declaration.frame)
         return TranslationTask(frame_id, declaration.frame, declaration.axes)
 
-    def _check_degrees_of_freedom(self, q: np.ndarray) -> np.ndarray:
+    def _closure_rank(self, q: np.ndarray) -> tuple[int, np.ndarray]:
+        """Rank of the closure Jacobian K at q and its independent rows (column-pivoted QR of Kᵀ)."""
+        if not self.closures:
+            return 0, np.zeros(0, dtype=int)
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        K = np.vstack([c.jacobian(self.model, self.data) for c in self.closures])
+        _, R, pivots = scipy.linalg.qr(K.T, mode="economic", pivoting=True)
+        diagonal = np.abs(np.diag(R))
+        rank = int(np.sum(diagonal > RANK_TOLERANCE * max(diagonal[0], 1.0)))
+        return rank, np.sort(pivots[:rank])
+
+    def _generic_rank(self, q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
+        """Closure rank at generic configurations: the largest over ``GENERIC_SAMPLES`` random ones
+        (fixed seed, within the joint limits), with its rows and configuration. A seed whose rank is
+        lower — a 5-bar with every link along +x — is degenerate, not the mechanism."""
+        rng = np.random.default_rng(GENERIC_SEED)
+        lower = np.where(np.isfinite(self.model.lowerPositionLimit), self.model.lowerPositionLimit, -np.pi)
+        upper = np.where(np.isfinite(self.model.upperPositionLimit), self.model.upperPositionLimit, np.pi)
+        best = (-1, np.zeros(0, dtype=int), q)
+        for _ in range(GENERIC_SAMPLES):
+            sample = pin.randomConfiguration(self.model, np.maximum(lower, -np.pi), np.minimum(upper, np.pi))
+            rank, rows = self._closure_rank(sample)
+            if rank > best[0]:
+                best = (rank, rows, sample)
+        return best
+
+    def _check_degrees_of_freedom(self, q: np.ndarray, at_seed: bool = False) -> np.ndarray:
         """Check tree DOF − rank K = task dimension; return independent rows of K.
 
         The rank comes from a column-pivoted QR of Kᵀ (rank-revealing): its pivots are the rows of K
-        that span its row space, used by the kinematics' and dynamics' fast square solves.
+        that span its row space, used by the kinematics' and dynamics' fast square solves. The
+        mechanism's rank is the generic one (:meth:`_generic_rank`): at the seed (``at_seed``) a lower
+        rank only means the seed is degenerate, and the rows are then taken at a generic configuration;
+        at the home configuration a lower rank is a constraint singularity there, and an error.
         """
-        pin.computeJointJacobians(self.model, self.data, q)
-        pin.updateFramePlacements(self.model, self.data)
-        rank, rows = 0, np.zeros(0, dtype=int)
-        if self.closures:
-            K = np.vstack([c.jacobian(self.model, self.data) for c in self.closures])
-            _, R, pivots = scipy.linalg.qr(K.T, mode="economic", pivoting=True)
-            diagonal = np.abs(np.diag(R))
-            rank = int(np.sum(diagonal > RANK_TOLERANCE * max(diagonal[0], 1.0)))
-            rows = np.sort(pivots[:rank])
+        rank, rows = self._closure_rank(q)
+        if self.model.nv - rank != self.task.dim and self.closures:
+            generic, generic_rows, _ = self._generic_rank(q)
+            if generic > rank:
+                if not at_seed:
+                    raise DegreeOfFreedomError(
+                        f"{self.robot_file.path}: the closures lose rank at the home configuration ({rank} "
+                        f"independent rows, {generic} generically): home is a constraint singularity")
+                self._degenerate_seed = (rank, generic)
+                rank, rows = generic, generic_rows
         dof = self.model.nv - rank
         if dof != self.task.dim:
             raise DegreeOfFreedomError(

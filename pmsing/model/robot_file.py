@@ -195,7 +195,7 @@ def parse_declarations(root: Element) -> RobotDeclarations:
     block = blocks[0]
     version = block.get("version", "1").strip()
     if version not in SUPPORTED_VERSIONS:
-        raise RobotFileFormatError(f"<pmsing version={version[:20]!r}> is not supported; this release reads "
+        raise RobotFileFormatError(f'<pmsing version="{version[:20]}"> is not supported; this release reads '
                                    f"version {', '.join(SUPPORTED_VERSIONS)}")
     task = _parse_task(block.find("task"))
     closures = tuple(_parse_closure(e, i) for i, e in enumerate(block.findall("closure")))

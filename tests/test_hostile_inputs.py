@@ -1,0 +1,330 @@
+"""Hostile and malformed inputs, table-driven: every case runs the real command in a subprocess with
+bounded memory and time, and must end with the expected exit status, at most one line on stderr naming
+the cause (the usage line too where the command line's shape is wrong), no traceback, no secret in
+anything pmsing printed or wrote, and no output file left behind.
+
+Classes covered: robot files (mesh references escaping their directory, Collada textures, size and
+structure bombs, non-physical inertias and limits, unsupported versions, example-robot-data names),
+path files (YAML alias bombs, expression blow-ups, cusps between samples, huge literals, bad knots),
+trajectory and segment files (deep nesting, another path's trajectory, wrong range), numeric options
+(zero, negative, NaN, infinite, overflowing, too large), and output files (missing directories,
+directories as files).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import json
+import os
+import pathlib
+import resource
+import subprocess
+import sys
+import time
+
+import pytest
+
+from conftest import PLANAR, ROOT
+
+SECRET = "TOP-SECRET-7f3a9c"
+#: Address space (bytes) and wall time each command may use.
+MEMORY_LIMIT = 3 << 30
+TIME_LIMIT = 60.0
+
+SPHERE = '<geometry><sphere radius="0.03"/></geometry>'
+STL = f"solid {SECRET}\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.01 0 0\nvertex 0 0.01 0\nendloop\n" \
+      f"endfacet\nendsolid {SECRET}\n"
+DAE = """<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <library_images><image id="tex"><init_from>{texture}</init_from></image></library_images>
+  <library_geometries><geometry id="g"><mesh>
+    <source id="p"><float_array id="pa" count="9">0 0 0 0.01 0 0 0 0.01 0</float_array>
+      <technique_common><accessor source="#pa" count="3" stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+    <triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"/></node></visual_scene>
+  </library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>
+"""
+
+
+@dataclasses.dataclass
+class Case:
+    name: str
+    args: list[str]
+    status: int
+    fragment: str  # must appear in the one stderr line
+    outputs: tuple[str, ...] = ()  # files that must not exist afterwards
+    usage: bool = False  # a usage line may precede the error line
+
+
+def _chain_urdf(joints: int) -> str:
+    links = "".join(f'<link name="l{i}"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" '
+                    f'iyz="0" izz="0.01"/></inertial></link>' for i in range(joints + 1))
+    chain = "".join(f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+                    f'<origin xyz="0 0 0.1"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/>'
+                    f'</joint>' for i in range(joints))
+    return f'<?xml version="1.0"?><robot name="chain">{links}{chain}<pmsing version="1"><task type="joints"/>' \
+           f'<actuator joint="j0" min="-1" max="1"/></pmsing></robot>'
+
+
+def build_inputs(folder: pathlib.Path) -> dict[str, pathlib.Path]:
+    """Write every hostile input into ``folder``; returns name → path."""
+    robot_dir = folder / "robot"
+    robot_dir.mkdir()
+    (folder / "secret.stl").write_text(STL)
+    (folder / "secret.png").write_text(SECRET)
+    (robot_dir / "meshes").mkdir()
+    (robot_dir / "meshes" / "ok.stl").write_text(STL.replace(SECRET, "triangle"))
+    (robot_dir / "meshes" / "inside.png").write_bytes(b"\x89PNG\r\n\x1a\n")
+    (robot_dir / "meshes" / "evil.dae").write_text(DAE.format(texture=str(folder / "secret.png")))
+    (robot_dir / "meshes" / "escape.dae").write_text(DAE.format(texture="../../secret.png"))
+    (robot_dir / "meshes" / "fine.dae").write_text(DAE.format(texture="inside.png"))
+    text = PLANAR.read_text()
+    files: dict[str, pathlib.Path] = {}
+
+    def robot(name: str, old: str, new: str) -> None:
+        assert old in text, old
+        files[name] = robot_dir / f"{name}.urdf"
+        files[name].write_text(text.replace(old, new, 1))
+
+    def mesh(name: str, filename: str) -> None:
+        robot(name, SPHERE, f'<geometry><mesh filename="{filename}"/></geometry>')
+
+    mesh("mesh_absolute", str(folder / "secret.stl"))
+    mesh("mesh_file_url", f"file://{folder / 'secret.stl'}")
+    mesh("mesh_dotdot", "../secret.stl")
+    mesh("mesh_http", "http://127.0.0.1:9/secret.stl")
+    mesh("mesh_package_escape", "package://robot/../secret.stl")
+    mesh("mesh_unknown_package", "package://nowhere/meshes/ok.stl")
+    mesh("mesh_type", "meshes/ok.txt")
+    mesh("mesh_ok", "meshes/ok.stl")
+    mesh("dae_absolute_texture", "meshes/evil.dae")
+    mesh("dae_escaping_texture", "meshes/escape.dae")
+    mesh("dae_ok", "meshes/fine.dae")
+    (robot_dir / "meshes" / "link.stl").symlink_to(folder / "secret.stl")
+    mesh("mesh_symlink_out", "meshes/link.stl")
+    robot("mass_word", '<mass value="5.0"/>', '<mass value="five"/>')
+    robot("mass_negative", '<mass value="5.0"/>', '<mass value="-5.0"/>')
+    robot("mass_huge", '<mass value="5.0"/>', '<mass value="1e308"/>')
+    robot("inertia_indefinite", 'ixx="0.0005" ixy="0" ixz="0" iyy="0.051"', 'ixx="-0.0005" ixy="0" ixz="0" iyy="0.051"')
+    robot("inertia_triangle", 'ixx="0.0005" ixy="0" ixz="0" iyy="0.051" iyz="0" izz="0.051"',
+          'ixx="0.0005" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.051"')
+    robot("origin_nan", '<origin xyz="0.15 0 0"/>', '<origin xyz="nan 0 0"/>')
+    robot("version_2", '<pmsing version="1">', '<pmsing version="2">')
+    lower = text[text.index('<limit lower="'):].split('"')[1]
+    robot("limits_reversed", f'<limit lower="{lower}"', '<limit lower="9"')
+    files["chain_1000"] = robot_dir / "chain_1000.urdf"
+    files["chain_1000"].write_text(_chain_urdf(1000))
+    files["chain_5000"] = robot_dir / "chain_5000.urdf"
+    files["chain_5000"].write_text(_chain_urdf(5000))
+    files["padded"] = robot_dir / "padded.urdf"
+    files["padded"].write_text(text.replace("<robot ", "<!--" + "x" * (1 << 20) + "-->\n<robot ", 1))
+    secret_xml = folder / "secret.txt"
+    secret_xml.write_text(SECRET)
+    files["xxe"] = robot_dir / "xxe.urdf"
+    files["xxe"].write_text(f'<?xml version="1.0"?>\n<!DOCTYPE robot [<!ENTITY leak SYSTEM "file://{secret_xml}">]>\n'
+                            + text.split("?>", 1)[1].replace('<robot name="planar_2rpr">', '<robot name="&leak;">'))
+
+    paths = folder / "paths"
+    paths.mkdir()
+    bomb = ['a: &a ["lol","lol","lol","lol","lol","lol","lol","lol","lol"]']
+    for k in "bcdefghi":
+        previous = chr(ord(k) - 1)
+        bomb.append(f"{k}: &{k} [*{previous},*{previous},*{previous},*{previous},*{previous},*{previous},*{previous},"
+                    f"*{previous},*{previous}]")
+    (paths / "alias_bomb.yaml").write_text("type: spline\n" + "\n".join(bomb) + "\nwaypoints: *i\n")
+    nested = "s"
+    for _ in range(24):
+        nested = f"({nested})^s"
+    (paths / "power_tower.yaml").write_text(
+        f'type: expressions\npieces:\n  - s: [1, 2]\n    x: ["0.5 + 0.01*{nested}", "0.1"]\n')
+    many = "".join(f'  - s: [{k}, {k + 1}]\n    x: ["0.5 + 0.001*(s-{k})^s^s^s^s", "0.1 + 0.001*s"]\n'
+                   for k in range(1001))
+    (paths / "many_pieces.yaml").write_text("type: expressions\npieces:\n" + many)
+    (paths / "cusp.yaml").write_text(
+        'type: expressions\npieces:\n  - s: [0.1, 3]\n    x: ["0.5 + 0.05*cos(s)^3", "0.1 + 0.05*sin(s)^3"]\n')
+    (paths / "huge_literal.yaml").write_text(
+        f'type: expressions\npieces:\n  - s: [0, 1]\n    x: ["0.5 + {"9" * 401}*s", "0.1"]\n')
+    (paths / "knots_words.yaml").write_text("type: spline\nknots: [a, b, c]\nwaypoints: [[0.5, 0.1], [0.52, 0.1], [0.54, 0.12]]\n")
+    (paths / "python_object.yaml").write_text("type: !!python/object/apply:os.system ['echo pwned']\n")
+    (paths / "deep.yaml").write_text("type: spline\nwaypoints: " + "[" * 5000 + "]" * 5000 + "\n")
+    (paths / "not_yaml.yaml").write_text("type: [unclosed\n")
+
+    trajectories = folder / "trajectories"
+    trajectories.mkdir()
+    (trajectories / "deep.json").write_text("[" * 100_000 + "]" * 100_000)
+    (trajectories / "nan.json").write_text('{"s": [-2, 5], "sdot": [0, NaN], "sddot": [0, 0]}')
+    (trajectories / "words.json").write_text('{"s": ["a", "b"], "sdot": [0, 0], "sddot": [0, 0]}')
+    (trajectories / "segments_empty.json").write_text("[]")
+    (trajectories / "segments_bad.json").write_text('[["F", "x", 0, 50]]')
+    return files
+
+
+def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: pathlib.Path,
+          other_trajectory: pathlib.Path, short_trajectory: pathlib.Path) -> list[Case]:
+    robot, html = str(PLANAR), str(folder / "out.html")
+    out = []
+    for name, fragment in [("mesh_absolute", "absolute paths are refused"), ("mesh_file_url", "URLs are refused"),
+                           ("mesh_dotdot", "resolves outside"), ("mesh_http", "URLs are refused"),
+                           ("mesh_package_escape", "resolves outside"), ("mesh_unknown_package", "not found"),
+                           ("mesh_type", "meshes are accepted"), ("mesh_symlink_out", "resolves outside"),
+                           ("dae_absolute_texture", "outside the mesh's directory"),
+                           ("dae_escaping_texture", "outside the mesh's directory")]:
+        out.append(Case(name, ["animate", str(files[name]), "--path", "thesis:2", "--trajectory", str(trajectory),
+                               "--html", html], 1, fragment, (html,)))
+    for name, fragment in [("mass_word", "'five' is not a number"), ("mass_negative", "mass -5 kg"),
+                           ("mass_huge", "1e308 is not a finite number of sensible size"), ("inertia_indefinite", "not positive semi-definite"),
+                           ("inertia_triangle", "triangle inequality"), ("origin_nan", "not a finite number"),
+                           ("version_2", '<pmsing version="2"> is not supported'), ("limits_reversed", "is above upper"),
+                           ("chain_1000", "exceed the limit of 256 joints"),
+                           ("chain_5000", "limit"), ("padded", "byte limit"),
+                           ("xxe", "unsafe XML refused")]:
+        out.append(Case(name, ["inspect", str(files[name]), "--json"], 1, fragment))
+    out += [
+        Case("erd_dotdot", ["inspect", "example-robot-data:../../../../etc/passwd"], 1, "a short name"),
+        Case("erd_slash", ["inspect", "example-robot-data:ur_description/urdf/ur5_robot"], 1, "a short name"),
+    ]
+    paths = folder / "paths"
+    for name, fragment in [("alias_bomb", "anchors and aliases are not accepted"),
+                           ("power_tower", "not finite"),
+                           ("many_pieces", "pieces exceed the limit"),
+                           ("cusp", "vanishes at s = 1.5707963"), ("huge_literal", "too large"),
+                           ("knots_words", "knots must be a list of numbers"),
+                           ("python_object", "only plain data"), ("deep", "nested"),
+                           ("not_yaml", "not valid YAML")]:
+        out.append(Case(f"path_{name}", ["verify", robot, "--path", str(paths / f"{name}.yaml"), "--json"], 1, fragment))
+    out.append(Case("thesis_superscript", ["verify", robot, "--path", "thesis:²"], 1, "unknown path"))
+    out.append(Case("thesis_7", ["verify", robot, "--path", "thesis:7"], 1, "does not exist"))
+    trajectories = folder / "trajectories"
+    for name, fragment in [("deep", "nested too deeply"), ("nan", "NaN is not a number"),
+                           ("words", "must be a list of at most")]:
+        out.append(Case(f"trajectory_{name}", ["check", robot, "--path", "thesis:2", "--trajectory",
+                                               str(trajectories / f"{name}.json")], 1, fragment))
+    for command in (["check"], ["simulate", "--controller", "modified"], ["animate", "--html", html]):
+        out.append(Case(f"{command[0]}_other_path", [command[0], robot, "--path", "thesis:3", "--trajectory",
+                                                     str(other_trajectory), *command[1:]], 1,
+                        "planned for thesis:2, not thesis:3", (html,)))
+        out.append(Case(f"{command[0]}_short_range", [command[0], robot, "--path", "thesis:2", "--trajectory",
+                                                      str(short_trajectory), *command[1:]], 1,
+                        "the trajectory spans s in [-2, 0.9", (html,)))
+    plan_out = str(folder / "plan.json")
+    for name, fragment in [("segments_empty", "non-empty list"), ("segments_bad", "must be numbers")]:
+        out.append(Case(name, ["plan", robot, "--path", "thesis:2", "--method", "eta", "--segments",
+                               str(trajectories / f"{name}.json"), "--out", plan_out], 1, fragment, (plan_out,)))
+    options = [
+        (["verify", robot, "--path", "thesis:2", "--sdot-max", "0"], "sdot-max 0 must be"),
+        (["verify", robot, "--path", "thesis:2", "--sdot-max=-1"], "sdot-max -1 must be"),
+        (["verify", robot, "--path", "thesis:2", "--sdot-max", "nan"], "must be a finite number"),
+        (["verify", robot, "--path", "thesis:2", "--grid", "100000000"], "grid 100000000 must be"),
+        (["verify", robot, "--path", "thesis:2", "--grid", "5"], "grid 5 must be"),
+        (["verify", robot, "--path", "thesis:2", "--grid", "1e400"], "grid inf must be a finite number"),
+        (["check", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--samples", "100000000"],
+         "samples 100000000 must be"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--controller", "modified",
+          "--mass-scale", "inf"], "mass-scale inf must be a finite number"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--controller", "modified",
+          "--mass-scale", "0"], "mass-scale 0 must be"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--controller", "modified",
+          "--damping=-1,3"], "--damping REV -1 must be"),
+        (["plan", robot, "--path", "thesis:2", "--method", "trapezoid", "--sdot-peak", "1e300", "--out", plan_out],
+         "sdot-peak 1e+300 must be"),
+        (["plan", robot, "--path", "thesis:2", "--method", "time-optimal", "--margin", "25", "--out", plan_out],
+         "margin 25 must be a number in [0, 1), e.g. 0.25"),
+        (["plan", robot, "--path", "thesis:2", "--method", "time-optimal", "--out", str(folder / "missing" / "t.json")],
+         "does not exist"),
+        (["plan", robot, "--path", "thesis:2", "--method", "time-optimal", "--out", str(folder)], "is a directory"),
+        (["verify", robot, "--path", "thesis:2", "--plot", str(folder / "missing" / "p.png")], "does not exist"),
+        (["verify", robot, "--path", "thesis:2", "--plot", str(PLANAR) + "/p.png"], "does not exist"),
+        (["inspect", robot, "--x", "0.5,0.25,7"], "--x"),
+        (["view", robot, "--seconds=-1"], "seconds -1 must be"),
+    ]
+    for k, (args, fragment) in enumerate(options):
+        status = 2 if "must be" in fragment or "directory" in fragment or "does not exist" in fragment else 1
+        out.append(Case(f"option_{k}", args, status, fragment, (plan_out,)))
+    out.append(Case("demo_out_file", ["demo", "--out", str(PLANAR)], 1, "not a directory"))
+    out.append(Case("demo_out_uncreatable", ["demo", "--out", str(PLANAR) + "/sub"], 1, "cannot be created"))
+    out.append(Case("misspelled_flag", ["verify", robot, "--path", "thesis:2", "--gird", "10"], 2,
+                    "unrecognized arguments: --gird", usage=True))
+    return out
+
+
+def run(args: list[str]) -> tuple[subprocess.CompletedProcess, float]:
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
+
+    start = time.perf_counter()
+    result = subprocess.run([sys.executable, "-m", "pmsing", *args], capture_output=True, text=True,
+                            timeout=TIME_LIMIT, preexec_fn=limit, cwd=ROOT, env=os.environ | {"COLUMNS": "200"})
+    return result, time.perf_counter() - start
+
+
+@pytest.fixture(scope="module")
+def outcomes(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("hostile")
+    files = build_inputs(folder)
+    trajectory = folder / "traj.json"
+    plan, _ = run(["plan", str(PLANAR), "--path", "thesis:2", "--method", "trapezoid", "--out", str(trajectory)])
+    assert plan.returncode == 0, plan.stderr
+    doc = json.loads(trajectory.read_text())
+    other = folder / "other.json"
+    other.write_text(json.dumps(doc))
+    short = folder / "short.json"
+    keep = [i for i, s in enumerate(doc["s"]) if s <= 1.0]
+    short.write_text(json.dumps({k: [doc[k][i] for i in keep] for k in ("s", "sdot", "sddot")} | {"path": "thesis:2"}))
+    table = cases(folder, files, trajectory, other, short)
+    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
+        results = list(pool.map(lambda case: run(case.args), table))
+    return folder, files, trajectory, {case.name: (case, *outcome) for case, outcome in zip(table, results)}
+
+
+class _AnyPath(dict):
+    def __missing__(self, key: str) -> pathlib.Path:
+        return pathlib.Path(key)
+
+
+#: Case names, for parametrisation (the real table is built with real files in the fixture).
+CASE_NAMES = [c.name for c in cases(pathlib.Path("x"), _AnyPath(), *(pathlib.Path("x"),) * 3)]
+
+
+def test_table_is_large():
+    assert len(CASE_NAMES) >= 60 and len(set(CASE_NAMES)) == len(CASE_NAMES)
+
+
+@pytest.mark.parametrize("name", CASE_NAMES)
+def test_hostile_case(outcomes, name):
+    case, result, elapsed = outcomes[3][name]
+    assert result.returncode == case.status, (case.name, result.returncode, result.stderr[-2000:])
+    lines = [line for line in result.stderr.strip().splitlines() if line.strip()]
+    if case.usage:
+        assert lines[0].startswith("usage: pmsing"), (case.name, result.stderr)
+        lines = lines[1:]
+    assert len(lines) == 1, (case.name, result.stderr[-2000:])
+    assert "error" in lines[0] and case.fragment in lines[0], (case.name, lines[0])
+    assert "Traceback" not in result.stderr and SECRET not in result.stdout + result.stderr, case.name
+    for output in case.outputs:
+        assert not os.path.exists(output), (case.name, output)
+    assert elapsed < TIME_LIMIT
+
+
+def test_nothing_left_behind(outcomes):
+    folder = outcomes[0]
+    leftovers = [p for p in folder.rglob(".pmsing-*")]
+    assert not leftovers
+
+
+def test_confined_meshes_still_work(outcomes, tmp_path):
+    """The positive controls: a mesh inside the robot's folder, and a Collada file whose texture is
+    beside it, load and animate; the page holds no secret."""
+    folder, files, trajectory, _ = outcomes
+    for name in ("mesh_ok", "dae_ok"):
+        html = tmp_path / f"{name}.html"
+        result, _ = run(["animate", str(files[name]), "--path", "thesis:2", "--trajectory", str(trajectory),
+                         "--html", str(html)])
+        assert result.returncode == 0, result.stderr
+        assert html.stat().st_size > 1000 and SECRET not in html.read_text(errors="replace")
