@@ -74,11 +74,14 @@ def planned(planar):
 
 @pytest.mark.parametrize("number", [2, 3, 5])
 def test_time_optimal_is_feasible_between_grid_points(planar, planned, number):
+    """The planner's guarantee, checked by the independent dense check at a density the planner's
+    own check did not use: excess ≤ 1e-6 of the actuator range."""
     path, trajectory = planned[number]
-    report = check_trajectory(PathDynamics(planar, path), trajectory, CHECK_SAMPLES)
-    assert report.max_force_excess <= ONE_PERCENT, report
-    assert report.max_unproducible < 1e-3
+    report = check_trajectory(PathDynamics(planar, path), trajectory, 3 * CHECK_SAMPLES + 1)
+    assert report.feasible and report.max_force_excess <= 1e-6 * RANGE, report
+    assert report.max_unproducible < 1e-6 * RANGE
     assert report.singular_s  # the check found the singular positions and sampled them
+    assert trajectory.meta["check"]["max_force_excess"] <= 1e-7 * RANGE
 
 
 @pytest.mark.parametrize("number,expected", [(2, 0.408), (3, 0.339), (5, 0.326)])
@@ -104,7 +107,7 @@ def test_margin_keeps_forces_inside_the_reduced_box(planar):
     safe = plan_time_optimal(planar, path, grid_points=1000, margin=0.2)
     assert safe.duration > fast.duration
     report = check_trajectory(reserved_dynamics(planar, path, 0.2), safe, 5)
-    assert report.max_force_excess <= ONE_PERCENT
+    assert report.feasible, report  # feasible within the reduced box, not only the real one
     with pytest.raises(TrajectoryError, match="not trackable with margin 0.6"):
         plan_time_optimal(planar, load_path("thesis:2"), grid_points=300, margin=0.6)
 
@@ -132,8 +135,10 @@ def test_cli_plan_and_check(tmp_path):
                              "--trajectory", str(out), "--samples", "5", "--json"], check=True, capture_output=True,
                             text=True, timeout=300)
     report = json.loads(result.stdout)
-    assert {"max_force_excess", "max_unproducible", "worst_s", "samples"} <= report.keys()
-    assert report["max_force_excess"] <= ONE_PERCENT
+    assert {"feasible", "max_force_excess", "unit", "actuators", "worst_s", "worst_t", "samples"} <= report.keys()
+    assert report["feasible"] and report["max_force_excess"] <= 1e-6 * RANGE and report["unit"] == "N"
+    assert [a["unit"] for a in report["actuators"]] == ["N", "N"]
+    assert 0.0 <= report["worst_t"] <= doc["duration"]
     bad = subprocess.run([sys.executable, "-m", "pmsing", "check", str(PLANAR), "--path", "thesis:2",
                           "--trajectory", str(out)], capture_output=True, text=True, timeout=300)
     assert bad.returncode != 0 and "planned for thesis:5" in bad.stderr and len(bad.stderr.strip().splitlines()) == 1
@@ -167,7 +172,7 @@ def _collocation(robot, path, grid_points):
 def test_close_to_collocation_optimum_which_is_infeasible_between_nodes(planar, planned, number):
     path, trajectory = planned[number]
     grid, sdot, duration = _collocation(planar, path, 600)
-    assert trajectory.duration <= 1.02 * duration
+    assert trajectory.duration <= 1.003 * duration  # within 0.3 % of the collocation optimum
     collocation = _toppra().zoh_trajectory(grid, sdot, path.name)
     assert check_trajectory(PathDynamics(planar, path), collocation, 5).max_force_excess > 1000.0
 
@@ -183,9 +188,9 @@ def test_equals_toppra_without_singularities(planar, case):
         robot, path = load_robot(example_robot_path("ur5"), open_chain=True), load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
     ours = plan_time_optimal(robot, path, grid_points=1000)
     _, _, duration = _collocation(robot, path, 1000)
-    assert ours.duration == pytest.approx(duration, rel=0.005)
-    limit = 0.01 * float(np.min(robot.force_max - robot.force_min))
-    assert check_trajectory(PathDynamics(robot, path), ours, 3).max_force_excess <= limit
+    assert duration <= ours.duration <= 1.003 * duration
+    limit = 1e-6 * float(np.min(robot.force_max - robot.force_min))
+    assert check_trajectory(PathDynamics(robot, path), ours, 13).max_force_excess <= limit
 
 
 def test_automatic_eta_search_elsewhere(planar):

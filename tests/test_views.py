@@ -40,3 +40,110 @@ def test_animate_stewart_simulated(tmp_path):
                  "--html", str(html), "--json")
     assert result.returncode == 0, result.stderr
     assert json.loads(result.stdout)["frames"] > 10 and html.stat().st_size > 100_000
+
+
+def _listening(pid: int) -> list[tuple[str, int]]:
+    """(address, port) of every TCP socket the process listens on, from /proc (no ss or psutil needed)."""
+    import os
+
+    inodes = set()
+    for fd in os.listdir(f"/proc/{pid}/fd"):
+        try:
+            target = os.readlink(f"/proc/{pid}/fd/{fd}")
+        except OSError:
+            continue
+        if target.startswith("socket:["):
+            inodes.add(target[8:-1])
+    out = []
+    for table, width in (("/proc/net/tcp", 8), ("/proc/net/tcp6", 32)):
+        with open(table) as stream:
+            for line in stream.readlines()[1:]:
+                fields = line.split()
+                local, state, inode = fields[1], fields[3], fields[9]
+                if state == "0A" and inode in inodes:  # LISTEN
+                    address, port = local.split(":")
+                    out.append((address, int(port, 16)))
+    return out
+
+
+def _children(pid: int) -> list[int]:
+    import os
+
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as stream:
+                    if int(stream.read().rsplit(")", 1)[1].split()[1]) == pid:
+                        found.append(int(entry))
+            except (OSError, IndexError, ValueError):
+                continue
+    return found
+
+
+def _alive(pid: int) -> bool:
+    import os
+
+    try:
+        with open(f"/proc/{pid}/stat") as stream:
+            return stream.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_view_listens_on_localhost_only_and_stops_with_sigterm():
+    import signal
+    import time
+
+    process = subprocess.Popen([sys.executable, "-m", "pmsing", "view", str(PLANAR), "--seconds", "60"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert process.stdout.readline().startswith("meshcat: http://127.0.0.1:")
+        servers = _children(process.pid)
+        assert servers, "the viewer runs its server in a child process"
+        sockets = [s for pid in servers + [process.pid] for s in _listening(pid)]
+        assert len(sockets) >= 2  # the web server and the zmq socket
+        loopback = {"0100007F", "00000000000000000000000001000000"}  # 127.0.0.1, ::1 (little-endian hex)
+        assert all(address in loopback for address, _ in sockets), sockets
+        process.send_signal(signal.SIGTERM)
+        assert process.wait(timeout=20) == 0
+        deadline = time.monotonic() + 10
+        while any(_alive(pid) for pid in servers) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert not any(_alive(pid) for pid in servers), "the server outlived pmsing view"
+    finally:
+        if process.poll() is None:
+            process.kill()
+
+
+def test_server_stops_when_its_parent_is_killed():
+    import signal
+    import time
+
+    process = subprocess.Popen([sys.executable, "-m", "pmsing", "view", str(PLANAR), "--seconds", "60"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert process.stdout.readline().startswith("meshcat:")
+        servers = _children(process.pid)
+        process.send_signal(signal.SIGKILL)
+        process.wait(timeout=10)
+        deadline = time.monotonic() + 10
+        while any(_alive(pid) for pid in servers) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert servers and not any(_alive(pid) for pid in servers)
+    finally:
+        if process.poll() is None:
+            process.kill()
+
+
+def test_offline_exports_start_no_server(tmp_path):
+    """demo and animate --html record the scene in process: no child process, no socket."""
+    from pmsing import load_robot
+    from pmsing.views.meshcat_view import RobotView
+
+    view = RobotView(load_robot(PLANAR), offline=True)
+    assert view.server is None
+    view.save_html(tmp_path / "page.html")
+    page = (tmp_path / "page.html").read_text()
+    assert "new MeshCat.Viewer" in page
+    assert page.count("handle_command_bytearray") >= 3  # one command per node object/transform: the robot is there

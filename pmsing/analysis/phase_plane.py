@@ -135,7 +135,10 @@ def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_PO
                 merged.append(dynamics.at(float(value), int(sd), near.q))
                 extra.discard(float(value))
         s, side, coefficients = s_all, side_all, merged
-    tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
+    if dynamics.local_reserve is None:
+        tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
+    else:
+        tau_min, tau_max = dynamics.limits_at(s)
     rows = rows_at_nodes(coefficients, tau_min, tau_max, sdot_upper_bound)
     w = w_intervals(rows)
     return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)

@@ -90,10 +90,14 @@ class _ExactCurve:
     def __init__(self, plane: PhasePlane, upper: bool) -> None:
         self.plane, self.upper = plane, upper
         d = plane.dynamics
-        self._tau = (d.tau_min, d.tau_max)
+        self._tau = None if d.local_reserve is not None else (d.tau_min, d.tau_max)
 
     def rows(self, s: float, q_seed: np.ndarray) -> Rows:
-        c = self.plane.dynamics.at(s, 0, q_seed)
+        d = self.plane.dynamics
+        c = d.at(s, 0, q_seed)
+        if self._tau is None:
+            lo, hi = d.limits_at(s)
+            return rows_at(c.a, c.c, c.g, c.J, lo[0], hi[0], self.plane.sdot_upper_bound)
         return rows_at(c.a, c.c, c.g, c.J, *self._tau, self.plane.sdot_upper_bound)
 
     def W(self, s: float, q_seed: np.ndarray) -> tuple[float, Rows]:
@@ -226,6 +230,8 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
             if root is None:
                 root = _refine(curve, s[k], s[j], f[k], seed)
             w_root, rows = curve.W(root, seed)
+            if not np.isfinite(w_root):
+                continue  # no admissible velocity at the refined root: the VLC breaks off between nodes
             found.append(SwitchingPoint(root, float(np.sqrt(max(w_root, 0.0))), "tangency/critical",
                                         "uvc" if upper else "lvc", j, rows))
     found += _discontinuity_points(plane, upper, f, W, lo_s, hi_s)

@@ -344,6 +344,7 @@ def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.
     count = len(coefficients)
     if count == 0:
         return []
+    per_node = np.ndim(tau_min) == 2  # limits per node (a local reserve along s)
     J = np.array([c.J for c in coefficients])
     n, na = J.shape[1], J.shape[2]
     out: list[Optional[Rows]] = [None] * count
@@ -364,14 +365,18 @@ def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.
             idx = np.flatnonzero(fast)
             abc = np.stack([np.array([coefficients[i].a for i in idx]), np.array([coefficients[i].c for i in idx]),
                             np.array([coefficients[i].g for i in idx])], axis=2)  # (k, n, 3)
-            P, q = _slab_rows(inverse[idx] @ abc, tau_min, tau_max, sdot_upper_bound)
+            if per_node:
+                P, q = _slab_rows(inverse[idx] @ abc, tau_min[idx], tau_max[idx], sdot_upper_bound)
+            else:
+                P, q = _slab_rows(inverse[idx] @ abc, tau_min, tau_max, sdot_upper_bound)
             ratios = (1.0 / conditions[idx]).tolist()
             for j, i in enumerate(idx.tolist()):
                 out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j])
     for i in range(count):
         if out[i] is None:
             c = coefficients[i]
-            out[i] = rows_at(c.a, c.c, c.g, c.J, tau_min, tau_max, sdot_upper_bound)
+            lo, hi = (tau_min[i], tau_max[i]) if per_node else (tau_min, tau_max)
+            out[i] = rows_at(c.a, c.c, c.g, c.J, lo, hi, sdot_upper_bound)
     return out  # type: ignore[return-value]
 
 

@@ -84,6 +84,21 @@ class PathDynamics:
         self.path = path
         self.tau_min = robot.force_min.copy()
         self.tau_max = robot.force_max.copy()
+        #: Optional extra reserve along s: (s knots, fractions of each actuator's range), linear in
+        #: between and zero outside; narrows [tau_min, tau_max] locally (the planner's local repair).
+        self.local_reserve: Optional[tuple[np.ndarray, np.ndarray]] = None
+
+    def limits_at(self, s) -> tuple[np.ndarray, np.ndarray]:
+        """Force limits at s (arrays: one row per s), the global ones narrowed by ``local_reserve``."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        lo = np.broadcast_to(self.tau_min, (s.size, self.tau_min.size))
+        hi = np.broadcast_to(self.tau_max, (s.size, self.tau_max.size))
+        if self.local_reserve is None:
+            return lo, hi
+        knots, fractions = self.local_reserve
+        extra = np.interp(s, knots, fractions, left=0.0, right=0.0)[:, None]
+        half = 0.5 * extra * (self.robot.force_max - self.robot.force_min)[None, :]
+        return lo + half, hi - half
 
     def __repr__(self) -> str:
         return f"PathDynamics(robot={self.robot.name!r}, path={self.path!r})"

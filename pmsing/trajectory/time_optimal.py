@@ -220,9 +220,13 @@ REPAIR_SAMPLES = 10
 #: ... accepts a force excess up to this fraction of the smallest actuator range (``pmsing check``
 #: calls a trajectory feasible up to 1e-6; the factor 10 covers what lies between the planner's samples).
 REPAIR_TOLERANCE = 1e-7
-#: Each repair round plans again with the interpolation reserve times this factor, at most this often.
+#: Repair rounds: each adds or doubles a local reserve around every violation (half-width
+#: REPAIR_WIDTH grid steps); from round GLOBAL_REPAIR_ROUND on, the whole path's reserve grows by
+#: REPAIR_FACTOR as well.
+MAX_REPAIR_ROUNDS = 12
+REPAIR_WIDTH = 8
+GLOBAL_REPAIR_ROUND = 6
 REPAIR_FACTOR = 1.5
-MAX_REPAIR_ROUNDS = 8
 
 
 def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 1000, margin: float = 0.0,
@@ -232,44 +236,83 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
 
     The curves are planned with ``margin + interpolation_margin`` reserved. With ``repair`` the
     trajectory is then checked densely (``REPAIR_SAMPLES`` per interval, singular positions and left
-    limits included, as ``pmsing check`` does) against the limits with only ``margin`` reserved; where
+    limits included, as ``pmsing check`` does) against the limits with only ``margin`` reserved. Where
     it exceeds them by more than ``REPAIR_TOLERANCE`` of the range — between nodes, where the envelope
-    switches curves, or at a critical point where the UVC has a kink — it is planned again with the
-    interpolation reserve ×``REPAIR_FACTOR``, until it passes (``meta["check"]`` records the rounds, the
-    reserve used and the excess found). A trajectory that cannot be made feasible so is an error.
+    switches curves, or at a critical point where the UVC has a kink — it is repaired locally: the
+    force limits are narrowed by a hat-shaped extra reserve around each violation (4× the relative
+    excess at first, doubled while the violation persists) and the trajectory is planned again; only if
+    that does not converge does the reserve grow along the whole path. ``meta["check"]`` records the
+    rounds, the reserves and the excess finally found; a trajectory that cannot be repaired is an error.
     """
     from .check import CoefficientCache, excess_at_samples
 
     margin = check_number(margin, "margin", 0.0, 1.0, high_open=True,
                           hint="a fraction of each actuator's range, e.g. 0.25")
     target = reserved_dynamics(robot, path, margin)
-    tolerance = REPAIR_TOLERANCE * float(np.min(target.tau_max - target.tau_min))
+    span = float(np.min(target.tau_max - target.tau_min))
+    tolerance = REPAIR_TOLERANCE * span
     cache = CoefficientCache(target)
+    width = REPAIR_WIDTH * (path.s_end - path.s_start) / max(int(grid_points) - 1, 1)
     reserve = interpolation_margin
+    bumps: list[list[float]] = []  # [s*, height] of each local reserve
     for round_ in range(MAX_REPAIR_ROUNDS + 1):
-        if margin + reserve >= 1.0:
+        if margin + reserve + max((h for _, h in bumps), default=0.0) >= 1.0:
             break
-        trajectory = _plan_envelope(robot, path, grid_points, margin, reserve, progress)
+        dynamics = reserved_dynamics(robot, path, margin + reserve)
+        dynamics.local_reserve = _hat_profile(bumps, width) if bumps else None
+        trajectory = _plan_envelope(dynamics, grid_points, margin, reserve, progress)
         if not repair:
             return trajectory
         samples, excess, _, _, _ = excess_at_samples(target, trajectory, REPAIR_SAMPLES, cache)
         worst = int(np.argmax(excess))
         if excess[worst] <= tolerance:
             trajectory.meta["check"] = {"samples_per_interval": REPAIR_SAMPLES, "max_force_excess": float(excess[worst]),
-                                        "tolerance": tolerance, "repair_rounds": round_,
-                                        "interpolation_margin": reserve}
-            trajectory.meta["interpolation_margin"] = reserve
+                                        "tolerance": tolerance, "repair_rounds": round_, "interpolation_margin": reserve,
+                                        "local_reserves": [[float(a), float(h)] for a, h in bumps]}
             return trajectory
-        reserve *= REPAIR_FACTOR
+        for s_star, value in _violations(samples, excess, tolerance, width):
+            near = [b for b in bumps if abs(b[0] - s_star) <= 0.5 * width]
+            if near:
+                for b in near:
+                    b[1] *= 2.0
+            else:
+                bumps.append([s_star, max(reserve, 4.0 * value / span)])
+        if round_ + 1 >= GLOBAL_REPAIR_ROUND:
+            reserve *= REPAIR_FACTOR
     raise TrajectoryError(
         f"{path.name}: the time-optimal trajectory still exceeds the force limits by {excess[worst]:.3g} at "
-        f"s = {samples[worst][1]:.6g} with {reserve / REPAIR_FACTOR:.3g} of the range in reserve; try a finer --grid")
+        f"s = {samples[worst][1]:.6g} after {round_} repair rounds; try a finer --grid")
 
 
-def _plan_envelope(robot: ClosedChainRobot, path: Path, grid_points: int, margin: float, reserve: float,
+def _hat_profile(bumps: list[list[float]], width: float) -> tuple[np.ndarray, np.ndarray]:
+    """(knots, fractions) of the pointwise largest of hat functions h·max(0, 1 − |s − s*|/width)."""
+    knots = np.unique(np.concatenate([[a - width, a, a + width] for a, _ in bumps]))
+    values = np.zeros(knots.size)
+    for a, h in bumps:
+        values = np.maximum(values, h * np.clip(1.0 - np.abs(knots - a) / width, 0.0, None))
+    return knots, values
+
+
+def _violations(samples, excess: np.ndarray, tolerance: float, width: float) -> list[tuple[float, float]]:
+    """(s, excess) of the worst sample in each cluster of violating samples (clusters: gaps < width)."""
+    bad = np.flatnonzero(excess > tolerance)
+    order = bad[np.argsort([samples[i][1] for i in bad], kind="stable")]
+    out: list[tuple[float, float]] = []
+    last = None
+    for i in order.tolist():
+        s = float(samples[i][1])
+        if last is None or s - last > width:
+            out.append((s, float(excess[i])))
+        elif excess[i] > out[-1][1]:
+            out[-1] = (s, float(excess[i]))
+        last = s
+    return out
+
+
+def _plan_envelope(dynamics: PathDynamics, grid_points: int, margin: float, reserve: float,
                    progress: Optional[Callable[[int, int], None]]) -> PhaseTrajectory:
-    """The lowest envelope of the upper boundary curves planned with ``margin + reserve`` reserved."""
-    dynamics = reserved_dynamics(robot, path, margin + reserve)
+    """The lowest envelope of the upper boundary curves with ``dynamics``' (reserved) limits."""
+    path = dynamics.path
     result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT,
                              reachability=False)
     if not result.trackable:
