@@ -69,3 +69,25 @@ def write_with(filename: str | os.PathLike[str], writer: Callable[[str], None], 
     """Let ``writer(path)`` write a temporary file, then move it into place (figures)."""
     with atomic_path(filename, what) as temporary:
         writer(temporary)
+
+
+def read_text_bounded(filename: str | os.PathLike[str], limit: int, what: str,
+                      missing: type[PmsingError], malformed: type[PmsingError], hint: str = "") -> str:
+    """An untrusted input file as UTF-8 text of at most ``limit`` bytes, with one-line errors:
+    ``missing`` when it cannot be read, ``malformed`` when it is too large or not UTF-8."""
+    name = os.fspath(filename)
+    try:
+        with open(name, "rb") as stream:
+            raw = stream.read(limit + 1)
+    except FileNotFoundError:
+        raise missing(f"{name}: no such {what}") from None
+    except IsADirectoryError:
+        raise missing(f"{name}: is a directory, not a {what}") from None
+    except OSError as exc:
+        raise missing(f"{name}: cannot be read ({exc.strerror})") from None
+    if len(raw) > limit:
+        raise malformed(f"{name}: larger than the {limit}-byte limit for a {what}{hint}")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise malformed(f"{name}: not UTF-8 text") from None

@@ -60,7 +60,7 @@ def bad_files(tmp_path: pathlib.Path) -> dict[str, tuple[pathlib.Path, type, str
     malformed = tmp_path / "malformed.urdf"
     malformed.write_text(PLANAR.read_text()[:-40])
     return {
-        "missing": (tmp_path / "nope.urdf", RobotFileNotFoundError, "no such file"),
+        "missing": (tmp_path / "nope.urdf", RobotFileNotFoundError, "no such robot file"),
         "malformed": (malformed, RobotFileFormatError, "malformed XML"),
         "xxe": (xxe, RobotFileFormatError, "unsafe XML"),
         "unknown_link": (

@@ -1,10 +1,16 @@
-"""Property test: the 13-step verdict and the reachability verdict agree on 200 random paths.
+"""Property test: the 13-step verdict and the reachability verdict agree on random paths.
 
 Random circles, lines and cubic splines in and around the leg pair's workspace (leg lengths kept
-within the stroke), many of them crossing the singular line y = 0.
+within the stroke), many of them crossing the singular line y = 0 (200 paths, seed 7); the families of
+``benchmarks/path_families.py`` (circles, ellipses, lines, quadratics, splines, lines ending within
+1 mm of y = 0) over three more seeds; and the three splines of seed 8 on which reachability once
+called a path trackable that cannot stop at its end (an all-negative ṡ² interval clamped to {0}).
 """
 
 from __future__ import annotations
+
+import pathlib
+import sys
 
 import numpy as np
 import pytest
@@ -62,6 +68,38 @@ def outcomes(planar):
 def test_verdicts_agree(outcomes):
     disagreements = [(name, reason) for name, a, b, _, reason in outcomes if a != b]
     assert not disagreements
+
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "benchmarks"))
+from path_families import FAMILIES, crosses_singular_line, random_path as family_path  # noqa: E402
+
+FAMILY_SEEDS = (1, 2, 3)
+FAMILY_COUNT = 48
+
+
+@pytest.mark.parametrize("seed", FAMILY_SEEDS)
+def test_verdicts_agree_on_path_families(planar, seed):
+    rng = np.random.default_rng([seed, 0])
+    outcomes = []
+    for k in range(FAMILY_COUNT):
+        path = family_path(rng, k)
+        result = verify_path(planar, path, grid_points=GRID)
+        outcomes.append((path.name, result.trackable, result.reachability.trackable, result.verdicts_agree,
+                         crosses_singular_line(path)))
+    assert [o for o in outcomes if o[1] != o[2] or not o[3]] == []
+    assert 5 < sum(o[1] for o in outcomes) < FAMILY_COUNT - 5
+    assert sum(o[4] for o in outcomes) > FAMILY_COUNT // 4
+
+
+def test_seed_8_splines_that_cannot_stop(planar):
+    """Seed 8's splines 68, 152 and 185: the 13-step verdict (an upper (b) curve hits the s-axis at the
+    end) is right; reachability agrees now that an all-negative interval is empty, not {0}."""
+    rng = np.random.default_rng(8)
+    paths = {k: random_path(rng, k) for k in range(186)}
+    for k in (68, 152, 185):
+        result = verify_path(planar, paths[k], grid_points=GRID)
+        assert not result.trackable and not result.reachability.trackable, (k, result.reachability.reason)
+        assert result.verdicts_agree
 
 
 def test_sample_is_varied(outcomes):

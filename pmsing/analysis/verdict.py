@@ -223,8 +223,10 @@ def lower_boundary_curves(plane: PhasePlane) -> tuple[list[SwitchingPoint], list
     return points, curves
 
 
-#: Automatic refinement after a disagreement: the grid is doubled up to this factor of the request.
-MAX_REFINEMENT_FACTOR = 16
+#: Automatic refinement after a disagreement: the grid is doubled up to this factor of the request
+#: (a locally untrackable stretch narrower than the grid step, which only reachability notices, took
+#: 64× on 2 of 10 000 random paths).
+MAX_REFINEMENT_FACTOR = 64
 #: ... and never beyond this many nodes (memory and time stay bounded for any request).
 MAX_REFINED_GRID = 64000
 
@@ -307,6 +309,14 @@ def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POIN
         lower_points, lower_curves = lower_boundary_curves(plane)
         switching += lower_points
         curves += lower_curves
+        # A lower boundary curve that reaches the UVC closes the corridor there: every admissible
+        # state beyond its end lies below it, and trajectories below a lower boundary curve cannot
+        # avoid the s-axis (or cannot be reached from it).
+        for curve in lower_curves:
+            if curve.end_reason == "uvc" and not decided:
+                reason = (f"the {curve.type} boundary curve meets the UVC at s = {curve.end_s:.4g}: "
+                          "no trajectory gets through")
+                failure, decided = [curve.end_s, curve.end_s], True
         gap = None if decided else corridor_gap(plane, curves)
         if gap is not None:
             s_gap, upper_name, lower_name = gap

@@ -6,6 +6,7 @@ import argparse
 
 import numpy as np
 
+from ..model.exceptions import TaskCoordinateError
 from .arguments import add_limit_arguments, resolve_robot, parse_numbers, print_json
 
 HELP = "print M, b, J, q_a and sigma_min(J) at a task state"
@@ -35,6 +36,9 @@ def run(args: argparse.Namespace) -> int:
     x = robot.home_x if args.x is None else robot.task.parse(parse_numbers(args.x, "--x"), "--x")
     xdot = np.zeros(robot.dim) if args.xdot is None else robot.task.parse_velocity(parse_numbers(args.xdot, "--xdot"))
     state = robot.dynamics(x, xdot)
+    if not (np.all(np.isfinite(state.M)) and np.all(np.isfinite(state.b))):
+        raise TaskCoordinateError(f"--xdot {args.xdot}: the dynamics at this state are not finite numbers "
+                                  "(the velocity is beyond what floating point can represent)")
     report = {
         "robot": robot.name,
         "task": repr(robot.task),

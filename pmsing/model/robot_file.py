@@ -29,6 +29,7 @@ import defusedxml
 import defusedxml.ElementTree as safe_et
 import numpy as np
 
+from ..files import read_text_bounded
 from .exceptions import RobotFileFormatError, RobotFileNotFoundError
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, check_tree, confine_meshes
 
@@ -261,23 +262,8 @@ def parse_robot_text(text: str, path: str = "<string>",
 def read_urdf_text(path: str | os.PathLike[str], limits: ResourceLimits = DEFAULT_LIMITS) -> str:
     """Read a file as UTF-8 text (at most ``limits.max_bytes``), mapping I/O failures to
     :class:`RobotFileNotFoundError`."""
-    path = os.fspath(path)
-    try:
-        with open(path, "rb") as stream:
-            raw = stream.read(limits.max_bytes + 1)
-        if len(raw) > limits.max_bytes:
-            raise RobotFileFormatError(f"{path}: larger than the {limits.max_bytes}-byte limit "
-                                       "(raise it with --max-bytes)")
-    except FileNotFoundError:
-        raise RobotFileNotFoundError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise RobotFileNotFoundError(f"{path}: is a directory, not a robot file") from None
-    except OSError as exc:
-        raise RobotFileNotFoundError(f"{path}: cannot be read ({exc.strerror})") from None
-    try:
-        return raw.decode("utf-8")
-    except UnicodeDecodeError:
-        raise RobotFileFormatError(f"{path}: not UTF-8 text") from None
+    return read_text_bounded(path, limits.max_bytes, "robot file", RobotFileNotFoundError, RobotFileFormatError,
+                             " (raise it with --max-bytes)")
 
 
 def open_chain_declarations(root: Element, path: str) -> RobotDeclarations:

@@ -31,6 +31,7 @@ from typing import Any
 
 import yaml
 
+from ..files import read_text_bounded
 from .base import Path
 from .exceptions import PathSpecError
 from .expression import parse_expression
@@ -142,20 +143,7 @@ def path_from_document(doc: Any, name: str) -> Path:
 
 def load_path_file(filename: str | os.PathLike[str]) -> Path:
     name = os.fspath(filename)
-    try:
-        size = os.path.getsize(name)
-        if size > MAX_PATH_FILE_SIZE:
-            raise PathSpecError(f"{name}: {size} bytes exceeds the {MAX_PATH_FILE_SIZE}-byte limit")
-        with open(name, encoding="utf-8") as stream:
-            text = stream.read(MAX_PATH_FILE_SIZE + 1)
-    except FileNotFoundError:
-        raise PathSpecError(f"{name}: no such path file") from None
-    except IsADirectoryError:
-        raise PathSpecError(f"{name}: is a directory, not a path file") from None
-    except UnicodeDecodeError:
-        raise PathSpecError(f"{name}: not UTF-8 text") from None
-    except OSError as exc:
-        raise PathSpecError(f"{name}: cannot be read ({exc.strerror})") from None
+    text = read_text_bounded(name, MAX_PATH_FILE_SIZE, "path file", PathSpecError, PathSpecError)
     return path_from_document(safe_yaml(text, name), name)
 
 

@@ -165,6 +165,16 @@ class CoefficientCache:
         self._keys: list[float] = []
         self._last: Optional[float] = None
 
+    def add(self, coefficients) -> None:
+        """Adopt already computed coefficients (a phase plane's nodes: they do not depend on limits)."""
+        for c in coefficients:
+            key = (float(c.s), int(c.side))
+            if key not in self._store:
+                self._store[key] = c
+                i = bisect.bisect_left(self._keys, c.s)
+                if i >= len(self._keys) or self._keys[i] != c.s:
+                    self._keys.insert(i, float(c.s))
+
     def get(self, s: float, side: int) -> PathCoefficients:
         key = (s, side)
         found = self._store.get(key)

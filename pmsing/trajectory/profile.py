@@ -22,6 +22,7 @@ from typing import Optional, Union
 
 import numpy as np
 
+from ..files import read_text_bounded
 from .exceptions import TrajectoryError, TrajectoryFileError
 
 #: Gauss–Legendre points for the timing integral per interval.
@@ -71,24 +72,13 @@ MAX_TRAJECTORY_NODES = 1_000_000
 def read_json(filename: str | os.PathLike[str], what: str):
     """A JSON document from an untrusted file: size-bounded, nesting-safe, one-line errors."""
     name = os.fspath(filename)
-    try:
-        with open(name, "rb") as stream:
-            raw = stream.read(MAX_TRAJECTORY_FILE_SIZE + 1)
-    except FileNotFoundError:
-        raise TrajectoryFileError(f"{name}: no such {what}") from None
-    except IsADirectoryError:
-        raise TrajectoryFileError(f"{name}: is a directory, not a {what}") from None
-    except OSError as exc:
-        raise TrajectoryFileError(f"{name}: cannot be read ({exc.strerror})") from None
-    if len(raw) > MAX_TRAJECTORY_FILE_SIZE:
-        raise TrajectoryFileError(f"{name}: larger than the {MAX_TRAJECTORY_FILE_SIZE}-byte limit for a {what}")
+    text = read_text_bounded(name, MAX_TRAJECTORY_FILE_SIZE, what, TrajectoryFileError, TrajectoryFileError)
+
     def refuse(token: str):
         raise TrajectoryFileError(f"{name}: {token} is not a number a {what} may hold")
 
     try:
-        return json.loads(raw.decode("utf-8"), parse_constant=refuse)
-    except UnicodeDecodeError:
-        raise TrajectoryFileError(f"{name}: not UTF-8 text") from None
+        return json.loads(text, parse_constant=refuse)
     except json.JSONDecodeError as exc:
         raise TrajectoryFileError(f"{name}: not a {what} in JSON (line {exc.lineno}: {exc.msg})") from None
     except RecursionError:

@@ -215,7 +215,10 @@ def gap_curves(plane, curves) -> list:
     return [c for c in extra if c.s.size >= 2]
 
 
-#: The planner's own dense check: samples per trajectory interval (ends included, as ``pmsing check``).
+#: The planner's own dense check: samples per trajectory interval (ends included, as ``pmsing check``;
+#: the ends are mostly phase-plane nodes, whose coefficients are reused). The violations it repairs
+#: (curve switches, kinks) span whole intervals, yet 4 samples missed one of 0.26 N on path 2; the
+#: suite and the README check at 31 and 50.
 REPAIR_SAMPLES = 10
 #: ... accepts a force excess up to this fraction of the smallest actuator range (``pmsing check``
 #: calls a trajectory feasible up to 1e-6; the factor 10 covers what lies between the planner's samples).
@@ -260,9 +263,10 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
             break
         dynamics = reserved_dynamics(robot, path, margin + reserve)
         dynamics.local_reserve = _hat_profile(bumps, width) if bumps else None
-        trajectory = _plan_envelope(dynamics, grid_points, margin, reserve, progress)
+        trajectory, plane = _plan_envelope(dynamics, grid_points, margin, reserve, progress)
         if not repair:
             return trajectory
+        cache.add(plane.coefficients)
         samples, excess, _, _, _ = excess_at_samples(target, trajectory, REPAIR_SAMPLES, cache)
         worst = int(np.argmax(excess))
         if excess[worst] <= tolerance:
@@ -310,8 +314,9 @@ def _violations(samples, excess: np.ndarray, tolerance: float, width: float) -> 
 
 
 def _plan_envelope(dynamics: PathDynamics, grid_points: int, margin: float, reserve: float,
-                   progress: Optional[Callable[[int, int], None]]) -> PhaseTrajectory:
-    """The lowest envelope of the upper boundary curves with ``dynamics``' (reserved) limits."""
+                   progress: Optional[Callable[[int, int], None]]):
+    """(trajectory, phase plane): the lowest envelope of the upper boundary curves with ``dynamics``'
+    (reserved) limits."""
     path = dynamics.path
     result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT,
                              reachability=False)
@@ -330,4 +335,4 @@ def _plan_envelope(dynamics: PathDynamics, grid_points: int, margin: float, rese
     w[0], w[-1] = 0.0, 0.0
     meta = {"margin": margin, "interpolation_margin": reserve, "grid_points": grid_points,
             "singular_s": result.singular_s}
-    return from_samples(np.array(s), np.array(w), np.array(u), "time-optimal", path.name, meta)
+    return from_samples(np.array(s), np.array(w), np.array(u), "time-optimal", path.name, meta), plane
