@@ -137,6 +137,42 @@ def forces_at_samples(coefficients: list[PathCoefficients], w: np.ndarray, u: np
     return violation + unproducible, unproducible, tau
 
 
+def signed_violation(tau: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray) -> np.ndarray:
+    """max over actuators of (τ − τ_max, τ_min − τ) per sample: negative inside the box (the slack)."""
+    return np.maximum((tau - tau_max).max(axis=1), (tau_min - tau).max(axis=1))
+
+
+def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples, tau: np.ndarray,
+                   unproducible: np.ndarray, band: float, cache: "CoefficientCache") -> list[tuple[float, float]]:
+    """(s, excess) at the local maxima of the force violation inside every interval whose samples come
+    within ``band`` of a limit: a bounded scalar search between the worst sample's neighbours. A
+    bang-bang switch that falls inside an interval makes a peak narrower than the sample spacing."""
+    from scipy.optimize import minimize_scalar
+
+    signed = signed_violation(tau, dynamics.tau_min, dynamics.tau_max) + unproducible
+    best: dict[int, int] = {}
+    for i, (k, _, side) in enumerate(samples):
+        if side == 0 and signed[i] > -band and (k not in best or signed[i] > signed[best[k]]):
+            best[k] = i
+    out = []
+    for k, i in best.items():
+        s0, s1 = float(trajectory.s[k]), float(trajectory.s[k + 1])
+        step = (s1 - s0) / max(sum(1 for kk, _, _ in samples if kk == k) - 1, 1)
+        lo, hi = max(s0, samples[i][1] - step), min(s1, samples[i][1] + step)
+        if hi <= lo:
+            continue
+
+        def minus_violation(s: float) -> float:
+            w, u = trajectory.interval_samples(k, np.array([s]))
+            e, un, t = forces_at_samples([cache.get(float(s), 0)], w, u, dynamics.tau_min, dynamics.tau_max)
+            return -float(signed_violation(t, dynamics.tau_min, dynamics.tau_max)[0] + un[0])
+
+        found = minimize_scalar(minus_violation, bounds=(lo, hi), method="bounded",
+                                options={"xatol": 1e-9 * max(1.0, abs(hi)), "maxiter": 40})
+        out.append((float(found.x), max(0.0, -float(found.fun))))
+    return out
+
+
 def validate_for_path(trajectory: PhaseTrajectory, path) -> None:
     """Refuse a trajectory planned for another path, or whose s range is not the path's.
 
@@ -243,7 +279,7 @@ def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, sampl
         wk, uk = trajectory.interval_samples(k, np.array([samples[i][1] for i in rows]))
         w[rows], u[rows] = wk, uk
     excess, unproducible, tau = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
-    return samples, excess, unproducible, tau, singular
+    return samples, excess, unproducible, tau, singular, cache
 
 
 def check_trajectory(dynamics: PathDynamics, trajectory: PhaseTrajectory,
@@ -254,8 +290,8 @@ def check_trajectory(dynamics: PathDynamics, trajectory: PhaseTrajectory,
                                             integer=True, hint="samples per trajectory interval"))
     validate_for_path(trajectory, dynamics.path)
     dynamics.robot.reset_warm_start()
-    samples, excess, unproducible, tau, singular = excess_at_samples(dynamics, trajectory, samples_per_interval,
-                                                                     progress=progress)
+    samples, excess, unproducible, tau, singular, _ = excess_at_samples(dynamics, trajectory, samples_per_interval,
+                                                                        progress=progress)
     s_all = np.array([s for _, s, _ in samples])
     worst = int(np.argmax(excess))
     order = np.argsort(s_all, kind="stable")

@@ -220,6 +220,10 @@ def gap_curves(plane, curves) -> list:
 #: (curve switches, kinks) span whole intervals, yet 4 samples missed one of 0.26 N on path 2; the
 #: suite and the README check at 31 and 50.
 REPAIR_SAMPLES = 10
+#: Intervals whose samples come within this fraction of the range of a limit get their maximum
+#: located exactly: half the slack the interpolation reserve leaves on each side (elsewhere at least
+#: that much of the reserve is intact).
+PEAK_BAND = 0.25 * INTERPOLATION_MARGIN
 #: ... accepts a force excess up to this fraction of the smallest actuator range (``pmsing check``
 #: calls a trajectory feasible up to 1e-6; the factor 10 covers what lies between the planner's samples).
 REPAIR_TOLERANCE = 1e-7
@@ -247,7 +251,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     that does not converge does the reserve grow along the whole path. ``meta["check"]`` records the
     rounds, the reserves and the excess finally found; a trajectory that cannot be repaired is an error.
     """
-    from .check import CoefficientCache, excess_at_samples
+    from .check import CoefficientCache, excess_at_samples, interval_peaks
 
     margin = check_number(margin, "margin", 0.0, 1.0, high_open=True,
                           hint="a fraction of each actuator's range, e.g. 0.25")
@@ -267,7 +271,11 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
         if not repair:
             return trajectory
         cache.add(plane.coefficients)
-        samples, excess, _, _, _ = excess_at_samples(target, trajectory, REPAIR_SAMPLES, cache)
+        samples, excess, unproducible, tau, _, _ = excess_at_samples(target, trajectory, REPAIR_SAMPLES, cache)
+        # Between samples: the maximum of each interval that comes near a limit, located exactly.
+        peaks = interval_peaks(target, trajectory, samples, tau, unproducible, PEAK_BAND * span, cache)
+        samples = samples + [(-1, s_peak, 0) for s_peak, _ in peaks]
+        excess = np.concatenate([excess, [e for _, e in peaks]])
         worst = int(np.argmax(excess))
         if excess[worst] <= tolerance:
             trajectory.meta["check"] = {"samples_per_interval": REPAIR_SAMPLES, "max_force_excess": float(excess[worst]),
