@@ -201,3 +201,47 @@ def test_automatic_eta_search_elsewhere(planar):
     assert check_trajectory(PathDynamics(planar, path), trajectory, 5).max_force_excess <= ONE_PERCENT
     fastest = plan_time_optimal(planar, path, grid_points=500).duration
     assert fastest < trajectory.duration < 1.5 * fastest
+
+
+def test_check_exit_status_and_breakpoint_left_limits(tmp_path, planar):
+    """An infeasible trajectory: `check` says so and exits 4. Every interval is sampled at both ends,
+    so at path 5's breakpoints (s = 0, π) both the left and the right limit of r″ are checked."""
+    out = tmp_path / "trapezoid.json"
+    subprocess.run([sys.executable, "-m", "pmsing", "plan", str(PLANAR), "--path", "thesis:5", "--method", "trapezoid",
+                    "--out", str(out)], check=True, capture_output=True, timeout=300)
+    result = subprocess.run([sys.executable, "-m", "pmsing", "check", str(PLANAR), "--path", "thesis:5", "--trajectory",
+                             str(out), "--samples", "2"], capture_output=True, text=True, timeout=300)
+    assert result.returncode == 4 and result.stdout.startswith("NOT FEASIBLE"), result.stdout + result.stderr
+    from pmsing.trajectory.check import _sample_points
+
+    path, trajectory = load_path("thesis:5"), PhaseTrajectory.load(out)
+    points = _sample_points(trajectory, path, 2)
+    assert len(points) == 3 * len(trajectory.intervals) + 2 * len(path.breakpoints)
+    for b in path.breakpoints:
+        sides = {side for _, s, side in points if abs(s - b) < 1e-12}
+        assert sides == {-1, 1}, (b, sides)
+
+
+@pytest.mark.parametrize("number", [2, 5])
+def test_coefficient_interpolation_matches_the_model(planar, number):
+    """The planner's self-check interpolates a, c, g, J between plane nodes: against the exact model at
+    random s (not nodes) of reliable stencils, relative error ≤ 1e-9; near singular positions the
+    stencils are flagged unreliable (left to the exact model)."""
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.path_dynamics.interpolation import from_plane
+
+    path = load_path(f"thesis:{number}")
+    dynamics = PathDynamics(planar, path)
+    plane = build_phase_plane(dynamics, 1000)
+    interpolant = from_plane(plane)
+    rng = np.random.default_rng(number)
+    points = np.sort(rng.uniform(path.s_start, path.s_end, 300))
+    a, c, g, J = interpolant.at(points)
+    reliable = interpolant.reliable(points)
+    assert reliable.sum() > 200
+    for i in np.flatnonzero(reliable):
+        exact = dynamics.at(float(points[i]))
+        for mine, theirs in ((a[i], exact.a), (c[i], exact.c), (g[i], exact.g), (J[i], exact.J)):
+            assert np.abs(mine - theirs).max() <= 1e-9 * (1.0 + np.abs(theirs).max())
+    for s_singular in plane.singular_s:
+        assert not interpolant.reliable(np.array([s_singular + 1e-4]))[0]

@@ -104,11 +104,15 @@ def forces_at_samples(coefficients: list[PathCoefficients], w: np.ndarray, u: np
     One stacked SVD for all samples; the LP on the free internal forces runs only at rank-deficient
     samples whose pseudo-inverse forces violate a bound.
     """
-    n = len(coefficients)
-    a = np.array([c.a for c in coefficients])
-    cc = np.array([c.c for c in coefficients])
-    g = np.array([c.g for c in coefficients])
-    J = np.array([c.J for c in coefficients])
+    return forces_from_arrays(np.array([c.a for c in coefficients]), np.array([c.c for c in coefficients]),
+                              np.array([c.g for c in coefficients]), np.array([c.J for c in coefficients]),
+                              w, u, tau_min, tau_max)
+
+
+def forces_from_arrays(a: np.ndarray, cc: np.ndarray, g: np.ndarray, J: np.ndarray, w: np.ndarray, u: np.ndarray,
+                       tau_min: np.ndarray, tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`forces_at_samples` on stacked coefficient arrays (rows: samples)."""
+    n = a.shape[0]
     f = a * u[:, None] + cc * w[:, None] + g
     U, S, Vt = np.linalg.svd(J)  # (n, d, d), (n, k), (n, m, m)
     k = S.shape[1]
@@ -231,7 +235,8 @@ class CoefficientCache:
 
 def _sample_points(trajectory: PhaseTrajectory, path, samples_per_interval: int
                    ) -> list[tuple[int, float, int]]:
-    """(interval, s, side) of the check's samples: both ends of every interval, K − 1 points inside."""
+    """(interval, s, side) of the check's samples: both ends of every interval, K − 1 points inside,
+    and both sides of every breakpoint of the path that falls inside an interval."""
     breakpoints = path.breakpoints
     tolerance = 1e-12 * max(1.0, path.s_end - path.s_start)
     out: list[tuple[int, float, int]] = []
@@ -241,6 +246,9 @@ def _sample_points(trajectory: PhaseTrajectory, path, samples_per_interval: int
             at_break = any(abs(s - b) <= tolerance for b in breakpoints)
             side = (-1 if j == samples_per_interval else 1) if at_break else 0
             out.append((k, s, side))
+        for b in breakpoints:  # a breakpoint inside the interval: r″'s left and right limits there
+            if trajectory.s[k] + tolerance < b < trajectory.s[k + 1] - tolerance:
+                out += [(k, float(b), -1), (k, float(b), 1)]
     return out
 
 
@@ -280,6 +288,37 @@ def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, sampl
         w[rows], u[rows] = wk, uk
     excess, unproducible, tau = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
     return samples, excess, unproducible, tau, singular, cache
+
+
+def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,
+                        interpolant, cache: CoefficientCache):
+    """The check's samples, with coefficients interpolated between phase-plane nodes where that is
+    reliable (:class:`~pmsing.path_dynamics.interpolation.CoefficientInterpolant`) and from the exact
+    model elsewhere (near force singularities) and at the singular positions. The planner's fast
+    self-check; ``check_trajectory`` always evaluates the exact model."""
+    samples = _sample_points(trajectory, dynamics.path, samples_per_interval)
+    regular = len(samples)
+    for value in interpolant.singular_s:
+        k = next((k for k in trajectory.intervals if trajectory.s[k] <= value <= trajectory.s[k + 1]), None)
+        if k is not None:
+            samples.append((k, float(value), 0))
+    points = np.array([s for _, s, _ in samples])
+    sides = np.array([side for _, _, side in samples])
+    w = np.empty(points.size)
+    u = np.empty(points.size)
+    by_interval: dict[int, list[int]] = {}
+    for i, (k, _, _) in enumerate(samples):
+        by_interval.setdefault(k, []).append(i)
+    for k, rows in by_interval.items():
+        w[rows], u[rows] = trajectory.interval_samples(k, points[rows])
+    a, c, g, J = interpolant.at(points, sides)
+    exact = ~interpolant.reliable(points, sides)
+    exact[regular:] = True
+    for i in np.flatnonzero(exact).tolist():
+        coefficients = cache.get(float(points[i]), int(sides[i]))
+        a[i], c[i], g[i], J[i] = coefficients.a, coefficients.c, coefficients.g, coefficients.J
+    excess, unproducible, tau = forces_from_arrays(a, c, g, J, w, u, dynamics.tau_min, dynamics.tau_max)
+    return samples, excess, unproducible, tau
 
 
 def check_trajectory(dynamics: PathDynamics, trajectory: PhaseTrajectory,

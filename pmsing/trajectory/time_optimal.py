@@ -251,7 +251,8 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     that does not converge does the reserve grow along the whole path. ``meta["check"]`` records the
     rounds, the reserves and the excess finally found; a trajectory that cannot be repaired is an error.
     """
-    from .check import CoefficientCache, excess_at_samples, interval_peaks
+    from ..path_dynamics.interpolation import from_plane
+    from .check import CoefficientCache, interpolated_excess, interval_peaks
 
     margin = check_number(margin, "margin", 0.0, 1.0, high_open=True,
                           hint="a fraction of each actuator's range, e.g. 0.25")
@@ -271,7 +272,8 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
         if not repair:
             return trajectory
         cache.add(plane.coefficients)
-        samples, excess, unproducible, tau, _, _ = excess_at_samples(target, trajectory, REPAIR_SAMPLES, cache)
+        samples, excess, unproducible, tau = interpolated_excess(target, trajectory, REPAIR_SAMPLES,
+                                                                 from_plane(plane), cache)
         # Between samples: the maximum of each interval that comes near a limit, located exactly.
         peaks = interval_peaks(target, trajectory, samples, tau, unproducible, PEAK_BAND * span, cache)
         samples = samples + [(-1, s_peak, 0) for s_peak, _ in peaks]

@@ -1,0 +1,101 @@
+"""Cubic interpolation of the path-dynamics coefficients between phase-plane nodes.
+
+a(s), c(s), g(s) and J(s) are smooth between the path's breakpoints, so four-point Lagrange
+interpolation on the nodes of one piece reproduces them to O(h⁴) (h the node spacing): within 1e-9
+relative at 1000 nodes on the thesis paths (4–6e-11 measured on paths 2, 3, 5; the bound is held by
+``tests/test_trajectories.py``). The time-optimal
+planner's self-check evaluates its many samples between nodes this way, at the cost of arithmetic
+instead of one model evaluation each. Stencils never cross a breakpoint (each piece uses its own
+one-sided node there); near force singularities, where τ = J⁻¹ f amplifies any error by cond(J),
+callers evaluate the exact model instead (:meth:`CoefficientInterpolant.reliable`).
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+#: Intervals whose end nodes have σ_min/σ_max below this are left to the exact model.
+RELIABLE_SIGMA_RATIO = 1e-2
+
+
+def from_plane(plane) -> "CoefficientInterpolant":
+    """The interpolant of a phase plane's nodes."""
+    return CoefficientInterpolant(plane.s, plane.side, plane.coefficients, plane.dynamics.path.breakpoints,
+                                  np.array([r.sigma_ratio for r in plane.rows]), plane.singular_s)
+
+
+class CoefficientInterpolant:
+    """a, c, g, J at any s of the path from the phase plane's nodes (see the module doc)."""
+
+    def __init__(self, s: np.ndarray, side: np.ndarray, coefficients: Sequence, breakpoints: Sequence[float],
+                 sigma_ratio: np.ndarray, singular_s: Sequence[float] = ()) -> None:
+        #: Force-singular positions (evaluated exactly by callers).
+        self.singular_s = list(singular_s)
+        self.s = np.asarray(s, dtype=float)
+        self.side = np.asarray(side, dtype=int)
+        self.a = np.array([c.a for c in coefficients])
+        self.c = np.array([c.c for c in coefficients])
+        self.g = np.array([c.g for c in coefficients])
+        self.J = np.array([c.J for c in coefficients])
+        self.sigma_ratio = np.asarray(sigma_ratio, dtype=float)
+        self.breakpoints = np.asarray(sorted(breakpoints), dtype=float)
+        # Piece of each node: a node at a breakpoint belongs to the piece on its side.
+        piece = np.searchsorted(self.breakpoints, self.s, side="right")
+        at_break = np.isin(self.s, self.breakpoints)
+        piece[at_break & (self.side < 0)] -= 1
+        self.piece = piece
+        self._first = {int(p): int(np.flatnonzero(piece == p)[0]) for p in np.unique(piece)}
+        self._last = {int(p): int(np.flatnonzero(piece == p)[-1]) for p in np.unique(piece)}
+
+    def __repr__(self) -> str:
+        return f"CoefficientInterpolant(nodes={self.s.size}, pieces={len(self._first)})"
+
+    def _stencils(self, points: np.ndarray, sides: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Node indices (k, 4) and Lagrange weights (k, 4) for each query."""
+        piece = np.searchsorted(self.breakpoints, points, side="right")
+        on_break = np.isin(points, self.breakpoints) & (sides < 0)
+        piece[on_break] -= 1
+        first = np.array([self._first[int(p)] for p in piece])
+        last = np.array([self._last[int(p)] for p in piece])
+        index = np.empty(points.size, dtype=int)
+        for p in np.unique(piece):
+            mask = piece == p
+            lo, hi = self._first[int(p)], self._last[int(p)]
+            index[mask] = lo + np.searchsorted(self.s[lo:hi + 1], points[mask], side="right") - 1
+        start = np.clip(index - 1, first, np.maximum(last - 3, first))
+        nodes = start[:, None] + np.arange(4)[None, :]
+        nodes = np.minimum(nodes, last[:, None])
+        x = self.s[nodes]
+        weights = np.ones((points.size, 4))
+        for j in range(4):
+            for m in range(4):
+                if m != j:
+                    denominator = x[:, j] - x[:, m]
+                    safe = np.where(denominator == 0.0, 1.0, denominator)
+                    weights[:, j] *= np.where(denominator == 0.0, 1.0, (points - x[:, m]) / safe)
+        # Pieces with fewer than four nodes repeat a node; keep one copy of its weight.
+        duplicate = np.zeros_like(weights, dtype=bool)
+        for j in range(1, 4):
+            duplicate[:, j] = np.any(nodes[:, j:j + 1] == nodes[:, :j], axis=1)
+        weights[duplicate] = 0.0
+        return nodes, weights
+
+    def at(self, points, sides=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(a, c, g, J) at many s (side −1 at a breakpoint: the left piece)."""
+        points = np.asarray(points, dtype=float)
+        sides = np.zeros(points.size, dtype=int) if sides is None else np.asarray(sides, dtype=int)
+        nodes, weights = self._stencils(points, sides)
+        a = np.einsum("kj,kjd->kd", weights, self.a[nodes])
+        c = np.einsum("kj,kjd->kd", weights, self.c[nodes])
+        g = np.einsum("kj,kjd->kd", weights, self.g[nodes])
+        J = np.einsum("kj,kjdm->kdm", weights, self.J[nodes])
+        return a, c, g, J
+
+    def reliable(self, points, sides=None) -> np.ndarray:
+        """Whether the stencil of each query is far from force singularities (σ ratio ≥ threshold)."""
+        points = np.asarray(points, dtype=float)
+        sides = np.zeros(points.size, dtype=int) if sides is None else np.asarray(sides, dtype=int)
+        nodes, _ = self._stencils(points, sides)
+        return np.all(self.sigma_ratio[nodes] >= RELIABLE_SIGMA_RATIO, axis=1)
