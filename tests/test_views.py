@@ -91,15 +91,28 @@ def _alive(pid: int) -> bool:
         return False
 
 
-def test_view_listens_on_localhost_only_and_stops_with_sigterm():
-    import signal
-    import time
-
+def _start_view() -> tuple[subprocess.Popen, list[int]]:
+    """``pmsing view`` running, once it printed its URL, and the pids of its children (the server)."""
     process = subprocess.Popen([sys.executable, "-m", "pmsing", "view", str(PLANAR), "--seconds", "60"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert process.stdout.readline().startswith("meshcat: http://127.0.0.1:")
+    return process, _children(process.pid)
+
+
+def _wait_gone(pids: list[int], seconds: float = 10.0) -> bool:
+    import time
+
+    deadline = time.monotonic() + seconds
+    while any(_alive(pid) for pid in pids) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    return not any(_alive(pid) for pid in pids)
+
+
+def test_view_listens_on_localhost_only_and_stops_with_sigterm():
+    import signal
+
+    process, servers = _start_view()
     try:
-        assert process.stdout.readline().startswith("meshcat: http://127.0.0.1:")
-        servers = _children(process.pid)
         assert servers, "the viewer runs its server in a child process"
         sockets = [s for pid in servers + [process.pid] for s in _listening(pid)]
         assert len(sockets) >= 2  # the web server and the zmq socket
@@ -107,10 +120,7 @@ def test_view_listens_on_localhost_only_and_stops_with_sigterm():
         assert all(address in loopback for address, _ in sockets), sockets
         process.send_signal(signal.SIGTERM)
         assert process.wait(timeout=20) == 0
-        deadline = time.monotonic() + 10
-        while any(_alive(pid) for pid in servers) and time.monotonic() < deadline:
-            time.sleep(0.1)
-        assert not any(_alive(pid) for pid in servers), "the server outlived pmsing view"
+        assert _wait_gone(servers), "the server outlived pmsing view"
     finally:
         if process.poll() is None:
             process.kill()
@@ -118,19 +128,12 @@ def test_view_listens_on_localhost_only_and_stops_with_sigterm():
 
 def test_server_stops_when_its_parent_is_killed():
     import signal
-    import time
 
-    process = subprocess.Popen([sys.executable, "-m", "pmsing", "view", str(PLANAR), "--seconds", "60"],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    process, servers = _start_view()
     try:
-        assert process.stdout.readline().startswith("meshcat:")
-        servers = _children(process.pid)
         process.send_signal(signal.SIGKILL)
         process.wait(timeout=10)
-        deadline = time.monotonic() + 10
-        while any(_alive(pid) for pid in servers) and time.monotonic() < deadline:
-            time.sleep(0.1)
-        assert servers and not any(_alive(pid) for pid in servers)
+        assert servers and _wait_gone(servers)
     finally:
         if process.poll() is None:
             process.kill()

@@ -102,12 +102,19 @@ class PhasePlane:
 def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POINTS,
                       sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND,
                       progress: Optional[Callable[[int, int], None]] = None,
-                      singular_refinement: int = 0) -> PhasePlane:
+                      singular_refinement: int = 0, nodes_from: Optional["PhasePlane"] = None) -> PhasePlane:
     """Sample the path, locate singular positions, add them as nodes, and build the rows.
 
     ``singular_refinement`` = m adds m nodes on each side of every singular position, spaced a tenth
     of the grid step (trajectory planning: the single admissible s̈ changes fastest there).
+    ``nodes_from``: reuse another plane's nodes, coefficients and singular positions (they do not
+    depend on the force limits) and build only the rows — the planner's repair rounds.
     """
+    if nodes_from is not None:
+        if nodes_from.dynamics.path is not dynamics.path or nodes_from.dynamics.robot is not dynamics.robot:
+            raise ValueError("nodes_from must come from the same robot and path")
+        return _plane_from_nodes(dynamics, nodes_from.s, nodes_from.side, nodes_from.coefficients,
+                                 nodes_from.singular_s, nodes_from.sdot_upper_bound)
     grid_points = int(check_number(grid_points, "grid", MIN_GRID_POINTS, MAX_GRID_POINTS, integer=True))
     sdot_upper_bound = check_number(sdot_upper_bound, "sdot-max", 0.0, MAX_SDOT_UPPER_BOUND, low_open=True,
                                     hint="a path velocity bound in 1/s")
@@ -135,6 +142,11 @@ def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_PO
                 merged.append(dynamics.at(float(value), int(sd), near.q))
                 extra.discard(float(value))
         s, side, coefficients = s_all, side_all, merged
+    return _plane_from_nodes(dynamics, s, side, coefficients, singular, sdot_upper_bound)
+
+
+def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, coefficients: list,
+                      singular: list[float], sdot_upper_bound: float) -> PhasePlane:
     if dynamics.local_reserve is None:
         tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
     else:

@@ -258,7 +258,8 @@ def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_
 def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POINTS,
                     sdot_upper_bound: Optional[float] = None,
                     progress: Optional[Callable[[int, int], None]] = None,
-                    singular_refinement: int = 0, reachability: bool = True) -> Verification:
+                    singular_refinement: int = 0, reachability: bool = True,
+                    nodes_from: Optional[PhasePlane] = None) -> Verification:
     """Verify with given path dynamics (e.g. with force limits narrowed by a margin).
 
     ``reachability=False`` skips the second verdict (trajectory planning needs only the curves); the
@@ -267,7 +268,7 @@ def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POIN
     t0 = time.perf_counter()
     kwargs = {} if sdot_upper_bound is None else {"sdot_upper_bound": sdot_upper_bound}
     plane = build_phase_plane(dynamics, grid_points, progress=progress, singular_refinement=singular_refinement,
-                              **kwargs)
+                              nodes_from=nodes_from, **kwargs)
     t_model = time.perf_counter()
     reach = reachability_verdict(plane) if reachability else None
     t_reach = time.perf_counter()

@@ -237,19 +237,41 @@ def _sample_points(trajectory: PhaseTrajectory, path, samples_per_interval: int
                    ) -> list[tuple[int, float, int]]:
     """(interval, s, side) of the check's samples: both ends of every interval, K − 1 points inside,
     and both sides of every breakpoint of the path that falls inside an interval."""
-    breakpoints = path.breakpoints
     tolerance = 1e-12 * max(1.0, path.s_end - path.s_start)
-    out: list[tuple[int, float, int]] = []
-    for k in trajectory.intervals:
-        points = np.linspace(trajectory.s[k], trajectory.s[k + 1], samples_per_interval + 1)
-        for j, s in enumerate(points.tolist()):
-            at_break = any(abs(s - b) <= tolerance for b in breakpoints)
-            side = (-1 if j == samples_per_interval else 1) if at_break else 0
-            out.append((k, s, side))
-        for b in breakpoints:  # a breakpoint inside the interval: r″'s left and right limits there
-            if trajectory.s[k] + tolerance < b < trajectory.s[k + 1] - tolerance:
-                out += [(k, float(b), -1), (k, float(b), 1)]
+    k = np.array(trajectory.intervals, dtype=int)
+    s0, s1 = trajectory.s[k], trajectory.s[k + 1]
+    fractions = np.linspace(0.0, 1.0, samples_per_interval + 1)
+    points = s0[:, None] + (s1 - s0)[:, None] * fractions[None, :]
+    points[:, 0], points[:, -1] = s0, s1
+    sides = np.zeros(points.shape, dtype=int)
+    breakpoints = np.asarray(path.breakpoints, dtype=float)
+    if breakpoints.size:
+        nearest = np.abs(points[..., None] - breakpoints).min(axis=-1)
+        at_break = nearest <= tolerance
+        sides[at_break] = 1
+        sides[:, -1][at_break[:, -1]] = -1
+    out = list(zip(np.repeat(k, fractions.size).tolist(), points.reshape(-1).tolist(), sides.reshape(-1).tolist()))
+    for b in breakpoints.tolist():  # a breakpoint inside an interval: r″'s left and right limits there
+        inside = np.flatnonzero((s0 + tolerance < b) & (b < s1 - tolerance))
+        for j in inside.tolist():
+            out += [(int(k[j]), b, -1), (int(k[j]), b, 1)]
     return out
+
+
+def _states(trajectory: PhaseTrajectory, samples: list[tuple[int, float, int]]) -> tuple[np.ndarray, np.ndarray]:
+    """(ṡ², s̈) of the trajectory at every sample (its interval's Hermite cubic), at once."""
+    from .profile import NEGATIVE_W_TOLERANCE, hermite_w
+
+    k = np.array([i for i, _, _ in samples], dtype=int)
+    points = np.array([s for _, s, _ in samples])
+    v0, v1 = trajectory.sdot[k], trajectory.sdot[k + 1]
+    w, u = hermite_w(trajectory.s[k], trajectory.s[k + 1], v0**2, v1**2, trajectory.sddot[k], trajectory.sddot[k + 1],
+                     points)
+    bad = w < -NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
+    if bad.any():
+        j = int(k[np.argmax(bad)])
+        raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{trajectory.s[j]:.6g}, {trajectory.s[j + 1]:.6g}]")
+    return np.maximum(w, 0.0), u
 
 
 def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,
@@ -278,14 +300,7 @@ def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, sampl
         coefficients.append(cache.get(value, 0))
     if progress is not None:
         progress(len(samples), len(samples))
-    w = np.empty(len(samples))
-    u = np.empty(len(samples))
-    by_interval: dict[int, list[int]] = {}
-    for i, (k, _, _) in enumerate(samples):
-        by_interval.setdefault(k, []).append(i)
-    for k, rows in by_interval.items():
-        wk, uk = trajectory.interval_samples(k, np.array([samples[i][1] for i in rows]))
-        w[rows], u[rows] = wk, uk
+    w, u = _states(trajectory, samples)
     excess, unproducible, tau = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
     return samples, excess, unproducible, tau, singular, cache
 
@@ -304,13 +319,7 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
             samples.append((k, float(value), 0))
     points = np.array([s for _, s, _ in samples])
     sides = np.array([side for _, _, side in samples])
-    w = np.empty(points.size)
-    u = np.empty(points.size)
-    by_interval: dict[int, list[int]] = {}
-    for i, (k, _, _) in enumerate(samples):
-        by_interval.setdefault(k, []).append(i)
-    for k, rows in by_interval.items():
-        w[rows], u[rows] = trajectory.interval_samples(k, points[rows])
+    w, u = _states(trajectory, samples)
     a, c, g, J = interpolant.at(points, sides)
     exact = ~interpolant.reliable(points, sides)
     exact[regular:] = True

@@ -263,12 +263,13 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     width = REPAIR_WIDTH * (path.s_end - path.s_start) / max(int(grid_points) - 1, 1)
     reserve = interpolation_margin
     bumps: list[list[float]] = []  # [s*, height] of each local reserve
+    plane = None  # after the first round, its nodes and coefficients are reused
     for round_ in range(MAX_REPAIR_ROUNDS + 1):
         if margin + reserve + max((h for _, h in bumps), default=0.0) >= 1.0:
             break
         dynamics = reserved_dynamics(robot, path, margin + reserve)
         dynamics.local_reserve = _hat_profile(bumps, width) if bumps else None
-        trajectory, plane = _plan_envelope(dynamics, grid_points, margin, reserve, progress)
+        trajectory, plane = _plan_envelope(dynamics, grid_points, margin, reserve, progress, plane)
         if not repair:
             return trajectory
         cache.add(plane.coefficients)
@@ -324,12 +325,12 @@ def _violations(samples, excess: np.ndarray, tolerance: float, width: float) -> 
 
 
 def _plan_envelope(dynamics: PathDynamics, grid_points: int, margin: float, reserve: float,
-                   progress: Optional[Callable[[int, int], None]]):
+                   progress: Optional[Callable[[int, int], None]], nodes_from=None):
     """(trajectory, phase plane): the lowest envelope of the upper boundary curves with ``dynamics``'
     (reserved) limits."""
     path = dynamics.path
     result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT,
-                             reachability=False)
+                             reachability=False, nodes_from=nodes_from)
     if not result.trackable:
         raise TrajectoryError(f"{path.name} is not trackable with margin {margin:g}: {result.reason}")
     plane = result.plane
