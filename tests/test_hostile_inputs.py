@@ -109,6 +109,12 @@ def build_inputs(folder: pathlib.Path) -> dict[str, pathlib.Path]:
     mesh("dae_ok", "meshes/fine.dae")
     (robot_dir / "meshes" / "link.stl").symlink_to(folder / "secret.stl")
     mesh("mesh_symlink_out", "meshes/link.stl")
+    robot("urdf_texture", '<material name="housing"><color rgba="0.25 0.35 0.6 1"/></material>',
+          f'<material name="housing"><texture filename="{folder / "secret.png"}"/></material>')
+    robot("mesh_scale_zero", SPHERE, '<geometry><mesh filename="meshes/ok.stl" scale="0 0 0"/></geometry>')
+    robot("box_inf", SPHERE, '<geometry><box size="1e400 1 1"/></geometry>')
+    robot("gravity_huge", '<gravity xyz="2 -8 0"/>', '<gravity xyz="2 -8e300 0"/>')
+    robot("force_huge", 'max="2100"', 'max="1e300"')
     robot("mass_word", '<mass value="5.0"/>', '<mass value="five"/>')
     robot("mass_negative", '<mass value="5.0"/>', '<mass value="-5.0"/>')
     robot("mass_huge", '<mass value="5.0"/>', '<mass value="1e308"/>')
@@ -163,6 +169,7 @@ def build_inputs(folder: pathlib.Path) -> dict[str, pathlib.Path]:
     (trajectories / "words.json").write_text('{"s": ["a", "b"], "sdot": [0, 0], "sddot": [0, 0]}')
     (trajectories / "segments_empty.json").write_text("[]")
     (trajectories / "segments_bad.json").write_text('[["F", "x", 0, 50]]')
+    (trajectories / "segments_outside.json").write_text('[["F", -2, 0, 100], ["B", 100, 0, 0]]')
     return files
 
 
@@ -173,12 +180,14 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
     for name, fragment in [("mesh_absolute", "absolute paths are refused"), ("mesh_file_url", "URLs are refused"),
                            ("mesh_dotdot", "resolves outside"), ("mesh_http", "URLs are refused"),
                            ("mesh_package_escape", "resolves outside"), ("mesh_unknown_package", "not found"),
-                           ("mesh_type", "meshes are accepted"), ("mesh_symlink_out", "resolves outside"),
+                           ("mesh_type", "files are accepted here"), ("mesh_symlink_out", "resolves outside"),
                            ("dae_absolute_texture", "outside the mesh's directory"),
                            ("dae_escaping_texture", "outside the mesh's directory")]:
         out.append(Case(name, ["animate", str(files[name]), "--path", "thesis:2", "--trajectory", str(trajectory),
                                "--html", html], 1, fragment, (html,)))
-    for name, fragment in [("mass_word", "'five' is not a number"), ("mass_negative", "mass -5 kg"),
+    for name, fragment in [("urdf_texture", "absolute paths are refused"), ("mesh_scale_zero", "positive numbers"),
+                           ("box_inf", "not a finite number"), ("gravity_huge", "beyond"),
+                           ("force_huge", "beyond"), ("mass_word", "'five' is not a number"), ("mass_negative", "mass -5 kg"),
                            ("mass_huge", "1e308 is not a finite number of sensible size"), ("inertia_indefinite", "not positive semi-definite"),
                            ("inertia_triangle", "triangle inequality"), ("origin_nan", "not a finite number"),
                            ("version_2", '<pmsing version="2"> is not supported'), ("limits_reversed", "is above upper"),
@@ -214,7 +223,8 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
                                                       str(short_trajectory), *command[1:]], 1,
                         "the trajectory spans s in [-2, 0.9", (html,)))
     plan_out = str(folder / "plan.json")
-    for name, fragment in [("segments_empty", "non-empty list"), ("segments_bad", "must be numbers")]:
+    for name, fragment in [("segments_empty", "non-empty list"), ("segments_bad", "must be numbers"),
+                           ("segments_outside", "outside the path")]:
         out.append(Case(name, ["plan", robot, "--path", "thesis:2", "--method", "eta", "--segments",
                                str(trajectories / f"{name}.json"), "--out", plan_out], 1, fragment, (plan_out,)))
     options = [

@@ -64,7 +64,9 @@ def integrate_eta_curve(plane: PhasePlane, kind: str, direction: int, eta: float
     """A curve with s̈ = η (s̈_max − s̈_min) + s̈_min from (s0, w0) (thesis 2.26), stopped like the others."""
     s_nodes = plane.s
     if not s_nodes[0] - 1e-12 <= s0 <= s_nodes[-1] + 1e-12:
-        raise ValueError(f"start s = {s0} is outside the path")
+        from ..path.exceptions import PathSpecError
+
+        raise PathSpecError(f"start s = {s0:.6g} is outside the path [{s_nodes[0]:.6g}, {s_nodes[-1]:.6g}]")
     exact = np.flatnonzero(np.abs(s_nodes - s0) <= 1e-12)
     if exact.size:
         node = int(exact[-1] if direction > 0 else exact[0])

@@ -33,6 +33,10 @@ from ..files import read_text_bounded
 from .exceptions import RobotFileFormatError, RobotFileNotFoundError
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, check_tree, confine_meshes
 
+#: Largest magnitude of a declared number (forces, offsets, coordinates); gravity has its own bound (m/s²).
+MAX_DECLARED_MAGNITUDE = 1e9
+MAX_GRAVITY = 1e3
+
 #: Versions of the ``<pmsing>`` element this release reads.
 SUPPORTED_VERSIONS = ("1",)
 
@@ -117,7 +121,9 @@ def _floats(text: Optional[str], count: Optional[int], where: str) -> tuple[floa
     if count is not None and len(values) != count:
         raise RobotFileFormatError(f"{where}: expected {count} numbers, got {len(values)}")
     if not all(np.isfinite(values)):
-        raise RobotFileFormatError(f"{where}: {text!r} contains a non-finite number")
+        raise RobotFileFormatError(f"{where}: {text[:60]!r} contains a non-finite number")
+    if any(abs(v) > MAX_DECLARED_MAGNITUDE for v in values):
+        raise RobotFileFormatError(f"{where}: {text[:60]!r} holds a number beyond ±{MAX_DECLARED_MAGNITUDE:g}")
     return values
 
 
@@ -213,6 +219,8 @@ def parse_declarations(root: Element) -> RobotDeclarations:
     gravity = (0.0, 0.0, -9.81)
     if gravity_element is not None:
         gravity = _floats(gravity_element.get("xyz"), 3, "<gravity> xyz")
+        if float(np.linalg.norm(gravity)) > MAX_GRAVITY:
+            raise RobotFileFormatError(f"<gravity> xyz: |g| = {np.linalg.norm(gravity):.4g} m/s² exceeds {MAX_GRAVITY:g}")
     home_x = None
     home_seed: dict[str, float] = {}
     home = block.find("home")

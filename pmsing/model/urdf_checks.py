@@ -210,7 +210,7 @@ def _package_root(package: str, robot_dir: pathlib.Path) -> Optional[pathlib.Pat
     return None
 
 
-def resolve_mesh(filename: str, robot_path: str) -> str:
+def resolve_mesh(filename: str, robot_path: str, types: tuple[str, ...] = MESH_TYPES) -> str:
     """The confined absolute path of a ``<mesh filename>`` (see the module doc), or an error."""
     where = f"{robot_path}: mesh {filename[:120]!r}"
     text = filename.strip()
@@ -229,8 +229,8 @@ def resolve_mesh(filename: str, robot_path: str) -> str:
         raise RobotFileFormatError(f"{where}: absolute paths are refused; give a path relative to the robot file")
     else:
         root, relative = robot_dir, text
-    if pathlib.PurePosixPath(relative).suffix.lower() not in MESH_TYPES:
-        raise RobotFileFormatError(f"{where}: only {', '.join(MESH_TYPES)} meshes are accepted")
+    if pathlib.PurePosixPath(relative).suffix.lower() not in types:
+        raise RobotFileFormatError(f"{where}: only {', '.join(types)} files are accepted here")
     resolved = (root / relative).resolve()
     root = root.resolve()
     if resolved != root and root not in resolved.parents:
@@ -239,16 +239,30 @@ def resolve_mesh(filename: str, robot_path: str) -> str:
 
 
 def confine_meshes(root: Element, robot_path: str) -> bool:
-    """Rewrite every ``<mesh filename>`` to its confined absolute path; True if any changed."""
+    """Rewrite every ``<mesh filename>`` (and ``<texture filename>``) to its confined absolute path,
+    and check the geometry's numbers (mesh scale, box size, radii, lengths: finite and positive);
+    True if any filename changed."""
     changed = False
-    for mesh in root.iter("mesh"):
-        filename = mesh.get("filename")
+    for element in list(root.iter("mesh")) + list(root.iter("texture")):
+        filename = element.get("filename")
         if filename is None:
+            if element.tag == "texture":
+                continue
             raise RobotFileFormatError(f"{robot_path}: a <mesh> has no filename")
-        resolved = resolve_mesh(filename, robot_path)
+        resolved = resolve_mesh(filename, robot_path, TEXTURE_TYPES if element.tag == "texture" else MESH_TYPES)
         if resolved != filename:
-            mesh.set("filename", resolved)
+            element.set("filename", resolved)
             changed = True
+    for tag, keys in (("mesh", ("scale",)), ("box", ("size",)), ("sphere", ("radius",)),
+                      ("cylinder", ("radius", "length")), ("capsule", ("radius", "length"))):
+        for element in root.iter(tag):
+            for key in keys:
+                text = element.get(key)
+                if text is None:
+                    continue
+                values = [_number(v, f"{robot_path}: <{tag} {key}>") for v in text.split()]
+                if not values or any(v <= 0 for v in values):
+                    raise RobotFileFormatError(f"{robot_path}: <{tag} {key}> must hold positive numbers")
     return changed
 
 
