@@ -167,6 +167,9 @@ def build_inputs(folder: pathlib.Path) -> dict[str, pathlib.Path]:
     (trajectories / "deep.json").write_text("[" * 100_000 + "]" * 100_000)
     (trajectories / "nan.json").write_text('{"s": [-2, 5], "sdot": [0, NaN], "sddot": [0, 0]}')
     (trajectories / "words.json").write_text('{"s": ["a", "b"], "sdot": [0, 0], "sddot": [0, 0]}')
+    s_nodes = [-2 + 7 * k / 49 for k in range(50)]
+    (trajectories / "glacial.json").write_text(json.dumps({"s": s_nodes, "sdot": [0] + [1e-9] * 48 + [0],
+                                                           "sddot": [0] * 50, "path": "thesis:2"}))
     (trajectories / "segments_empty.json").write_text("[]")
     (trajectories / "segments_bad.json").write_text('[["F", "x", 0, 50]]')
     (trajectories / "segments_outside.json").write_text('[["F", -2, 0, 100], ["B", 100, 0, 0]]')
@@ -222,6 +225,12 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
         out.append(Case(f"{command[0]}_short_range", [command[0], robot, "--path", "thesis:2", "--trajectory",
                                                       str(short_trajectory), *command[1:]], 1,
                         "the trajectory spans s in [-2, 0.9", (html,)))
+    glacial_html = str(folder / "glacial.html")
+    out.append(Case("animate_glacial", ["animate", robot, "--path", "thesis:2", "--trajectory",
+                                        str(trajectories / "glacial.json"), "--html", glacial_html], 0, ""))
+    out.append(Case("simulate_glacial", ["simulate", robot, "--path", "thesis:2", "--trajectory",
+                                         str(trajectories / "glacial.json"), "--controller", "modified"], 1,
+                    "simulations accept at most 600 s"))
     plan_out = str(folder / "plan.json")
     for name, fragment in [("segments_empty", "non-empty list"), ("segments_bad", "must be numbers"),
                            ("segments_outside", "outside the path")]:
@@ -310,6 +319,10 @@ def test_table_is_large():
 def test_hostile_case(outcomes, name):
     case, result, elapsed = outcomes[3][name]
     assert result.returncode == case.status, (case.name, result.returncode, result.stderr[-2000:])
+    assert elapsed < TIME_LIMIT
+    if case.status == 0:  # a hostile but valid input: bounded work, a result, no error line
+        assert not result.stderr.strip(), (case.name, result.stderr[-2000:])
+        return
     lines = [line for line in result.stderr.strip().splitlines() if line.strip()]
     if case.usage:
         assert lines[0].startswith("usage: pmsing"), (case.name, result.stderr)

@@ -16,6 +16,7 @@ from ..control import ControllerGains, ConventionalController, ModifiedControlle
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..trajectory.profile import PhaseTrajectory
+from .exceptions import SimulationError
 from .plant import ClosedChainPlant, PlantParameters
 
 #: Control rate (Hz).
@@ -30,6 +31,8 @@ END_TOLERANCE = 0.005
 END_S_TOLERANCE = 1e-3
 #: Extra time allowed beyond the trajectory's duration (factor, plus seconds).
 TIME_ALLOWANCE = (3.0, 1.0)
+#: Longest trajectory a run accepts (s): one simulated second costs 0.35–0.8 s of wall time at 1 kHz.
+MAX_TRAJECTORY_DURATION = 600.0
 
 
 @dataclasses.dataclass
@@ -75,6 +78,9 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
     from ..trajectory.check import validate_for_path
 
     validate_for_path(trajectory, path)
+    if not trajectory.duration <= MAX_TRAJECTORY_DURATION:
+        raise SimulationError(f"the trajectory lasts {trajectory.duration:.4g} s; simulations accept at most "
+                              f"{MAX_TRAJECTORY_DURATION:g} s")
     start = time.perf_counter()
     nominal = robot.copy()  # the controller's model, with its own warm starts
     plant = ClosedChainPlant(robot.copy(), plant_parameters)

@@ -23,8 +23,9 @@ class ViewError(PmsingError):
     """The viewer could not be started or the page not written."""
 
 
-#: Frames per second of exported animations.
+#: Frames per second of exported animations, and at most this many frames (a longer motion plays faster).
 ANIMATION_FPS = 30
+MAX_ANIMATION_FRAMES = 9000
 
 
 def _viewer(offline: bool, host: str = "127.0.0.1"):
@@ -137,7 +138,8 @@ class RobotView:
 
         animation = Animation(default_framerate=ANIMATION_FPS)
         times = np.asarray(times, dtype=float)
-        frame_times = np.arange(0.0, times[-1] + 1e-12, 1.0 / ANIMATION_FPS)
+        frame_times = np.arange(0.0, times[-1] + 1e-12, 1.0 / ANIMATION_FPS) \
+            if times[-1] * ANIMATION_FPS <= MAX_ANIMATION_FRAMES else np.linspace(0.0, times[-1], MAX_ANIMATION_FRAMES)
         for frame, t in enumerate(frame_times):
             k = int(np.clip(np.searchsorted(times, t), 0, len(configurations) - 1))
             with animation.at_frame(self.viewer, frame) as target:
