@@ -25,7 +25,7 @@ class ViewError(PmsingError):
 
 #: Frames per second of exported animations, and at most this many frames (a longer motion plays faster).
 ANIMATION_FPS = 30
-MAX_ANIMATION_FRAMES = 9000
+MAX_ANIMATION_FRAMES = 6000
 
 
 def _viewer(offline: bool, host: str = "127.0.0.1"):

@@ -13,7 +13,7 @@ from ..trajectory.profile import PhaseTrajectory
 #: Samples per second of a planned motion, and at most this many samples (long trajectories get fewer
 #: per second, so an untrusted file's duration cannot make the animation unbounded).
 MOTION_RATE = 200.0
-MAX_MOTION_SAMPLES = 20_000
+MAX_MOTION_SAMPLES = 6000
 #: A trajectory file's recorded singular positions are used only if they are this few numbers on the path.
 MAX_RECORDED_SINGULAR = 1000
 
