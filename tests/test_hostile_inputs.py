@@ -262,6 +262,16 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
         (["verify", robot, "--path", "thesis:2", "--plot", str(PLANAR) + "/p.png"], "does not exist"),
         (["inspect", robot, "--x", "0.5,0.25,7"], "--x"),
         (["view", robot, "--seconds=-1"], "seconds -1 must be"),
+        (["plan", robot, "--path", "thesis:2", "--method", "trapezoid", "--out", plan_out, "--export",
+          str(folder / "e.csv"), "--rate", "nan"], "rate nan must be a finite number"),
+        (["plan", robot, "--path", "thesis:2", "--method", "trapezoid", "--out", plan_out, "--export",
+          str(folder / "e.csv"), "--rate", "1e9"], "rate 1000000000 must be"),
+        (["plan", robot, "--path", "thesis:2", "--method", "trapezoid", "--out", plan_out, "--export",
+          str(folder / "missing" / "e.csv")], "does not exist"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--controller", "modified",
+          "--out", str(folder / "run.txt")], "a table is written as .csv or .parquet"),
+        (["verify", robot, "--path", "thesis:2", "--export", str(folder / "curves.json")],
+         "a table is written as .csv or .parquet"),
     ]
     for k, (args, fragment) in enumerate(options):
         status = 2 if "must be" in fragment or "directory" in fragment or "does not exist" in fragment else 1

@@ -4,6 +4,12 @@ from __future__ import annotations
 
 import argparse
 
+import yaml
+
+from ..export import ExportError
+from ..export.tables import table_format, write_table
+from ..export.trajectory_export import ros2_joint_trajectory, trajectory_columns
+from ..files import write_text
 from ..path import load_path
 from ..path_dynamics import PathDynamics
 from ..trajectory import PhaseTrajectory, check_trajectory, plan
@@ -44,6 +50,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help=f"trapezoid: fraction of the path used to accelerate, in (0, 0.5] (default {DEFAULT_RAMP:g})")
     p.add_argument("--out", required=True, metavar="TRAJ.json", type=output_file("--out"),
                    help="trajectory file to write (JSON)")
+    p.add_argument("--export", metavar="FILE", type=output_file("--export"),
+                   help="also write the trajectory sampled at --rate: .csv/.parquet (t, s, sdot, sddot, x, xdot, "
+                        "xddot, and q, qdot, qddot, feed-forward tau per actuator) or .yaml with --format ros2")
+    p.add_argument("--rate", type=number("rate", 0, 100_000, low_open=True), default=100.0, metavar="HZ",
+                   help="sample rate of --export in Hz (default 100; the end is always included)")
+    p.add_argument("--format", choices=("table", "ros2"), default=None,
+                   help="--export format: table (.csv/.parquet) or ros2 (trajectory_msgs/JointTrajectory as YAML); "
+                        "default from the extension")
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(run=run_plan)
 
@@ -65,15 +79,33 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     c.set_defaults(run=run_check)
 
 
+def _export_kind(args: argparse.Namespace) -> str | None:
+    if not args.export:
+        return None
+    kind = args.format or ("ros2" if args.export.lower().endswith((".yaml", ".yml")) else "table")
+    if kind == "ros2" and not args.export.lower().endswith((".yaml", ".yml")):
+        raise ExportError(f"--export {args.export}: a ROS 2 trajectory is written as .yaml")
+    if kind == "table":
+        table_format(args.export)
+    return kind
+
+
 def run_plan(args: argparse.Namespace) -> int:
+    kind = _export_kind(args)
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = plan(robot, path, args.method, args.margin, args.grid, args.segments, args.sdot_peak, args.ramp,
                       progress=progress_bar("planning"))
     trajectory.save(args.out)
+    if kind is not None:
+        columns = trajectory_columns(robot, path, trajectory, args.rate)
+        if kind == "ros2":
+            write_text(args.export, yaml.safe_dump(ros2_joint_trajectory(robot, columns), sort_keys=False), "export")
+        else:
+            write_table(columns, args.export)
     summary = {"method": trajectory.method, "path": path.name, "duration": trajectory.duration,
                "nodes": int(trajectory.s.size), "out": args.out, "margin": args.margin,
-               "check": trajectory.meta.get("check")}
+               "check": trajectory.meta.get("check"), "export": args.export}
     if args.json:
         print_json(summary)
     else:

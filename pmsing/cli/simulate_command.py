@@ -9,7 +9,9 @@ from ..simulation import PlantParameters
 from ..simulation.closed_loop import simulate
 from ..trajectory import PhaseTrajectory
 from ..simulation.plant import MAX_MASS_SCALE
-from .arguments import add_limit_arguments, number, parse_damping, print_json, resolve_robot
+from ..export.run_table import run_columns
+from ..export.tables import table_format, write_table
+from .arguments import add_limit_arguments, number, output_file, parse_damping, print_json, resolve_robot
 from .progress import progress_bar
 
 HELP = "simulate tracking of a trajectory on the real closed chain (constrained dynamics, model errors)"
@@ -31,22 +33,30 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--damping", metavar="REV,PRISM",
                    help="viscous damping at every revolute (N·m·s/rad; point closures count as rotational joints) "
                         "and prismatic (N·s/m) joint")
+    p.add_argument("--out", metavar="RUN.csv|RUN.parquet", type=output_file("--out"),
+                   help="write the run, one row per control step (t, s, sdot, s_ref, sdot_ref, x, x_ref, deviation, "
+                        "q, qdot, tau and a saturation flag per actuator, closure drift); Parquet needs pandas, pyarrow")
     p.add_argument("--json", action="store_true")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     damping = parse_damping(args.damping)
+    if args.out:
+        table_format(args.out)  # refuse an unknown extension before the run
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
     result = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *damping),
                       progress=progress_bar("simulating"))
+    if args.out:
+        write_table(run_columns(result, robot), args.out)
     if args.json:
-        print_json(result.as_dict())
+        print_json(result.as_dict() | ({"out": args.out} if args.out else {}))
     else:
         print(f"{args.controller} controller on {path.name}: {result.reason}; max deviation "
               f"{result.max_deviation * 1e3:.3g} mm, RMS {result.rms_deviation * 1e3:.3g} mm, saturated "
               f"{result.saturated_fraction:.1%} of the time, final s = {result.final_s:.4g} "
-              f"({result.elapsed_s:.1f} s wall for {result.simulated_s:.2f} s simulated)")
+              f"({result.elapsed_s:.1f} s wall for {result.simulated_s:.2f} s simulated)"
+              + (f"; run written to {args.out}" if args.out else ""))
     return 0

@@ -8,6 +8,8 @@ import sys
 from ..analysis import verify_path
 from ..path import load_path
 from ..analysis.phase_plane import MAX_GRID_POINTS, MAX_SDOT_UPPER_BOUND, MIN_GRID_POINTS
+from ..export.curves import curve_columns
+from ..export.tables import table_format, write_table
 from .arguments import add_limit_arguments, number, output_file, print_json, resolve_robot
 from .progress import progress_bar
 
@@ -38,11 +40,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--plot", metavar="FILE", type=output_file("--plot"),
                         help="write the phase-plane figure (.png, .svg or .pdf)")
     parser.add_argument("--portrait", action="store_true", help="draw the phase portrait's slope arrows")
+    parser.add_argument("--export", metavar="CURVES.csv", type=output_file("--export"),
+                        help="write the UVC, LVC, boundary curves and switching points as one table (.csv or .parquet)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a summary")
     parser.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.export:
+        table_format(args.export)
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     result = verify_path(robot, path, grid_points=args.grid, sdot_upper_bound=args.sdot_max,
@@ -51,6 +57,8 @@ def run(args: argparse.Namespace) -> int:
         from ..views import plot_verification
 
         plot_verification(result, args.plot, portrait=args.portrait)
+    if args.export:
+        write_table(curve_columns(result), args.export)
     status = 0 if result.verdicts_agree else EXIT_VERDICTS_DISAGREE
     if args.json:
         print_json(result.as_dict())

@@ -56,6 +56,17 @@ class SimulationResult:
     reference: np.ndarray
     tau: np.ndarray
     q: np.ndarray  # the plant's tree configuration at every control step (for animations)
+    #: Per step: the controller's s and ṡ, the planned trajectory's s and ṡ at t, ‖x − r‖ (m), the
+    #: actuated joints' q and q̇, per-actuator saturation flags, the closure drift (m, rad).
+    path_s: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    path_sdot: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    reference_s: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    reference_sdot: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    deviation: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
+    q_active: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    qdot_active: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0)))
+    saturated: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros((0, 0), dtype=bool))
+    closure_drift: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
 
     def __repr__(self) -> str:
         return (f"SimulationResult({self.controller}, reached_end={self.reached_end}, final_s={self.final_s:.4g}, "
@@ -91,7 +102,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
     t_max = TIME_ALLOWANCE[0] * trajectory.duration + TIME_ALLOWANCE[1]
     steps = int(np.ceil(t_max / dt))
     times, s_log, x_log, r_log, tau_log, dev, saturated = [], [], [], [], [], [], 0
-    q_log = []
+    q_log, path_log, reference_log, active_log, flags_log, drift_log = [], [], [], [], [], []
     limit_band = SATURATION_BAND * (robot.force_max - robot.force_min)
     max_rotation = 0.0
     reason = "time limit reached before the end of the path"
@@ -102,7 +113,8 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         tau, s_ref, r = ctrl.command(t, x, xdot, dt)
         applied = plant.step(tau, dt)
         at_limit = np.minimum(np.abs(applied - robot.force_min), np.abs(applied - robot.force_max)) <= limit_band
-        if np.any(np.abs(applied - tau) > 1e-9 * (1 + np.abs(tau))) or np.any(at_limit):
+        flags = (np.abs(applied - tau) > 1e-9 * (1 + np.abs(tau))) | at_limit
+        if np.any(flags):
             saturated += 1
         error = robot.task.difference(r, x)
         deviation = float(np.linalg.norm(error[:3])) if robot.task.dim == 6 and robot.task.coordinate_size == 7 \
@@ -112,6 +124,12 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         times.append(t), s_log.append(s_ref), x_log.append(x), r_log.append(r), tau_log.append(applied)
         q_log.append(plant.q.copy())
         dev.append(deviation)
+        planned = trajectory.state_at_time(t)
+        path_log.append((ctrl.s, ctrl.sdot) if controller == "modified" else planned[:2])
+        reference_log.append(planned[:2])
+        active_log.append((plant.q[robot.active_idx_q], plant.v[robot.active_idx_v]))
+        flags_log.append(flags)
+        drift_log.append(plant.last_closure_drift)
         t += dt
         if progress is not None and k % 100 == 0:
             progress(k, steps)
@@ -137,4 +155,9 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         saturated_fraction=saturated / len(dev), elapsed_s=time.perf_counter() - start, simulated_s=t,
         max_closure_drift=plant.max_closure_drift, reason=reason, max_rotation_deviation=max_rotation,
         time=np.array(times), s=np.array(s_log),
-        x=np.array(x_log), reference=np.array(r_log), tau=np.array(tau_log), q=np.array(q_log))
+        x=np.array(x_log), reference=np.array(r_log), tau=np.array(tau_log), q=np.array(q_log),
+        path_s=np.array([p[0] for p in path_log]), path_sdot=np.array([p[1] for p in path_log]),
+        reference_s=np.array([p[0] for p in reference_log]), reference_sdot=np.array([p[1] for p in reference_log]),
+        deviation=deviations, q_active=np.array([a[0] for a in active_log]),
+        qdot_active=np.array([a[1] for a in active_log]), saturated=np.array(flags_log, dtype=bool),
+        closure_drift=np.array(drift_log))

@@ -92,6 +92,7 @@ class ClosedChainPlant:
         self.q = robot.home_q.copy()
         self.v = np.zeros(self.model.nv)
         self.max_closure_drift = 0.0
+        self.last_closure_drift = 0.0
 
     def __repr__(self) -> str:
         return f"ClosedChainPlant({self.robot.name!r}, {self.parameters.describe()})"
@@ -147,7 +148,8 @@ class ClosedChainPlant:
             a4 = self._acceleration(q4, v4, tau_tree)
             self.q = pin.integrate(model, q, h / 6.0 * (v + 2 * v2 + 2 * v3 + v4))
             self.v = v + h / 6.0 * (a1 + 2 * a2 + 2 * a3 + a4)
-        self.max_closure_drift = max(self.max_closure_drift, self.closure_drift())
+        self.last_closure_drift = self.closure_drift()
+        self.max_closure_drift = max(self.max_closure_drift, self.last_closure_drift)
         return applied
 
     def closure_drift(self) -> float:
