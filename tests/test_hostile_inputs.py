@@ -270,6 +270,8 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
           str(folder / "missing" / "e.csv")], "does not exist"),
         (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--controller", "modified",
           "--out", str(folder / "run.txt")], "a table is written as .csv or .parquet"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--controller", "modified",
+          "--lost-deviation", "0"], "lost-deviation 0 must be"),
         (["verify", robot, "--path", "thesis:2", "--export", str(folder / "curves.json")],
          "a table is written as .csv or .parquet"),
     ]

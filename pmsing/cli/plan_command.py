@@ -37,11 +37,15 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain")
     add_limit_arguments(p)
     p.add_argument("--path", required=True, metavar="SPEC", help="thesis:N or a YAML path file")
-    p.add_argument("--method", required=True, choices=METHODS)
+    p.add_argument("--method", required=True, choices=METHODS,
+                   help="time-optimal: the fastest feasible trajectory (checked and repaired); eta: the thesis's "
+                        "eta-segments (Table 2.2 on thesis paths, searched automatically on other paths, or "
+                        "--segments); trapezoid: the sdot-trapezoid baseline that ignores the dynamics")
     p.add_argument("--margin", type=number("margin", 0, 1, high_open=True, hint="e.g. 0.25"), default=0.0,
                    metavar="F", help="fraction of each actuator's range kept in reserve for feedback, in [0, 1) "
                                      "(e.g. 0.15; default 0)")
-    p.add_argument("--segments", metavar="FILE", help="eta: JSON rows [direction, s, sdot, eta_percent]")
+    p.add_argument("--segments", metavar="FILE",
+                   help="eta: JSON rows [direction F|B, s, sdot in 1/s, eta_percent in 0-100]")
     p.add_argument("--grid", type=number("grid", MIN_GRID_POINTS, MAX_GRID_POINTS, integer=True), default=1000,
                    metavar="N", help=f"grid points along s, {MIN_GRID_POINTS} to {MAX_GRID_POINTS} (default 1000)")
     p.add_argument("--sdot-peak", type=number("sdot-peak", 0, MAX_PEAK_SDOT, low_open=True),
@@ -111,6 +115,11 @@ def run_plan(args: argparse.Namespace) -> int:
     else:
         print(f"{trajectory.method} trajectory on {path.name}: duration {trajectory.duration:.4f} s, "
               f"{trajectory.s.size} nodes, written to {args.out}")
+        if trajectory.meta.get("automatic"):
+            print(f"eta-segments searched automatically (Table 2.2 covers thesis paths only): "
+                  f"{len(trajectory.meta.get('segments', []))} segments, in the file's meta")
+        if args.export:
+            print(f"exported at {args.rate:g} Hz to {args.export}")
     return 0
 
 

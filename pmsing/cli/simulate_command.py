@@ -8,6 +8,7 @@ from ..path import load_path
 from ..simulation import PlantParameters
 from ..simulation.closed_loop import simulate
 from ..trajectory import PhaseTrajectory
+from ..simulation.closed_loop import LOST_DEVIATION
 from ..simulation.plant import MAX_MASS_SCALE
 from ..export.run_table import run_columns
 from ..export.tables import table_format, write_table
@@ -22,21 +23,26 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                               formatter_class=argparse.RawDescriptionHelpFormatter, epilog="""examples:
   pmsing simulate robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json --controller modified \\
       --mass-scale 1.1 --damping 1,3 --json""")
-    p.add_argument("robot", metavar="ROBOT")
-    p.add_argument("--open-chain", action="store_true")
+    p.add_argument("robot", metavar="ROBOT", help="robot file (URDF + <pmsing>), or example-robot-data:NAME (e.g. ur5)")
+    p.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain: task = joint space, all joints actuated")
     add_limit_arguments(p)
-    p.add_argument("--path", required=True, metavar="SPEC")
-    p.add_argument("--trajectory", required=True, metavar="TRAJ.json")
-    p.add_argument("--controller", required=True, choices=("modified", "conventional"))
+    p.add_argument("--path", required=True, metavar="SPEC", help="thesis:N (1-6) or a YAML path file (the trajectory's path)")
+    p.add_argument("--trajectory", required=True, metavar="TRAJ.json", help="trajectory file written by 'pmsing plan'")
+    p.add_argument("--controller", required=True, choices=("modified", "conventional"),
+                   help="modified: path-velocity control with online time scaling (3.1-3.7); conventional: "
+                        "computed-torque tracking of the time-indexed reference (2.29, 2.30)")
     p.add_argument("--mass-scale", type=number("mass-scale", 0, MAX_MASS_SCALE, low_open=True), default=1.0,
                    metavar="K", help=f"plant masses and inertias ×K, in (0, {MAX_MASS_SCALE:g}] (default 1)")
     p.add_argument("--damping", metavar="REV,PRISM",
                    help="viscous damping at every revolute (N·m·s/rad; point closures count as rotational joints) "
                         "and prismatic (N·s/m) joint")
+    p.add_argument("--lost-deviation", type=number("lost-deviation", 0, 10, low_open=True), default=LOST_DEVIATION,
+                   metavar="M", help=f"abandon the run as lost beyond this position deviation, in m "
+                                     f"(default {LOST_DEVIATION:g})")
     p.add_argument("--out", metavar="RUN.csv|RUN.parquet", type=output_file("--out"),
                    help="write the run, one row per control step (t, s, sdot, s_ref, sdot_ref, x, x_ref, deviation, "
                         "q, qdot, tau and a saturation flag per actuator, closure drift); Parquet needs pandas, pyarrow")
-    p.add_argument("--json", action="store_true")
+    p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
     p.set_defaults(run=run)
 
 
@@ -48,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
     result = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *damping),
-                      progress=progress_bar("simulating"))
+                      progress=progress_bar("simulating"), lost_deviation=args.lost_deviation)
     if args.out:
         write_table(run_columns(result, robot), args.out)
     if args.json:
@@ -56,7 +62,9 @@ def run(args: argparse.Namespace) -> int:
     else:
         print(f"{args.controller} controller on {path.name}: {result.reason}; max deviation "
               f"{result.max_deviation * 1e3:.3g} mm, RMS {result.rms_deviation * 1e3:.3g} mm, saturated "
-              f"{result.saturated_fraction:.1%} of the time, final s = {result.final_s:.4g} "
+              f"{result.saturated_fraction:.1%} of the time, final s = {result.final_s:.4g}"
+              + (f", max rotation deviation {result.max_rotation_deviation * 1e3:.3g} mrad"
+                 if robot.task.coordinate_size == 7 else "") + " "
               f"({result.elapsed_s:.1f} s wall for {result.simulated_s:.2f} s simulated)"
               + (f"; run written to {args.out}" if args.out else ""))
     return 0

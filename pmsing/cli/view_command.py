@@ -43,25 +43,26 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
   pmsing animate robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json --html motion.html
   pmsing animate robots/planar_2rpr.urdf --path thesis:2 --trajectory traj.json --simulate \\
       --controller modified --mass-scale 1.1 --damping 1,3 --html tracked.html""")
-    a.add_argument("robot", metavar="ROBOT")
-    a.add_argument("--open-chain", action="store_true")
+    a.add_argument("robot", metavar="ROBOT", help="robot file (URDF + <pmsing>), or example-robot-data:NAME (e.g. ur5)")
+    a.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain: task = joint space, all joints actuated")
     add_limit_arguments(a)
-    a.add_argument("--path", required=True, metavar="SPEC")
-    a.add_argument("--trajectory", required=True, metavar="TRAJ.json")
+    a.add_argument("--path", required=True, metavar="SPEC", help="thesis:N (1-6) or a YAML path file (the trajectory's path)")
+    a.add_argument("--trajectory", required=True, metavar="TRAJ.json", help="trajectory file written by 'pmsing plan'")
     a.add_argument("--simulate", action="store_true", help="animate the simulated (tracked) motion")
-    a.add_argument("--controller", choices=("modified", "conventional"), default="modified")
+    a.add_argument("--controller", choices=("modified", "conventional"), default="modified",
+                   help="controller of the --simulate run (default: modified)")
     a.add_argument("--mass-scale", type=number("mass-scale", 0, MAX_MASS_SCALE, low_open=True), default=1.0,
                    metavar="K", help=f"plant masses and inertias ×K, in (0, {MAX_MASS_SCALE:g}] (default 1)")
     a.add_argument("--damping", metavar="REV,PRISM",
                    help="viscous damping at every revolute (N·m·s/rad) and prismatic (N·s/m) joint")
     a.add_argument("--html", required=True, metavar="OUT.html", type=output_file("--html"),
                    help="page to write (standalone, works offline)")
-    a.add_argument("--json", action="store_true")
+    a.add_argument("--json", action="store_true", help="print {html, frames, duration} as JSON")
     a.set_defaults(run=run_animate)
 
     d = subparsers.add_parser("demo", help=DEMO_HELP, description=DEMO_HELP + " (the README's main job).")
     d.add_argument("--out", default="pmsing-demo", metavar="DIR", help="output folder (default ./pmsing-demo)")
-    d.add_argument("--json", action="store_true")
+    d.add_argument("--json", action="store_true", help="print the files written and the results as JSON")
     d.set_defaults(run=run_demo)
 
 

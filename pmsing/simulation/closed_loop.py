@@ -16,6 +16,7 @@ from ..control import ControllerGains, ConventionalController, ModifiedControlle
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..trajectory.profile import PhaseTrajectory
+from ..validation import check_number
 from .exceptions import SimulationError
 from .plant import ClosedChainPlant, PlantParameters
 
@@ -82,13 +83,18 @@ class SimulationResult:
 
 def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
              plant_parameters: PlantParameters = PlantParameters(), gains: ControllerGains = ControllerGains(),
-             progress: Optional[Callable[[int, int], None]] = None) -> SimulationResult:
+             progress: Optional[Callable[[int, int], None]] = None,
+             lost_deviation: float = LOST_DEVIATION) -> SimulationResult:
     """Track ``trajectory`` along ``path`` with ``controller`` on the plant; record the run.
+
+    The run is abandoned as lost when the position deviation exceeds ``lost_deviation`` (m).
 
     The trajectory must belong to the path (:func:`pmsing.trajectory.check.validate_for_path`)."""
     from ..trajectory.check import validate_for_path
 
     validate_for_path(trajectory, path)
+    lost_deviation = check_number(lost_deviation, "lost-deviation", 0.0, 10.0, low_open=True, hint="in m",
+                                  error=SimulationError)
     if not trajectory.duration <= MAX_TRAJECTORY_DURATION:
         raise SimulationError(f"the trajectory lasts {trajectory.duration:.4g} s; simulations accept at most "
                               f"{MAX_TRAJECTORY_DURATION:g} s")
@@ -133,7 +139,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         t += dt
         if progress is not None and k % 100 == 0:
             progress(k, steps)
-        if not np.isfinite(deviation) or deviation > LOST_DEVIATION:
+        if not np.isfinite(deviation) or deviation > lost_deviation:
             reason = f"lost the path at s = {s_ref:.4g} (deviation {deviation * 1e3:.3g} mm)"
             break
         finished = (ctrl.s >= path.s_end - END_S_TOLERANCE * (path.s_end - path.s_start)) if controller == "modified" \
@@ -143,7 +149,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
             break
     x_end, _ = plant.measure()
     final_error = float(np.linalg.norm(robot.task.difference(path.position(path.s_end), x_end)[:3]))
-    reached = done and final_error <= END_TOLERANCE and max(dev) <= LOST_DEVIATION
+    reached = done and final_error <= END_TOLERANCE and max(dev) <= lost_deviation
     if done:
         reason = "reached the end" if reached else f"ended {final_error * 1e3:.3g} mm from the path's end"
     if progress is not None:
