@@ -51,18 +51,24 @@ def _candidate(rng: np.random.Generator, family: str, k: int):
     return SplinePath(rng.uniform([0.4, -0.15], [0.6, 0.2], size=(4, 2)), name=f"spline{k}")
 
 
+def acceptable(path) -> bool:
+    """A drawn path is kept when it stays in the workspace and passes the path checks."""
+    if path is None or not inside(path.sample(np.linspace(path.s_start, path.s_end, 200))[0]):
+        return False
+    try:
+        path.check()
+    except PathError:
+        return False
+    return True
+
+
 def random_path(rng: np.random.Generator, k: int, families=FAMILIES):
-    """Path number k (its family cycles through ``families``), redrawn until it is valid and inside."""
+    """Path number k (its family cycles through ``families``), redrawn until it is acceptable."""
     family = families[k % len(families)]
     while True:
         path = _candidate(rng, family, k)
-        if path is None or not inside(path.sample(np.linspace(path.s_start, path.s_end, 200))[0]):
-            continue
-        try:
-            path.check()
-        except PathError:
-            continue
-        return path
+        if acceptable(path):
+            return path
 
 
 def crosses_singular_line(path) -> bool:

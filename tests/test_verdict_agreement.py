@@ -16,16 +16,13 @@ import numpy as np
 import pytest
 
 from pmsing.analysis import verify_path
-from pmsing.path import PathError, PiecewiseExpressionPath, SplinePath
+from pmsing.path import PiecewiseExpressionPath, SplinePath
 
-BASES = np.array([[0.0, 0.0], [1.0, 0.0]])
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "benchmarks"))
+from path_families import acceptable, crosses_singular_line, random_path as family_path  # noqa: E402
+
 COUNT = 200
 GRID = 300
-
-
-def _inside(points: np.ndarray) -> bool:
-    legs = np.linalg.norm(points[:, None, :] - BASES[None], axis=2)
-    return bool(np.all((legs > 0.37) & (legs < 0.68)))
 
 
 def random_path(rng: np.random.Generator, k: int):
@@ -44,13 +41,8 @@ def random_path(rng: np.random.Generator, k: int):
                                            name=f"line{k}")
         else:
             path = SplinePath(rng.uniform([0.4, -0.15], [0.6, 0.2], size=(4, 2)), name=f"spline{k}")
-        if not _inside(path.sample(np.linspace(path.s_start, path.s_end, 200))[0]):
-            continue
-        try:
-            path.check()
-        except PathError:
-            continue
-        return path
+        if acceptable(path):
+            return path
 
 
 @pytest.fixture(scope="module")
@@ -69,9 +61,6 @@ def test_verdicts_agree(outcomes):
     disagreements = [(name, reason) for name, a, b, _, reason in outcomes if a != b]
     assert not disagreements
 
-
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "benchmarks"))
-from path_families import FAMILIES, crosses_singular_line, random_path as family_path  # noqa: E402
 
 FAMILY_SEEDS = (1, 2, 3)
 FAMILY_COUNT = 48
