@@ -85,6 +85,10 @@ def build_inputs(folder: pathlib.Path) -> dict[str, pathlib.Path]:
     (robot_dir / "meshes" / "evil.dae").write_text(DAE.format(texture=str(folder / "secret.png")))
     (robot_dir / "meshes" / "escape.dae").write_text(DAE.format(texture="../../secret.png"))
     (robot_dir / "meshes" / "fine.dae").write_text(DAE.format(texture="inside.png"))
+    (robot_dir / "meshes" / "garbage.dae").write_text("garbage, not XML")
+    (robot_dir / "meshes" / "xxe.dae").write_text(
+        f'<?xml version="1.0"?>\n<!DOCTYPE c [<!ENTITY x SYSTEM "file://{folder / "secret.png"}">]>\n'
+        + DAE.format(texture="inside.png").split("?>", 1)[1].replace('id="g"', 'id="&x;"'))
     text = PLANAR.read_text()
     files: dict[str, pathlib.Path] = {}
 
@@ -107,6 +111,8 @@ def build_inputs(folder: pathlib.Path) -> dict[str, pathlib.Path]:
     mesh("dae_absolute_texture", "meshes/evil.dae")
     mesh("dae_escaping_texture", "meshes/escape.dae")
     mesh("dae_ok", "meshes/fine.dae")
+    mesh("dae_garbage", "meshes/garbage.dae")
+    mesh("dae_xxe", "meshes/xxe.dae")
     (robot_dir / "meshes" / "link.stl").symlink_to(folder / "secret.stl")
     mesh("mesh_symlink_out", "meshes/link.stl")
     robot("urdf_texture", '<material name="housing"><color rgba="0.25 0.35 0.6 1"/></material>',
@@ -185,7 +191,8 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
                            ("mesh_package_escape", "resolves outside"), ("mesh_unknown_package", "not found"),
                            ("mesh_type", "files are accepted here"), ("mesh_symlink_out", "resolves outside"),
                            ("dae_absolute_texture", "outside the mesh's directory"),
-                           ("dae_escaping_texture", "outside the mesh's directory")]:
+                           ("dae_escaping_texture", "outside the mesh's directory"),
+                           ("dae_garbage", "not a safe Collada file"), ("dae_xxe", "not a safe Collada file")]:
         out.append(Case(name, ["animate", str(files[name]), "--path", "thesis:2", "--trajectory", str(trajectory),
                                "--html", html], 1, fragment, (html,)))
     for name, fragment in [("urdf_texture", "absolute paths are refused"), ("mesh_scale_zero", "positive numbers"),

@@ -62,17 +62,21 @@ class RobotView:
         from pinocchio.visualize import MeshcatVisualizer
 
         self.robot = robot
+        import defusedxml.ElementTree as safe_et
+
         from ..model.urdf_checks import captured_stderr, check_mesh_file
 
+        # Every mesh is checked (size, Collada textures, safe XML) before Pinocchio's loader reads it;
+        # the filenames were confined and made absolute when the robot file was read.
+        for mesh in safe_et.fromstring(robot.robot_file.urdf_text).iter("mesh"):
+            check_mesh_file(mesh.get("filename", ""))
         try:
             with captured_stderr():
                 self.visual_model = pin.buildGeomFromUrdfString(robot.model, robot.robot_file.urdf_text,
                                                                 pin.GeometryType.VISUAL)
         except Exception as exc:
-            raise ViewError(f"{robot.robot_file.path}: visual geometry could not be loaded ({exc})") from None
-        for geometry in self.visual_model.geometryObjects:
-            if geometry.meshPath and geometry.meshPath not in ("BOX", "SPHERE", "CYLINDER", "CAPSULE", "CONE"):
-                check_mesh_file(geometry.meshPath)
+            detail = " ".join(str(exc).split())[:300]
+            raise ViewError(f"{robot.robot_file.path}: visual geometry could not be loaded ({detail})") from None
         self.server = None
         if viewer is not None:
             self.viewer = viewer
