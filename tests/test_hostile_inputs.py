@@ -269,6 +269,7 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
         (["verify", robot, "--path", "thesis:2", "--plot", str(PLANAR) + "/p.png"], "does not exist"),
         (["inspect", robot, "--x", "0.5,0.25,7"], "--x"),
         (["view", robot, "--seconds=-1"], "seconds -1 must be"),
+        (["verify", robot, "--path", "thesis:2", "--plot", str(folder / "p.png"), "--ylim", "0"], "ylim 0 must be"),
         (["plan", robot, "--path", "thesis:2", "--method", "trapezoid", "--out", plan_out, "--export",
           str(folder / "e.csv"), "--rate", "nan"], "rate nan must be a finite number"),
         (["plan", robot, "--path", "thesis:2", "--method", "trapezoid", "--out", plan_out, "--export",

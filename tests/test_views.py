@@ -150,3 +150,28 @@ def test_offline_exports_start_no_server(tmp_path):
     page = (tmp_path / "page.html").read_text()
     assert "new MeshCat.Viewer" in page
     assert page.count("handle_command_bytearray") >= 3  # one command per node object/transform: the robot is there
+
+
+def test_phase_plane_figure_layout(tmp_path):
+    """The legend lies outside the data (below the axes), --ylim clips the view only, the title names
+    the path file without its directory, and an untrackable verdict's failure point is in the legend."""
+    from pmsing import load_robot
+    from pmsing.analysis import verify_path
+    from pmsing.path import load_path
+    from pmsing.views import plot_verification
+
+    robot = load_robot(PLANAR)
+    result = verify_path(robot, load_path("thesis:1"), grid_points=300)
+    figure = plot_verification(result, tmp_path / "p1.png", ylim=40)
+    ax = figure.axes[0]
+    figure.canvas.draw()
+    legend = ax.get_legend().get_window_extent()
+    assert legend.y1 < ax.get_window_extent().y0  # entirely below the plotting area
+    assert ax.get_ylim() == (0.0, 40.0)
+    assert result.plane.uvc[result.plane.admissible].max() > 40  # the analysis itself is not clipped
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert any(t.startswith("failure at s = -0.59") for t in labels) and "tangency/critical point" in labels
+    spec = ROBOTS / "paths" / "planar_away_from_singularity.yaml"
+    figure = plot_verification(verify_path(robot, load_path(str(spec)), grid_points=300), tmp_path / "p2.png")
+    assert figure.axes[0].get_title().startswith("planar_away_from_singularity.yaml on planar_2rpr")
+    assert (tmp_path / "p1.png").stat().st_size > 20_000

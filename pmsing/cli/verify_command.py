@@ -39,7 +39,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         metavar="V", help="upper bound on the path velocity ṡ in 1/s, > 0 (default 1000)")
     parser.add_argument("--plot", metavar="FILE", type=output_file("--plot"),
                         help="write the phase-plane figure (.png, .svg or .pdf)")
-    parser.add_argument("--portrait", action="store_true", help="draw the phase portrait's slope arrows")
+    parser.add_argument("--portrait", action="store_true", help="draw the phase portrait's slope glyphs")
+    parser.add_argument("--ylim", type=number("ylim", 0, 1e6, low_open=True), metavar="V",
+                        help="clip the plot's ṡ axis at V in 1/s (the view only, never the analysis; "
+                             "default: the UVC's maximum)")
     parser.add_argument("--export", metavar="CURVES.csv", type=output_file("--export"),
                         help="write the UVC, LVC, boundary curves and switching points as one table (.csv or .parquet)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a summary")
@@ -56,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from ..views import plot_verification
 
-        plot_verification(result, args.plot, portrait=args.portrait)
+        plot_verification(result, args.plot, portrait=args.portrait, ylim=args.ylim)
     if args.export:
         write_table(curve_columns(result), args.export)
     status = 0 if result.verdicts_agree else EXIT_VERDICTS_DISAGREE

@@ -43,18 +43,23 @@ def _portrait(ax, verification: Verification, sdot_top: float, count: int = 28) 
 
 
 def plot_verification(verification: Verification, filename: Optional[str | os.PathLike[str]] = None,
-                      portrait: bool = False, title: Optional[str] = None, trajectories=()):
+                      portrait: bool = False, title: Optional[str] = None, trajectories=(),
+                      ylim: Optional[float] = None):
     """Draw the phase plane of a verification; save to ``filename`` (PNG, SVG, PDF) if given.
 
-    ``trajectories``: (label, PhaseTrajectory) pairs drawn over the phase plane.
+    ``trajectories``: (label, PhaseTrajectory) pairs drawn over the phase plane. ``ylim`` clips the
+    view at that ṡ (1/s) — the UVC spikes near singular poses otherwise squash the plot; the analysis is
+    never clipped. The legend sits below the axes, so it hides no data; the failure point of an
+    untrackable verdict is marked, and the view extends 1 % beyond the path's ends, so singular
+    positions there stay visible.
     """
     plane = verification.plane
     if filename is None:
         import matplotlib.pyplot as plt  # shown by the caller's backend (e.g. inline in notebooks)
 
-        fig, ax = plt.subplots(figsize=(10, 5.2), dpi=120)
+        fig, ax = plt.subplots(figsize=(10, 6.0), dpi=120)
     else:
-        fig = Figure(figsize=(10, 5.2), dpi=120)  # no pyplot state: safe on headless machines
+        fig = Figure(figsize=(10, 6.0), dpi=120)  # no pyplot state: safe on headless machines
         ax = fig.add_subplot()
     s = plane.s
     uvc = np.where(plane.capped(), np.nan, plane.uvc)
@@ -78,19 +83,33 @@ def plot_verification(verification: Verification, filename: Optional[str | os.Pa
     for k, (label, trajectory) in enumerate(trajectories):
         ax.plot(trajectory.s, trajectory.sdot, color=("#111111", "#e6550d", "#31a354")[k % 3], lw=2.0, ls="-.",
                 label=f"{label} ({trajectory.duration:.3f} s)", zorder=6)
+    labelled: set[str] = set()
     for p in verification.switching_points:
-        marker = "o" if p.kind.startswith("tangency") else "s"
-        ax.plot(p.s, p.sdot, marker, ms=6, mfc="white", mec="black", zorder=5)
+        tangency = p.kind.startswith("tangency")
+        label = "tangency/critical point" if tangency else "discontinuity point"
+        ax.plot(p.s, p.sdot, "o" if tangency else "s", ms=6, mfc="white", mec="black", zorder=5,
+                label=None if label in labelled else label)
+        labelled.add(label)
     for k, value in enumerate(plane.singular_s):
         ax.axvline(value, color="#666666", ls=":", lw=1.0, zorder=2, label="singular position" if k == 0 else None)
-    ax.set_xlim(s[0], s[-1])
-    ax.set_ylim(0, sdot_top)
+    top = sdot_top if ylim is None else float(ylim)
+    if not verification.trackable and verification.failure_s is not None:
+        where = float(verification.failure_s[0])
+        ax.plot(where, 0.015 * top, "X", ms=11, color="#cc0000", mec="white", zorder=7, clip_on=False,
+                label=f"failure at s = {where:.4g}")
+    if portrait:
+        ax.plot([], [], color="#bbbbbb", lw=1.2, label="slope of s̈_min (portrait)")
+        ax.plot([], [], color="#888888", lw=1.2, label="slope of s̈_max (portrait)")
+    span = s[-1] - s[0]
+    ax.set_xlim(s[0] - 0.01 * span, s[-1] + 0.01 * span)
+    ax.set_ylim(0, top)
     ax.set_xlabel("s")
-    ax.set_ylabel("ṡ (1/s)")
+    ax.set_ylabel("ṡ (1/s)" + (f", clipped at {top:g}" if ylim is not None else ""))
     verdict = "trackable" if verification.trackable else f"untrackable: {verification.reason}"
-    ax.set_title(title or f"{plane.dynamics.path.name} on {plane.dynamics.robot.name} — {verdict}", fontsize=10)
+    name = os.path.basename(str(plane.dynamics.path.name))
+    ax.set_title(title or f"{name} on {plane.dynamics.robot.name} — {verdict}", fontsize=10)
     ax.grid(alpha=0.25)
-    ax.legend(loc="upper right", fontsize=7, ncol=3, framealpha=0.9)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), fontsize=7, ncol=5, frameon=False)
     fig.tight_layout()
     if filename is not None:
         from ..files import OutputFileError, write_with
