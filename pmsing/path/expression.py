@@ -25,7 +25,7 @@ from __future__ import annotations
 import ast
 import math
 import weakref
-from typing import Callable
+from typing import Callable, Optional
 
 import numpy as np
 
@@ -340,8 +340,10 @@ def _quote(text: str) -> str:
 
 
 
-def _emit_source(exprs: list[Expr], power: str) -> str:
-    """Source of ``def _f(s)`` returning every expression, one line per DAG node (post-order)."""
+def _emit_source(exprs: list[Expr], division: Optional[str] = None) -> str:
+    """Source of ``def _f(s)`` returning every expression, one line per DAG node (post-order).
+
+    Powers go through ``_pow``; with ``division`` (a function name), quotients go through it too."""
     lines: list[str] = []
     names: dict[int, str] = {}
 
@@ -365,7 +367,12 @@ def _emit_source(exprs: list[Expr], power: str) -> str:
                 continue
             if isinstance(e, Binary):
                 a, b = leaf(e.a), leaf(e.b)
-                code = f"{power}({a}, {b})" if e.op == "^" else f"({a} {e.op} {b})"
+                if e.op == "^":
+                    code = f"_pow({a}, {b})"
+                elif e.op == "/" and division is not None:
+                    code = f"{division}({a}, {b})"
+                else:
+                    code = f"({a} {e.op} {b})"
             elif isinstance(e, Func):
                 code = f"_{e.name}({leaf(e.arg)})"
             else:  # pragma: no cover - every node type is handled above
@@ -418,13 +425,9 @@ def compile_scalar(exprs: list[Expr]) -> Callable[[float], tuple[float, ...]]:
     error (log of a negative number, division by zero) it falls back to a guarded version that
     returns nan there, as numpy does.
     """
-    source = _emit_source(exprs, "_pow")
     namespace: dict = {f"_{k}": v for k, v in _SCALAR_FUNCTIONS.items()}
     namespace.update(_pow=_scalar_pow, _inf=math.inf, _nan=math.nan)
-    fast = _compile(source, namespace)
-    guarded_source = source.replace(" / ", " /_div/ ")
-    guarded_ns: dict = {f"_{k}": _safe(v) for k, v in _SCALAR_FUNCTIONS.items()}
-    guarded_ns.update(_pow=_scalar_pow, _inf=math.inf, _nan=math.nan)
+    fast = _compile(_emit_source(exprs), namespace)
     guarded = None
 
     def evaluate(s: float) -> tuple[float, ...]:
@@ -432,31 +435,19 @@ def compile_scalar(exprs: list[Expr]) -> Callable[[float], tuple[float, ...]]:
         try:
             return fast(s)
         except (ValueError, ZeroDivisionError, OverflowError):
-            if guarded is None:
-                guarded = _compile(_emit_source_guarded(exprs), guarded_ns | {"_div": _safe_div})
+            if guarded is None:  # built on the first domain error only
+                guarded_ns: dict = {f"_{k}": _safe(v) for k, v in _SCALAR_FUNCTIONS.items()}
+                guarded_ns.update(_pow=_scalar_pow, _div=_safe_div, _inf=math.inf, _nan=math.nan)
+                guarded = _compile(_emit_source(exprs, division="_div"), guarded_ns)
             return guarded(s)
 
     return evaluate
 
 
-def _emit_source_guarded(exprs: list[Expr]) -> str:
-    """As :func:`_emit_source`, with division through ``_div`` (nan or ±inf instead of an exception)."""
-    source = _emit_source(exprs, "_pow")
-    out = []
-    for line in source.split("\n"):
-        if line.startswith("    t") and " / " in line:
-            name, code = line.split(" = ", 1)
-            inner = code[1:-1]  # "(a / b)"
-            a, b = inner.split(" / ")
-            line = f"{name} = _div({a}, {b})"
-        out.append(line)
-    return "\n".join(out)
-
-
 def compile_vector(exprs: list[Expr]) -> Callable[[np.ndarray], tuple[np.ndarray, ...]]:
     """As :func:`compile_scalar`, with numpy: s an array, results arrays of its shape (nan outside
     the domain, no warnings)."""
-    source = _emit_source(exprs, "_pow")
+    source = _emit_source(exprs)
     namespace: dict = {f"_{k}": v for k, v in _FUNCTIONS.items()}
     namespace.update(_pow=np.power, _inf=math.inf, _nan=math.nan)
     fast = _compile(source, namespace)
