@@ -15,8 +15,7 @@ import numpy as np
 
 from ..model import ClosedChainRobot
 from ..path.base import Path
-from ..path_dynamics import PathDynamics
-from ..trajectory.check import forces_at_samples
+from ..trajectory.check import forces_for
 from ..trajectory.profile import PhaseTrajectory
 from ..validation import check_number
 from .exceptions import ExportError
@@ -40,22 +39,21 @@ def trajectory_columns(robot: ClosedChainRobot, path: Path, trajectory: PhaseTra
     """Columns ``t``, ``s``, ``sdot``, ``sddot``; ``x_*``, ``xdot_*``, ``xddot_*`` (task coordinates and
     tangent components); ``q_*``, ``qdot_*``, ``qddot_*``, ``tau_*`` per actuated joint."""
     times = sample_times(trajectory.duration, rate)
-    dynamics = PathDynamics(robot, path)
     robot.reset_warm_start()
     rows = {key: [] for key in ("s", "sdot", "sddot", "x", "xdot", "xddot", "q", "qdot", "qddot")}
-    coefficients = []
+    forces, jacobians = [], []
     for t in times.tolist():
         s, sdot, sddot = trajectory.state_at_time(t)
         r, r1, r2 = path.derivatives(s)
         xdot, xddot = r1 * sdot, r1 * sddot + r2 * sdot * sdot
         state = robot.dynamics(r, xdot)
         qddot = state.phi @ xddot + state.qddot_drift
-        coefficients.append(dynamics.at(s, 0, state.q))
+        forces.append(state.M @ xddot + state.b)  # = a s̈ + c ṡ² + g (2.5) at this state
+        jacobians.append(state.J)
         for key, value in (("s", s), ("sdot", sdot), ("sddot", sddot), ("x", r), ("xdot", xdot), ("xddot", xddot),
                            ("q", state.q_active), ("qdot", state.qdot_active), ("qddot", qddot[robot.active_idx_v])):
             rows[key].append(value)
-    w = np.array(rows["sdot"]) ** 2
-    _, _, tau = forces_at_samples(coefficients, w, np.array(rows["sddot"]), dynamics.tau_min, dynamics.tau_max)
+    _, _, tau = forces_for(np.array(forces), np.array(jacobians), robot.force_min, robot.force_max)
     columns: dict[str, np.ndarray] = {"t": times, "s": np.array(rows["s"]), "sdot": np.array(rows["sdot"]),
                                       "sddot": np.array(rows["sddot"])}
     x = np.array(rows["x"])

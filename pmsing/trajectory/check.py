@@ -112,8 +112,14 @@ def forces_at_samples(coefficients: list[PathCoefficients], w: np.ndarray, u: np
 def forces_from_arrays(a: np.ndarray, cc: np.ndarray, g: np.ndarray, J: np.ndarray, w: np.ndarray, u: np.ndarray,
                        tau_min: np.ndarray, tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`forces_at_samples` on stacked coefficient arrays (rows: samples)."""
-    n = a.shape[0]
-    f = a * u[:, None] + cc * w[:, None] + g
+    return forces_for(a * u[:, None] + cc * w[:, None] + g, J, tau_min, tau_max)
+
+
+def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(excess, unproducible, τ) of required task forces f (rows) with J τ = f, batched (see
+    :func:`forces_at_samples`)."""
+    n = f.shape[0]
     U, S, Vt = np.linalg.svd(J)  # (n, d, d), (n, k), (n, m, m)
     k = S.shape[1]
     ranks = np.sum(S > SINGULAR_TOLERANCE * np.maximum(S[:, :1], 1e-300), axis=1)
@@ -124,7 +130,7 @@ def forces_from_arrays(a: np.ndarray, cc: np.ndarray, g: np.ndarray, J: np.ndarr
     d = U.shape[1]
     for i in np.flatnonzero(ranks < d):
         unproducible[i] = float(np.linalg.norm(U[i, :, ranks[i]:].T @ f[i]))
-    violation = np.maximum(0.0, np.maximum((tau - tau_max).max(axis=1), (tau_min - tau).max(axis=1)))
+    violation = np.maximum(0.0, signed_violation(tau, tau_min, tau_max))
     m = Vt.shape[1]
     for i in np.flatnonzero((ranks < m) & (violation > 0)):
         free = Vt[i, ranks[i]:].T
@@ -146,8 +152,9 @@ def signed_violation(tau: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray) 
     return np.maximum((tau - tau_max).max(axis=1), (tau_min - tau).max(axis=1))
 
 
-def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples, tau: np.ndarray,
-                   unproducible: np.ndarray, band: float, cache: "CoefficientCache") -> list[tuple[float, float]]:
+def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples, samples_per_interval: int,
+                   tau: np.ndarray, unproducible: np.ndarray, band: float, cache: "CoefficientCache"
+                   ) -> list[tuple[float, float]]:
     """(s, excess) at the local maxima of the force violation inside every interval whose samples come
     within ``band`` of a limit: a bounded scalar search between the worst sample's neighbours. A
     bang-bang switch that falls inside an interval makes a peak narrower than the sample spacing."""
@@ -161,7 +168,7 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples,
     out = []
     for k, i in best.items():
         s0, s1 = float(trajectory.s[k]), float(trajectory.s[k + 1])
-        step = (s1 - s0) / max(sum(1 for kk, _, _ in samples if kk == k) - 1, 1)
+        step = (s1 - s0) / samples_per_interval
         lo, hi = max(s0, samples[i][1] - step), min(s1, samples[i][1] + step)
         if hi <= lo:
             continue
@@ -258,6 +265,17 @@ def _sample_points(trajectory: PhaseTrajectory, path, samples_per_interval: int
     return out
 
 
+def _singular_samples(trajectory: PhaseTrajectory, values) -> list[tuple[int, float, int]]:
+    """(interval, s, 0) for every singular position that lies on the trajectory."""
+    intervals = np.array(trajectory.intervals, dtype=int)
+    out = []
+    for value in values:
+        j = int(np.searchsorted(trajectory.s[intervals + 1], value, side="left"))
+        if j < intervals.size and trajectory.s[intervals[j]] <= value:
+            out.append((int(intervals[j]), float(value), 0))
+    return out
+
+
 def _states(trajectory: PhaseTrajectory, samples: list[tuple[int, float, int]]) -> tuple[np.ndarray, np.ndarray]:
     """(ṡ², s̈) of the trajectory at every sample (its interval's Hermite cubic), at once."""
     from .profile import NEGATIVE_W_TOLERANCE, hermite_w
@@ -294,15 +312,14 @@ def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, sampl
         if side >= 0:
             unique.setdefault(s, c)
     singular = find_singular_positions(dynamics, [unique[s] for s in sorted(unique)])
-    for value in singular:
-        k = next(k for k in trajectory.intervals if trajectory.s[k] <= value <= trajectory.s[k + 1])
-        samples.append((k, value, 0))
-        coefficients.append(cache.get(value, 0))
+    for sample in _singular_samples(trajectory, singular):
+        samples.append(sample)
+        coefficients.append(cache.get(sample[1], 0))
     if progress is not None:
         progress(len(samples), len(samples))
     w, u = _states(trajectory, samples)
     excess, unproducible, tau = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
-    return samples, excess, unproducible, tau, singular, cache
+    return samples, excess, unproducible, tau, singular
 
 
 def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,
@@ -313,10 +330,7 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
     self-check; ``check_trajectory`` always evaluates the exact model."""
     samples = _sample_points(trajectory, dynamics.path, samples_per_interval)
     regular = len(samples)
-    for value in interpolant.singular_s:
-        k = next((k for k in trajectory.intervals if trajectory.s[k] <= value <= trajectory.s[k + 1]), None)
-        if k is not None:
-            samples.append((k, float(value), 0))
+    samples += _singular_samples(trajectory, interpolant.singular_s)
     points = np.array([s for _, s, _ in samples])
     sides = np.array([side for _, _, side in samples])
     w, u = _states(trajectory, samples)
@@ -338,8 +352,8 @@ def check_trajectory(dynamics: PathDynamics, trajectory: PhaseTrajectory,
                                             integer=True, hint="samples per trajectory interval"))
     validate_for_path(trajectory, dynamics.path)
     dynamics.robot.reset_warm_start()
-    samples, excess, unproducible, tau, singular, _ = excess_at_samples(dynamics, trajectory, samples_per_interval,
-                                                                        progress=progress)
+    samples, excess, unproducible, tau, singular = excess_at_samples(dynamics, trajectory, samples_per_interval,
+                                                                     progress=progress)
     s_all = np.array([s for _, s, _ in samples])
     worst = int(np.argmax(excess))
     order = np.argsort(s_all, kind="stable")

@@ -23,7 +23,9 @@ from ..analysis.verdict import verify_dynamics
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..path_dynamics import PathDynamics
+from ..path_dynamics.interpolation import from_plane
 from ..validation import check_number
+from .check import CoefficientCache, interpolated_excess, interval_peaks
 from .exceptions import TrajectoryError
 from .profile import HermiteCurve, PhaseTrajectory, from_samples
 
@@ -251,12 +253,8 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     that does not converge does the reserve grow along the whole path. ``meta["check"]`` records the
     rounds, the reserves and the excess finally found; a trajectory that cannot be repaired is an error.
     """
-    from ..path_dynamics.interpolation import from_plane
-    from .check import CoefficientCache, interpolated_excess, interval_peaks
-
-    margin = check_number(margin, "margin", 0.0, 1.0, high_open=True,
-                          hint="a fraction of each actuator's range, e.g. 0.25")
-    target = reserved_dynamics(robot, path, margin)
+    target = reserved_dynamics(robot, path, margin)  # checks the margin
+    margin = float(margin)
     span = float(np.min(target.tau_max - target.tau_min))
     tolerance = REPAIR_TOLERANCE * span
     cache = CoefficientCache(target)
@@ -276,7 +274,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
         samples, excess, unproducible, tau = interpolated_excess(target, trajectory, REPAIR_SAMPLES,
                                                                  from_plane(plane), cache)
         # Between samples: the maximum of each interval that comes near a limit, located exactly.
-        peaks = interval_peaks(target, trajectory, samples, tau, unproducible, PEAK_BAND * span, cache)
+        peaks = interval_peaks(target, trajectory, samples, REPAIR_SAMPLES, tau, unproducible, PEAK_BAND * span, cache)
         samples = samples + [(-1, s_peak, 0) for s_peak, _ in peaks]
         excess = np.concatenate([excess, [e for _, e in peaks]])
         worst = int(np.argmax(excess))
