@@ -4,16 +4,17 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from typing import Any, Callable, Optional, Sequence
 
 import numpy as np
 
 from ..exceptions import InputError
+from ..files import OutputFileError, check_output_path
 from ..model import ClosedChainRobot, load_robot
 from ..model.exceptions import TaskCoordinateError
 from ..model.urdf_checks import DEFAULT_LIMITS, ResourceLimits
+from ..simulation.plant import MAX_DAMPING
 from ..validation import check_number
 
 #: Options whose values are comma-separated numbers and may start with a minus sign.
@@ -69,27 +70,13 @@ def output_file(option: str) -> Callable[[str], str]:
     names a directory, its directory does not exist, or it cannot be written there."""
 
     def parse(text: str) -> str:
-        check_writable(text, option)
-        return text
+        try:
+            return check_output_path(text, option)
+        except OutputFileError as exc:  # argparse's own one-line error, exit status 2
+            raise argparse.ArgumentTypeError(str(exc)) from None
 
     parse.__name__ = option
     return parse
-
-
-def check_writable(filename: str, what: str) -> None:
-    if not filename or os.path.isdir(filename):
-        raise argparse.ArgumentTypeError(f"{what} {filename!r} is a directory, not a file name")
-    folder = os.path.dirname(os.path.abspath(filename))
-    if not os.path.isdir(folder):
-        raise argparse.ArgumentTypeError(f"{what} {filename}: the directory {folder} does not exist")
-    if os.path.exists(filename) and not os.access(filename, os.W_OK):
-        raise argparse.ArgumentTypeError(f"{what} {filename}: the file is not writable")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise argparse.ArgumentTypeError(f"{what} {filename}: the directory {folder} is not writable")
-
-
-#: Largest accepted viscous damping (N·m·s/rad or N·s/m).
-MAX_DAMPING = 1e6
 
 
 def parse_damping(text: Optional[str]) -> tuple[Optional[float], Optional[float]]:
