@@ -143,3 +143,46 @@ def test_task_parse_errors(planar, stewart):
         stewart.task.parse([0, 0, 0.7, 0, 0, 0, 2.0])
     x = stewart.task.parse([0, 0, 0.7, 0, 0, 0.38268, 0.92388])
     assert np.linalg.norm(x[3:]) == pytest.approx(1.0)
+
+
+FIVE_BAR = """<?xml version="1.0"?>
+<robot name="fivebar">
+  <link name="base"/>
+""" + "".join(f"""  <link name="{n}"><inertial><origin xyz="0.15 0 0"/><mass value="1"/>
+    <inertia ixx="0.001" ixy="0" ixz="0" iyy="0.008" iyz="0" izz="0.008"/></inertial></link>
+""" for n in ("l1", "l2", "m1", "m2")) + """  <link name="ee"/>
+  <joint name="a1" type="revolute"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-3.14" upper="3.14" effort="50" velocity="10"/></joint>
+  <joint name="a2" type="revolute"><parent link="l1"/><child link="l2"/><origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3.14" upper="3.14" effort="50" velocity="10"/></joint>
+  <joint name="b1" type="revolute"><parent link="base"/><child link="m1"/><origin xyz="0.2 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3.14" upper="3.14" effort="50" velocity="10"/></joint>
+  <joint name="b2" type="revolute"><parent link="m1"/><child link="m2"/><origin xyz="0.3 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3.14" upper="3.14" effort="50" velocity="10"/></joint>
+  <joint name="ee_fixed" type="fixed"><parent link="l2"/><child link="ee"/><origin xyz="0.3 0 0"/></joint>
+  <pmsing version="1">
+    <task frame="ee" type="translation" axes="x y"/>
+    <closure name="tip" type="point" link_a="ee" link_b="m2" xyz_b="0.3 0 0"/>
+    <actuator joint="a1" min="-40" max="40"/>
+    <actuator joint="b1" min="-40" max="40"/>
+    <home x="0.1 0.35"/>
+  </pmsing>
+</robot>
+"""
+
+
+def test_five_bar_without_seeds_loads(tmp_path):
+    """Every link along +x at the zero configuration: the closure loses rank there (1 row instead of
+    2), which is the seed's degeneracy, not the mechanism's. It loads without <seed> values, the same
+    way twice, and Jᵀ equals ∂q_a/∂x by central differences of the inverse kinematics."""
+    target = tmp_path / "fivebar.urdf"
+    target.write_text(FIVE_BAR)
+    robot = load_robot(target)
+    again = load_robot(target)
+    assert np.array_equal(robot.independent_rows, again.independent_rows)
+    x = np.array([0.12, 0.33])
+    state = robot.dynamics(x)
+    h = 1e-4  # truncation ~h² = 1e-8; the IK's residual tolerance divided by h stays below 1e-7
+    numeric = np.column_stack([(robot.active_coordinates(x + h * e) - robot.active_coordinates(x - h * e)) / (2 * h)
+                               for e in np.eye(2)])
+    assert np.allclose(state.J.T, numeric, rtol=1e-6, atol=1e-7)

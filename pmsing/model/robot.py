@@ -183,19 +183,20 @@ class ClosedChainRobot:
         rank = int(np.sum(diagonal > RANK_TOLERANCE * max(diagonal[0], 1.0)))
         return rank, np.sort(pivots[:rank])
 
-    def _generic_rank(self, q: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
-        """Closure rank at generic configurations: the largest over ``GENERIC_SAMPLES`` random ones
-        (fixed seed, within the joint limits), with its rows and configuration. A seed whose rank is
-        lower — a 5-bar with every link along +x — is degenerate, not the mechanism."""
+    def _generic_rank(self) -> tuple[int, np.ndarray]:
+        """Closure rank at generic configurations: the largest over ``GENERIC_SAMPLES`` random ones,
+        with its rows. A seed whose rank is lower — a 5-bar with every link along +x — is degenerate,
+        not the mechanism. The draws are reproducible (fixed seed): a tangent step in [−π, π] per
+        coordinate from the neutral configuration, limited joints uniform within their limits."""
         rng = np.random.default_rng(GENERIC_SEED)
-        lower = np.where(np.isfinite(self.model.lowerPositionLimit), self.model.lowerPositionLimit, -np.pi)
-        upper = np.where(np.isfinite(self.model.upperPositionLimit), self.model.upperPositionLimit, np.pi)
-        best = (-1, np.zeros(0, dtype=int), q)
+        neutral = pin.neutral(self.model)
+        best = (-1, np.zeros(0, dtype=int))
         for _ in range(GENERIC_SAMPLES):
-            sample = pin.randomConfiguration(self.model, np.maximum(lower, -np.pi), np.minimum(upper, np.pi))
-            rank, rows = self._closure_rank(sample)
+            q = pin.integrate(self.model, neutral, rng.uniform(-np.pi, np.pi, self.model.nv))
+            q[self._limited_q] = rng.uniform(self._lower, self._upper)
+            rank, rows = self._closure_rank(q)
             if rank > best[0]:
-                best = (rank, rows, sample)
+                best = (rank, rows)
         return best
 
     def _check_degrees_of_freedom(self, q: np.ndarray, at_seed: bool = False) -> np.ndarray:
@@ -209,7 +210,7 @@ class ClosedChainRobot:
         """
         rank, rows = self._closure_rank(q)
         if self.model.nv - rank != self.task.dim and self.closures:
-            generic, generic_rows, _ = self._generic_rank(q)
+            generic, generic_rows = self._generic_rank()
             if generic > rank:
                 if not at_seed:
                     raise DegreeOfFreedomError(
@@ -245,7 +246,7 @@ class ClosedChainRobot:
     def actuator_unit(self, joint: str) -> str:
         """Unit of the actuator force of a joint: "N" (prismatic) or "N·m" (revolute)."""
         shortname = self.model.joints[self.model.getJointId(joint)].shortname()
-        return "N" if "Prismatic" in shortname or shortname.startswith("JointModelP") else "N·m"
+        return "N" if shortname.startswith("JointModelP") else "N·m"  # PX, PY, PZ, PrismaticUnaligned
 
     def _limited_joints(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Configuration indices and URDF limits of the one-DOF joints that have limits."""
