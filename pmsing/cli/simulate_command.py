@@ -54,7 +54,8 @@ def run(args: argparse.Namespace) -> int:
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
     result = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *damping),
-                      progress=progress_bar("simulating"), lost_deviation=args.lost_deviation)
+                      progress=progress_bar("simulating"), lost_deviation=args.lost_deviation,
+                      record_reference=bool(args.out))
     if args.out:
         write_table(run_columns(result, robot), args.out)
     if args.json:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model import ClosedChainRobot
+from .exceptions import ExportError
 
 
 def run_columns(result, robot: ClosedChainRobot) -> dict[str, np.ndarray]:
@@ -17,6 +18,8 @@ def run_columns(result, robot: ClosedChainRobot) -> dict[str, np.ndarray]:
     rad, per s); ``tau_*``: applied actuator forces (N or N·m); ``saturated_*``: the force was clipped
     or at a limit; ``closure_drift``: largest closure residual after the step (m, rad).
     """
+    if result.reference_s.size != result.time.size:
+        raise ExportError("the run was simulated without record_reference=True: no s, sdot, s_ref columns")
     names = robot.task.coordinate_names
     columns: dict[str, np.ndarray] = {"t": result.time, "s": result.path_s, "sdot": result.path_sdot,
                                       "s_ref": result.reference_s, "sdot_ref": result.reference_sdot}

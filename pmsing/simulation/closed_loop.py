@@ -57,8 +57,9 @@ class SimulationResult:
     reference: np.ndarray
     tau: np.ndarray
     q: np.ndarray  # the plant's tree configuration at every control step (for animations)
-    #: Per step: the controller's s and ṡ, the planned trajectory's s and ṡ at t, ‖x − r‖ (m), the
-    #: actuated joints' q and q̇, per-actuator saturation flags, the closure drift (m, rad).
+    #: Per step: the controller's s and ṡ, the planned trajectory's s and ṡ at t (both recorded only
+    #: with ``record_reference``: the planned state costs a time-law inversion per step), ‖x − r‖ (m),
+    #: the actuated joints' q and q̇, per-actuator saturation flags, the closure drift (m, rad).
     path_s: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     path_sdot: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
     reference_s: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(0))
@@ -84,10 +85,11 @@ class SimulationResult:
 def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
              plant_parameters: PlantParameters = PlantParameters(), gains: ControllerGains = ControllerGains(),
              progress: Optional[Callable[[int, int], None]] = None,
-             lost_deviation: float = LOST_DEVIATION) -> SimulationResult:
+             lost_deviation: float = LOST_DEVIATION, record_reference: bool = False) -> SimulationResult:
     """Track ``trajectory`` along ``path`` with ``controller`` on the plant; record the run.
 
     The run is abandoned as lost when the position deviation exceeds ``lost_deviation`` (m).
+    ``record_reference`` also records the path parameter and the planned state per step (exports).
 
     The trajectory must belong to the path (:func:`pmsing.trajectory.check.validate_for_path`)."""
     from ..trajectory.check import validate_for_path
@@ -130,9 +132,10 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         times.append(t), s_log.append(s_ref), x_log.append(x), r_log.append(r), tau_log.append(applied)
         q_log.append(plant.q.copy())
         dev.append(deviation)
-        planned = trajectory.state_at_time(t)
-        path_log.append((ctrl.s, ctrl.sdot) if controller == "modified" else planned[:2])
-        reference_log.append(planned[:2])
+        if record_reference:
+            planned = trajectory.state_at_time(t)
+            path_log.append((ctrl.s, ctrl.sdot) if controller == "modified" else planned[:2])
+            reference_log.append(planned[:2])
         active_log.append((plant.q[robot.active_idx_q], plant.v[robot.active_idx_v]))
         flags_log.append(flags)
         drift_log.append(plant.last_closure_drift)
