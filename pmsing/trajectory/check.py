@@ -202,8 +202,9 @@ def validate_for_path(trajectory: PhaseTrajectory, path) -> None:
 class CoefficientCache:
     """Path-dynamics coefficients by (s, side), warm-started from the nearest cached sample below.
 
-    The planner's repair loop re-checks a trajectory that changed only locally: the samples of the
-    unchanged intervals are the same s values, so only the new ones cost a model evaluation.
+    ``check`` evaluates each distinct sample once (interval ends are shared); the planner's repair
+    rounds adopt the phase plane's nodes (:meth:`add`) and evaluate only the samples the
+    interpolation leaves to the exact model, once across rounds.
     """
 
     def __init__(self, dynamics: PathDynamics) -> None:
@@ -293,11 +294,10 @@ def _states(trajectory: PhaseTrajectory, samples: list[tuple[int, float, int]]) 
 
 
 def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,
-                      cache: Optional[CoefficientCache] = None,
                       progress: Optional[Callable[[int, int], None]] = None):
     """(samples, excess, unproducible, τ, singular s) at the check's samples (see the module doc)."""
     path = dynamics.path
-    cache = cache or CoefficientCache(dynamics)
+    cache = CoefficientCache(dynamics)
     samples = _sample_points(trajectory, path, samples_per_interval)
     if len(samples) > MAX_TOTAL_SAMPLES:
         raise TrajectoryError(f"{len(samples)} check samples exceed the limit of {MAX_TOTAL_SAMPLES}; "
