@@ -1,12 +1,17 @@
 """Small dense linear algebra with low call overhead (the model and the feasible sets call these per
-state, on matrices of a few rows, where numpy.linalg's wrappers cost more than the arithmetic)."""
+state, on matrices of a few rows).
+
+numpy only: scipy.linalg's import (0.15–0.2 s) would double the start-up of ``pmsing verify --json``
+(docs/design.md, *A quick CLI*); its LAPACK wrappers save about 2–3 µs per call here.
+"""
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import lapack
 
 _IDENTITIES: dict[int, np.ndarray] = {}
+_solve = np.linalg.solve
+_LinAlgError = np.linalg.LinAlgError
 
 
 def identity(n: int) -> np.ndarray:
@@ -18,7 +23,35 @@ def identity(n: int) -> np.ndarray:
 
 
 def square_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
-    """X with matrix X = rhs by LAPACK's dgesv (LU with partial pivoting); None when the matrix is
-    exactly singular. With rhs = identity(n) this is the inverse numpy.linalg.inv computes."""
-    _, _, solution, info = lapack.dgesv(matrix, rhs)
-    return solution if info == 0 else None
+    """X with matrix X = rhs by LAPACK's gesv (LU with partial pivoting, through numpy); None when the
+    matrix is exactly singular (a zero pivot). With rhs = identity(n) this is the inverse."""
+    try:
+        return _solve(matrix, rhs)
+    except _LinAlgError:
+        return None
+
+
+def independent_rows(K: np.ndarray, tolerance: float) -> tuple[int, np.ndarray]:
+    """(rank, indices of independent rows) of K by Businger–Golub column-pivoted QR of Kᵀ: at each
+    step the row with the largest norm orthogonal to the rows already chosen is taken; the rank is the
+    number of steps whose norm exceeds ``tolerance`` × max(first norm, 1). Indices are sorted."""
+    rows = np.array(K, dtype=float, copy=True)  # Gram–Schmidt residuals, one per row of K
+    m = rows.shape[0]
+    chosen: list[int] = []
+    if m == 0:
+        return 0, np.zeros(0, dtype=int)
+    threshold = None
+    for _ in range(min(m, rows.shape[1])):
+        norms = np.einsum("ij,ij->i", rows, rows)
+        norms[chosen] = -1.0
+        k = int(np.argmax(norms))
+        norm = float(np.sqrt(max(norms[k], 0.0)))
+        if threshold is None:
+            threshold = tolerance * max(norm, 1.0)
+        if not norm > threshold:
+            break
+        chosen.append(k)
+        direction = rows[k] / norm
+        rows -= np.outer(rows @ direction, direction)  # twice is enough (Kahan): re-orthogonalise
+        rows -= np.outer(rows @ direction, direction)
+    return len(chosen), np.array(sorted(chosen), dtype=int)

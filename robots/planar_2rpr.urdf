@@ -20,7 +20,19 @@
   about its COM. It reproduces the printed M within 1 % and the path-5 switching point (pi, 23.61).
 -->
 <robot name="planar_2rpr">
-  <link name="world"/>
+  <link name="world">
+    <!-- The base pivots at (0, 0) and (1, 0) (visual only). -->
+    <visual>
+      <origin xyz="0 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.03"/></geometry>
+      <material name="base"><color rgba="0.3 0.3 0.32 1"/></material>
+    </visual>
+    <visual>
+      <origin xyz="1 0 0"/>
+      <geometry><cylinder radius="0.05" length="0.03"/></geometry>
+      <material name="base"><color rgba="0.3 0.3 0.32 1"/></material>
+    </visual>
+  </link>
 
   <!-- Leg 1, base joint at (0, 0) -->
   <link name="leg1_lower">
@@ -31,7 +43,7 @@
     </inertial>
     <visual>
       <origin xyz="0.175 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.02" length="0.35"/></geometry>
+      <geometry><cylinder radius="0.03" length="0.35"/></geometry>
       <material name="housing"><color rgba="0.25 0.35 0.6 1"/></material>
     </visual>
   </link>
@@ -43,7 +55,7 @@
     </inertial>
     <visual>
       <origin xyz="-0.175 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.011" length="0.35"/></geometry>
+      <geometry><cylinder radius="0.018" length="0.35"/></geometry>
       <material name="rod"><color rgba="0.8 0.8 0.82 1"/></material>
     </visual>
   </link>
@@ -54,7 +66,7 @@
       <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/>
     </inertial>
     <visual>
-      <geometry><sphere radius="0.03"/></geometry>
+      <geometry><sphere radius="0.045"/></geometry>
       <material name="payload"><color rgba="0.85 0.3 0.2 1"/></material>
     </visual>
   </link>
@@ -89,7 +101,7 @@
     </inertial>
     <visual>
       <origin xyz="0.175 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.02" length="0.35"/></geometry>
+      <geometry><cylinder radius="0.03" length="0.35"/></geometry>
       <material name="housing"/>
     </visual>
   </link>
@@ -101,7 +113,7 @@
     </inertial>
     <visual>
       <origin xyz="-0.175 0 0" rpy="0 1.5707963267948966 0"/>
-      <geometry><cylinder radius="0.011" length="0.35"/></geometry>
+      <geometry><cylinder radius="0.018" length="0.35"/></geometry>
       <material name="rod"/>
     </visual>
   </link>

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
+from ..brent import find_root, minimize_bounded
 
 from ..path_dynamics import PathCoefficients, PathDynamics
 
@@ -46,7 +46,7 @@ def find_singular_positions(dynamics: PathDynamics, nodes: Sequence[PathCoeffici
             # then that end is the root.
             f_lo, f_hi = det(lo.s), det(hi.s)
             if f_lo * f_hi < 0:
-                found.append(float(brentq(det, lo.s, hi.s, xtol=S_TOLERANCE)))
+                found.append(find_root(det, lo.s, hi.s, xtol=S_TOLERANCE))
             else:
                 found.append(float(lo.s if abs(f_lo) <= abs(f_hi) else hi.s))
     # Touching zeros (no sign change): refine local minima of σ_min/σ_max.
@@ -56,10 +56,9 @@ def find_singular_positions(dynamics: PathDynamics, nodes: Sequence[PathCoeffici
             if b <= a or any(a <= f <= b for f in found):
                 continue
             seed = nodes[k].q
-            res = minimize_scalar(lambda s: dynamics.at(s, 0, seed).sigma_ratio, bounds=(a, b), method="bounded",
-                                  options={"xatol": 1e-10})
-            if res.fun < SINGULAR_RATIO:
-                found.append(float(res.x))
+            s_min, ratio_min = minimize_bounded(lambda s: dynamics.at(s, 0, seed).sigma_ratio, a, b, xatol=1e-10)
+            if ratio_min < SINGULAR_RATIO:
+                found.append(s_min)
     found.sort()
     merged: list[float] = []
     for s in found:

@@ -18,7 +18,7 @@ import dataclasses
 from typing import Callable, Optional
 
 import numpy as np
-from scipy.optimize import brentq
+from ..brent import find_root
 
 from ..feasibility.canonical import Rows, binding_constraint, constraint_w, rows_at, sddot_interval, w_interval
 from .phase_plane import PhasePlane
@@ -130,7 +130,7 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarra
     try:
         fb = f(b)
         if (fb > 0) != (fa > 0) and fb != 0.0:
-            return float(brentq(f, a, b, xtol=BISECTION_TOLERANCE, rtol=4 * np.finfo(float).eps))
+            return find_root(f, a, b, xtol=BISECTION_TOLERANCE)
     except (_NotANumber, ValueError):
         pass
     while b - a > BISECTION_TOLERANCE:
@@ -183,7 +183,7 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
         g_k, g_j = g(s_k), g(s_j)
         if not (np.isfinite(g_k) and np.isfinite(g_j)) or g_k * g_j >= 0:
             return None
-        root = float(brentq(g, s_k, s_j, xtol=1e-12, rtol=4 * np.finfo(float).eps))
+        root = find_root(g, s_k, s_j, xtol=1e-12)
     except (ValueError, ZeroDivisionError):
         return None
     r = rows(root)

@@ -14,7 +14,6 @@ from ..files import OutputFileError, check_output_path
 from ..model import ClosedChainRobot, load_robot
 from ..model.exceptions import TaskCoordinateError
 from ..model.urdf_checks import DEFAULT_LIMITS, ResourceLimits
-from ..simulation.plant import MAX_DAMPING
 from ..validation import check_number
 
 #: Options whose values are comma-separated numbers and may start with a minus sign.
@@ -81,6 +80,8 @@ def output_file(option: str) -> Callable[[str], str]:
 
 def parse_damping(text: Optional[str]) -> tuple[Optional[float], Optional[float]]:
     """``--damping REV,PRISM``: two numbers in [0, MAX_DAMPING] (None, None when not given)."""
+    from ..simulation.plant import MAX_DAMPING
+
     if text is None:
         return None, None
     values = parse_numbers(text, "--damping")
@@ -131,3 +132,33 @@ def resolve_robot(spec: str, open_chain: bool, args: Optional[argparse.Namespace
         limits = ResourceLimits(max_bytes=int(args.max_bytes), max_joints=int(args.max_joints),
                                 max_depth=max(DEFAULT_LIMITS.max_depth, int(args.max_joints)))
     return load_robot(spec, open_chain=open_chain, limits=limits)
+
+
+def add_plant_arguments(parser: argparse.ArgumentParser, controller_required: bool = False) -> None:
+    """The simulated plant and controller: ``--controller``, ``--mass-scale``, ``--damping``,
+    ``--lost-deviation`` (shared by ``simulate``, ``animate --simulate`` and ``plot``)."""
+    from ..simulation.closed_loop import LOST_DEVIATION
+    from ..simulation.plant import MAX_DAMPING, MAX_MASS_SCALE
+
+    parser.add_argument("--controller", choices=("modified", "conventional"), required=controller_required,
+                        default=None if controller_required else "modified",
+                        help="modified: path-velocity control with online time scaling (3.1-3.7); conventional: "
+                             "computed-torque tracking of the time-indexed reference (2.29, 2.30)"
+                             + ("" if controller_required else " (default: modified)"))
+    parser.add_argument("--mass-scale", type=number("mass-scale", 0, MAX_MASS_SCALE, low_open=True), default=1.0,
+                        metavar="K", help=f"plant masses and inertias ×K, in (0, {MAX_MASS_SCALE:g}] (default 1: "
+                                          "the controller's model)")
+    parser.add_argument("--damping", metavar="REV,PRISM",
+                        help="viscous damping at every revolute (N·m·s/rad; point closures count as rotational "
+                             "joints) and prismatic (N·s/m) joint, each in "
+                             f"[0, {MAX_DAMPING:g}] (default: none)")
+    parser.add_argument("--lost-deviation", type=number("lost-deviation", 0, 10, low_open=True),
+                        default=LOST_DEVIATION, metavar="M",
+                        help=f"abandon the run as lost beyond this position deviation, in m (default {LOST_DEVIATION:g})")
+
+
+def plant_parameters(args: argparse.Namespace):
+    """The :class:`~pmsing.simulation.PlantParameters` of :func:`add_plant_arguments`' options."""
+    from ..simulation import PlantParameters
+
+    return PlantParameters(args.mass_scale, *parse_damping(args.damping))

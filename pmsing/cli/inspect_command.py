@@ -7,9 +7,10 @@ import argparse
 import numpy as np
 
 from ..model.exceptions import TaskCoordinateError
+from .commands import help_for
 from .arguments import add_limit_arguments, resolve_robot, parse_numbers, print_json
 
-HELP = "print M, b, J, q_a and sigma_min(J) at a task state"
+HELP = help_for("inspect")
 EXAMPLES = """examples:
   pmsing inspect robots/planar_2rpr.urdf --x 0.5601,0.0 --xdot=0.03,0.09 --json
   pmsing inspect robots/stewart_platform.urdf --x 0,0,0.7,0,0,0.7071068,0.7071068"""

@@ -10,6 +10,7 @@ traceback (set ``PMSING_DEBUG=1`` to see it).
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 import warnings
@@ -17,12 +18,10 @@ from typing import NoReturn, Optional, Sequence
 
 from .. import __version__
 from ..exceptions import PmsingError
-from . import inspect_command, plan_command, simulate_command, verify_command, view_command
 from .arguments import join_negative_values
+from .commands import COMMANDS
 
 DESCRIPTION = "pmsing: path tracking of parallel manipulators through force singularities."
-
-SUBCOMMANDS = (inspect_command, verify_command, plan_command, simulate_command, view_command)
 
 #: Exit status of an unexpected internal error (BSD's EX_SOFTWARE).
 EXIT_INTERNAL = 70
@@ -53,20 +52,36 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> Parser:
+def build_parser(command: Optional[str] = None) -> Parser:
+    """The command line's parser. With ``command``, only that subcommand's module is imported and its
+    options defined (the others are listed by name and help); without, every subcommand is complete."""
     parser = Parser(prog="pmsing", description=DESCRIPTION, epilog=EPILOG,
                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"pmsing {__version__}")
     subparsers = parser.add_subparsers(title="subcommands", metavar="COMMAND", dest="command",
                                        parser_class=Parser)
-    for module in SUBCOMMANDS:
-        module.add_parser(subparsers)
+    wanted = list(COMMANDS) if command is None else [command] if command in COMMANDS else []
+    modules = {COMMANDS[name][0] for name in wanted}
+    for name, (module, help_text) in COMMANDS.items():
+        if module in modules:
+            importlib.import_module(f"{__package__}.{module}").add_parser(subparsers)
+            modules.discard(module)
+    for name, (_, help_text) in COMMANDS.items():  # listed only (their modules are not loaded)
+        if name not in subparsers.choices:
+            subparsers.add_parser(name, help=help_text)
+    # Keep the table's order in the top-level help whatever order the modules registered in.
+    subparsers._choices_actions.sort(key=lambda action: list(COMMANDS).index(action.dest))
     return parser
+
+
+def _command_name(argv: Sequence[str]) -> Optional[str]:
+    """The subcommand named on the command line: the first argument that is not an option."""
+    return next((token for token in argv if not token.startswith("-")), None)
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
+    parser = build_parser(_command_name(argv) or "")
     args, extra = parser.parse_known_args(join_negative_values(argv))
     if not hasattr(args, "run"):
         parser.print_help()

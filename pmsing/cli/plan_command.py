@@ -17,14 +17,15 @@ from ..trajectory.planner import METHODS
 from ..analysis.phase_plane import MAX_GRID_POINTS, MIN_GRID_POINTS
 from ..trajectory.check import MAX_SAMPLES_PER_INTERVAL, SAMPLES_PER_INTERVAL
 from ..trajectory.trapezoid import DEFAULT_PEAK_SDOT, DEFAULT_RAMP, MAX_PEAK_SDOT
+from .commands import help_for
 from .arguments import add_limit_arguments, number, output_file, print_json, resolve_robot
 
 #: Exit status of ``check`` when the trajectory is not feasible.
 EXIT_INFEASIBLE = 4
 from .progress import progress_bar
 
-PLAN_HELP = "plan a timed trajectory along a path (time-optimal, thesis eta-segments, trapezoid)"
-CHECK_HELP = "check a trajectory's actuator forces densely, independent of the planner's grid"
+PLAN_HELP = help_for("plan")
+CHECK_HELP = help_for("check")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:

@@ -5,17 +5,15 @@ from __future__ import annotations
 import argparse
 
 from ..path import load_path
-from ..simulation import PlantParameters
 from ..simulation.closed_loop import simulate
 from ..trajectory import PhaseTrajectory
-from ..simulation.closed_loop import LOST_DEVIATION
-from ..simulation.plant import MAX_MASS_SCALE
 from ..export.run_table import run_columns
 from ..export.tables import table_format, write_table
-from .arguments import add_limit_arguments, number, output_file, parse_damping, print_json, resolve_robot
+from .commands import help_for
+from .arguments import add_limit_arguments, add_plant_arguments, output_file, plant_parameters, print_json, resolve_robot
 from .progress import progress_bar
 
-HELP = "simulate tracking of a trajectory on the real closed chain (constrained dynamics, model errors)"
+HELP = help_for("simulate")
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -28,17 +26,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_limit_arguments(p)
     p.add_argument("--path", required=True, metavar="SPEC", help="thesis:N (1-6) or a YAML path file (the trajectory's path)")
     p.add_argument("--trajectory", required=True, metavar="TRAJ.json", help="trajectory file written by 'pmsing plan'")
-    p.add_argument("--controller", required=True, choices=("modified", "conventional"),
-                   help="modified: path-velocity control with online time scaling (3.1-3.7); conventional: "
-                        "computed-torque tracking of the time-indexed reference (2.29, 2.30)")
-    p.add_argument("--mass-scale", type=number("mass-scale", 0, MAX_MASS_SCALE, low_open=True), default=1.0,
-                   metavar="K", help=f"plant masses and inertias ×K, in (0, {MAX_MASS_SCALE:g}] (default 1)")
-    p.add_argument("--damping", metavar="REV,PRISM",
-                   help="viscous damping at every revolute (N·m·s/rad; point closures count as rotational joints) "
-                        "and prismatic (N·s/m) joint")
-    p.add_argument("--lost-deviation", type=number("lost-deviation", 0, 10, low_open=True), default=LOST_DEVIATION,
-                   metavar="M", help=f"abandon the run as lost beyond this position deviation, in m "
-                                     f"(default {LOST_DEVIATION:g})")
+    add_plant_arguments(p, controller_required=True)
     p.add_argument("--out", metavar="RUN.csv|RUN.parquet", type=output_file("--out"),
                    help="write the run, one row per control step (t, s, sdot, s_ref, sdot_ref, x, x_ref, deviation, "
                         "q, qdot, tau and a saturation flag per actuator, closure drift); Parquet needs pandas, pyarrow")
@@ -47,13 +35,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    damping = parse_damping(args.damping)
+    parameters = plant_parameters(args)
     if args.out:
         table_format(args.out)  # refuse an unknown extension before the run
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
-    result = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *damping),
+    result = simulate(robot, path, trajectory, args.controller, parameters,
                       progress=progress_bar("simulating"), lost_deviation=args.lost_deviation,
                       record_reference=bool(args.out))
     if args.out:

@@ -10,13 +10,14 @@ from ..path import load_path
 from ..analysis.phase_plane import MAX_GRID_POINTS, MAX_SDOT_UPPER_BOUND, MIN_GRID_POINTS
 from ..export.curves import curve_columns
 from ..export.tables import table_format, write_table
+from .commands import help_for
 from .arguments import add_limit_arguments, number, output_file, print_json, resolve_robot
 from .progress import progress_bar
 
 #: Exit status when the 13-step and reachability verdicts still disagree after refinement.
 EXIT_VERDICTS_DISAGREE = 3
 
-HELP = "decide whether a path is trackable (phase-plane analysis) and explain why"
+HELP = help_for("verify")
 EXAMPLES = """examples:
   pmsing verify robots/planar_2rpr.urdf --path thesis:2 --plot path2.png
   pmsing verify robots/planar_2rpr.urdf --path thesis:4 --json

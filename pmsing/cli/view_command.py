@@ -15,13 +15,14 @@ from ..path import load_path
 from ..simulation import PlantParameters
 from ..simulation.closed_loop import simulate
 from ..trajectory import PhaseTrajectory, plan
-from ..simulation.plant import MAX_MASS_SCALE
-from .arguments import add_limit_arguments, number, output_file, parse_damping, parse_numbers, print_json, resolve_robot
+from .commands import help_for
+from .arguments import (add_limit_arguments, add_plant_arguments, number, output_file, parse_numbers, plant_parameters,
+                        print_json, resolve_robot)
 from .progress import progress_bar
 
-VIEW_HELP = "serve the robot in meshcat on localhost and print the URL (Ctrl-C to stop)"
-ANIMATE_HELP = "write a standalone HTML page animating a planned or simulated motion (works offline)"
-DEMO_HELP = "verify, plan and simulate thesis path 2; write a phase-plane plot and an HTML animation"
+VIEW_HELP = help_for("view")
+ANIMATE_HELP = help_for("animate")
+DEMO_HELP = help_for("demo")
 DEMO_ROBOT = os.path.join(os.path.dirname(__file__), "..", "..", "robots", "planar_2rpr.urdf")
 
 
@@ -48,13 +49,16 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_limit_arguments(a)
     a.add_argument("--path", required=True, metavar="SPEC", help="thesis:N (1-6) or a YAML path file (the trajectory's path)")
     a.add_argument("--trajectory", required=True, metavar="TRAJ.json", help="trajectory file written by 'pmsing plan'")
-    a.add_argument("--simulate", action="store_true", help="animate the simulated (tracked) motion")
-    a.add_argument("--controller", choices=("modified", "conventional"), default="modified",
-                   help="controller of the --simulate run (default: modified)")
-    a.add_argument("--mass-scale", type=number("mass-scale", 0, MAX_MASS_SCALE, low_open=True), default=1.0,
-                   metavar="K", help=f"plant masses and inertias ×K, in (0, {MAX_MASS_SCALE:g}] (default 1)")
-    a.add_argument("--damping", metavar="REV,PRISM",
-                   help="viscous damping at every revolute (N·m·s/rad) and prismatic (N·s/m) joint")
+    a.add_argument("--simulate", action="store_true",
+                   help="animate the simulated (tracked) motion instead of the plan (controller: --controller, "
+                        "default modified)")
+    add_plant_arguments(a)
+    a.add_argument("--speed", type=number("speed", 0, 100, low_open=True), metavar="F",
+                   help="playback speed, in (0, 100]: 0.1 plays ten times slower than real time (default: slow "
+                        "enough that the motion plays for at least 6 s, never faster than real time)")
+    a.add_argument("--force-colours", action="store_true",
+                   help="colour each actuator's moving part by its force relative to its limit (blue idle, red at "
+                        "the limit)")
     a.add_argument("--html", required=True, metavar="OUT.html", type=output_file("--html"),
                    help="page to write (standalone, works offline)")
     a.add_argument("--json", action="store_true", help="print {html, frames, duration} as JSON")
@@ -97,21 +101,25 @@ def run_view(args: argparse.Namespace) -> int:
     return 0
 
 
-def animate(robot, path, trajectory, html, simulate_run=None) -> dict:
+def animate(robot, path, trajectory, html, simulate_run=None, speed=None, force_colours: bool = False) -> dict:
+    """Write the animation page of a planned trajectory, or of a simulated run of it."""
     from ..trajectory.check import validate_for_path
-    from ..views.meshcat_view import export_motion_html
-    from ..views.motion import planned_motion, singular_points
+    from ..views.meshcat_view import default_speed, export_motion_html
+    from ..views.motion import planned_motion, simulated_motion, singular_points
 
     validate_for_path(trajectory, path)
-
     path_points = path.sample(np.linspace(path.s_start, path.s_end, 400))[0]
-    if simulate_run is None:
-        times, configurations, trace = planned_motion(robot, path, trajectory)
-    else:
-        step = max(1, int(round(len(simulate_run.time) / max(1.0, simulate_run.simulated_s * 200))))
-        times, configurations, trace = simulate_run.time[::step], list(simulate_run.q[::step]), simulate_run.x[::step]
-    export_motion_html(robot, path_points, configurations, times, html, trace, singular_points(robot, path, trajectory))
-    return {"html": os.path.abspath(html), "frames": len(configurations), "duration": float(times[-1])}
+    motion = planned_motion(robot, path, trajectory, with_forces=force_colours) if simulate_run is None \
+        else simulated_motion(simulate_run)
+    what = "planned" if simulate_run is None else f"simulated, {simulate_run.controller} controller"
+    name = os.path.basename(str(path.name))
+    export_motion_html(robot, path_points, motion.configurations, motion.times, html, motion.x,
+                       singular_points(robot, path, trajectory), speed=speed, path_s=motion.s,
+                       forces=motion.forces if force_colours else None, title=f"{name} on {robot.name} ({what})")
+    duration = float(motion.times[-1])
+    speed = default_speed(duration) if speed is None else float(speed)
+    return {"html": os.path.abspath(html), "frames": len(motion.configurations), "duration": duration,
+            "speed": speed, "playback_s": duration / speed}
 
 
 def run_animate(args: argparse.Namespace) -> int:
@@ -120,13 +128,14 @@ def run_animate(args: argparse.Namespace) -> int:
     trajectory = PhaseTrajectory.load(args.trajectory)
     run = None
     if args.simulate:
-        run = simulate(robot, path, trajectory, args.controller, PlantParameters(args.mass_scale, *parse_damping(args.damping)),
-                       progress=progress_bar("simulating"))
-    summary = animate(robot, path, trajectory, args.html, run)
+        run = simulate(robot, path, trajectory, args.controller, plant_parameters(args),
+                       progress=progress_bar("simulating"), lost_deviation=args.lost_deviation)
+    summary = animate(robot, path, trajectory, args.html, run, speed=args.speed, force_colours=args.force_colours)
     if args.json:
         print_json(summary)
     else:
-        print(f"animation of {summary['duration']:.3f} s ({summary['frames']} frames) written to {summary['html']}")
+        print(f"animation of {summary['duration']:.3f} s ({summary['frames']} samples, playing for "
+              f"{summary['playback_s']:.1f} s at speed {summary['speed']:.3g}) written to {summary['html']}")
     return 0
 
 
@@ -160,7 +169,7 @@ def run_demo(args: argparse.Namespace) -> int:
     plot = os.path.join(args.out, "phase_plane.png")
     plot_verification(verification, plot, trajectories=[("time-optimal, 25 % margin", trajectory)])
     html = os.path.join(args.out, "tracking.html")
-    animate(robot, path, trajectory, html, run)
+    animate(robot, path, trajectory, html, run, force_colours=True)
     summary = {"phase_plane_png": os.path.abspath(plot), "animation_html": os.path.abspath(html),
                "trajectory_json": os.path.abspath(trajectory_file), "trackable": verification.trackable,
                "duration": trajectory.duration, "reached_end": run.reached_end, "max_deviation": run.max_deviation,

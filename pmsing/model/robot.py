@@ -7,8 +7,8 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 import pinocchio as pin
-import scipy.linalg
 
+from ..linalg import independent_rows
 from . import example_robots, kinematics
 from .closures import LoopClosure
 from .exceptions import (
@@ -178,10 +178,7 @@ class ClosedChainRobot:
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
         K = np.vstack([c.jacobian(self.model, self.data) for c in self.closures])
-        _, R, pivots = scipy.linalg.qr(K.T, mode="economic", pivoting=True)
-        diagonal = np.abs(np.diag(R))
-        rank = int(np.sum(diagonal > RANK_TOLERANCE * max(diagonal[0], 1.0)))
-        return rank, np.sort(pivots[:rank])
+        return independent_rows(K, RANK_TOLERANCE)
 
     def _generic_rank(self) -> tuple[int, np.ndarray]:
         """Closure rank at generic configurations: the largest over ``GENERIC_SAMPLES`` random ones,

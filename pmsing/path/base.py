@@ -93,7 +93,7 @@ class Path(abc.ABC):
         as a root of its derivative 2 r′·r″ (a sign change from − to + between samples, Brent's
         method on the exact derivatives), and ‖r′‖ there must exceed SPEED_TOLERANCE × the typical speed.
         A cusp between samples (r′ = 0 at s = π/2 of an astroid, say) is found so."""
-        from scipy.optimize import brentq
+        from ..brent import find_root
 
         slope = np.einsum("ij,ij->i", r1, r2)  # ½ d‖r′‖²/ds
         candidates = np.flatnonzero((slope[:-1] < 0) & (slope[1:] >= 0))
@@ -105,7 +105,7 @@ class Path(abc.ABC):
                 return float(np.dot(d1, d2))
 
             try:
-                root = brentq(g, lo, hi, xtol=1e-14 * max(1.0, abs(hi)), maxiter=200) if g(lo) < 0 < g(hi) else \
+                root = find_root(g, lo, hi, xtol=1e-14 * max(1.0, abs(hi)), maxiter=200) if g(lo) < 0 < g(hi) else \
                     (lo if abs(g(lo)) <= abs(g(hi)) else hi)
             except (ValueError, RuntimeError):
                 root = 0.5 * (lo + hi)

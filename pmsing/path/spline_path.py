@@ -14,7 +14,6 @@ from typing import Optional, Sequence
 
 import numpy as np
 import pinocchio as pin
-from scipy.interpolate import CubicSpline
 
 from .base import Path, as_matrix, validate_range
 from .exceptions import PathSpecError
@@ -46,11 +45,13 @@ def _knots(knots: Optional[Sequence[float]], count: int, name: str) -> np.ndarra
     return array
 
 
-def _spline(knots: np.ndarray, values: np.ndarray, boundary: str, name: str) -> CubicSpline:
+def _spline(knots: np.ndarray, values: np.ndarray, boundary: str, name: str) -> "CubicSpline":
     if boundary not in BOUNDARY_CONDITIONS:
         raise PathSpecError(f"{name}: boundary '{boundary[:40]}' is not one of {', '.join(BOUNDARY_CONDITIONS)}")
     if boundary == "not-a-knot" and len(knots) < 4:
         boundary = "natural"  # not-a-knot needs four points; natural is the usual fallback
+    from scipy.interpolate import CubicSpline  # here only: scipy.interpolate takes 0.2 s to import
+
     return CubicSpline(knots, values, axis=0, bc_type=boundary)
 
 

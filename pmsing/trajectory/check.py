@@ -24,9 +24,8 @@ import os
 from typing import Callable, Optional
 
 import numpy as np
-from scipy.optimize import linprog
-
 from ..analysis.singular_positions import find_singular_positions
+from ..brent import minimize_bounded
 from ..feasibility.canonical import SINGULAR_TOLERANCE
 from ..path_dynamics import PathCoefficients, PathDynamics
 from ..validation import check_number
@@ -97,6 +96,21 @@ def force_excess(c: PathCoefficients, sdot2: float, sddot: float, tau_min: np.nd
     return float(excess[0]), float(unproducible[0]), tau[0]
 
 
+def forces_over_time(dynamics: PathDynamics, trajectory: PhaseTrajectory, times: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(s, τ, excess) at the given times of a trajectory: the actuator forces the plan asks for, the
+    consistent solution of J τ = a s̈ + c ṡ² + g (2.5) with the free internal forces at singular
+    positions chosen as :func:`check_trajectory` does (N or N·m per actuator; excess ≥ 0 beyond the
+    limits, including any part of the force the actuators cannot produce)."""
+    states = np.array([trajectory.state_at_time(float(t)) for t in np.asarray(times, dtype=float)])
+    if states.size == 0:
+        return np.zeros(0), np.zeros((0, dynamics.tau_min.size)), np.zeros(0)
+    coefficients = [dynamics.at(float(s)) for s in states[:, 0]]
+    excess, _, tau = forces_at_samples(coefficients, states[:, 1] ** 2, states[:, 2], dynamics.tau_min,
+                                       dynamics.tau_max)
+    return states[:, 0], tau, excess
+
+
 def forces_at_samples(coefficients: list[PathCoefficients], w: np.ndarray, u: np.ndarray, tau_min: np.ndarray,
                       tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Excess (violation + unproducible), unproducible part and τ at many states, batched.
@@ -140,6 +154,8 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
         b = np.concatenate([tau_max - tau[i], tau[i] - tau_min])
         cost = np.zeros(dim + 1)
         cost[-1] = 1.0
+        from scipy.optimize import linprog  # here only: scipy.optimize takes 0.2-0.4 s to import
+
         lp = linprog(cost, A_ub=A, b_ub=b, bounds=[(None, None)] * dim + [(0, None)], method="highs")
         if lp.status == 0:
             violation[i] = float(lp.x[-1])
@@ -158,8 +174,6 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples,
     """(s, excess) at the local maxima of the force violation inside every interval whose samples come
     within ``band`` of a limit: a bounded scalar search between the worst sample's neighbours. A
     bang-bang switch that falls inside an interval makes a peak narrower than the sample spacing."""
-    from scipy.optimize import minimize_scalar
-
     signed = signed_violation(tau, dynamics.tau_min, dynamics.tau_max) + unproducible
     best: dict[int, int] = {}
     for i, (k, _, side) in enumerate(samples):
@@ -178,9 +192,8 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples,
             e, un, t = forces_at_samples([cache.get(float(s), 0)], w, u, dynamics.tau_min, dynamics.tau_max)
             return -float(signed_violation(t, dynamics.tau_min, dynamics.tau_max)[0] + un[0])
 
-        found = minimize_scalar(minus_violation, bounds=(lo, hi), method="bounded",
-                                options={"xatol": 1e-9 * max(1.0, abs(hi)), "maxiter": 40})
-        out.append((float(found.x), max(0.0, -float(found.fun))))
+        s_peak, minus_peak = minimize_bounded(minus_violation, lo, hi, xatol=1e-9 * max(1.0, abs(hi)), maxiter=40)
+        out.append((s_peak, max(0.0, -minus_peak)))
     return out
 
 

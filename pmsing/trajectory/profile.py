@@ -193,6 +193,12 @@ class PhaseTrajectory:
         w, u = self.interval_samples(k, np.array([s]))
         return float(s), float(np.sqrt(w[0])), float(u[0])
 
+    def time_at(self, s: float) -> float:
+        """t at path parameter s (clamped to the trajectory's range): the inverse of :meth:`state_at_time`."""
+        s = min(max(float(s), float(self.s[0])), float(self.s[-1]))
+        k = int(np.clip(np.searchsorted(self.s, s, side="right") - 1, 0, self.s.size - 2))
+        return float(self.t[k]) if self.s[k + 1] == self.s[k] else self._time_to(k, s)
+
     def times_in_interval(self, k: int, points: np.ndarray) -> np.ndarray:
         """t at many points of interval k (the quadrature of :meth:`_time_to`, vectorised)."""
         points = np.asarray(points, dtype=float)

@@ -65,8 +65,9 @@ class OfflineWindow:
             else:
                 self.tree = SceneTree()
 
-    def get_scene(self) -> str:
-        """The page: meshcat's viewer script, then the scene as base64 msgpack commands."""
+    def get_scene(self, extra: str = "", title: str = "pmsing motion") -> str:
+        """The page: meshcat's viewer script, then the scene as base64 msgpack commands, then ``extra``
+        (HTML and scripts of pmsing's own: camera, legend, readout)."""
         from meshcat.servers.tree import walk
         from meshcat.servers.zmqserver import VIEWER_ROOT, create_command
 
@@ -77,7 +78,9 @@ class OfflineWindow:
                 commands.append(create_command(blob))
         with open(os.path.join(VIEWER_ROOT, "main.min.js"), encoding="utf-8") as stream:
             script = stream.read()
-        return _PAGE.format(script=script, commands="\n".join(commands))
+        import html
+
+        return _PAGE.format(script=script, commands="\n".join(commands), extra=extra, title=html.escape(title))
 
     def close(self) -> None:
         pass
@@ -85,7 +88,7 @@ class OfflineWindow:
 
 _PAGE = """<!DOCTYPE html>
 <html>
-<head><meta charset="utf-8"><title>pmsing motion</title>
+<head><meta charset="utf-8"><title>{title}</title>
 <style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
 </head>
 <body>
@@ -95,6 +98,7 @@ _PAGE = """<!DOCTYPE html>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 {commands}
 </script>
+{extra}
 </body>
 </html>
 """

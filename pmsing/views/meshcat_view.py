@@ -23,9 +23,21 @@ class ViewError(PmsingError):
     """The viewer could not be started or the page not written."""
 
 
-#: Frames per second of exported animations, and at most this many frames (a longer motion plays faster).
+#: Frames per second of exported animations, and at most this many frames (a longer clip plays faster).
 ANIMATION_FPS = 30
 MAX_ANIMATION_FRAMES = 6000
+#: By default the motion plays for at least this long (s); --speed accepts (0, MAX_SPEED].
+MIN_PLAYBACK_S = 6.0
+MAX_SPEED = 100.0
+#: Configurations sampled to frame the camera; views are at least MIN_VIEW_SIZE (m) across; a motion
+#: whose points span less than PLANAR_TOLERANCE × its size in z is shown as planar.
+FRAMING_SAMPLES = 60
+MIN_VIEW_SIZE = 0.05
+PLANAR_TOLERANCE = 1e-3
+#: Overlays of planar views are drawn this fraction of the view's size above the plane.
+OVERLAY_LIFT = 0.25
+PATH_COLOUR, TRACE_COLOUR, SINGULAR_COLOUR = 0x2266CC, 0x22AA44, 0xDD2222
+BACKGROUND = [0.96, 0.97, 0.98]
 
 
 def _viewer(offline: bool, host: str = "127.0.0.1"):
@@ -136,39 +148,76 @@ class RobotView:
             node.set_object(g.Sphere(radius), g.MeshLambertMaterial(color=colour))
             node.set_transform(tf.translation_matrix(np.asarray(p, dtype=float)))
 
-    def animate(self, configurations: Sequence[np.ndarray], times: Sequence[float]) -> None:
-        """Record an animation clip (resampled at ANIMATION_FPS) that loops on the page."""
+    def animate(self, configurations: Sequence[np.ndarray], times: Sequence[float], speed: float = 1.0) -> np.ndarray:
+        """Record an animation clip that loops on the page: ANIMATION_FPS frames per second of playback,
+        the motion slowed down by ``speed`` (0.1: ten times slower). Returns the motion time of every
+        frame (at most MAX_ANIMATION_FRAMES frames; a longer clip plays faster than asked)."""
         from meshcat.animation import Animation
 
         animation = Animation(default_framerate=ANIMATION_FPS)
-        times = np.asarray(times, dtype=float)
-        frame_times = np.arange(0.0, times[-1] + 1e-12, 1.0 / ANIMATION_FPS) \
-            if times[-1] * ANIMATION_FPS <= MAX_ANIMATION_FRAMES else np.linspace(0.0, times[-1], MAX_ANIMATION_FRAMES)
-        for frame, t in enumerate(frame_times):
-            k = int(np.clip(np.searchsorted(times, t), 0, len(configurations) - 1))
+        frame_times = animation_frame_times(float(np.asarray(times, dtype=float)[-1]), speed)
+        for frame, configuration in enumerate(_at_times(configurations, times, frame_times)):
             with animation.at_frame(self.viewer, frame) as target:
-                for node, transform in self.node_transforms(configurations[k]):
+                for node, transform in self.node_transforms(configuration):
                     target[node].set_transform(transform)
         self.viewer.set_animation(animation, play=True, repetitions=1000)
+        return frame_times
 
-    def frame_camera(self, points: np.ndarray, top_view: bool) -> None:
-        """Aim the camera at the points' centre; a top view for planar robots, oblique otherwise."""
-        import meshcat.transformations as tf
+    def actuator_nodes(self) -> list[list[str]]:
+        """Per actuated joint, the meshcat nodes of the visual geometry its joint moves (the leg part
+        the actuator drives), for colouring by force."""
+        model = self.robot.model
+        out = []
+        for joint in self.robot.actuated_joints:
+            nodes = []
+            for g in self.visual_model.geometryObjects:
+                # The link right after the joint, not links welded further on (an end effector).
+                body = model.frames[g.parentFrame]
+                previous = model.frames[body.parentFrame] if body.parentFrame < len(model.frames) else None
+                if previous is not None and previous.type == pin.FrameType.JOINT and previous.name == joint:
+                    nodes.append("meshcat/" + self.visualizer.getViewerNodeName(g, pin.GeometryType.VISUAL))
+            out.append(nodes)
+        return out
 
-        points = np.asarray(points, dtype=float)
-        centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
-        size = max(float(np.ptp(points, axis=0).max()), 0.3)
-        self.viewer["/Cameras/default"].set_transform(tf.translation_matrix(centre))
-        # The camera's position is given in meshcat's y-up "rotated" frame.
-        position = [0.0, 1.6 * size, 0.001] if top_view else [2.2 * size, 1.6 * size, 2.2 * size]
-        self.viewer["/Cameras/default/rotated/<object>"].set_property("position", position)
-        self.viewer["/Grid"].set_property("visible", not top_view)
-        self.viewer["/Axes"].set_property("visible", False)
+    def geometry_points(self, configurations: Sequence[np.ndarray]) -> np.ndarray:
+        """Joint origins and visual-geometry origins over the given configurations (for framing)."""
+        points = []
+        for q in configurations:
+            pin.forwardKinematics(self.robot.model, self._data, q)
+            pin.updateGeometryPlacements(self.robot.model, self._data, self.visual_model, self._geometry_data)
+            points.extend(self._data.oMi[j].translation.copy() for j in range(1, self.robot.model.njoints))
+            points.extend(self._geometry_data.oMg[k].translation.copy() for k in range(len(self.visual_model.geometryObjects)))
+        return np.array(points)
 
-    def save_html(self, filename: str | os.PathLike[str]) -> None:
+    def save_html(self, filename: str | os.PathLike[str], extra: str = "", title: str = "pmsing motion") -> None:
         from ..files import write_text
 
-        write_text(filename, self.viewer.static_html(), "page")
+        window = self.viewer.window
+        page = window.get_scene(extra, title) if hasattr(window, "tree") else self.viewer.static_html()
+        write_text(filename, page, "page")
+
+
+def animation_frame_times(duration: float, speed: float) -> np.ndarray:
+    """Motion times of the frames of a clip: ANIMATION_FPS per second of playback at ``speed``."""
+    step = speed / ANIMATION_FPS
+    if duration / step + 1 <= MAX_ANIMATION_FRAMES:
+        times = np.arange(0.0, duration + 1e-12, step)
+        return times if times[-1] >= duration - 1e-12 else np.append(times, duration)
+    return np.linspace(0.0, duration, MAX_ANIMATION_FRAMES)
+
+
+def _at_times(configurations: Sequence[np.ndarray], times: Sequence[float], frame_times: np.ndarray):
+    """The configuration shown at each frame: the last one recorded at or before the frame's time."""
+    times = np.asarray(times, dtype=float)
+    for t in frame_times:
+        k = int(np.clip(np.searchsorted(times, t + 1e-12) - 1, 0, len(configurations) - 1))
+        yield configurations[k]
+
+
+def default_speed(duration: float) -> float:
+    """Slow motion by default, so that the whole motion plays for at least MIN_PLAYBACK_S seconds
+    (the thesis's motions last 0.15–0.6 s: a crossing would flash by); never faster than real time."""
+    return 1.0 if not duration > 0 else min(1.0, duration / MIN_PLAYBACK_S)
 
 
 def task_point(robot: ClosedChainRobot, x: np.ndarray) -> np.ndarray:
@@ -185,21 +234,94 @@ def task_point(robot: ClosedChainRobot, x: np.ndarray) -> np.ndarray:
 
 def export_motion_html(robot: ClosedChainRobot, path_points: np.ndarray, configurations: Sequence[np.ndarray],
                        times: Sequence[float], filename: str | os.PathLike[str],
-                       trace_points: Optional[np.ndarray] = None, singular_points: Sequence[np.ndarray] = ()) -> RobotView:
-    """Write a standalone page animating the motion along the path (recorded offline: no server)."""
+                       trace_points: Optional[np.ndarray] = None, singular_points: Sequence[np.ndarray] = (),
+                       speed: Optional[float] = None, path_s: Optional[Sequence[float]] = None,
+                       forces: Optional[np.ndarray] = None, title: str = "") -> RobotView:
+    """Write a standalone page animating the motion along the path (recorded offline: no server).
+
+    ``speed``: playback speed (0.1 = ten times slower; default :func:`default_speed`). ``path_s``: s at
+    each configuration, for the on-screen readout. ``forces``: actuator forces at each configuration
+    (rows), to colour each actuator's moving part by its force relative to its limit.
+
+    The camera frames the whole motion: planar robots are seen in their plane (orthographic, x to the
+    right, y up); spatial ones obliquely from above with z up. The grid lies under the lowest point of
+    the robot. A legend names the path, the trace and the singular positions.
+    """
+    from ..validation import check_number
+
+    times = np.asarray(times, dtype=float)
+    duration = float(times[-1]) if times.size else 0.0
+    speed = default_speed(duration) if speed is None else check_number(speed, "speed", 0.0, MAX_SPEED, low_open=True,
+                                                                       hint="e.g. 0.1 for ten times slower",
+                                                                       error=ViewError)
     view = RobotView(robot, offline=True)
     points = np.array([task_point(robot, x) for x in path_points])
-    view.add_line("path", points, 0x2266cc)
+    trace = np.zeros((0, 3))
     if trace_points is not None and len(trace_points):
-        view.add_line("trace", np.array([task_point(robot, x) for x in trace_points]), 0x22aa44)
-    if len(singular_points):
-        view.add_markers("singular", [task_point(robot, x) for x in singular_points], 0xdd2222)
-    planar = bool(np.allclose(points[:, 2], 0.0))
-    # Frame the whole machine: the path plus the robot's base region.
-    pin.framesForwardKinematics(robot.model, view._data, configurations[0])
-    joints = np.array([view._data.oMi[j].translation for j in range(1, robot.model.njoints)])
-    view.frame_camera(np.vstack([points, joints]), top_view=planar)
+        trace = np.array([task_point(robot, x) for x in trace_points])
+    singular = [task_point(robot, x) for x in singular_points]
+    sample = list(configurations[:: max(1, len(configurations) // FRAMING_SAMPLES)]) + [configurations[-1]]
+    everything = np.vstack([points, trace, view.geometry_points(sample)])
+    lower, upper = everything.min(axis=0), everything.max(axis=0)
+    size = max(float(np.max(upper - lower)), MIN_VIEW_SIZE)
+    planar = bool(upper[2] - lower[2] <= PLANAR_TOLERANCE * size)
+    # Seen from above, a planar robot's geometry would hide the path drawn in its plane: the overlays
+    # are lifted towards the camera (an orthographic view does not move them on screen).
+    lift = np.array([0.0, 0.0, OVERLAY_LIFT * size if planar else 0.0])
+    view.add_line("path", points + lift, PATH_COLOUR)
+    if len(trace):
+        view.add_line("trace", trace + lift, TRACE_COLOUR)
+    if singular:
+        view.add_markers("singular", [p + lift for p in singular], SINGULAR_COLOUR, radius=0.012 * size)
+    cell = 10.0 ** np.floor(np.log10(size / 3.0))  # a round grid cell: 3 to 30 cells across the robot
+    floor = lower[2] - (0.02 * size if planar else 0.0)
+    import meshcat.transformations as tf
+
+    centre = 0.5 * (lower + upper)
+    grid = tf.translation_matrix([centre[0], centre[1], floor]) @ np.diag([cell / 0.5, cell / 0.5, 1.0, 1.0])
+    view.viewer["/Grid"].set_transform(grid)  # meshcat's grid: 40 cells of 0.5 m, in the z = 0 plane
+    view.viewer["/Axes"].set_property("visible", False)
+    for key in ("top_color", "bottom_color"):
+        view.viewer["/Background"].set_property(key, BACKGROUND)
     view.display(configurations[0])
-    view.animate(configurations, times)
-    view.save_html(filename)
+    frame_times = view.animate(configurations, times, speed)
+    frame_index = np.clip(np.searchsorted(times, frame_times + 1e-12) - 1, 0, len(configurations) - 1)
+    config = {
+        "planar": planar, "lower": lower.tolist(), "upper": upper.tolist(), "fps": ANIMATION_FPS, "speed": speed,
+        "duration": duration, "cell": cell, "frame_t": np.round(frame_times, 6).tolist(),
+        "frame_s": None if path_s is None else np.round(np.asarray(path_s, dtype=float)[frame_index], 6).tolist(),
+        "legend": [["path r(s)", _hex(PATH_COLOUR), "line"]]
+        + ([["end effector's trace", _hex(TRACE_COLOUR), "line"]] if len(trace) else [])
+        + ([["singular positions", _hex(SINGULAR_COLOUR), "dot"]] if singular else []),
+        "title": title,
+    }
+    if forces is not None:
+        usage = force_usage(np.asarray(forces, dtype=float)[frame_index], robot.force_min, robot.force_max)
+        config["force_nodes"] = view.actuator_nodes()
+        config["force_usage"] = np.round(usage, 3).tolist()
+        config["actuators"] = list(robot.actuated_joints)
+    view.save_html(filename, _motion_script(config), title=f"pmsing: {title}" if title else "pmsing motion")
     return view
+
+
+def force_usage(forces: np.ndarray, force_min: np.ndarray, force_max: np.ndarray) -> np.ndarray:
+    """|τ| relative to the limit on its side: τ/τ_max for τ ≥ 0, τ/τ_min for τ < 0 (1 at a limit);
+    a zero limit on that side counts any force as beyond it."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        positive = np.where(force_max > 0, forces / np.where(force_max > 0, force_max, 1.0), np.inf)
+        negative = np.where(force_min < 0, forces / np.where(force_min < 0, force_min, -1.0), np.inf)
+    usage = np.where(forces >= 0, np.where(forces == 0, 0.0, positive), negative)
+    return np.minimum(usage, 9.99)
+
+
+def _hex(colour: int) -> str:
+    return f"#{colour:06x}"
+
+
+def _motion_script(config: dict) -> str:
+    import json
+
+    with open(os.path.join(os.path.dirname(__file__), "motion_page.js"), encoding="utf-8") as stream:
+        script = stream.read()
+    payload = json.dumps(config, allow_nan=False).replace("</", "<\\/")  # never closes the script element
+    return f"<script>var pmsingMotion = {payload};\n{script}</script>"

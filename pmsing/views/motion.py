@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Optional
+
 import numpy as np
 
 from ..analysis.singular_positions import find_singular_positions
@@ -18,19 +21,48 @@ MAX_MOTION_SAMPLES = 6000
 MAX_RECORDED_SINGULAR = 1000
 
 
-def planned_motion(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory
-                   ) -> tuple[np.ndarray, list[np.ndarray], np.ndarray]:
-    """(times, configurations, task coordinates) along the planned trajectory."""
+@dataclasses.dataclass
+class Motion:
+    """A motion to animate: per sample, the time (s), s, the tree configuration, the task coordinates
+    (the end effector's trace) and optionally the actuator forces (rows, N or N·m)."""
+
+    times: np.ndarray
+    s: np.ndarray
+    configurations: list[np.ndarray]
+    x: np.ndarray
+    forces: Optional[np.ndarray] = None
+
+    def __repr__(self) -> str:
+        return f"Motion({len(self.configurations)} samples over {self.times[-1]:.3f} s)"
+
+
+def planned_motion(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, with_forces: bool = False
+                   ) -> Motion:
+    """The planned trajectory sampled at MOTION_RATE: configurations by the closed chain's inverse
+    kinematics of r(s(t)); with ``with_forces`` the feed-forward actuator forces (2.5)."""
     count = int(min(MAX_MOTION_SAMPLES, max(2.0, trajectory.duration * MOTION_RATE + 1)))
     times = np.linspace(0.0, trajectory.duration, count)
     robot.reset_warm_start()
-    configurations, xs = [], []
+    configurations, xs, ss = [], [], []
     for t in times:
         s, _, _ = trajectory.state_at_time(t)
         x = path.position(s)
         configurations.append(robot.configuration(x).copy())
         xs.append(x)
-    return times, configurations, np.array(xs)
+        ss.append(s)
+    forces = None
+    if with_forces:
+        from ..trajectory.check import forces_over_time
+
+        _, forces, _ = forces_over_time(PathDynamics(robot, path), trajectory, times)
+    return Motion(times, np.array(ss), configurations, np.array(xs), forces)
+
+
+def simulated_motion(run, rate: float = MOTION_RATE) -> Motion:
+    """A simulation run (:class:`~pmsing.simulation.closed_loop.SimulationResult`) thinned to about
+    ``rate`` samples per second: the plant's configurations, the reference s, the applied forces."""
+    step = max(1, int(round(len(run.time) / max(1.0, run.simulated_s * rate))))
+    return Motion(run.time[::step], run.s[::step], list(run.q[::step]), run.x[::step], run.tau[::step])
 
 
 def singular_points(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory | None = None) -> list[np.ndarray]:

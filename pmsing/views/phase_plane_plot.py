@@ -11,9 +11,9 @@ import os
 from typing import Optional
 
 import numpy as np
-from matplotlib.figure import Figure
 
 from ..analysis.verdict import Verification
+from .figure_file import new_figure, save_figure
 
 _COLOURS = {
     "upper (a)": "#1f77b4", "upper (b)": "#ff7f0e", "upper (c)": "#2ca02c", "upper (d)": "#d62728",
@@ -53,14 +53,20 @@ def plot_verification(verification: Verification, filename: Optional[str | os.Pa
     untrackable verdict is marked, and the view extends 1 % beyond the path's ends, so singular
     positions there stay visible.
     """
-    plane = verification.plane
-    if filename is None:
-        import matplotlib.pyplot as plt  # shown by the caller's backend (e.g. inline in notebooks)
+    fig = new_figure(filename, (10, 6.0))
+    ax = fig.add_subplot()
+    draw_phase_plane(ax, verification, portrait=portrait, title=title, trajectories=trajectories, ylim=ylim)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), fontsize=7, ncol=5, frameon=False)
+    fig.tight_layout()
+    save_figure(fig, filename)
+    return fig
 
-        fig, ax = plt.subplots(figsize=(10, 6.0), dpi=120)
-    else:
-        fig = Figure(figsize=(10, 6.0), dpi=120)  # no pyplot state: safe on headless machines
-        ax = fig.add_subplot()
+
+def draw_phase_plane(ax, verification: Verification, portrait: bool = False, title: Optional[str] = None,
+                     trajectories=(), ylim: Optional[float] = None) -> float:
+    """Draw a verification's phase plane on ``ax`` (labelled for a legend); returns the ṡ shown at
+    the top."""
+    plane = verification.plane
     s = plane.s
     uvc = np.where(plane.capped(), np.nan, plane.uvc)
     finite = uvc[np.isfinite(uvc)]
@@ -109,13 +115,4 @@ def plot_verification(verification: Verification, filename: Optional[str | os.Pa
     name = os.path.basename(str(plane.dynamics.path.name))
     ax.set_title(title or f"{name} on {plane.dynamics.robot.name} — {verdict}", fontsize=10)
     ax.grid(alpha=0.25)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.11), fontsize=7, ncol=5, frameon=False)
-    fig.tight_layout()
-    if filename is not None:
-        from ..files import OutputFileError, write_with
-
-        fmt = os.path.splitext(os.fspath(filename))[1].lstrip(".").lower() or "png"
-        if fmt not in ("png", "svg", "pdf"):
-            raise OutputFileError(f"plot {filename}: the format .{fmt} is not one of .png, .svg, .pdf")
-        write_with(filename, lambda path: fig.savefig(path, format=fmt), "plot")
-    return fig
+    return top
