@@ -32,7 +32,7 @@ SECRET = "TOP-SECRET-7f3a9c"
 MEMORY_LIMIT = 3 << 30
 TIME_LIMIT = 60.0
 
-SPHERE = '<geometry><sphere radius="0.03"/></geometry>'
+SPHERE = '<geometry><sphere radius="0.045"/></geometry>'
 STL = f"solid {SECRET}\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0.01 0 0\nvertex 0 0.01 0\nendloop\n" \
       f"endfacet\nendsolid {SECRET}\n"
 DAE = """<?xml version="1.0" encoding="utf-8"?>

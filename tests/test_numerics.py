@@ -1,0 +1,103 @@
+"""pmsing's own Brent root finder and minimiser and its pivoted-QR row selection, against scipy's
+implementations (an independent reference) over many random problems and several seeds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.linalg
+import scipy.optimize
+
+from pmsing.brent import BracketError, NotConvergedError, find_root, minimize_bounded
+from pmsing.linalg import independent_rows, square_solve
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_find_root_matches_scipy_brentq(seed):
+    rng = np.random.default_rng(seed)
+    evaluations = []
+    for _ in range(200):
+        a, b, c, shift = rng.uniform(-3, 3, 4)
+        kind = rng.integers(4)
+
+        def f(x, a=a, b=b, c=c, shift=shift, kind=kind):
+            if kind == 0:
+                return x ** 3 + a * x ** 2 + b * x + c
+            if kind == 1:
+                return math.sin(3 * x + a) + 0.3 * x - shift
+            if kind == 2:
+                return math.exp(x) - 2.0 - a * a
+            return math.tanh(5 * (x - shift)) + 0.01 * b
+
+        lo, hi = -4.0, 4.0
+        if f(lo) * f(hi) >= 0:
+            continue
+        count = [0]
+
+        def counted(x):
+            count[0] += 1
+            return f(x)
+
+        ours = find_root(counted, lo, hi, xtol=1e-12)
+        theirs = scipy.optimize.brentq(f, lo, hi, xtol=1e-12)
+        assert abs(f(ours)) < 1e-9
+        # Both find a root within tolerance; on the same bracket Brent's iteration finds the same one.
+        assert abs(ours - theirs) <= 1e-9, (kind, ours, theirs)
+        evaluations.append(count[0])
+    assert evaluations and np.median(evaluations) <= 15  # superlinear, not bisection (≈ 43 steps)
+
+
+def test_find_root_edge_cases():
+    assert find_root(lambda x: x, 0.0, 1.0) == 0.0  # a root at an end
+    with pytest.raises(BracketError):
+        find_root(lambda x: x * x + 1, -1.0, 1.0)
+    with pytest.raises(BracketError):
+        find_root(lambda x: float("nan") if x > 0.3 else -1.0, 0.0, 1.0)
+    with pytest.raises(NotConvergedError):
+        find_root(lambda x: x - 1e-3, -1.0, 1.0, xtol=1e-15, maxiter=2)
+    assert isinstance(BracketError("x"), ValueError)  # callers that caught scipy's ValueError still do
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_minimize_bounded_matches_scipy(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(150):
+        centre, width, a = rng.uniform(-1, 1), rng.uniform(0.2, 2), rng.uniform(0, 1)
+
+        def f(x, centre=centre, width=width, a=a):
+            return (x - centre) ** 2 / width + a * math.cos(2 * x) * 0.05
+
+        ours_x, ours_f = minimize_bounded(f, -2.0, 2.0, xatol=1e-10)
+        theirs = scipy.optimize.minimize_scalar(f, bounds=(-2.0, 2.0), method="bounded", options={"xatol": 1e-10})
+        assert abs(ours_f - f(ours_x)) == 0.0
+        assert ours_f <= theirs.fun + 1e-12 and abs(ours_x - theirs.x) < 1e-6
+
+
+def test_minimize_bounded_at_an_end():
+    x, fx = minimize_bounded(lambda x: x, 0.0, 1.0, xatol=1e-8)
+    assert 0 < x < 1e-6 and fx == x
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_independent_rows_match_scipy_pivoted_qr(seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(40):
+        m, n = rng.integers(2, 13), rng.integers(2, 13)
+        rank = int(rng.integers(1, min(m, n) + 1))
+        K = rng.normal(size=(m, rank)) @ rng.normal(size=(rank, n))
+        K[rng.integers(m)] *= 1e-3  # uneven row norms exercise the pivoting
+        ours_rank, ours_rows = independent_rows(K, 1e-9)
+        _, R, pivots = scipy.linalg.qr(K.T, mode="economic", pivoting=True)
+        diagonal = np.abs(np.diag(R))
+        theirs_rank = int(np.sum(diagonal > 1e-9 * max(diagonal[0], 1.0)))
+        assert ours_rank == theirs_rank == rank
+        assert np.array_equal(ours_rows, np.sort(pivots[:rank]))
+        assert np.linalg.matrix_rank(K[ours_rows]) == rank
+
+
+def test_square_solve_and_singular_matrix():
+    A = np.array([[2.0, 1.0], [1.0, 3.0]])
+    assert np.allclose(square_solve(A, np.eye(2)) @ A, np.eye(2), atol=1e-15)
+    assert square_solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.eye(2)) is None
