@@ -1,5 +1,5 @@
-import sys
+"""``python -m pmsing``: the command line (see :func:`pmsing.cli.main.entry`)."""
 
-from .cli import main
+from .cli.main import entry
 
-sys.exit(main())
+entry()

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
 from typing import Callable, Iterator
 
 from .exceptions import PmsingError
@@ -41,6 +40,8 @@ def atomic_path(filename: str | os.PathLike[str], what: str = "output") -> Itera
     folder = os.path.dirname(os.path.abspath(name))
     suffix = os.path.splitext(name)[1]
     try:
+        import tempfile  # here only: tempfile pulls in shutil and random (3 ms of every start)
+
         handle, temporary = tempfile.mkstemp(prefix=".pmsing-", suffix=suffix, dir=folder)
     except OSError as exc:
         raise OutputFileError(f"{what} {name}: cannot be written ({exc.strerror})") from None

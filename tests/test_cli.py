@@ -84,3 +84,19 @@ def test_summary_output():
                             capture_output=True, text=True, timeout=120, check=True)
     assert "force singular" in result.stdout
     assert "q_active" in result.stdout
+
+
+def test_verify_json_imports_only_what_it_needs():
+    """The quick CLI: verify loads neither scipy, matplotlib, meshcat nor pandas; --help not even numpy."""
+    probe = ("import sys, io, contextlib\nfrom pmsing.cli.main import main\n"
+             "with contextlib.redirect_stdout(io.StringIO()): main(sys.argv[1:])\n"
+             "print(' '.join(sorted({m.split('.')[0] for m in sys.modules})))")
+    loaded = subprocess.run([sys.executable, "-c", probe, "verify", str(PLANAR), "--path", "thesis:2", "--json"],
+                            capture_output=True, text=True, timeout=120, check=True).stdout.split()
+    assert "pinocchio" in loaded and not {"scipy", "matplotlib", "meshcat", "pandas", "yaml"} & set(loaded)
+    bare = ("import sys, io, contextlib\nfrom pmsing.cli.main import main\n"
+            "with contextlib.redirect_stdout(io.StringIO()):\n    try: main(['--help'])\n    except SystemExit: pass\n"
+            "print(' '.join(sorted({m.split('.')[0] for m in sys.modules})))")
+    loaded = subprocess.run([sys.executable, "-c", bare], capture_output=True, text=True, timeout=60,
+                            check=True).stdout.split()
+    assert not {"numpy", "pinocchio", "scipy"} & set(loaded)

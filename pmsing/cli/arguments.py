@@ -16,25 +16,6 @@ from ..model.exceptions import TaskCoordinateError
 from ..model.urdf_checks import DEFAULT_LIMITS, ResourceLimits
 from ..validation import check_number
 
-#: Options whose values are comma-separated numbers and may start with a minus sign.
-NUMERIC_LIST_OPTIONS = ("--x", "--xdot")
-
-
-def join_negative_values(argv: Sequence[str]) -> list[str]:
-    """Rewrite ``--x -0.1,0.2`` as ``--x=-0.1,0.2``: argparse would read ``-0.1,0.2`` as an option."""
-    out: list[str] = []
-    i = 0
-    while i < len(argv):
-        token = argv[i]
-        if token in NUMERIC_LIST_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-"):
-            out.append(f"{token}={argv[i + 1]}")
-            i += 2
-            continue
-        out.append(token)
-        i += 1
-    return out
-
-
 def parse_numbers(text: str, option: str) -> np.ndarray:
     """Comma-separated numbers (spaces allowed) → array; raises :class:`TaskCoordinateError`."""
     parts = [p for p in text.replace(" ", ",").split(",") if p]

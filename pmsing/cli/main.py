@@ -18,10 +18,28 @@ from typing import NoReturn, Optional, Sequence
 
 from .. import __version__
 from ..exceptions import PmsingError
-from .arguments import join_negative_values
 from .commands import COMMANDS
 
 DESCRIPTION = "pmsing: path tracking of parallel manipulators through force singularities."
+
+#: Options whose values are comma-separated numbers and may start with a minus sign.
+NUMERIC_LIST_OPTIONS = ("--x", "--xdot")
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """Rewrite ``--x -0.1,0.2`` as ``--x=-0.1,0.2``: argparse would read ``-0.1,0.2`` as an option."""
+    out: list[str] = []
+    i = 0
+    while i < len(argv):
+        token = argv[i]
+        if token in NUMERIC_LIST_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-"):
+            out.append(f"{token}={argv[i + 1]}")
+            i += 2
+            continue
+        out.append(token)
+        i += 1
+    return out
+
 
 #: Exit status of an unexpected internal error (BSD's EX_SOFTWARE).
 EXIT_INTERNAL = 70
@@ -113,10 +131,27 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return EXIT_INTERNAL
 
 
+def entry() -> NoReturn:
+    """The ``pmsing`` executable (and ``python -m pmsing``): :func:`main`, then exit at once.
+
+    The process ends with ``os._exit`` after flushing stdout and stderr: tearing down the interpreter
+    (freeing Pinocchio's and numpy's objects one by one) costs 40–100 ms and changes nothing — every
+    file pmsing writes is complete and closed (atomic renames) and every server it started is stopped
+    before :func:`main` returns. Library callers use :func:`main`, which returns normally.
+    """
+    status = main()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (BrokenPipeError, OSError):  # the reader went away: the output was not delivered
+        status = status or 1
+    os._exit(status)
+
+
 def _one_line(exc: BaseException) -> str:
     text = " ".join(str(exc).split())
     return text if len(text) <= 600 else text[:597] + "..."
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

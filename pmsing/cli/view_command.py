@@ -27,7 +27,11 @@ DEMO_ROBOT = os.path.join(os.path.dirname(__file__), "..", "..", "robots", "plan
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
-    v = subparsers.add_parser("view", help=VIEW_HELP, description=VIEW_HELP + ".")
+    v = subparsers.add_parser("view", help=VIEW_HELP, description=VIEW_HELP + ".",
+                              formatter_class=argparse.RawDescriptionHelpFormatter, epilog="""examples:
+  pmsing view robots/planar_2rpr.urdf --x 0.5,0.1
+  pmsing view robots/stewart_platform.urdf --seconds 60
+  pmsing view example-robot-data:ur5 --host 0.0.0.0     # reachable from other machines: only if you mean it""")
     v.add_argument("robot", metavar="ROBOT", help="robot file, or example-robot-data:NAME")
     v.add_argument("--open-chain", action="store_true", help="read a plain URDF as an open chain")
     add_limit_arguments(v)
@@ -61,10 +65,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                         "the limit)")
     a.add_argument("--html", required=True, metavar="OUT.html", type=output_file("--html"),
                    help="page to write (standalone, works offline)")
-    a.add_argument("--json", action="store_true", help="print {html, frames, duration} as JSON")
+    a.add_argument("--json", action="store_true",
+                   help="print {html, frames, duration, speed, playback_s} as JSON (duration: of the motion, s)")
     a.set_defaults(run=run_animate)
 
-    d = subparsers.add_parser("demo", help=DEMO_HELP, description=DEMO_HELP + " (the README's main job).")
+    d = subparsers.add_parser("demo", help=DEMO_HELP, description=DEMO_HELP + " (the README's main job).",
+                              formatter_class=argparse.RawDescriptionHelpFormatter, epilog="""examples:
+  pmsing demo
+  pmsing demo --out /tmp/demo --json""")
     d.add_argument("--out", default="pmsing-demo", metavar="DIR", help="output folder (default ./pmsing-demo)")
     d.add_argument("--json", action="store_true", help="print the files written and the results as JSON")
     d.set_defaults(run=run_demo)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.metadata
 import pathlib
 import re
 import sys
@@ -17,6 +16,8 @@ EXAMPLE_ROBOTS = {"ur5": "ur_description/urdf/ur5_robot.urdf"}
 
 def example_robot_data_dir() -> pathlib.Path:
     """The installed ``share/example-robot-data/robots`` directory."""
+    import importlib.metadata  # here only: 15-20 ms to import, needed by example-robot-data:NAME only
+
     candidates = []
     try:
         dist = importlib.metadata.distribution("example-robot-data")

@@ -26,10 +26,9 @@ node count and nesting; expressions go through the restricted grammar of :mod:`.
 
 from __future__ import annotations
 
+import functools
 import os
 from typing import Any
-
-import yaml
 
 from ..files import read_text_bounded
 from .base import Path
@@ -46,29 +45,37 @@ MAX_YAML_DEPTH = 32
 MAX_PIECES = 1000
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` without anchors and aliases, with bounded node count and depth."""
+@functools.lru_cache(maxsize=1)
+def _strict_loader():
+    """``yaml.SafeLoader`` without anchors and aliases, with bounded node count and depth (built on
+    first use: PyYAML is imported only when a YAML file is read)."""
+    import yaml
 
-    def compose_node(self, parent, index):  # type: ignore[override]
-        if self.check_event(yaml.AliasEvent) or getattr(self.peek_event(), "anchor", None):
-            mark = self.peek_event().start_mark
-            raise PathSpecError(f"YAML anchors and aliases are not accepted (line {mark.line + 1})")
-        self._nodes = getattr(self, "_nodes", 0) + 1
-        self._depth = getattr(self, "_depth", 0) + 1
-        try:
-            if self._nodes > MAX_YAML_NODES:
-                raise PathSpecError(f"more than {MAX_YAML_NODES} YAML nodes")
-            if self._depth > MAX_YAML_DEPTH:
-                raise PathSpecError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels")
-            return super().compose_node(parent, index)
-        finally:
-            self._depth -= 1
+    class StrictLoader(yaml.SafeLoader):
+        def compose_node(self, parent, index):  # type: ignore[override]
+            if self.check_event(yaml.AliasEvent) or getattr(self.peek_event(), "anchor", None):
+                mark = self.peek_event().start_mark
+                raise PathSpecError(f"YAML anchors and aliases are not accepted (line {mark.line + 1})")
+            self._nodes = getattr(self, "_nodes", 0) + 1
+            self._depth = getattr(self, "_depth", 0) + 1
+            try:
+                if self._nodes > MAX_YAML_NODES:
+                    raise PathSpecError(f"more than {MAX_YAML_NODES} YAML nodes")
+                if self._depth > MAX_YAML_DEPTH:
+                    raise PathSpecError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels")
+                return super().compose_node(parent, index)
+            finally:
+                self._depth -= 1
+
+    return StrictLoader
 
 
 def safe_yaml(stream, name: str) -> Any:
-    """One YAML document through :class:`_StrictLoader`; errors name the file."""
+    """One YAML document through the strict loader (:func:`_strict_loader`); errors name the file."""
+    import yaml
+
     try:
-        return yaml.load(stream, Loader=_StrictLoader)  # noqa: S506 - a SafeLoader subclass
+        return yaml.load(stream, Loader=_strict_loader())  # noqa: S506 - a SafeLoader subclass
     except PathSpecError as exc:
         raise PathSpecError(f"{name}: {exc}") from None
     except yaml.YAMLError as exc:
