@@ -24,10 +24,10 @@ def test_notebook_runs(notebook, tmp_path):
     client = nbclient.NotebookClient(nb, timeout=240, kernel_name="python3",
                                      resources={"metadata": {"path": str(notebook.parent)}})
     client.execute()
-    assert time.perf_counter() - start < 150
+    assert time.perf_counter() - start < 75  # four notebooks within five minutes together
     errors = [o for cell in nb.cells if cell.cell_type == "code" for o in cell.get("outputs", [])
               if o.get("output_type") == "error"]
     assert not errors
     images = sum(1 for cell in nb.cells if cell.cell_type == "code" for o in cell.get("outputs", [])
                  if "image/png" in o.get("data", {}))
-    assert images >= 1 or notebook.stem.startswith("03")
+    assert images >= 1
