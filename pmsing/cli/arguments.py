@@ -103,6 +103,12 @@ def add_limit_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-bytes", type=number("max-bytes", 1, 1 << 30, integer=True),
                         default=DEFAULT_LIMITS.max_bytes, metavar="B",
                         help=f"refuse larger robot files (default {DEFAULT_LIMITS.max_bytes} bytes)")
+    parser.add_argument("--task", metavar="FRAME[:AXES]",
+                        help="task frame for formats that name none (MJCF): a site or body, with AXES x,y | x,z | "
+                             "x,y,z (default) | se2 | se3, e.g. ee:x,y")
+    parser.add_argument("--actuator", action="append", default=[], metavar="NAME=MIN:MAX",
+                        help="set an actuated joint's force limits in N or N·m (MJCF motors without ctrlrange or "
+                             "forcerange, or to override them); repeatable")
 
 
 def resolve_robot(spec: str, open_chain: bool, args: Optional[argparse.Namespace] = None) -> ClosedChainRobot:
@@ -112,7 +118,9 @@ def resolve_robot(spec: str, open_chain: bool, args: Optional[argparse.Namespace
     if args is not None and hasattr(args, "max_joints"):
         limits = ResourceLimits(max_bytes=int(args.max_bytes), max_joints=int(args.max_joints),
                                 max_depth=max(DEFAULT_LIMITS.max_depth, int(args.max_joints)))
-    return load_robot(spec, open_chain=open_chain, limits=limits)
+    task = getattr(args, "task", None) if args is not None else None
+    actuators = tuple(getattr(args, "actuator", ()) or ()) if args is not None else ()
+    return load_robot(spec, open_chain=open_chain, limits=limits, task=task, actuators=actuators)
 
 
 def add_plant_arguments(parser: argparse.ArgumentParser, controller_required: bool = False) -> None:

@@ -53,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
               f"{result.max_deviation * 1e3:.3g} mm, RMS {result.rms_deviation * 1e3:.3g} mm, saturated "
               f"{result.saturated_fraction:.1%} of the time, final s = {result.final_s:.4g}"
               + (f", max rotation deviation {result.max_rotation_deviation * 1e3:.3g} mrad"
-                 if robot.task.coordinate_size == 7 else "") + " "
+                 if robot.task.rotation_rows.stop else "") + " "
               f"({result.elapsed_s:.1f} s wall for {result.simulated_s:.2f} s simulated)"
               + (f"; run written to {args.out}" if args.out else ""))
     return 0

@@ -22,11 +22,14 @@ from .kinematics import JOINT_LIMIT_SLACK
 from .robot_file import ClosureDeclaration, RobotFile, load_open_chain_file, load_robot_file
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, captured_stderr
 from .task_dynamics import RANK_TOLERANCE, TaskDynamics, task_dynamics
-from .task_space import JointTask, SE3Task, TaskSpace, TranslationTask
+from .task_space import JointTask, SE2Task, SE3Task, TaskSpace, TranslationTask
 
 #: Random configurations sampled for the closures' generic rank, and the sampler's fixed seed.
 GENERIC_SAMPLES = 8
 GENERIC_SEED = 20261215
+
+#: Joint position limits at or beyond this magnitude (m or rad) mean "unlimited".
+NO_LIMIT = 1e10
 
 #: Joint types (Pinocchio short names) that may carry an actuator.
 _ONE_DOF_JOINTS = ("JointModelRX", "JointModelRY", "JointModelRZ", "JointModelRevoluteUnaligned",
@@ -51,13 +54,16 @@ class ClosedChainRobot:
         self.robot_file = robot_file
         self.name = ""
         declarations = robot_file.declarations
-        capture = captured_stderr()
-        try:
-            with capture:
-                self.model = pin.buildModelFromXML(robot_file.urdf_text)
-        except Exception as exc:  # Pinocchio raises plain ValueError/RuntimeError
-            detail = " ".join((str(exc) or capture.text).split())[:300]
-            raise RobotFileFormatError(f"{robot_file.path}: not a valid URDF tree ({detail})") from None
+        if robot_file.model_builder is not None:
+            self.model = robot_file.model_builder()
+        else:
+            capture = captured_stderr()
+            try:
+                with capture:
+                    self.model = pin.buildModelFromXML(robot_file.urdf_text)
+            except Exception as exc:  # Pinocchio raises plain ValueError/RuntimeError
+                detail = " ".join((str(exc) or capture.text).split())[:300]
+                raise RobotFileFormatError(f"{robot_file.path}: not a valid URDF tree ({detail})") from None
         self.name = self.model.name
         self.model.gravity.linear = np.asarray(declarations.gravity, dtype=float)
 
@@ -122,6 +128,45 @@ class ClosedChainRobot:
         """Load a robot file (URDF + ``<pmsing>`` declarations); see :mod:`.robot_file`."""
         return cls(load_robot_file(path, limits))
 
+    @classmethod
+    def from_pinocchio(cls, model: "pin.Model", constraint_models: Sequence = (), actuated_joints: Sequence[str] = (),
+                       limits=None, task=None, *, gravity: Optional[Sequence[float]] = None,
+                       home_x: Optional[Sequence[float]] = None, home_seed: Optional[dict] = None,
+                       visual_model: Optional["pin.GeometryModel"] = None, name: Optional[str] = None,
+                       resource_limits: ResourceLimits = DEFAULT_LIMITS) -> "ClosedChainRobot":
+        """A closed chain from a Pinocchio model you already have (e.g. from the Gepetto
+        toolbox-parallel-robots loaders), with the same checks as a robot file.
+
+        ``constraint_models``: Pinocchio ``RigidConstraintModel`` (3-D contact → point closure, 6-D →
+        frame closure), ``PointAnchorConstraintModel`` / ``FrameAnchorConstraintModel``, or pmsing
+        :class:`~pmsing.model.robot_file.ClosureDeclaration` (for ``revolute`` closures between named
+        frames). ``limits``: {joint: (min, max)} or (min, max) pairs in the order of
+        ``actuated_joints`` (N or N·m). ``task``: ``"FRAME[:AXES]"`` (see :func:`parse_task_spec`) or a
+        :class:`TaskDeclaration`. ``gravity`` defaults to the model's. The model is copied; yours is
+        not modified. See :mod:`.pinocchio_source`."""
+        from .pinocchio_source import robot_file_from_pinocchio
+
+        return cls(robot_file_from_pinocchio(model, constraint_models, actuated_joints, limits, task, gravity=gravity,
+                                             home_x=home_x, home_seed=home_seed, visual_model=visual_model, name=name,
+                                             resource_limits=resource_limits))
+
+    def visual_geometry(self) -> "pin.GeometryModel":
+        """The robot's visual geometry (an empty model when its source has none)."""
+        if self.robot_file.visual_builder is not None:
+            return self.robot_file.visual_builder(self.model)
+        if not self.robot_file.urdf_text:
+            return pin.GeometryModel()
+        import defusedxml.ElementTree as safe_et
+
+        from .urdf_checks import check_mesh_file
+
+        # Every mesh is checked (size, Collada textures, safe XML) before Pinocchio's loader reads it;
+        # the filenames were confined and made absolute when the robot file was read.
+        for mesh in safe_et.fromstring(self.robot_file.urdf_text).iter("mesh"):
+            check_mesh_file(mesh.get("filename", ""))
+        with captured_stderr():
+            return pin.buildGeomFromUrdfString(self.model, self.robot_file.urdf_text, pin.GeometryType.VISUAL)
+
     def copy(self) -> "ClosedChainRobot":
         """An independent instance (own Pinocchio data and warm start)."""
         return ClosedChainRobot(self.robot_file)
@@ -166,9 +211,11 @@ class ClosedChainRobot:
         declaration = self.robot_file.declarations.task
         if declaration.type == "joints":
             return JointTask(self.actuated_joints, self.active_idx_q, self.active_idx_v, self.model.nv)
-        frame_id = self._frame(declaration.frame, "<task>")
+        frame_id = self._frame(declaration.frame, "<task>" if self.robot_file.format == "urdf" else "--task")
         if declaration.type == "se3":
             return SE3Task(frame_id, declaration.frame)
+        if declaration.type == "se2":
+            return SE2Task(frame_id, declaration.frame)
         return TranslationTask(frame_id, declaration.frame, declaration.axes)
 
     def _closure_rank(self, q: np.ndarray) -> tuple[int, np.ndarray]:
@@ -252,7 +299,8 @@ class ClosedChainRobot:
             joint = self.model.joints[joint_id]
             if joint.shortname() in _ONE_DOF_JOINTS:
                 lo, hi = self.model.lowerPositionLimit[joint.idx_q], self.model.upperPositionLimit[joint.idx_q]
-                if lo < hi:
+                # Pinocchio marks "no limit" with ±max float (hand-built models): not a limit.
+                if lo < hi and max(abs(lo), abs(hi)) < NO_LIMIT:
                     idx.append(joint.idx_q)
                     lower.append(lo)
                     upper.append(hi)
@@ -338,16 +386,31 @@ class ClosedChainRobot:
         """The closures as Pinocchio constraint models, ready for ``initConstraintDynamics``."""
         models = pin.StdVec_RigidConstraintModel()
         for closure in self.closures:
-            models.append(closure.rigid_constraint_model(self.model))
+            for constraint in closure.rigid_constraint_models(self.model):
+                models.append(constraint)
         return models
 
 
 def load_robot(path: str | os.PathLike[str], open_chain: bool = False,
-               limits: ResourceLimits = DEFAULT_LIMITS) -> ClosedChainRobot:
-    """Load a closed-chain robot file, ``example-robot-data:NAME`` (a plain URDF of that package, read
-    as an open chain), or with ``open_chain`` a plain URDF as an open chain (task = joint space, all
-    revolute/prismatic joints actuated with their URDF effort limits)."""
+               limits: ResourceLimits = DEFAULT_LIMITS, task=None, actuators: Sequence = ()) -> ClosedChainRobot:
+    """Load a robot:
+
+    * a closed-chain robot file (URDF + ``<pmsing>``);
+    * an MJCF file (``*.xml`` whose root is ``<mujoco>``; :mod:`.mjcf_file`), with ``task``
+      (``"FRAME[:AXES]"``) and optionally ``actuators`` (``"NAME=MIN:MAX"``) for what MJCF lacks;
+    * ``example-robot-data:NAME`` (a plain URDF of that package, read as an open chain), or with
+      ``open_chain`` a plain URDF as an open chain (task = joint space, all revolute/prismatic joints
+      actuated with their URDF effort limits).
+
+    ``task`` and ``actuators`` are refused for robot files that declare them already."""
     text = os.fspath(path)
+    if isinstance(text, str) and os.path.splitext(text)[1].lower() in (".xml", ".mjcf") and _looks_like_mjcf(text):
+        from .mjcf_file import load_mjcf_file
+
+        return ClosedChainRobot(load_mjcf_file(text, task, actuators, limits))
+    if task is not None or actuators:
+        raise RobotFileFormatError(f"{text}: --task and --actuator apply to formats without these declarations "
+                                   "(MJCF); this file declares its own")
     if isinstance(text, str) and text.startswith(example_robots.PREFIX):
         return ClosedChainRobot(load_open_chain_file(example_robots.example_robot_path(text[len(example_robots.PREFIX):]),
                                                      limits))
@@ -359,3 +422,14 @@ def load_robot(path: str | os.PathLike[str], open_chain: bool = False,
         if "<pmsing>" in str(exc):
             raise RobotFileFormatError(f"{exc} (for a plain URDF use --open-chain)") from None
         raise
+
+
+def _looks_like_mjcf(path: str) -> bool:
+    from .mjcf_file import is_mjcf_text
+
+    try:
+        with open(path, "rb") as stream:
+            head = stream.read(8192).decode("utf-8", "replace")
+    except OSError:
+        return False  # the loaders report a missing file
+    return is_mjcf_text(head)

@@ -21,8 +21,9 @@ Only a file that passed this check is handed to Pinocchio's URDF parser.
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
-from typing import Optional
+from typing import Any, Callable, Optional
 from xml.etree.ElementTree import Element
 
 import defusedxml
@@ -41,9 +42,10 @@ MAX_GRAVITY = 1e3
 SUPPORTED_VERSIONS = ("1",)
 
 #: Task types a robot file may declare.
-TASK_TYPES = ("translation", "se3", "joints")
-#: Closure types: two points that coincide (3 rows) or two frames that coincide (6 rows).
-CLOSURE_TYPES = ("point", "frame")
+TASK_TYPES = ("translation", "se2", "se3", "joints")
+#: Closure types: two points that coincide (3 rows), a hinge — the origins coincide and the z axes
+#: align, rotation about them free (5 rows) — or two frames that coincide (6 rows).
+CLOSURE_TYPES = ("point", "revolute", "frame")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -104,11 +106,19 @@ class RobotDeclarations:
 
 @dataclasses.dataclass(frozen=True)
 class RobotFile:
-    """A robot file's URDF text (checked safe) and its declarations."""
+    """A robot's source: a URDF text (checked safe) and its declarations, or — for robots described in
+    another format or handed over as a Pinocchio model — a builder of the tree model (a fresh model at
+    each call) and optionally of its visual geometry."""
 
     path: str
     urdf_text: str
     declarations: RobotDeclarations
+    #: Builds the kinematic tree (``pinocchio.Model``); None: ``urdf_text`` is the tree.
+    model_builder: Optional[Callable[[], Any]] = None
+    #: Builds the visual ``pinocchio.GeometryModel`` for a model; None: from ``urdf_text`` (if any).
+    visual_builder: Optional[Callable[[Any], Any]] = None
+    #: Where the robot came from: "urdf", "mjcf", "pinocchio", ...
+    format: str = "urdf"
 
 
 def _floats(text: Optional[str], count: Optional[int], where: str) -> tuple[float, ...]:
@@ -156,14 +166,15 @@ def _parse_closure(element: Element, index: int) -> ClosureDeclaration:
     name = element.get("name", f"closure_{index + 1}")
     closure_type = _required(element, "type", where)
     if closure_type not in CLOSURE_TYPES:
-        raise RobotFileFormatError(f"{where}: type {closure_type!r} is not one of point, frame")
+        raise RobotFileFormatError(f"{where}: type {closure_type!r} is not one of {', '.join(CLOSURE_TYPES)}")
     kwargs: dict = {}
     for key in ("xyz_a", "rpy_a", "xyz_b", "rpy_b"):
         if element.get(key) is not None:
             kwargs[key] = _floats(element.get(key), 3, f"{where} {key}")
     if element.get("damping") is not None:
-        if closure_type != "point":
-            raise RobotFileFormatError(f"{where}: damping applies to point closures (rotational joints) only")
+        if closure_type not in ("point", "revolute"):
+            raise RobotFileFormatError(f"{where}: damping applies to point and revolute closures (rotational "
+                                       "joints) only")
         (kwargs["damping"],) = _floats(element.get("damping"), 1, f"{where} damping")
         if kwargs["damping"] < 0:
             raise RobotFileFormatError(f"{where}: damping {kwargs['damping']} must not be negative")
@@ -309,3 +320,34 @@ def load_robot_file(path: str | os.PathLike[str], limits: ResourceLimits = DEFAU
     except RobotFileFormatError as exc:
         raise RobotFileFormatError(f"{os.fspath(path)}: {exc}") from None
     return RobotFile(path=os.fspath(path), urdf_text=text, declarations=declarations)
+
+
+def parse_task_spec(text: str) -> TaskDeclaration:
+    """``FRAME[:AXES]`` → a task declaration: AXES ``x,y`` (any distinct subset of x, y, z; default
+    x,y,z) for a translation task, ``se2`` for a planar pose, ``se3`` for a full pose."""
+    frame, _, axes_text = str(text).partition(":")
+    frame = frame.strip()
+    if not frame or len(text) > 200:
+        raise RobotFileFormatError(f"--task {text!r}: expected FRAME[:AXES], e.g. ee:x,y or platform:se3")
+    kind = axes_text.strip().lower()
+    if kind in ("se2", "se3"):
+        return TaskDeclaration(type=kind, frame=frame)
+    axes = tuple(kind.replace(",", " ").split()) if kind else ("x", "y", "z")
+    if not axes or any(a not in ("x", "y", "z") for a in axes) or len(set(axes)) != len(axes):
+        raise RobotFileFormatError(f"--task {text!r}: AXES must be distinct names among x, y, z, or se2 or se3")
+    return TaskDeclaration(type="translation", frame=frame, axes=axes)
+
+
+def parse_actuator_spec(text: str) -> ActuatorDeclaration:
+    """``NAME=MIN:MAX`` → an actuator declaration (N or N·m; MIN < MAX, finite, within ±1e9)."""
+    name, sep, bounds = str(text).partition("=")
+    low, sep2, high = bounds.partition(":")
+    try:
+        force_min, force_max = float(low), float(high)
+    except ValueError:
+        force_min = force_max = float("nan")
+    if not (sep and sep2 and name.strip()) or not (math.isfinite(force_min) and math.isfinite(force_max)):
+        raise RobotFileFormatError(f"--actuator {text!r}: expected NAME=MIN:MAX with finite numbers, e.g. a1=-20:20")
+    if not force_min < force_max or max(abs(force_min), abs(force_max)) > MAX_DECLARED_MAGNITUDE:
+        raise RobotFileFormatError(f"--actuator {text!r}: MIN < MAX within ±{MAX_DECLARED_MAGNITUDE:g} is required")
+    return ActuatorDeclaration(joint=name.strip(), force_min=force_min, force_max=force_max)

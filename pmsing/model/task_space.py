@@ -6,6 +6,9 @@ Conventions (all vectors in world axes):
 * ``SE3Task``: x = [p (m); quaternion (qx, qy, qz, qw)] of the task frame in the world; the velocity is
   the twist [v; ω] of the task frame at its origin in world-aligned axes (Pinocchio's
   LOCAL_WORLD_ALIGNED), and ẍ = [dv/dt; dω/dt]. Its tangent dimension is 6.
+* ``SE2Task``: x = [px, py, θ] of the task frame in the world x-y plane, θ its rotation about world z
+  (rad, atan2 of the frame's x axis); ẋ = [vx, vy, ωz]. For planar robots whose task frame turns
+  about z only (the 3-RRR); θ differences are wrapped to (−π, π].
 * ``JointTask``: x = the actuated joints' positions (open chains, task space = joint space).
 
 Every task exposes, at a configuration already processed by Pinocchio, its coordinates, a residual
@@ -64,6 +67,11 @@ class TaskSpace(abc.ABC):
         if not np.all(np.isfinite(v)):
             raise TaskCoordinateError("task velocity: contains a non-finite number")
         return v
+
+    #: Components of a tangent vector that are positions (m) and rotations (rad); a task with no
+    #: rotation lists every component as position (joint tasks: their own units).
+    position_rows: slice = slice(None)
+    rotation_rows: slice = slice(0, 0)
 
     def integrate(self, x: np.ndarray, dx: np.ndarray) -> np.ndarray:
         """x ⊕ dx: move coordinates along a tangent vector (exact on the task manifold)."""
@@ -126,6 +134,8 @@ class SE3Task(TaskSpace):
     coordinate_size = 7
     coordinate_names = ("px", "py", "pz", "qx", "qy", "qz", "qw")
     velocity_names = ("vx", "vy", "vz", "wx", "wy", "wz")
+    position_rows = slice(0, 3)
+    rotation_rows = slice(3, 6)
 
     def __init__(self, frame_id: int, frame_name: str) -> None:
         self.frame_id = frame_id
@@ -182,6 +192,56 @@ class SE3Task(TaskSpace):
         linear = pin.getFrameClassicalAcceleration(model, data, self.frame_id, LWA).linear
         angular = pin.getFrameAcceleration(model, data, self.frame_id, LWA).angular
         return np.concatenate([linear, angular])
+
+
+def _wrap(angle: float) -> float:
+    """An angle in (−π, π]."""
+    return float(angle - 2.0 * np.pi * np.ceil((angle - np.pi) / (2.0 * np.pi)))
+
+
+class SE2Task(TaskSpace):
+    """Planar pose of a frame: x = [px, py, θ] in the world x-y plane, θ about world z."""
+
+    dim = 3
+    coordinate_size = 3
+    coordinate_names = ("x", "y", "theta")
+    velocity_names = ("vx", "vy", "wz")
+    position_rows = slice(0, 2)
+    rotation_rows = slice(2, 3)
+    _ROWS = np.array([0, 1, 5])  # vx, vy, ωz of the LOCAL_WORLD_ALIGNED twist
+
+    def __init__(self, frame_id: int, frame_name: str) -> None:
+        self.frame_id = frame_id
+        self.frame_name = frame_name
+
+    def __repr__(self) -> str:
+        return f"SE2Task(frame={self.frame_name!r})"
+
+    @staticmethod
+    def angle(rotation: np.ndarray) -> float:
+        return float(np.arctan2(rotation[1, 0], rotation[0, 0]))
+
+    def difference(self, x0: np.ndarray, x1: np.ndarray) -> np.ndarray:
+        d = np.asarray(x1, dtype=float) - x0
+        d[2] = _wrap(d[2])
+        return d
+
+    def coordinates(self, data: pin.Data, q: np.ndarray) -> np.ndarray:
+        placement = data.oMf[self.frame_id]
+        return np.array([placement.translation[0], placement.translation[1], self.angle(placement.rotation)])
+
+    def residual(self, data: pin.Data, q: np.ndarray, x: np.ndarray) -> np.ndarray:
+        placement = data.oMf[self.frame_id]
+        return np.array([placement.translation[0] - x[0], placement.translation[1] - x[1],
+                         _wrap(self.angle(placement.rotation) - x[2])])
+
+    def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        return pin.getFrameJacobian(model, data, self.frame_id, LWA)[self._ROWS]
+
+    def drift(self, model: pin.Model, data: pin.Data) -> np.ndarray:
+        linear = pin.getFrameClassicalAcceleration(model, data, self.frame_id, LWA).linear
+        angular = pin.getFrameAcceleration(model, data, self.frame_id, LWA).angular
+        return np.array([linear[0], linear[1], angular[2]])
 
 
 class JointTask(TaskSpace):

@@ -125,10 +125,10 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         if np.any(flags):
             saturated += 1
         error = robot.task.difference(r, x)
-        deviation = float(np.linalg.norm(error[:3])) if robot.task.dim == 6 and robot.task.coordinate_size == 7 \
-            else float(np.linalg.norm(error))
-        if robot.task.coordinate_size == 7:
-            max_rotation = max(max_rotation, float(np.linalg.norm(error[3:])))
+        deviation = float(np.linalg.norm(error[robot.task.position_rows]))
+        rotation_error = error[robot.task.rotation_rows]
+        if rotation_error.size:
+            max_rotation = max(max_rotation, float(np.linalg.norm(rotation_error)))
         times.append(t), s_log.append(s_ref), x_log.append(x), r_log.append(r), tau_log.append(applied)
         q_log.append(plant.q.copy())
         dev.append(deviation)

@@ -75,7 +75,7 @@ class ClosedChainPlant:
         #: (closure, d_c): the point closures' rotational damping (N m s/rad) on ω_a − ω_b.
         self.closure_damping = []
         for c in robot.closures:
-            if c.rows == 3:
+            if c.rows in (3, 5):  # a point closure turns freely, a hinge about its axis
                 per_joint = parameters.damping_revolute if parameters.damping_revolute is not None else c.damping
                 if per_joint > 0.0:
                     self.closure_damping.append((c, per_joint / c.joints_in_series))
@@ -121,8 +121,12 @@ class ClosedChainPlant:
         tau = -self.damping * v
         if self.closure_damping:
             pin.computeJointJacobians(self.model, self.data, q)
+            if any(c.rows == 5 for c, _ in self.closure_damping):
+                pin.updateFramePlacements(self.model, self.data)
             for closure, d in self.closure_damping:
                 D = closure.relative_rotation_jacobian(self.model, self.data)
+                if closure.rows == 5:  # the hinge's rotation only: (z_a·(ω_a − ω_b)) z_a
+                    D = self.data.oMf[closure.frame_a].rotation[:, 2][None, :] @ D
                 tau -= d * (D.T @ (D @ v))
         return tau
 

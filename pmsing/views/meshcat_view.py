@@ -74,18 +74,10 @@ class RobotView:
         from pinocchio.visualize import MeshcatVisualizer
 
         self.robot = robot
-        import defusedxml.ElementTree as safe_et
-
-        from ..model.urdf_checks import captured_stderr, check_mesh_file
-
-        # Every mesh is checked (size, Collada textures, safe XML) before Pinocchio's loader reads it;
-        # the filenames were confined and made absolute when the robot file was read.
-        for mesh in safe_et.fromstring(robot.robot_file.urdf_text).iter("mesh"):
-            check_mesh_file(mesh.get("filename", ""))
         try:
-            with captured_stderr():
-                self.visual_model = pin.buildGeomFromUrdfString(robot.model, robot.robot_file.urdf_text,
-                                                                pin.GeometryType.VISUAL)
+            self.visual_model = robot.visual_geometry()
+        except PmsingError:
+            raise
         except Exception as exc:
             detail = " ".join(str(exc).split())[:300]
             raise ViewError(f"{robot.robot_file.path}: visual geometry could not be loaded ({detail})") from None
@@ -225,6 +217,8 @@ def task_point(robot: ClosedChainRobot, x: np.ndarray) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if robot.task.coordinate_size == 7:
         return x[:3]
+    if robot.task.rotation_rows.stop:  # a planar pose (x, y, θ): the point (x, y, 0)
+        return np.array([x[0], x[1], 0.0])
     point = np.zeros(3)
     axes = getattr(robot.task, "axes", ("x", "y", "z")[: x.size])
     for value, axis in zip(x, axes):

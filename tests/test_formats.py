@@ -1,0 +1,237 @@
+"""Robots from other sources: MJCF files, Pinocchio models, revolute loop closures, planar-pose tasks.
+
+The same machine described twice (pmsing URDF and MJCF; a robot file and the Pinocchio model built
+from it) must give the same model; closures and tasks are checked by finite differences."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pmsing import load_robot
+from pmsing.model import ClosedChainRobot, DegreeOfFreedomError, RobotFileFormatError
+from pmsing.model.robot_file import ClosureDeclaration
+
+from conftest import PLANAR, ROBOTS, STEWART
+
+FIVE_BAR_URDF, FIVE_BAR_MJCF = ROBOTS / "five_bar.urdf", ROBOTS / "five_bar.xml"
+FIVE_BAR_PATH = ROBOTS / "paths" / "five_bar_through_singularity.yaml"
+FIVE_BAR_SINGULAR_X = np.array([0.1, 0.15])  # distal links collinear (documented in five_bar.urdf)
+
+
+def _same_model(a: ClosedChainRobot, b: ClosedChainRobot, states) -> float:
+    worst = 0.0
+    for x, xdot in states:
+        da, db = a.dynamics(x, xdot), b.dynamics(x, xdot)
+        for field in ("M", "b", "J", "q_active"):
+            A, B = np.asarray(getattr(da, field)), np.asarray(getattr(db, field))
+            worst = max(worst, float(np.max(np.abs(A - B)) / max(np.max(np.abs(A)), 1e-300)))
+    return worst
+
+
+@pytest.fixture(scope="module")
+def five_bars():
+    return load_robot(FIVE_BAR_URDF), load_robot(FIVE_BAR_MJCF, task="ee:x,y")
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_five_bar_urdf_and_mjcf_are_the_same_machine(five_bars, seed):
+    urdf, mjcf = five_bars
+    rng = np.random.default_rng(seed)
+    states = [(np.array([0.1, 0.26]) + rng.uniform(-0.06, 0.06, 2), rng.normal(size=2)) for _ in range(20)]
+    assert _same_model(urdf, mjcf, states) < 1e-9
+    assert mjcf.force_min.tolist() == [-15, -15] and mjcf.force_max.tolist() == [15, 15]  # gear × ctrlrange
+    assert np.allclose(mjcf.model.gravity.linear, [0, -9.81, 0])  # <option gravity>, which Pinocchio ignores
+
+
+def test_five_bar_verdict_is_the_same_in_both_formats(five_bars):
+    from pmsing.analysis import verify_path
+    from pmsing.path import load_path
+
+    path = load_path(str(FIVE_BAR_PATH))
+    results = [verify_path(robot, path, grid_points=400) for robot in five_bars]
+    assert all(r.trackable for r in results)
+    assert np.allclose(results[0].singular_s, [5 / 7], atol=1e-6)
+    assert np.allclose(results[0].singular_s, results[1].singular_s, atol=1e-9)
+
+
+def test_five_bar_singular_pose_and_jacobian_by_finite_differences(five_bars):
+    _, robot = five_bars
+    state = robot.dynamics(FIVE_BAR_SINGULAR_X, [0.0, 0.0])
+    sigma = np.linalg.svd(state.J, compute_uv=False)
+    assert sigma.min() / sigma.max() < 1e-8
+    x = np.array([0.12, 0.24])
+    J = robot.dynamics(x, [0.0, 0.0]).J
+    h = 1e-5  # central differences: truncation ~h² ≈ 1e-9 here; the IK's own accuracy limits smaller steps
+    columns = [(robot.active_coordinates(x + h * e) - robot.active_coordinates(x - h * e)) / (2 * h) for e in np.eye(2)]
+    assert np.max(np.abs(J.T - np.array(columns).T)) < 1e-7 * np.max(np.abs(J))  # Jᵀ = ∂q_a/∂x
+
+
+@pytest.mark.parametrize("robot_file", [PLANAR, STEWART])
+def test_from_pinocchio_equals_the_robot_file(robot_file):
+    """The tree built by Pinocchio from the robot file, its closures as RigidConstraintModels, the same
+    actuators, limits and task: the same M, b, J, q_a, exactly."""
+    robot = load_robot(robot_file)
+    declarations = robot.robot_file.declarations
+    model = pin.buildModelFromXML(robot.robot_file.urdf_text)
+    constraints = [c.rigid_constraint_models(robot.model)[0] for c in robot.closures]
+    task = declarations.task
+    spec = f"{task.frame}:{','.join(task.axes)}" if task.type == "translation" else f"{task.frame}:{task.type}"
+    other = ClosedChainRobot.from_pinocchio(
+        model, constraints, robot.actuated_joints, {a.joint: (a.force_min, a.force_max) for a in declarations.actuators},
+        spec, gravity=declarations.gravity, home_x=robot.home_x, home_seed=declarations.home_seed)
+    rng = np.random.default_rng(3)
+    states = []
+    for _ in range(10):
+        dx = rng.uniform(-0.01, 0.01, robot.task.dim)
+        states.append((robot.task.integrate(robot.home_x, dx), rng.normal(size=robot.task.dim) * 0.1))
+    assert _same_model(robot, other, states) == 0.0
+
+
+def test_from_pinocchio_refuses_what_a_file_would():
+    model = pin.buildModelFromXML(load_robot(PLANAR).robot_file.urdf_text)
+    bad = pin.Model(model)
+    bad.inertias[1] = pin.Inertia(-1.0, np.zeros(3), np.eye(3))
+    with pytest.raises(RobotFileFormatError, match="mass"):
+        ClosedChainRobot.from_pinocchio(bad, [], ["leg1_slide"], {"leg1_slide": (-1, 1)}, "end_effector:x,y")
+    with pytest.raises(RobotFileFormatError, match="min < max"):
+        ClosedChainRobot.from_pinocchio(model, [], ["leg1_slide"], {"leg1_slide": (1, -1)}, "end_effector:x,y")
+    with pytest.raises(RobotFileFormatError, match="AXES"):
+        ClosedChainRobot.from_pinocchio(model, [], ["leg1_slide"], {"leg1_slide": (-1, 1)}, "end_effector:q")
+
+
+def _four_bar(closure_type: str) -> ClosedChainRobot:
+    """A four-bar whose coupler hangs on a spherical joint: only a hinge at C (a revolute closure)
+    leaves the planar four-bar's one degree of freedom. Ground AD = 0.3, crank AB = 0.1, coupler
+    BC = 0.3, rocker DC = 0.2 (m); the crank is actuated."""
+    model = pin.Model()
+    model.name = "spatial_four_bar"
+    crank = np.deg2rad(60.0)  # at q = 0 the crank points at 60°: a generic (non-singular) assembly
+    B, D = 0.1 * np.array([np.cos(crank), np.sin(crank), 0.0]), np.array([0.3, 0.0, 0.0])
+    # C with |C − B| = 0.3 and |C − D| = 0.2, above the ground line (intersection of two circles).
+    base = np.linalg.norm(D - B)
+    along = (0.3 ** 2 - 0.2 ** 2 + base ** 2) / (2 * base)
+    unit = (D - B) / base
+    C = B + along * unit + np.sqrt(0.3 ** 2 - along ** 2) * np.array([-unit[1], unit[0], 0.0])
+
+    def rod(vector, mass):
+        length = np.linalg.norm(vector)
+        return pin.Inertia(mass, 0.5 * vector, np.eye(3) * mass * length ** 2 / 12 + 1e-6 * np.eye(3))
+
+    a = model.addJoint(0, pin.JointModelRZ(), pin.SE3.Identity(), "A")
+    model.appendBodyToJoint(a, rod(B, 0.3), pin.SE3.Identity())  # the crank rod, from A to B
+    b = model.addJoint(a, pin.JointModelSpherical(), pin.SE3(np.eye(3), B), "B")
+    model.appendBodyToJoint(b, rod(C - B, 0.4), pin.SE3.Identity())
+    d = model.addJoint(0, pin.JointModelRZ(), pin.SE3(np.eye(3), D), "D")
+    model.appendBodyToJoint(d, rod(C - D, 0.3), pin.SE3.Identity())
+    model.addFrame(pin.Frame("coupler_C", b, model.getFrameId("B"), pin.SE3(np.eye(3), C - B), pin.FrameType.OP_FRAME))
+    model.addFrame(pin.Frame("rocker_C", d, model.getFrameId("D"), pin.SE3(np.eye(3), C - D), pin.FrameType.OP_FRAME))
+    closure = ClosureDeclaration(name="hinge_C", type=closure_type, link_a="coupler_C", link_b="rocker_C")
+    return ClosedChainRobot.from_pinocchio(model, [closure], ["A"], {"A": (-5.0, 5.0)}, "rocker_C:y",
+                                           gravity=[0.0, -9.81, 0.0])
+
+
+def test_revolute_closure_closes_the_spatial_four_bar():
+    robot = _four_bar("revolute")
+    assert robot.model.nv == 5 and len(robot.independent_rows) == 4  # 5 − 4 = 1 = mobility
+    with pytest.raises(DegreeOfFreedomError):
+        _four_bar("point")  # the coupler could spin about BC: 5 − 3 = 2 degrees of freedom
+    with pytest.raises(DegreeOfFreedomError):
+        _four_bar("frame")  # the hinge locked: no motion left
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_revolute_closure_jacobian_and_drift_by_finite_differences(seed):
+    robot = _four_bar("revolute")
+    closure, model = robot.closures[0], robot.model
+    data = model.createData()
+    rng = np.random.default_rng(seed)
+    q = pin.integrate(model, robot.home_q, rng.normal(size=model.nv) * 0.3)  # off the constraint manifold too
+    v = rng.normal(size=model.nv)
+
+    def residual(qq):
+        pin.framesForwardKinematics(model, data, qq)
+        return closure.residual(data)
+
+    def jacobian(qq):
+        pin.computeJointJacobians(model, data, qq)
+        pin.updateFramePlacements(model, data)
+        return closure.jacobian(model, data)
+
+    h = 1e-6
+    numeric = np.array([(residual(pin.integrate(model, q, h * e)) - residual(pin.integrate(model, q, -h * e))) / (2 * h)
+                        for e in np.eye(model.nv)]).T
+    assert np.allclose(jacobian(q), numeric, atol=1e-7)
+    pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
+    pin.updateFramePlacements(model, data)
+    drift = closure.drift(model, data)
+    numeric_drift = (jacobian(pin.integrate(model, q, h * v)) - jacobian(pin.integrate(model, q, -h * v))) @ v / (2 * h)
+    assert np.allclose(drift, numeric_drift, atol=1e-6)
+
+
+def test_se2_task_jacobian_by_finite_differences():
+    from pmsing.model.task_space import SE2Task
+
+    robot = _four_bar("revolute")
+    model = robot.model
+    task = SE2Task(model.getFrameId("coupler_C"), "coupler_C")
+    data = model.createData()
+    q = pin.integrate(model, robot.home_q, np.random.default_rng(4).normal(size=model.nv) * 0.2)
+    q[model.joints[model.getJointId("B")].idx_q:][:4] = [0, 0, np.sin(0.1), np.cos(0.1)]  # a 0.2 rad turn about z only
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    J = task.jacobian(model, data)
+    x0 = task.coordinates(data, q)
+    h = 1e-6
+    columns = []
+    for e in np.eye(model.nv):
+        pin.framesForwardKinematics(model, data, pin.integrate(model, q, h * e))
+        plus = task.coordinates(data, q)
+        pin.framesForwardKinematics(model, data, pin.integrate(model, q, -h * e))
+        minus = task.coordinates(data, q)
+        columns.append(task.difference(minus, plus) / (2 * h))
+    assert np.allclose(J, np.array(columns).T, atol=1e-7)
+    crank = q[model.joints[model.getJointId("A")].idx_q]
+    assert abs(x0[2] - (crank + 0.2)) < 1e-12  # θ = crank angle + the coupler's own turn
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "pmsing", *args], capture_output=True, text=True, timeout=120)
+
+
+def test_mjcf_command_line_and_bad_input(tmp_path):
+    ok = _cli("verify", str(FIVE_BAR_MJCF), "--task", "ee:x,y", "--path", str(FIVE_BAR_PATH), "--grid", "300", "--json")
+    assert ok.returncode == 0, ok.stderr
+    cases = {
+        "no task": (["verify", str(FIVE_BAR_MJCF), "--path", str(FIVE_BAR_PATH)], "give --task"),
+        "unknown task frame": (["verify", str(FIVE_BAR_MJCF), "--task", "nope:x,y", "--path", str(FIVE_BAR_PATH)],
+                               "'nope'"),
+    }
+    text = FIVE_BAR_MJCF.read_text()
+    variants = {
+        "motor on a missing joint": (text.replace('<motor name="m2" joint="a2"', '<motor name="m2" joint="a9"'), "'a9'"),
+        "servo actuator": (text.replace('<motor name="m2" joint="a2" gear="1"/>', '<position name="m2" joint="a2"/>'),
+                           "servo"),
+        "motor without limits": (text.replace('<motor ctrlrange="-15 15" ctrllimited="true"/>', ''), "--actuator"),
+        "include": (text.replace("<worldbody>", '<include file="/etc/passwd"/><worldbody>'), "<include>"),
+        "mesh outside": (text.replace("<worldbody>", '<asset><mesh name="m" file="../../x.stl"/></asset><worldbody>'),
+                         "outside"),
+        "tendon equality": (text.replace("</equality>", '<joint joint1="a1" joint2="a2"/></equality>'), "connect, weld"),
+        "missing body": (text.replace('body2="distal2"', 'body2="nothing"'), "'nothing'"),
+    }
+    for name, (body, expected) in variants.items():
+        path = tmp_path / f"{name.replace(' ', '_')}.xml"
+        path.write_text(body)
+        cases[name] = (["verify", str(path), "--task", "ee:x,y", "--path", str(FIVE_BAR_PATH)], expected)
+    for name, (args, expected) in cases.items():
+        result = _cli(*args)
+        assert result.returncode == 1, (name, result.stderr)
+        assert expected in result.stderr and "Traceback" not in result.stderr, (name, result.stderr)
+        assert len(result.stderr.strip().splitlines()) == 1, (name, result.stderr)
+    fixed = _cli("verify", str(tmp_path / "motor_without_limits.xml"), "--task", "ee:x,y", "--actuator", "a1=-15:15",
+                 "--actuator", "a2=-15:15", "--path", str(FIVE_BAR_PATH), "--grid", "300", "--json")
+    assert fixed.returncode == 0, fixed.stderr
