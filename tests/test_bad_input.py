@@ -83,7 +83,7 @@ def bad_files(tmp_path: pathlib.Path) -> dict[str, tuple[pathlib.Path, type, str
         "no_closure": (variant(tmp_path, CLOSURE, "", "no_closure.urdf"), DegreeOfFreedomError, "task has 2 coordinates"),
         "frame_closure_damping": (
             variant(tmp_path, CLOSURE, CLOSURE.replace('type="point"', 'type="frame"'), "frame_damping.urdf"),
-            RobotFileFormatError, "point closures",
+            RobotFileFormatError, "point and revolute closures",
         ),
         "negative_closure_damping": (
             variant(tmp_path, 'damping="0" joints_in_series', 'damping="-1" joints_in_series', "negative_damping.urdf"),

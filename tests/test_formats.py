@@ -235,3 +235,106 @@ def test_mjcf_command_line_and_bad_input(tmp_path):
     fixed = _cli("verify", str(tmp_path / "motor_without_limits.xml"), "--task", "ee:x,y", "--actuator", "a1=-15:15",
                  "--actuator", "a2=-15:15", "--path", str(FIVE_BAR_PATH), "--grid", "300", "--json")
     assert fixed.returncode == 0, fixed.stderr
+
+
+def test_five_bar_spec_and_gepetto_layout_are_the_same_machine(five_bars):
+    urdf, _ = five_bars
+    spec = load_robot(ROBOTS / "five_bar_spec.yaml")
+    gepetto = load_robot(ROBOTS / "five_bar_gepetto", task="ee:x,y")
+    assert gepetto.robot_file.notices and "URDF effort" in gepetto.robot_file.notices[0]
+    assert gepetto.force_max.tolist() == [15.0, 15.0]
+    rng = np.random.default_rng(5)
+    states = [(np.array([0.1, 0.26]) + rng.uniform(-0.06, 0.06, 2), rng.normal(size=2)) for _ in range(20)]
+    assert _same_model(urdf, spec, states) < 1e-12
+    # The Gepetto collection's gravity is −9.81 along z, across this robot's plane: only b's gravity part differs.
+    for x, xdot in states:
+        a, b = urdf.dynamics(x, xdot), gepetto.dynamics(x, xdot)
+        for field in ("M", "J", "q_active", "b_velocity"):
+            A, B = getattr(a, field), getattr(b, field)
+            assert np.max(np.abs(A - B)) <= 1e-12 * max(np.max(np.abs(A)), 1.0), field
+        assert np.max(np.abs(b.b_gravity)) < 1e-12
+
+
+def test_spec_and_layout_bad_input(tmp_path):
+    import shutil
+
+    layout = tmp_path / "layout"
+    shutil.copytree(ROBOTS / "five_bar_gepetto", layout)
+    (layout / "robot.yaml").write_text("closed_loop: [['closedloop3D_A', 'nowhere']]\ntype: ['3d']\nname_mot: ['a1', 'a2']\n")
+    with pytest.raises(RobotFileFormatError, match="'nowhere'"):
+        load_robot(layout, task="ee:x,y")
+    (layout / "robot.yaml").write_text("closed_loop: [['closedloop3D_A', 'closedloop3D_B']]\ntype: ['4d']\nname_mot: ['a1']\n")
+    with pytest.raises(RobotFileFormatError, match="3d or 6d"):
+        load_robot(layout, task="ee:x,y")
+    (layout / "robot.yaml").write_text("closed_loop: &a [['x', 'y']]\ntype: *a\n")
+    with pytest.raises(RobotFileFormatError, match="anchors"):
+        load_robot(layout, task="ee:x,y")
+    shutil.copy(FIVE_BAR_MJCF, tmp_path / "five_bar.xml")
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("model: five_bar.xml\ntask: ee:x,y\nactuators:\n  - {joint: a1, min: -10, max: 10}\n")
+    with pytest.raises(RobotFileFormatError, match="contradicts the MJCF motor"):
+        load_robot(spec)
+    spec.write_text("model: five_bar.xml\ntask: ee:x,y\ngravity: [0, 0, -9.81]\n")
+    with pytest.raises(RobotFileFormatError, match="gravity .* contradicts"):
+        load_robot(spec)
+    spec.write_text("model: ../five_bar.xml\ntask: ee:x,y\n")
+    with pytest.raises(RobotFileFormatError, match="outside"):
+        load_robot(spec)
+    spec.write_text("model: five_bar.xml\ntask: ee:x,y\nactuators:\n  - {joint: a1, min: -15, max: 15}\n")
+    agreeing = load_robot(spec)  # repeating what the file states is fine
+    assert agreeing.actuated_joints == ("a1", "a2")
+    spec.write_text("model: five_bar.xml\ntask: ee:x,y\ncolour: red\n")
+    with pytest.raises(RobotFileFormatError, match="unknown key 'colour'"):
+        load_robot(spec)
+
+
+def test_mujoco_simulates_the_mjcf_five_bar_as_pmsing_does():
+    """An independent simulator: MuJoCo runs robots/five_bar.xml, pmsing's plant runs five_bar.urdf, both
+    from home under the same open-loop motor torques for 0.2 s (holding torque plus a 4 Hz swing).
+    MuJoCo's equality is made stiff: solref (0.0004 s, 1) — the smallest time constant MuJoCo accepts at
+    its 0.2 ms step — and solimp (0.9999, 0.99999, 0.001); RK4 as in the file."""
+    mujoco = pytest.importorskip("mujoco")
+    from pmsing.simulation import PlantParameters
+    from pmsing.simulation.plant import ClosedChainPlant
+
+    robot = load_robot(FIVE_BAR_URDF)
+    state = robot.dynamics(robot.home_x, [0.0, 0.0])
+    holding = np.linalg.solve(state.J, state.b)
+
+    def torque(t):
+        return holding + np.array([0.6, -0.4]) * np.sin(2 * np.pi * 4 * t)
+
+    plant = ClosedChainPlant(robot.copy(), PlantParameters(1.0))
+    plant.reset(robot.home_x, np.zeros(2))
+    model = mujoco.MjModel.from_xml_path(str(FIVE_BAR_MJCF))
+    model.eq_solref[:] = [0.0004, 1.0]
+    model.eq_solimp[:] = [0.9999, 0.99999, 0.001, 0.5, 2.0]
+    data = mujoco.MjData(model)
+    steps = round(1e-3 / model.opt.timestep)
+    ee = model.body("ee").id
+    ours, theirs = [], []
+    for k in range(200):
+        plant.step(torque(k * 1e-3), 1e-3)
+        ours.append(plant.measure()[0])
+        data.ctrl[:] = torque(k * 1e-3)
+        for _ in range(steps):
+            mujoco.mj_step(model, data)
+        theirs.append(data.xpos[ee][:2].copy())
+    ours, theirs = np.array(ours), np.array(theirs)
+    assert np.linalg.norm(ours[-1] - ours[0]) > 0.01  # it moved by more than a centimetre
+    assert np.max(np.linalg.norm(ours - theirs, axis=1)) < 1e-3
+
+
+def test_five_bar_is_tracked_through_its_singular_pose(five_bars):
+    """The zoo's five-bar (MJCF): planned with a 60 % margin (with 25 % the modified controller's
+    feedback exhausts the 15 N·m motors near the end of the path), tracked with masses +10 %."""
+    from pmsing.path import load_path
+    from pmsing.simulation import PlantParameters
+    from pmsing.simulation.closed_loop import simulate
+    from pmsing.trajectory import plan
+
+    _, robot = five_bars
+    path = load_path(str(FIVE_BAR_PATH))
+    trajectory = plan(robot, path, "time-optimal", margin=0.6, grid_points=500)
+    run = simulate(robot, path, trajectory, "modified", PlantParameters(1.1))
+    assert run.reached_end and run.max_deviation < 2e-3, run

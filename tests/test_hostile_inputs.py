@@ -344,9 +344,10 @@ def test_hostile_case(outcomes, name):
         assert not result.stderr.strip(), (case.name, result.stderr[-2000:])
         return
     lines = [line for line in result.stderr.strip().splitlines() if line.strip()]
-    if case.usage:
+    if case.usage:  # the usage (argparse wraps it over several lines), then the one error line
         assert lines[0].startswith("usage: pmsing"), (case.name, result.stderr)
-        lines = lines[1:]
+        first_error = next((k for k, line in enumerate(lines) if ": error:" in line), len(lines))
+        lines = lines[first_error:]
     assert len(lines) == 1, (case.name, result.stderr[-2000:])
     assert "error" in lines[0] and case.fragment in lines[0], (case.name, lines[0])
     assert "Traceback" not in result.stderr and SECRET not in result.stdout + result.stderr, case.name

@@ -120,7 +120,10 @@ def resolve_robot(spec: str, open_chain: bool, args: Optional[argparse.Namespace
                                 max_depth=max(DEFAULT_LIMITS.max_depth, int(args.max_joints)))
     task = getattr(args, "task", None) if args is not None else None
     actuators = tuple(getattr(args, "actuator", ()) or ()) if args is not None else ()
-    return load_robot(spec, open_chain=open_chain, limits=limits, task=task, actuators=actuators)
+    robot = load_robot(spec, open_chain=open_chain, limits=limits, task=task, actuators=actuators)
+    for notice in robot.robot_file.notices:
+        print(f"pmsing: note: {notice}", file=sys.stderr)
+    return robot
 
 
 def add_plant_arguments(parser: argparse.ArgumentParser, controller_required: bool = False) -> None:

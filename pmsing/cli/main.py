@@ -41,8 +41,10 @@ def join_negative_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
-#: Exit status of an unexpected internal error (BSD's EX_SOFTWARE).
+#: Exit status of an unexpected internal error (BSD's EX_SOFTWARE), and when the output's reader
+#: went away (128 + SIGPIPE, as a shell reports a process killed by SIGPIPE).
 EXIT_INTERNAL = 70
+EXIT_BROKEN_PIPE = 141
 
 EPILOG = """examples:
   pmsing demo
@@ -120,6 +122,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except KeyboardInterrupt:
         print("pmsing: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of our output went away (e.g. `| head`): nothing to say
+        return EXIT_BROKEN_PIPE
     except MemoryError:
         print("pmsing: error: out of memory", file=sys.stderr)
         return 1

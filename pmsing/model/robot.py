@@ -398,16 +398,30 @@ def load_robot(path: str | os.PathLike[str], open_chain: bool = False,
     * a closed-chain robot file (URDF + ``<pmsing>``);
     * an MJCF file (``*.xml`` whose root is ``<mujoco>``; :mod:`.mjcf_file`), with ``task``
       (``"FRAME[:AXES]"``) and optionally ``actuators`` (``"NAME=MIN:MAX"``) for what MJCF lacks;
+    * a robot spec (``*.yaml`` with ``model:`` naming a URDF or MJCF file beside it; :mod:`.robot_spec`);
+    * a Gepetto ``example-parallel-robots`` directory or its ``robot.yaml`` (:mod:`.gepetto_layout`),
+      with ``task`` and optionally ``actuators``;
     * ``example-robot-data:NAME`` (a plain URDF of that package, read as an open chain), or with
       ``open_chain`` a plain URDF as an open chain (task = joint space, all revolute/prismatic joints
       actuated with their URDF effort limits).
 
-    ``task`` and ``actuators`` are refused for robot files that declare them already."""
+    ``task`` and ``actuators`` are refused for robot files that declare them already. Notices the
+    reader issued (assumed limits) are in ``robot.robot_file.notices``."""
     text = os.fspath(path)
     if isinstance(text, str) and os.path.splitext(text)[1].lower() in (".xml", ".mjcf") and _looks_like_mjcf(text):
         from .mjcf_file import load_mjcf_file
 
         return ClosedChainRobot(load_mjcf_file(text, task, actuators, limits))
+    if isinstance(text, str) and _is_robot_spec(text):
+        if task is not None or actuators:
+            raise RobotFileFormatError(f"{text}: a robot spec declares its task and actuators itself")
+        from .robot_spec import load_robot_spec
+
+        return ClosedChainRobot(load_robot_spec(text, limits))
+    if isinstance(text, str) and _is_gepetto_layout(text):
+        from .gepetto_layout import load_gepetto_layout
+
+        return ClosedChainRobot(load_gepetto_layout(text, task, actuators, limits))
     if task is not None or actuators:
         raise RobotFileFormatError(f"{text}: --task and --actuator apply to formats without these declarations "
                                    "(MJCF); this file declares its own")
@@ -422,6 +436,18 @@ def load_robot(path: str | os.PathLike[str], open_chain: bool = False,
         if "<pmsing>" in str(exc):
             raise RobotFileFormatError(f"{exc} (for a plain URDF use --open-chain)") from None
         raise
+
+
+def _is_robot_spec(path: str) -> bool:
+    from .robot_spec import is_robot_spec
+
+    return is_robot_spec(path)
+
+
+def _is_gepetto_layout(path: str) -> bool:
+    from .gepetto_layout import is_gepetto_layout
+
+    return is_gepetto_layout(path)
 
 
 def _looks_like_mjcf(path: str) -> bool:

@@ -117,8 +117,10 @@ class RobotFile:
     model_builder: Optional[Callable[[], Any]] = None
     #: Builds the visual ``pinocchio.GeometryModel`` for a model; None: from ``urdf_text`` (if any).
     visual_builder: Optional[Callable[[Any], Any]] = None
-    #: Where the robot came from: "urdf", "mjcf", "pinocchio", ...
+    #: Where the robot came from: "urdf", "mjcf", "gepetto", "pinocchio", ...
     format: str = "urdf"
+    #: Things the reader assumed that the user should know (the CLI prints them as notes).
+    notices: tuple[str, ...] = ()
 
 
 def _floats(text: Optional[str], count: Optional[int], where: str) -> tuple[float, ...]:

@@ -26,11 +26,11 @@ node count and nesting; expressions go through the restricted grammar of :mod:`.
 
 from __future__ import annotations
 
-import functools
 import os
 from typing import Any
 
 from ..files import read_text_bounded
+from ..yaml_input import MAX_YAML_DEPTH, MAX_YAML_NODES, load_yaml
 from .base import Path
 from .exceptions import PathSpecError
 from .expression import parse_expression
@@ -40,50 +40,12 @@ from .thesis import thesis_path
 
 #: Largest accepted path file (bytes), YAML nodes, nesting depth and pieces.
 MAX_PATH_FILE_SIZE = 1 << 20
-MAX_YAML_NODES = 200_000
-MAX_YAML_DEPTH = 32
 MAX_PIECES = 1000
 
 
-@functools.lru_cache(maxsize=1)
-def _strict_loader():
-    """``yaml.SafeLoader`` without anchors and aliases, with bounded node count and depth (built on
-    first use: PyYAML is imported only when a YAML file is read)."""
-    import yaml
-
-    class StrictLoader(yaml.SafeLoader):
-        def compose_node(self, parent, index):  # type: ignore[override]
-            if self.check_event(yaml.AliasEvent) or getattr(self.peek_event(), "anchor", None):
-                mark = self.peek_event().start_mark
-                raise PathSpecError(f"YAML anchors and aliases are not accepted (line {mark.line + 1})")
-            self._nodes = getattr(self, "_nodes", 0) + 1
-            self._depth = getattr(self, "_depth", 0) + 1
-            try:
-                if self._nodes > MAX_YAML_NODES:
-                    raise PathSpecError(f"more than {MAX_YAML_NODES} YAML nodes")
-                if self._depth > MAX_YAML_DEPTH:
-                    raise PathSpecError(f"YAML nested deeper than {MAX_YAML_DEPTH} levels")
-                return super().compose_node(parent, index)
-            finally:
-                self._depth -= 1
-
-    return StrictLoader
-
-
 def safe_yaml(stream, name: str) -> Any:
-    """One YAML document through the strict loader (:func:`_strict_loader`); errors name the file."""
-    import yaml
-
-    try:
-        return yaml.load(stream, Loader=_strict_loader())  # noqa: S506 - a SafeLoader subclass
-    except PathSpecError as exc:
-        raise PathSpecError(f"{name}: {exc}") from None
-    except yaml.YAMLError as exc:
-        where = getattr(exc, "problem_mark", None)
-        at = f" at line {where.line + 1}" if where is not None else ""
-        raise PathSpecError(f"{name}: not valid YAML{at} (only plain data is accepted)") from None
-    except RecursionError:
-        raise PathSpecError(f"{name}: YAML nested too deeply") from None
+    """One YAML document through pmsing's strict loader (:mod:`pmsing.yaml_input`); errors name the file."""
+    return load_yaml(stream, name, PathSpecError)
 
 
 def _bound(value: Any, where: str) -> float:
