@@ -338,3 +338,48 @@ def test_five_bar_is_tracked_through_its_singular_pose(five_bars):
     trajectory = plan(robot, path, "time-optimal", margin=0.6, grid_points=500)
     run = simulate(robot, path, trajectory, "modified", PlantParameters(1.1))
     assert run.reached_end and run.max_deviation < 2e-3, run
+
+
+THREE_RRR = ROBOTS / "planar_3rrr.urdf"
+THREE_RRR_PATH = ROBOTS / "paths" / "planar_3rrr_rotation.yaml"
+
+
+@pytest.fixture(scope="module")
+def three_rrr():
+    return load_robot(THREE_RRR)
+
+
+def test_3rrr_se2_task_singular_pose_and_jacobian(three_rrr):
+    """The se2 task (x, y, θ): 7 tree DOF − 4 independent closure rows = 3; the documented singular pose
+    (centred, θ* from the law of cosines) has σ_min/σ_max < 1e-8; Jᵀ = ∂q_a/∂x by central differences."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("generate_3rrr", ROBOTS / "generate_3rrr.py")
+    generator = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(generator)
+    theta = generator.singular_angle()
+    assert abs(theta - np.arccos((0.45 ** 2 + 0.5 ** 2 - 0.3 ** 2) / (2 * 0.45 * 0.5))) < 1e-15
+    robot = three_rrr
+    assert robot.task.dim == 3 and len(robot.independent_rows) == 4
+    sigma = np.linalg.svd(robot.dynamics([0.0, 0.0, theta], [0, 0, 0]).J, compute_uv=False)
+    assert sigma.min() / sigma.max() < 1e-8
+    x = np.array([0.02, -0.01, 0.45])
+    J = robot.dynamics(x, [0, 0, 0]).J
+    h = 1e-5
+    columns = [(robot.active_coordinates(x + h * e) - robot.active_coordinates(x - h * e)) / (2 * h) for e in np.eye(3)]
+    assert np.max(np.abs(J.T - np.array(columns).T)) < 1e-7 * np.max(np.abs(J))
+
+
+def test_3rrr_rotation_through_its_singular_pose_is_tracked(three_rrr):
+    from pmsing.analysis import verify_path
+    from pmsing.path import load_path
+    from pmsing.simulation import PlantParameters
+    from pmsing.simulation.closed_loop import simulate
+    from pmsing.trajectory import plan
+
+    path = load_path(str(THREE_RRR_PATH))
+    result = verify_path(three_rrr, path, grid_points=500)
+    assert result.trackable and np.allclose(result.singular_s, [(0.634184 - 0.30) / 0.70], atol=1e-5)
+    trajectory = plan(three_rrr, path, "time-optimal", margin=0.5, grid_points=500)
+    run = simulate(three_rrr, path, trajectory, "modified", PlantParameters(1.1))
+    assert run.reached_end and run.max_deviation < 2e-3 and run.max_rotation_deviation < 5e-3, run

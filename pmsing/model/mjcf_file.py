@@ -167,11 +167,7 @@ def _check_structure(root: Element, where: str, folder: str, limits: ResourceLim
             depth(child, level + 1)
 
     for world in root.findall("worldbody"):
-        depth(world, 0)
-        for body in world.findall("body"):
-            if body.find("freejoint") is not None or any(j.get("type") == "free" for j in body.findall("joint")):
-                raise RobotFileFormatError(f"{where}: body {body.get('name', '?')!r} has a free joint; pmsing "
-                                           "handles fixed-base machines")
+        depth(world, 0)  # a free joint is accepted: a platform held only by equalities has one
     for joint in root.findall(".//joint"):
         ref = joint.get("ref")
         if ref is not None and float(ref) != 0.0:
