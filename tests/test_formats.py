@@ -383,3 +383,46 @@ def test_3rrr_rotation_through_its_singular_pose_is_tracked(three_rrr):
     trajectory = plan(three_rrr, path, "time-optimal", margin=0.5, grid_points=500)
     run = simulate(three_rrr, path, trajectory, "modified", PlantParameters(1.1))
     assert run.reached_end and run.max_deviation < 2e-3 and run.max_rotation_deviation < 5e-3, run
+
+
+STEWART_MJCF = ROBOTS / "stewart_platform.xml"
+
+
+def _load_generator(name: str):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, ROBOTS / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_generated_robot_files_are_up_to_date():
+    stewart = _load_generator("generate_stewart")
+    assert (ROBOTS / "stewart_platform.urdf").read_text() == stewart.generate()
+    assert STEWART_MJCF.read_text() == stewart.generate_mjcf()
+    assert (ROBOTS / "planar_3rrr.urdf").read_text() == _load_generator("generate_3rrr").urdf()
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_stewart_urdf_and_mjcf_are_the_same_machine(stewart, seed):
+    """The MJCF twin: legs as hinge-hinge-slide bodies (slide ref = home length, so the coordinate is the
+    leg length), the platform a free body held by six connects. Differences come from the 1e-9 kg
+    universal-joint crosses (Pinocchio needs an inertia) and the files' 10 printed digits."""
+    mjcf = load_robot(STEWART_MJCF, task="platform:se3")
+    assert np.allclose(mjcf.home_x, stewart.home_x, atol=1e-12)
+    rng = np.random.default_rng(seed)
+    states = [(stewart.task.integrate(stewart.home_x, rng.uniform(-0.02, 0.02, 6)), rng.normal(size=6) * 0.1)
+              for _ in range(20)]
+    assert _same_model(stewart, mjcf, states) < 1e-9
+
+
+def test_stewart_verdict_is_the_same_in_both_formats(stewart):
+    from pmsing.analysis import verify_path
+    from pmsing.path import load_path
+
+    path = load_path(str(ROBOTS / "paths" / "stewart_through_singularity.yaml"))
+    mjcf = load_robot(STEWART_MJCF, task="platform:se3")
+    results = [verify_path(robot, path, grid_points=300) for robot in (stewart, mjcf)]
+    assert results[0].trackable == results[1].trackable is True
+    assert np.allclose(results[0].singular_s, results[1].singular_s, atol=1e-7)

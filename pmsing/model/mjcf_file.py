@@ -19,7 +19,8 @@ What pmsing reads from an MJCF file, and how:
 
 Untrusted as every input: the file is bounded in size, bodies and depth; XML through defusedxml (no
 DTD, no entities); ``<include>`` is refused; mesh, texture and height-field files must be relative
-paths inside the file's directory. The home configuration is qpos0 with the loops closed.
+paths inside the file's directory. The home configuration is qpos0 (joints at their ``ref``) with the
+loops closed.
 """
 
 from __future__ import annotations
@@ -168,11 +169,6 @@ def _check_structure(root: Element, where: str, folder: str, limits: ResourceLim
 
     for world in root.findall("worldbody"):
         depth(world, 0)  # a free joint is accepted: a platform held only by equalities has one
-    for joint in root.findall(".//joint"):
-        ref = joint.get("ref")
-        if ref is not None and float(ref) != 0.0:
-            raise RobotFileFormatError(f"{where}: joint {joint.get('name', '?')!r} has ref={ref}; only ref 0 is "
-                                       "supported (qpos0 is the home configuration)")
     base = os.path.realpath(folder)
     for tag, attribute in FILE_ATTRIBUTES.items():
         for element in root.iter(tag):
@@ -240,7 +236,88 @@ class _MJCFSource:
                 raise RobotFileFormatError(f"Pinocchio's MJCF reader refused the file ({detail})") from None
 
 
-def closures_from_equalities(model, equalities: Sequence[Element], where: str) -> list:
+def reference_positions(root: Element, where: str) -> dict[str, float]:
+    """qpos0 of the hinge and slide joints whose ``ref`` is not zero (rad or m): MJCF's reference
+    configuration, which pmsing uses as the home seed (Pinocchio's neutral configuration is zero)."""
+    compiler = root.find("compiler")
+    degrees = compiler is None or compiler.get("angle", "degree") != "radian"
+    classes = _defaults(root)
+    refs = {}
+    for joint in root.iter("joint"):
+        attrs = _attributes(joint, classes)
+        if "ref" not in attrs:
+            continue
+        (value,) = _floats(attrs["ref"], f"{where}: joint {joint.get('name', '?')!r} ref", 1)
+        if value != 0.0:
+            kind = attrs.get("type", "hinge")
+            refs[joint.get("name", "?")] = float(np.radians(value)) if degrees and kind == "hinge" else float(value)
+    return refs
+
+
+def apply_joint_ranges(model, root: Element, where: str) -> None:
+    """Set the model's position limits from the MJCF ranges (absolute joint positions, as MuJoCo reads
+    them; Pinocchio 4.1 offsets them by a joint's ``ref``), and unlimit joints MJCF leaves unlimited."""
+    compiler = root.find("compiler")
+    degrees = compiler is None or compiler.get("angle", "degree") != "radian"
+    auto = compiler is None or compiler.get("autolimits", "true") in ("true", "1")
+    classes = _defaults(root)
+    for joint in root.iter("joint"):
+        name = joint.get("name")
+        if name is None or not model.existJointName(name):
+            continue
+        attrs = _attributes(joint, classes)
+        kind = attrs.get("type", "hinge")
+        if kind not in ("hinge", "slide"):
+            continue
+        limited = attrs.get("limited", "auto")
+        has_range = "range" in attrs
+        if limited in ("true", "1") or (limited == "auto" and auto and has_range):
+            low, high = _floats(attrs.get("range"), f"{where}: joint {name!r} range", 2)
+            if degrees and kind == "hinge":
+                low, high = np.radians(low), np.radians(high)
+        else:
+            low, high = -np.inf, np.inf
+        index = model.joints[model.getJointId(name)].idx_q
+        model.lowerPositionLimit[index] = low
+        model.upperPositionLimit[index] = high
+
+
+def free_body_poses(model, root: Element, where: str) -> dict[str, tuple[float, ...]]:
+    """qpos0 of each free joint: its body's pos and quat as (x, y, z, qx, qy, qz, qw) — Pinocchio's
+    reader puts a free body at the origin instead. Free bodies are top-level (MuJoCo's rule)."""
+    poses = {}
+    world = root.find("worldbody")
+    for body in (world.iter("body") if world is not None else []):  # (inside pmsing's static root, if any)
+        if body.find("freejoint") is None and not any(j.get("type") == "free" for j in body.findall("joint")):
+            continue
+        place = f"{where}: free body {body.get('name', '?')!r}"
+        if any(body.get(key) is not None for key in ("euler", "axisangle", "xyaxes", "zaxis")):
+            raise RobotFileFormatError(f"{place}: give its orientation as quat (euler, axisangle, xyaxes and "
+                                       "zaxis are not read for free bodies)")
+        pos = _floats(body.get("pos", "0 0 0"), f"{place} pos", 3)
+        w, x, y, z = _floats(body.get("quat", "1 0 0 0"), f"{place} quat", 4)
+        norm = float(np.sqrt(w * w + x * x + y * y + z * z))
+        name = body.get("name")
+        if name is None or not model.existFrame(name) or not norm > 0:
+            raise RobotFileFormatError(f"{place}: needs a name and a non-zero quat")
+        joint = model.names[model.frames[model.getFrameId(name)].parentJoint]
+        poses[joint] = tuple(float(v) for v in pos) + (x / norm, y / norm, z / norm, w / norm)
+    return poses
+
+
+def reference_configuration(model, refs: dict) -> np.ndarray:
+    """MJCF's qpos0 in Pinocchio's coordinates: joint ``ref`` values and free bodies' poses."""
+    import pinocchio as pin
+
+    q = pin.neutral(model)
+    for name, value in refs.items():
+        if model.existJointName(name):
+            joint = model.joints[model.getJointId(name)]
+            q[joint.idx_q:joint.idx_q + joint.nq] = value
+    return q
+
+
+def closures_from_equalities(model, equalities: Sequence[Element], where: str, q0=None) -> list:
     """Closure declarations of ``connect`` and ``weld`` equalities, with MuJoCo's rule for the second
     body: its anchor is where the first body's anchor lies at the reference configuration qpos0.
 
@@ -251,7 +328,7 @@ def closures_from_equalities(model, equalities: Sequence[Element], where: str) -
     from .robot_file import ClosureDeclaration
 
     data = model.createData()
-    pin.framesForwardKinematics(model, data, pin.neutral(model))
+    pin.framesForwardKinematics(model, data, pin.neutral(model) if q0 is None else q0)
 
     def frame(name: Optional[str], place: str) -> tuple[str, "pin.SE3"]:
         name = name or "universe"  # body2 defaults to the world
@@ -349,10 +426,12 @@ def load_mjcf_file(path: str | os.PathLike[str], task=None, actuators: Sequence 
         if not model.existJointName(joint):
             raise UnknownJointError(f"{where}: the actuator on joint {joint!r} names a joint that is not in the model")
     check_model(model, where, limits)
-    closures = closures_from_equalities(model, equalities, where)
+    apply_joint_ranges(model, root, where)
+    refs: dict = {**reference_positions(root, where), **free_body_poses(model, root, where)}
+    closures = closures_from_equalities(model, equalities, where, reference_configuration(model, refs))
     declarations = RobotDeclarations(task=declaration, closures=tuple(closures),
                                      actuators=tuple(by_joint[j] for j in order), gravity=gravity,
-                                     home_x=None, home_seed={})
+                                     home_x=None, home_seed=refs)
 
     def visuals(built_model):
         return source.build(pin.buildGeomFromMJCF, built_model, pin.GeometryType.VISUAL)

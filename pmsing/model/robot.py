@@ -98,6 +98,15 @@ class ClosedChainRobot:
 
         seed = pin.neutral(self.model)
         for joint_name, position in declarations.home_seed.items():
+            if isinstance(position, (tuple, list)):  # a multi-DOF joint's configuration (a free joint's pose)
+                if not self.model.existJointName(joint_name):
+                    raise UnknownJointError(f"{robot_file.path}: seeded joint {joint_name!r} is not in the tree")
+                joint = self.model.joints[self.model.getJointId(joint_name)]
+                if len(position) != joint.nq:
+                    raise RobotFileFormatError(f"{robot_file.path}: seed of {joint_name!r} has {len(position)} "
+                                               f"numbers, the joint {joint.nq}")
+                seed[joint.idx_q:joint.idx_q + joint.nq] = np.asarray(position, dtype=float)
+                continue
             joint_id = self._one_dof_joint(joint_name, purpose="seeded")
             seed[self.model.joints[joint_id].idx_q] = position
         self._degenerate_seed: Optional[tuple[int, int]] = None
