@@ -326,8 +326,9 @@ def test_mujoco_simulates_the_mjcf_five_bar_as_pmsing_does():
 
 
 def test_five_bar_is_tracked_through_its_singular_pose(five_bars):
-    """The zoo's five-bar (MJCF): planned with a 60 % margin (with 25 % the modified controller's
-    feedback exhausts the 15 N·m motors near the end of the path), tracked with masses +10 %."""
+    """The zoo's five-bar (MJCF): planned with a 25 % margin, tracked with masses +10 %. (Its path runs
+    over s ∈ [0, 1]: with α = 40 per unit of s, not scaled to the path, the motion stopped 0.1 % before
+    the end — see ControllerGains.)"""
     from pmsing.path import load_path
     from pmsing.simulation import PlantParameters
     from pmsing.simulation.closed_loop import simulate
@@ -335,7 +336,7 @@ def test_five_bar_is_tracked_through_its_singular_pose(five_bars):
 
     _, robot = five_bars
     path = load_path(str(FIVE_BAR_PATH))
-    trajectory = plan(robot, path, "time-optimal", margin=0.6, grid_points=500)
+    trajectory = plan(robot, path, "time-optimal", margin=0.25, grid_points=500)
     run = simulate(robot, path, trajectory, "modified", PlantParameters(1.1))
     assert run.reached_end and run.max_deviation < 2e-3, run
 
@@ -380,7 +381,7 @@ def test_3rrr_rotation_through_its_singular_pose_is_tracked(three_rrr):
     path = load_path(str(THREE_RRR_PATH))
     result = verify_path(three_rrr, path, grid_points=500)
     assert result.trackable and np.allclose(result.singular_s, [(0.634184 - 0.30) / 0.70], atol=1e-5)
-    trajectory = plan(three_rrr, path, "time-optimal", margin=0.5, grid_points=500)
+    trajectory = plan(three_rrr, path, "time-optimal", margin=0.25, grid_points=500)
     run = simulate(three_rrr, path, trajectory, "modified", PlantParameters(1.1))
     assert run.reached_end and run.max_deviation < 2e-3 and run.max_rotation_deviation < 5e-3, run
 
@@ -401,7 +402,9 @@ def test_generated_robot_files_are_up_to_date():
     stewart = _load_generator("generate_stewart")
     assert (ROBOTS / "stewart_platform.urdf").read_text() == stewart.generate()
     assert STEWART_MJCF.read_text() == stewart.generate_mjcf()
-    assert (ROBOTS / "planar_3rrr.urdf").read_text() == _load_generator("generate_3rrr").urdf()
+    three = _load_generator("generate_3rrr")
+    assert (ROBOTS / "planar_3rrr.urdf").read_text() == three.urdf()
+    assert (ROBOTS / "planar_3rrr.sdf").read_text() == three.sdf()
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
@@ -426,3 +429,63 @@ def test_stewart_verdict_is_the_same_in_both_formats(stewart):
     results = [verify_path(robot, path, grid_points=300) for robot in (stewart, mjcf)]
     assert results[0].trackable == results[1].trackable is True
     assert np.allclose(results[0].singular_s, results[1].singular_s, atol=1e-7)
+
+
+def test_modified_controller_does_not_depend_on_the_paths_parametrization(three_rrr, tmp_path):
+    """The same rotation over s ∈ [0, 1] and over s ∈ [0, 7]: the time-optimal plans last the same, and
+    with α scaled to the path's s range (ControllerGains.alpha_for) the simulated runs coincide; on the
+    thesis's paths (s ∈ [−2, 5]) α is the thesis's 40 exactly."""
+    from pmsing.control.controllers import ControllerGains
+    from pmsing.path import load_path
+    from pmsing.simulation import PlantParameters
+    from pmsing.simulation.closed_loop import simulate
+    from pmsing.trajectory import plan
+
+    assert ControllerGains().alpha_for(load_path("thesis:2")) == 40.0
+    long_path = tmp_path / "long.yaml"
+    long_path.write_text('type: expressions\npieces:\n  - s: [0, 7]\n    x: ["0", "0", "0.30 + 0.1*s"]\n')
+    short, long_ = load_path(str(THREE_RRR_PATH)), load_path(str(long_path))
+    plans = [plan(three_rrr, p, "time-optimal", margin=0.25, grid_points=400) for p in (short, long_)]
+    assert abs(plans[0].duration - plans[1].duration) < 1e-9 * plans[0].duration
+    runs = [simulate(three_rrr, p, t, "modified", PlantParameters(1.1)) for p, t in zip((short, long_), plans)]
+    assert all(r.reached_end for r in runs)
+    n = min(len(r.time) for r in runs)
+    assert np.max(np.abs(runs[0].x[:n] - runs[1].x[:n])) < 1e-4
+    assert abs(runs[0].max_rotation_deviation - runs[1].max_rotation_deviation) < 1e-6
+
+
+def test_3rrr_sdf_is_the_same_machine(three_rrr):
+    """The SDF twin (link poses at home, revolute loop joints → revolute closures; read by pmsing): the
+    same M, b, J; the SDF's joint coordinates are offsets from home, so q_a differs by a constant."""
+    sdf = load_robot(ROBOTS / "planar_3rrr.sdf", task="platform:se2")
+    assert [c.type for c in sdf.closures] == ["revolute", "revolute"] and len(sdf.independent_rows) == 4
+    assert sdf.robot_file.notices and all("SDF effort" in n for n in sdf.robot_file.notices)
+    offset = three_rrr.dynamics(three_rrr.home_x, [0, 0, 0]).q_active - sdf.dynamics(three_rrr.home_x, [0, 0, 0]).q_active
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        x, xdot = three_rrr.home_x + rng.uniform(-0.03, 0.03, 3), rng.normal(size=3) * 0.1
+        a, b = three_rrr.dynamics(x, xdot), sdf.dynamics(x, xdot)
+        for field in ("M", "b", "J"):
+            A, B = getattr(a, field), getattr(b, field)
+            assert np.max(np.abs(A - B)) <= 1e-8 * np.max(np.abs(A)), field  # 12 printed digits in the files
+        assert np.max(np.abs(a.q_active - b.q_active - offset)) < 1e-9
+
+
+def test_sdf_bad_input(tmp_path):
+    text = (ROBOTS / "planar_3rrr.sdf").read_text()
+    cases = {
+        "loop over a prismatic joint": (text.replace('<joint name="p3" type="revolute">', '<joint name="p3" type="prismatic">'),
+                                        "cannot close a loop"),
+        "missing link": (text.replace("<child>platform</child></joint>\n  </model>", "<child>nothing</child></joint>\n  </model>")
+                         .replace('<joint name="p3" type="revolute"><parent>distal3</parent><child>platform</child>',
+                                  '<joint name="p3" type="revolute"><parent>distal3</parent><child>nothing</child>'),
+                         "'nothing'"),
+        "relative pose": (text.replace("<pose>0 0 0 0 0 0</pose></link>", '<pose relative_to="proximal1">0 0 0 0 0 0</pose></link>'),
+                          "relative_to"),
+        "include": (text.replace("<model ", "<include><uri>model://x</uri></include><model "), "<include>"),
+    }
+    for name, (body, fragment) in cases.items():
+        path = tmp_path / f"{name.replace(' ', '_')}.sdf"
+        path.write_text(body)
+        with pytest.raises(RobotFileFormatError, match=fragment):
+            load_robot(path, task="platform:se2")

@@ -34,14 +34,33 @@ from ..trajectory.profile import HermiteCurve, PhaseTrajectory
 CONTROL_SIGMA_TOLERANCE = 1e-6
 
 
+#: The s range of the thesis's paths (s ∈ [−2, 5]), on which its α = 40 was chosen.
+THESIS_S_RANGE = 7.0
+
+
 @dataclasses.dataclass(frozen=True)
 class ControllerGains:
-    """Diagonal gains (thesis ch. 3): K_p = 10000, K_v = 200, K_i = 40, α = 40."""
+    """Diagonal gains (thesis ch. 3): K_p = 10000, K_v = 200, K_i = 40, α = 40.
+
+    α is a rate per unit of s: by (3.5), ṡ_r² − ṡ² decays as exp(−α Δs), so the same motion
+    parametrized over a shorter s range converges less per fraction of the path — over s ∈ [0, 1],
+    seven times less than on the thesis's s ∈ [−2, 5], and a lag left near the end stops the motion
+    (ṡ reaches 0 where s̈_c = s̈_r + (α/2)(ṡ_r² − ṡ²) < 0). With ``alpha_per_thesis_range`` (the
+    default) the modified controller uses α · THESIS_S_RANGE / (s_f − s_0): exactly α on the thesis's
+    paths, and the same convergence per fraction of the path on any other parametrization."""
 
     kp: float = 10000.0
     kv: float = 200.0
     ki: float = 40.0
     alpha: float = 40.0
+    alpha_per_thesis_range: bool = True
+
+    def alpha_for(self, path: Path) -> float:
+        """The α (per unit of s) used on ``path``."""
+        if not self.alpha_per_thesis_range:
+            return self.alpha
+        span = float(path.s_end - path.s_start)
+        return self.alpha * THESIS_S_RANGE / span if span > 0 else self.alpha
 
 
 def _pinv(J: np.ndarray) -> np.ndarray:
@@ -110,6 +129,7 @@ class ModifiedController(_Controller):
         self._reference = HermiteCurve(trajectory.s, trajectory.sdot**2, trajectory.sddot,
                                        np.arange(trajectory.s.size, dtype=float), "reference")
         self.infeasible_steps = 0
+        self.alpha = gains.alpha_for(path)
 
     def command(self, t: float, x: np.ndarray, xdot: np.ndarray, dt: float) -> tuple[np.ndarray, float, np.ndarray]:
         g, path = self.gains, self.path
@@ -119,7 +139,7 @@ class ModifiedController(_Controller):
         self.integral += e * dt
         xddot_c = -g.kp * e - g.kv * (xdot - r1 * self.sdot) - g.ki * self.integral  # (3.3)
         w_r, sddot_r = self._reference(s, +1)  # ṡ_r², s̈_r (3.2)
-        sddot_c = sddot_r + 0.5 * g.alpha * (w_r - self.sdot**2)  # (3.4)
+        sddot_c = sddot_r + 0.5 * self.alpha * (w_r - self.sdot**2)  # (3.4)
         state = self.robot.dynamics(x, xdot)
         a_c = state.M @ r1
         b_c = state.M @ (r2 * self.sdot**2 + xddot_c) + state.b

@@ -407,6 +407,7 @@ def load_robot(path: str | os.PathLike[str], open_chain: bool = False,
     * a closed-chain robot file (URDF + ``<pmsing>``);
     * an MJCF file (``*.xml`` whose root is ``<mujoco>``; :mod:`.mjcf_file`), with ``task``
       (``"FRAME[:AXES]"``) and optionally ``actuators`` (``"NAME=MIN:MAX"``) for what MJCF lacks;
+    * an SDF file (``*.sdf``; :mod:`.sdf_file`), with ``task`` and optionally ``actuators``;
     * a robot spec (``*.yaml`` with ``model:`` naming a URDF or MJCF file beside it; :mod:`.robot_spec`);
     * a Gepetto ``example-parallel-robots`` directory or its ``robot.yaml`` (:mod:`.gepetto_layout`),
       with ``task`` and optionally ``actuators``;
@@ -421,6 +422,10 @@ def load_robot(path: str | os.PathLike[str], open_chain: bool = False,
         from .mjcf_file import load_mjcf_file
 
         return ClosedChainRobot(load_mjcf_file(text, task, actuators, limits))
+    if isinstance(text, str) and os.path.splitext(text)[1].lower() == ".sdf":
+        from .sdf_file import load_sdf_file
+
+        return ClosedChainRobot(load_sdf_file(text, task, actuators, limits))
     if isinstance(text, str) and _is_robot_spec(text):
         if task is not None or actuators:
             raise RobotFileFormatError(f"{text}: a robot spec declares its task and actuators itself")
