@@ -489,3 +489,23 @@ def test_sdf_bad_input(tmp_path):
         path.write_text(body)
         with pytest.raises(RobotFileFormatError, match=fragment):
             load_robot(path, task="platform:se2")
+
+
+def test_gepetto_layout_conventions(tmp_path, five_bars):
+    """As the collection writes them: loop frames named by joints (Pinocchio's joint frames), meshes as
+    package:///NAME.stl (onshape-to-robot's form: the robot's own folder)."""
+    import shutil
+
+    layout = tmp_path / "layout"
+    shutil.copytree(ROBOTS / "five_bar_gepetto", layout)
+    (layout / "robot.yaml").write_text("closed_loop: [['loop_A', 'loop_B']]\ntype: ['3d']\nname_mot: ['a1', 'a2']\n"
+                                       "joint_name: []\njoint_type: []\n")
+    urdf = (layout / "robot.urdf").read_text()
+    (layout / "part.stl").write_bytes(b"solid part\nendsolid part\n")
+    urdf = urdf.replace('<geometry><sphere radius="0.025"/></geometry>', '<geometry><mesh filename="package:///part.stl"/></geometry>')
+    (layout / "robot.urdf").write_text(urdf)
+    robot = load_robot(layout, task="ee:x,y")
+    assert str(layout / "part.stl") in robot.robot_file.urdf_text
+    urdf_robot, _ = five_bars
+    x, xdot = np.array([0.11, 0.27]), np.array([0.2, -0.1])
+    assert np.allclose(robot.dynamics(x, xdot).J, urdf_robot.dynamics(x, xdot).J, rtol=1e-9, atol=1e-12)

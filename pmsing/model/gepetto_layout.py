@@ -3,7 +3,7 @@ tree (``robot.urdf``) and a ``robot.yaml`` sidecar naming the loops and the moto
 
 ``robot.yaml`` keys read by pmsing:
 
-* ``closed_loop``: pairs ``[frame_a, frame_b]`` of URDF link or frame names that coincide;
+* ``closed_loop``: pairs ``[frame_a, frame_b]`` of URDF link or joint names whose frames coincide;
 * ``type``: per pair, ``3d`` (the origins coincide: a point closure) or ``6d`` (the frames coincide);
 * ``name_mot``: the actuated joints (exact joint names).
 
@@ -80,7 +80,8 @@ def load_gepetto_layout(path: str | os.PathLike[str], task=None, actuators: Sequ
     tree_text = read_urdf_text(urdf, limits)
     root, tree_text = parse_robot_text(tree_text, urdf, limits)
 
-    links = {link.get("name") for link in root.findall("link")}
+    # The collection names links or joints (Pinocchio gives every joint a frame of its name).
+    links = {link.get("name") for link in root.findall("link")} | {j.get("name") for j in root.findall("joint")}
     closures = []
     for k, ((frame_a, frame_b), kind) in enumerate(zip(pairs, kinds)):
         closure_type = LOOP_TYPES.get(kind.lower())
@@ -88,7 +89,7 @@ def load_gepetto_layout(path: str | os.PathLike[str], task=None, actuators: Sequ
             raise RobotFileFormatError(f"{where}: loop #{k + 1} has type {kind!r}, not 3d or 6d")
         for name in (frame_a, frame_b):
             if name not in links:
-                raise RobotFileFormatError(f"{where}: loop #{k + 1} names {name!r}, which is no link of {TREE}")
+                raise RobotFileFormatError(f"{where}: loop #{k + 1} names {name!r}, which is no link or joint of {TREE}")
         closures.append(ClosureDeclaration(name=f"loop_{k + 1}", type=closure_type, link_a=frame_a, link_b=frame_b))
 
     joints = {joint.get("name"): joint for joint in root.findall("joint")}

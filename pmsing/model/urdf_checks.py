@@ -218,9 +218,10 @@ def resolve_mesh(filename: str, robot_path: str, types: tuple[str, ...] = MESH_T
     if text.startswith("package://"):
         rest = text[len("package://"):]
         package, _, relative = rest.partition("/")
-        if not package or not relative:
+        if not relative:
             raise RobotFileFormatError(f"{where}: package://NAME/PATH expected")
-        root = _package_root(package, robot_dir)
+        # An empty NAME (package:///part.stl, as onshape-to-robot writes) is the robot file's folder.
+        root = robot_dir if not package else _package_root(package, robot_dir)
         if root is None:
             raise RobotFileFormatError(f"{where}: package {package!r} not found beside the robot file")
     elif "://" in text or text.startswith(("file:", "http:", "https:", "ftp:", "data:")):
