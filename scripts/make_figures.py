@@ -5,6 +5,8 @@ phase plane, the deviation along s, and a still of the exported animation (headl
 
     python scripts/make_figures.py
 
+It also draws the phase plane and the simulated (s, ṡ) of the zoo's five-bar and 3-RRR paths.
+
 Plans: time-optimal with a 25 % margin; runs: the modified controller on a plant with +10 % mass and
 joint friction (1 N·m·s/rad, 3 N·s/m), the demo's setting.
 """
@@ -67,6 +69,19 @@ def main() -> int:
                 screenshot(html, OUT / f"{name}_animation.png", int(1000 * summary["playback_s"] / 3))
         print(f"{name}: {run.reason}, max deviation {run.max_deviation * 1e3:.3g} mm "
               f"({time.perf_counter() - start:.1f} s)")
+    from pmsing.views import plot_verification
+
+    zoo = [("zoo_five_bar", ROOT / "robots" / "five_bar.urdf", ROOT / "robots" / "paths" / "five_bar_through_singularity.yaml"),
+           ("zoo_planar_3rrr", ROOT / "robots" / "planar_3rrr.urdf", ROOT / "robots" / "paths" / "planar_3rrr_rotation.yaml")]
+    for name, robot_file, spec in zoo:
+        robot, path = load_robot(robot_file), load_path(str(spec))
+        verification = verify_path(robot, path)
+        trajectory = plan(robot, path, "time-optimal", margin=0.25)
+        run = simulate(robot, path, trajectory, "modified", PlantParameters(1.1))
+        plot_verification(verification, OUT / f"{name}_phase_plane.png",
+                          trajectories=[("time-optimal, 25 % margin", trajectory)])
+        plot_tracking_phase(verification, run, OUT / f"{name}_tracking.png", trajectory=trajectory)
+        print(f"{name}: {verification.reason}; {run.reason}, max deviation {run.max_deviation * 1e3:.3g} mm")
     if not CHROMIUM:
         print("Chromium not found: the animation stills were not written", file=sys.stderr)
     return 0

@@ -509,3 +509,34 @@ def test_gepetto_layout_conventions(tmp_path, five_bars):
     urdf_robot, _ = five_bars
     x, xdot = np.array([0.11, 0.27]), np.array([0.2, -0.1])
     assert np.allclose(robot.dynamics(x, xdot).J, urdf_robot.dynamics(x, xdot).J, rtol=1e-9, atol=1e-12)
+
+
+def test_five_bar_assembly_modes_are_found_without_seeds(five_bars):
+    """At the home pose each leg's elbow has two positions (two circle intersections): four modes, the
+    other elbow turned by 2γ, γ = acos((a² + r² − b²)/(2ar)) (a = 0.25, b = 0.3, r = |E − A|)."""
+    urdf, mjcf = five_bars
+    r = np.hypot(0.1, 0.3)
+    two_gamma = 2 * np.arccos((0.25 ** 2 + r ** 2 - 0.3 ** 2) / (2 * 0.25 * r))
+    for robot in (urdf, mjcf):
+        modes = robot.assembly_modes()
+        actuated = sorted(tuple(np.round(m.q_active, 9)) for m in modes)
+        expected = sorted(tuple(np.round(v, 9)) for v in ([0, 0], [-two_gamma, 0], [0, two_gamma], [-two_gamma, two_gamma]))
+        assert len(modes) == 4 and np.allclose(actuated, expected, atol=1e-9)
+    chosen = urdf.with_mode(1)
+    assert np.allclose(chosen.home_x, urdf.home_x) and np.allclose(chosen.copy().home_q, chosen.home_q)
+    assert np.allclose(chosen.dynamics(chosen.home_x, [0, 0]).q_active, urdf.assembly_modes()[1].q_active)
+    with pytest.raises(Exception, match="assembly mode 7 does not exist"):
+        urdf.with_mode(7)
+    listed = _cli("inspect", str(FIVE_BAR_URDF), "--modes", "--json")
+    assert listed.returncode == 0 and len(__import__("json").loads(listed.stdout)["modes"]) == 4
+
+
+def test_sdf_loop_that_over_constrains_is_refused(tmp_path):
+    """A fixed loop joint (a weld) where the 3-RRR needs a hinge: no motion left — one line, exit 1."""
+    text = (ROBOTS / "planar_3rrr.sdf").read_text()
+    path = tmp_path / "welded.sdf"
+    path.write_text(text.replace('<joint name="p3" type="revolute">', '<joint name="p3" type="fixed">'))
+    with pytest.raises(DegreeOfFreedomError, match="independent closure rows"):
+        load_robot(path, task="platform:se2")
+    result = _cli("inspect", str(path), "--task", "platform:se2")
+    assert result.returncode == 1 and len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr

@@ -106,6 +106,9 @@ def add_limit_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--task", metavar="FRAME[:AXES]",
                         help="task frame for formats that name none (MJCF): a site or body, with AXES x,y | x,z | "
                              "x,y,z (default) | se2 | se3, e.g. ee:x,y")
+    parser.add_argument("--mode", type=number("mode", 0, 10_000, integer=True), metavar="K",
+                        help="start from assembly mode K at the home pose (list them with 'pmsing inspect --modes'; "
+                             "default: the declared home configuration)")
     parser.add_argument("--actuator", action="append", default=[], metavar="NAME=MIN:MAX",
                         help="set an actuated joint's force limits in N or N·m (MJCF motors without ctrlrange or "
                              "forcerange, or to override them); repeatable")
@@ -123,7 +126,8 @@ def resolve_robot(spec: str, open_chain: bool, args: Optional[argparse.Namespace
     robot = load_robot(spec, open_chain=open_chain, limits=limits, task=task, actuators=actuators)
     for notice in robot.robot_file.notices:
         print(f"pmsing: note: {notice}", file=sys.stderr)
-    return robot
+    mode = getattr(args, "mode", None) if args is not None else None
+    return robot if mode is None else robot.with_mode(int(mode))
 
 
 def add_plant_arguments(parser: argparse.ArgumentParser, controller_required: bool = False) -> None:

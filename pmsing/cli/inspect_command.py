@@ -28,6 +28,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_limit_arguments(parser)
     parser.add_argument("--x", help="task coordinates, comma-separated (default: the home pose)")
     parser.add_argument("--xdot", help="task velocity, comma-separated (default: zero)")
+    parser.add_argument("--modes", action="store_true",
+                        help="list the assembly modes (closed configurations) at the home pose, or at --x, for --mode")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a summary")
     parser.set_defaults(run=run)
 
@@ -35,6 +37,17 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     robot = resolve_robot(args.robot, args.open_chain, args)
     x = robot.home_x if args.x is None else robot.task.parse(parse_numbers(args.x, "--x"), "--x")
+    if args.modes:
+        modes = robot.assembly_modes(x)
+        if args.json:
+            print_json({"robot": robot.name, "x": x, "actuated_joints": list(robot.actuated_joints),
+                        "modes": [m.as_dict() for m in modes]})
+            return 0
+        with np.printoptions(precision=6, suppress=True, linewidth=120):
+            print(f"{len(modes)} assembly modes of {robot.name} at x = {x} ({', '.join(robot.actuated_joints)}):")
+            for m in modes:
+                print(f"  --mode {m.index}   q_active {m.q_active}   sigma_min/sigma_max {m.sigma_ratio:.3g}")
+        return 0
     xdot = np.zeros(robot.dim) if args.xdot is None else robot.task.parse_velocity(parse_numbers(args.xdot, "--xdot"))
     state = robot.dynamics(x, xdot)
     if not (np.all(np.isfinite(state.M)) and np.all(np.isfinite(state.b))):

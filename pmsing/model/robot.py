@@ -109,6 +109,11 @@ class ClosedChainRobot:
                 continue
             joint_id = self._one_dof_joint(joint_name, purpose="seeded")
             seed[self.model.joints[joint_id].idx_q] = position
+        if robot_file.home_configuration is not None:
+            if len(robot_file.home_configuration) != self.model.nq:
+                raise RobotFileFormatError(f"{robot_file.path}: the home configuration has "
+                                           f"{len(robot_file.home_configuration)} numbers, the tree {self.model.nq}")
+            seed = np.array(robot_file.home_configuration, dtype=float)
         self._degenerate_seed: Optional[tuple[int, int]] = None
         self.independent_rows = self._check_degrees_of_freedom(seed, at_seed=True)
         try:
@@ -175,6 +180,24 @@ class ClosedChainRobot:
             check_mesh_file(mesh.get("filename", ""))
         with captured_stderr():
             return pin.buildGeomFromUrdfString(self.model, self.robot_file.urdf_text, pin.GeometryType.VISUAL)
+
+    def assembly_modes(self, x: Optional[Sequence[float]] = None) -> list:
+        """The closed configurations at x (default: home), found by multi-start Newton; see
+        :mod:`.assembly_modes`."""
+        from .assembly_modes import find_assembly_modes
+
+        return find_assembly_modes(self, x)
+
+    def with_mode(self, index: int) -> "ClosedChainRobot":
+        """This robot with assembly mode ``index`` (of :meth:`assembly_modes` at home) as its home."""
+        import dataclasses
+
+        modes = self.assembly_modes()
+        if not isinstance(index, int) or not 0 <= index < len(modes):
+            raise WorkspaceError(f"{self.robot_file.path}: assembly mode {index} does not exist; the home pose has "
+                                 f"{len(modes)} (0 to {len(modes) - 1}, see pmsing inspect --modes)")
+        source = dataclasses.replace(self.robot_file, home_configuration=tuple(float(v) for v in modes[index].q))
+        return ClosedChainRobot(source)
 
     def copy(self) -> "ClosedChainRobot":
         """An independent instance (own Pinocchio data and warm start)."""

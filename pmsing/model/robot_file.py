@@ -121,6 +121,9 @@ class RobotFile:
     format: str = "urdf"
     #: Things the reader assumed that the user should know (the CLI prints them as notes).
     notices: tuple[str, ...] = ()
+    #: A tree configuration to start the home pose from (an assembly mode chosen with
+    #: ``ClosedChainRobot.with_mode``); None: the declared seeds.
+    home_configuration: Optional[tuple[float, ...]] = None
 
 
 def _floats(text: Optional[str], count: Optional[int], where: str) -> tuple[float, ...]:
