@@ -73,8 +73,8 @@ def main() -> int:
     print(file=sys.stderr)
     elapsed = time.perf_counter() - start
     disagree = [r for r in rows if r[2] != r[3]]
-    print(f"| family | paths | trackable | crossing y = 0 | refined | disagreements |")
-    print(f"| --- | --- | --- | --- | --- | --- |")
+    print("| family | paths | trackable | crossing y = 0 | refined | disagreements |")
+    print("| --- | --- | --- | --- | --- | --- |")
     for family in FAMILIES:
         part = [r for r in rows if r[1] == family]
         print(f"| {family} | {len(part)} | {sum(r[2] for r in part)} | {sum(r[5] for r in part)} | "

@@ -60,7 +60,7 @@ def test_run_export_matches_the_summary(planned, suffix):
 def test_trajectory_export_follows_the_inverse_kinematics(planned):
     folder, _ = planned
     table = pd.read_csv(folder / "t.csv")
-    robot, path = load_robot(PLANAR), load_path("thesis:2")
+    path = load_path("thesis:2")
     assert table["t"].iloc[0] == 0.0 and np.all(np.diff(table["t"]) > 0)
     for k in range(0, len(table), 7):
         s = table["s"].iloc[k]

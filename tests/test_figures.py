@@ -14,7 +14,7 @@ from pmsing.path import load_path
 from pmsing.path_dynamics import PathDynamics
 from pmsing.trajectory import plan
 
-from conftest import PLANAR, ROBOTS
+from conftest import PLANAR
 
 
 @pytest.fixture(scope="module")

@@ -19,7 +19,7 @@ from pmsing.path import PiecewiseExpressionPath, load_path
 from pmsing.path.thesis import THESIS_PATHS
 from pmsing.path_dynamics import PathDynamics
 
-from conftest import PLANAR, ROBOTS, STEWART, path2
+from conftest import PLANAR, ROBOTS
 
 EXPECTED = {1: (False, True), 2: (True, True), 3: (True, True), 4: (False, False), 5: (True, True), 6: (False, False)}
 

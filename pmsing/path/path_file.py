@@ -30,7 +30,7 @@ import os
 from typing import Any
 
 from ..files import read_text_bounded
-from ..yaml_input import MAX_YAML_DEPTH, MAX_YAML_NODES, load_yaml
+from ..yaml_input import load_yaml
 from .base import Path
 from .exceptions import PathSpecError
 from .expression import parse_expression

@@ -10,9 +10,12 @@ Taylor series near φ = 0 where the closed forms cancel.
 
 from __future__ import annotations
 
-from typing import Optional, Sequence
+from typing import TYPE_CHECKING, Optional, Sequence
 
 import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    from scipy.interpolate import CubicSpline
 import pinocchio as pin
 
 from .base import Path, as_matrix, validate_range

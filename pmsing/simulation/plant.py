@@ -26,7 +26,6 @@ import numpy as np
 import pinocchio as pin
 
 from ..model import ClosedChainRobot
-from ..model.task_space import LWA
 from ..validation import check_number
 
 #: Baumgarte gains on the closure error (1/s², 1/s).
