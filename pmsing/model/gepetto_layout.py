@@ -28,11 +28,10 @@ from .robot_file import (
     ClosureDeclaration,
     RobotDeclarations,
     RobotFile,
-    TaskDeclaration,
     parse_actuator_spec,
     parse_robot_text,
-    parse_task_spec,
     read_urdf_text,
+    required_task,
 )
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits
 
@@ -114,9 +113,7 @@ def load_gepetto_layout(path: str | os.PathLike[str], task=None, actuators: Sequ
         notices.append(f"{motor}: force limits [-{effort:g}, {effort:g}] from its URDF effort limit")
     if not declared:
         raise RobotFileFormatError(f"{where}: name_mot lists no motors; give --actuator NAME=MIN:MAX")
-    if task is None:
-        raise RobotFileFormatError(f"{where}: the layout names no task frame; give --task FRAME[:AXES]")
-    declaration = task if isinstance(task, TaskDeclaration) else parse_task_spec(task)
+    declaration = required_task(task, where, "the layout")
     declarations = RobotDeclarations(task=declaration, closures=tuple(closures), actuators=tuple(declared),
                                      gravity=DEFAULT_GRAVITY, home_x=None, home_seed={})
     return RobotFile(path=urdf, urdf_text=tree_text, declarations=declarations, format="gepetto",

@@ -34,7 +34,7 @@ import numpy as np
 
 from ..files import read_text_bounded
 from .exceptions import RobotFileFormatError, RobotFileNotFoundError, UnknownJointError
-from .robot_file import ActuatorDeclaration, RobotFile, TaskDeclaration, parse_task_spec
+from .robot_file import ActuatorDeclaration, RobotFile, required_task, xml_root_tag
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, captured_stderr
 
 #: MuJoCo's default gravity (m/s²).
@@ -49,12 +49,7 @@ ROOT_BODY = "pmsing_world"
 
 def is_mjcf_text(text: str) -> bool:
     """Whether a file's text looks like MJCF (its root element is <mujoco>)."""
-    head = text.lstrip()[:4096]
-    if head.startswith("<?xml"):
-        head = head[head.find("?>") + 2:].lstrip()
-    while head.startswith("<!--"):
-        head = head[head.find("-->") + 3:].lstrip()
-    return head.startswith("<mujoco")
+    return xml_root_tag(text) == "mujoco"
 
 
 def _floats(text: Optional[str], where: str, count: Optional[int] = None) -> Optional[np.ndarray]:
@@ -412,10 +407,7 @@ def load_mjcf_file(path: str | os.PathLike[str], task=None, actuators: Sequence 
     option = root.find("option")
     gravity = _floats(option.get("gravity"), f"{where} <option gravity>", 3) if option is not None else None
     gravity = DEFAULT_GRAVITY if gravity is None else tuple(float(g) for g in gravity)
-    if task is None:
-        raise RobotFileFormatError(f"{where}: an MJCF file names no task frame; give --task FRAME[:AXES] "
-                                   "(a site or body, e.g. ee:x,y)")
-    declaration = task if isinstance(task, TaskDeclaration) else parse_task_spec(task)
+    declaration = required_task(task, where, "an MJCF file")
 
     source = _MJCFSource(_prepared_text(root, folder))
     model = source.build(pin.buildModelFromMJCF)

@@ -356,3 +356,25 @@ def parse_actuator_spec(text: str) -> ActuatorDeclaration:
     if not force_min < force_max or max(abs(force_min), abs(force_max)) > MAX_DECLARED_MAGNITUDE:
         raise RobotFileFormatError(f"--actuator {text!r}: MIN < MAX within ±{MAX_DECLARED_MAGNITUDE:g} is required")
     return ActuatorDeclaration(joint=name.strip(), force_min=force_min, force_max=force_max)
+
+
+def required_task(task, where: str, source: str) -> TaskDeclaration:
+    """The task of a format that names none: ``task`` as given (``FRAME[:AXES]`` or a declaration),
+    or a one-line error saying ``--task`` is needed."""
+    if task is None:
+        raise RobotFileFormatError(f"{where}: {source} names no task frame; give --task FRAME[:AXES] "
+                                   "(e.g. ee:x,y or platform:se3)")
+    return task if isinstance(task, TaskDeclaration) else parse_task_spec(task)
+
+
+def xml_root_tag(text: str) -> str:
+    """The root element's name of an XML text's first 4 kB (after the declaration and comments), or ""."""
+    head = text.lstrip()[:4096]
+    if head.startswith("<?xml"):
+        head = head[head.find("?>") + 2:].lstrip()
+    while head.startswith("<!--"):
+        head = head[head.find("-->") + 3:].lstrip()
+    if not head.startswith("<"):
+        return ""
+    name = head[1:].split(None, 1)[0] if head[1:].split(None, 1) else ""
+    return name.rstrip(">/")

@@ -39,9 +39,9 @@ from .robot_file import (
     ClosureDeclaration,
     RobotDeclarations,
     RobotFile,
-    TaskDeclaration,
     parse_actuator_spec,
-    parse_task_spec,
+    required_task,
+    xml_root_tag,
 )
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits
 
@@ -51,12 +51,7 @@ DEFAULT_GRAVITY = (0.0, 0.0, -9.81)
 
 
 def is_sdf_text(text: str) -> bool:
-    head = text.lstrip()[:4096]
-    if head.startswith("<?xml"):
-        head = head[head.find("?>") + 2:].lstrip()
-    while head.startswith("<!--"):
-        head = head[head.find("-->") + 3:].lstrip()
-    return head.startswith("<sdf")
+    return xml_root_tag(text) == "sdf"
 
 
 def _numbers(text, where: str, count: int):
@@ -276,9 +271,7 @@ def load_sdf_file(path: str | os.PathLike[str], task=None, actuators: Sequence =
                                "SDF effort limit")
     if not declared:
         raise RobotFileFormatError(f"{where}: no joint has a positive <effort> limit; give --actuator NAME=MIN:MAX")
-    if task is None:
-        raise RobotFileFormatError(f"{where}: an SDF model names no task frame; give --task FRAME[:AXES]")
-    declaration = task if isinstance(task, TaskDeclaration) else parse_task_spec(task)
+    declaration = required_task(task, where, "an SDF model")
     declarations = RobotDeclarations(task=declaration, closures=tuple(closures), actuators=tuple(declared),
                                      gravity=DEFAULT_GRAVITY, home_x=None, home_seed={})
     prepared = pin.Model(model)
