@@ -32,9 +32,8 @@ from xml.etree.ElementTree import Element, tostring
 
 import numpy as np
 
-from ..files import read_text_bounded
-from .exceptions import RobotFileFormatError, RobotFileNotFoundError, UnknownJointError
-from .robot_file import ActuatorDeclaration, RobotFile, required_task, xml_root_tag
+from .exceptions import RobotFileFormatError, UnknownJointError
+from .robot_file import ActuatorDeclaration, RobotFile, read_xml_root, required_task, xml_root_tag
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, captured_stderr
 
 #: MuJoCo's default gravity (m/s²).
@@ -365,20 +364,13 @@ def load_mjcf_file(path: str | os.PathLike[str], task=None, actuators: Sequence 
     """Read an MJCF file as a closed chain (see the module docstring). ``task``: ``"FRAME[:AXES]"`` or a
     :class:`TaskDeclaration`; ``actuators``: ``"NAME=MIN:MAX"`` strings or :class:`ActuatorDeclaration`s
     that set or override limits."""
-    import defusedxml.ElementTree as safe_et
     import pinocchio as pin
 
     from .pinocchio_source import check_model
     from .robot_file import RobotDeclarations, parse_actuator_spec
 
     where = os.fspath(path)
-    text = read_text_bounded(where, limits.max_bytes, "MJCF file", RobotFileNotFoundError, RobotFileFormatError)
-    try:
-        root = safe_et.fromstring(text)
-    except Exception as exc:
-        raise RobotFileFormatError(f"{where}: not safe, well-formed XML ({' '.join(str(exc).split())[:200]})") from None
-    if root.tag != "mujoco":
-        raise RobotFileFormatError(f"{where}: the root element is <{root.tag}>, not <mujoco>")
+    root = read_xml_root(where, limits, "MJCF file", "mujoco")
     folder = os.path.dirname(os.path.abspath(where))
     _check_structure(root, where, folder, limits)
     equalities = []

@@ -378,3 +378,18 @@ def xml_root_tag(text: str) -> str:
         return ""
     name = head[1:].split(None, 1)[0] if head[1:].split(None, 1) else ""
     return name.rstrip(">/")
+
+
+def read_xml_root(path: str, limits: ResourceLimits, what: str, root_tag: str) -> Element:
+    """An untrusted XML robot file's root element: bounded in size, parsed by defusedxml (no DTD, no
+    entities), its root named ``root_tag``; one-line errors otherwise."""
+    from .exceptions import RobotFileNotFoundError
+
+    text = read_text_bounded(path, limits.max_bytes, what, RobotFileNotFoundError, RobotFileFormatError)
+    try:
+        root = safe_et.fromstring(text)
+    except Exception as exc:
+        raise RobotFileFormatError(f"{path}: not safe, well-formed XML ({' '.join(str(exc).split())[:200]})") from None
+    if root.tag != root_tag:
+        raise RobotFileFormatError(f"{path}: the root element is <{root.tag}>, not <{root_tag}>")
+    return root

@@ -31,8 +31,7 @@ from xml.etree.ElementTree import Element
 
 import numpy as np
 
-from ..files import read_text_bounded
-from .exceptions import RobotFileFormatError, RobotFileNotFoundError
+from .exceptions import RobotFileFormatError
 from .robot_file import (
     MAX_DECLARED_MAGNITUDE,
     ActuatorDeclaration,
@@ -40,6 +39,7 @@ from .robot_file import (
     RobotDeclarations,
     RobotFile,
     parse_actuator_spec,
+    read_xml_root,
     required_task,
     xml_root_tag,
 )
@@ -131,19 +131,12 @@ def _frame_with_z(axis: np.ndarray) -> np.ndarray:
 def load_sdf_file(path: str | os.PathLike[str], task=None, actuators: Sequence = (),
                   limits: ResourceLimits = DEFAULT_LIMITS) -> RobotFile:
     """Read an SDF model as a closed chain (see the module docstring)."""
-    import defusedxml.ElementTree as safe_et
     import pinocchio as pin
 
     from .pinocchio_source import check_model
 
     where = os.fspath(path)
-    text = read_text_bounded(where, limits.max_bytes, "SDF file", RobotFileNotFoundError, RobotFileFormatError)
-    try:
-        root = safe_et.fromstring(text)
-    except Exception as exc:
-        raise RobotFileFormatError(f"{where}: not safe, well-formed XML ({' '.join(str(exc).split())[:200]})") from None
-    if root.tag != "sdf":
-        raise RobotFileFormatError(f"{where}: the root element is <{root.tag}>, not <sdf>")
+    root = read_xml_root(where, limits, "SDF file", "sdf")
     if root.find(".//include") is not None:
         raise RobotFileFormatError(f"{where}: <include> is not supported (it reads other files)")
     models = root.findall("model") or [m for world in root.findall("world") for m in world.findall("model")]
