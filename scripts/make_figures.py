@@ -5,7 +5,7 @@ phase plane, the deviation along s, and a still of the exported animation (headl
 
     python scripts/make_figures.py
 
-It also draws the phase plane and the simulated (s, ṡ) of the zoo's five-bar and 3-RRR paths.
+It also draws the phase plane and the simulated (s, ṡ) of the zoo's five-bar, 3-RRR and Delta paths.
 
 Plans: time-optimal with a 25 % margin; runs: the modified controller on a plant with +10 % mass and
 joint friction (1 N·m·s/rad, 3 N·s/m), the demo's setting.
@@ -72,7 +72,8 @@ def main() -> int:
     from pmsing.views import plot_verification
 
     zoo = [("zoo_five_bar", ROOT / "robots" / "five_bar.urdf", ROOT / "robots" / "paths" / "five_bar_through_singularity.yaml"),
-           ("zoo_planar_3rrr", ROOT / "robots" / "planar_3rrr.urdf", ROOT / "robots" / "paths" / "planar_3rrr_rotation.yaml")]
+           ("zoo_planar_3rrr", ROOT / "robots" / "planar_3rrr.urdf", ROOT / "robots" / "paths" / "planar_3rrr_rotation.yaml"),
+           ("zoo_delta", ROOT / "robots" / "delta.urdf", ROOT / "robots" / "paths" / "delta_vertical.yaml")]
     for name, robot_file, spec in zoo:
         robot, path = load_robot(robot_file), load_path(str(spec))
         verification = verify_path(robot, path)

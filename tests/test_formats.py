@@ -540,3 +540,49 @@ def test_sdf_loop_that_over_constrains_is_refused(tmp_path):
         load_robot(path, task="platform:se2")
     result = _cli("inspect", str(path), "--task", "platform:se2")
     assert result.returncode == 1 and len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+
+
+DELTA = ROBOTS / "delta.urdf"
+DELTA_PATH = ROBOTS / "paths" / "delta_vertical.yaml"
+DELTA_SINGULAR_X = np.array([0.05, 0.0, -0.1546966608])
+
+
+def test_delta_structure_singular_pose_and_jacobian():
+    """21 tree DOF − 18 independent point-closure rows = 3 (translation); at the documented pose
+    det J changes sign along the path and σ_min/σ_max < 1e-8 while the closures stay regular; Jᵀ =
+    ∂q_a/∂x by central differences."""
+    import pinocchio as pin
+
+    robot = load_robot(DELTA)
+    assert robot.model.nv == 21 and len(robot.independent_rows) == 18 and robot.task.dim == 3
+    assert (ROBOTS / "delta.urdf").read_text() == _load_generator("generate_delta").urdf()
+    sigma = np.linalg.svd(robot.dynamics(DELTA_SINGULAR_X, [0, 0, 0]).J, compute_uv=False)
+    assert sigma.min() / sigma.max() < 1e-8
+    above, below = (np.linalg.det(robot.dynamics(DELTA_SINGULAR_X + [0, 0, dz], [0, 0, 0]).J) for dz in (1e-4, -1e-4))
+    assert above * below < 0
+    q = robot.configuration(DELTA_SINGULAR_X)
+    pin.computeJointJacobians(robot.model, robot.data, q)
+    pin.updateFramePlacements(robot.model, robot.data)
+    A = np.vstack([c.jacobian(robot.model, robot.data) for c in robot.closures] + [robot.task.jacobian(robot.model, robot.data)])
+    s = np.linalg.svd(A, compute_uv=False)
+    assert s.max() / s.min() < 1e4  # not a constraint singularity
+    x = np.array([0.03, -0.02, -0.33])
+    J = robot.dynamics(x, [0, 0, 0]).J
+    h = 1e-5
+    columns = [(robot.active_coordinates(x + h * e) - robot.active_coordinates(x - h * e)) / (2 * h) for e in np.eye(3)]
+    assert np.max(np.abs(J.T - np.array(columns).T)) < 1e-7 * np.max(np.abs(J))
+
+
+def test_delta_is_tracked_through_its_singular_pose():
+    from pmsing.analysis import verify_path
+    from pmsing.path import load_path
+    from pmsing.simulation import PlantParameters
+    from pmsing.simulation.closed_loop import simulate
+    from pmsing.trajectory import plan
+
+    robot, path = load_robot(DELTA), load_path(str(DELTA_PATH))
+    result = verify_path(robot, path, grid_points=500)
+    assert result.trackable and np.allclose(result.singular_s, [(0.40 - 0.1546966608) / 0.30], atol=1e-6)
+    trajectory = plan(robot, path, "time-optimal", margin=0.25, grid_points=500)
+    run = simulate(robot, path, trajectory, "modified", PlantParameters(1.1))
+    assert run.reached_end and run.max_deviation < 2e-3, run
