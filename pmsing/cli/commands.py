@@ -16,6 +16,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
                  "simulate tracking of a trajectory on the real closed chain (constrained dynamics, model errors)"),
     "plot": ("plot_command", "draw actuator forces over time, the simulated (s, sdot) over the phase plane, "
                              "or the deviation over s"),
+    "sweep": ("sweep_command", "run a study (many verifications or plans) on Dask, locally or on a cluster"),
+    "plot-study": ("sweep_command", "draw the trackability map of a study's results"),
     "animate": ("view_command", "write a standalone HTML page animating a planned or simulated motion (works offline)"),
     "view": ("view_command", "serve the robot in meshcat on localhost and print the URL (Ctrl-C to stop)"),
     "demo": ("view_command", "verify, plan and simulate thesis path 2; write a phase-plane plot and an HTML animation"),

@@ -1,0 +1,165 @@
+"""Running a study on Dask: a local cluster by default, any scheduler on request.
+
+* **Engine.** Without ``scheduler``, a ``LocalCluster`` of ``workers`` processes (default: one per core),
+  one thread each, bound to 127.0.0.1, no dashboard, started and stopped here. With ``scheduler``
+  (``tcp://HOST:PORT``) the cluster is the user's (``dask scheduler`` and ``dask worker``, or
+  dask-jobqueue on a batch system) and is left running.
+* **Batches.** Cases go out in batches (so the per-task overhead stays small); a worker builds the robot
+  once (a per-process cache keyed by the robot file's content), not once per case, and robots are
+  never pickled.
+* **Nothing lost.** Each finished batch is written at once as its own Parquet part file (atomically) in
+  the output directory, one row per case: the inputs, the verdict, the reason, timings, the error if
+  the case raised (an error row — a case never aborts the study). A rerun reads the case ids already
+  there and computes only the missing ones (content addresses: see ``Study.case_id``). A worker that
+  dies has its batches rescheduled by Dask. Ctrl-C cancels the rest and leaves every part written.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import time
+import uuid
+from typing import Callable, Optional
+
+from .study_file import Study, StudyError, line_path
+
+#: Cases per batch at most, and batches per worker aimed at (small batches balance, large ones amortise).
+MAX_BATCH = 25
+BATCHES_PER_WORKER = 8
+#: Retries of a batch whose worker died.
+BATCH_RETRIES = 3
+
+_ROBOTS: dict = {}
+
+
+def _robot(study_robot: str, digest: str, task, actuators):
+    """The robot of a study, built once per worker process."""
+    key = (study_robot, digest, task, actuators)
+    robot = _ROBOTS.get(key)
+    if robot is None:
+        from ..model import load_robot
+
+        robot = _ROBOTS[key] = load_robot(study_robot, task=task, actuators=actuators)
+    return robot
+
+
+def run_case(study: Study, index: int, case: dict) -> dict:
+    """One case's row (no exception escapes: a failure is an error row)."""
+    from ..exceptions import PmsingError
+
+    start = time.perf_counter()
+    row = {"index": index, "case_id": study.case_id(case), **{k: v for k, v in case.items()}, "compute": study.compute,
+           "trackable": None, "reason": "", "singular_count": None, "duration": None, "error": "",
+           "elapsed_s": 0.0}
+    try:
+        from ..analysis import verify_path
+        from ..path import load_path
+
+        robot = _robot(study.robot, study.robot_digest, study.task, study.actuators)
+        robot.reset_warm_start()
+        path = line_path(case, f"{study.name}[{row['case_id'][:8]}]") if study.family == "line" else load_path(case["path"])
+        result = verify_path(robot, path, grid_points=study.grid_points)
+        row.update(trackable=bool(result.trackable), reason=result.reason, singular_count=len(result.singular_s))
+        if study.compute == "plan" and result.trackable:
+            from ..trajectory import plan
+
+            row["duration"] = float(plan(robot, path, "time-optimal", margin=study.margin,
+                                         grid_points=study.grid_points).duration)
+    except PmsingError as exc:
+        row["error"] = " ".join(str(exc).split())[:500]
+    except Exception as exc:  # noqa: BLE001 - a study records every failure as a row
+        row["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())[:480]}"
+    row["elapsed_s"] = time.perf_counter() - start
+    return row
+
+
+def run_batch(study: Study, cases: list[tuple[int, dict]]) -> list[dict]:
+    return [run_case(study, index, case) for index, case in cases]
+
+
+def done_ids(out: str) -> set[str]:
+    """Case ids already in the output directory's part files."""
+    if not os.path.isdir(out):
+        return set()
+    import pyarrow.parquet as pq
+
+    ids: set[str] = set()
+    for name in sorted(os.listdir(out)):
+        if name.startswith("part-") and name.endswith(".parquet"):
+            ids.update(pq.read_table(os.path.join(out, name), columns=["case_id"]).column("case_id").to_pylist())
+    return ids
+
+
+def _write_part(rows: list[dict], out: str) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.Table.from_pylist(rows)
+    final = os.path.join(out, f"part-{time.time_ns():020d}-{uuid.uuid4().hex[:8]}.parquet")
+    temporary = os.path.join(out, f".tmp-{uuid.uuid4().hex}")
+    pq.write_table(table, temporary)
+    os.replace(temporary, final)
+
+
+def run_study(study: Study, out: str, workers: Optional[int] = None, scheduler: Optional[str] = None,
+              progress: Optional[Callable[[int, int], None]] = None) -> dict:
+    """Run the missing cases of ``study`` into the Parquet directory ``out``; returns a summary."""
+    try:
+        from dask.distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise StudyError("studies need Dask: pip install 'pmsing[studies]'") from None
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise StudyError(f"{out}: exists and is not a results directory")
+    os.makedirs(out, exist_ok=True)
+    done = done_ids(out)
+    todo = [(k, c) for k, c in enumerate(study.cases) if study.case_id(c) not in done]
+    summary = {"study": study.name, "cases": len(study.cases), "cached": len(study.cases) - len(todo),
+               "computed": 0, "errors": 0, "out": os.path.abspath(out), "interrupted": False}
+    if not todo:
+        return summary | {"elapsed_s": 0.0}
+    start = time.perf_counter()
+    cluster = None
+    if scheduler is None:
+        count = workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, host="127.0.0.1",
+                               dashboard_address=None, silence_logs=50)
+        client = Client(cluster)
+    else:
+        client = Client(scheduler)
+        count = max(1, len(client.scheduler_info().get("workers", {})))
+    size = max(1, min(MAX_BATCH, math.ceil(len(todo) / (BATCHES_PER_WORKER * count))))
+    batches = [todo[k:k + size] for k in range(0, len(todo), size)]
+    finished = 0
+    try:
+        context = dataclasses.replace(study, cases=())  # what a worker needs, without the case list
+        futures = client.map(run_batch, [context] * len(batches), batches, retries=BATCH_RETRIES, pure=False)
+        for future in as_completed(futures):
+            rows = future.result()
+            _write_part(rows, out)
+            finished += len(rows)
+            summary["computed"] += len(rows)
+            summary["errors"] += sum(1 for r in rows if r["error"])
+            if progress is not None:
+                progress(finished, len(todo))
+    except KeyboardInterrupt:
+        summary["interrupted"] = True
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    return summary | {"elapsed_s": time.perf_counter() - start, "workers": count, "batch": size}
+
+
+def read_results(out: str):
+    """The results as a pandas DataFrame, in the study's case order (stable across runs and workers)."""
+    import pandas as pd
+
+    if not os.path.isdir(out):
+        raise StudyError(f"{out}: no results directory")
+    parts = sorted(os.path.join(out, n) for n in os.listdir(out) if n.startswith("part-") and n.endswith(".parquet"))
+    if not parts:
+        raise StudyError(f"{out}: holds no results")
+    frame = pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
+    return frame.drop_duplicates("case_id", keep="last").sort_values("index").reset_index(drop=True)

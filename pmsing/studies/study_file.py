@@ -1,0 +1,223 @@
+"""Study files: a family of verifications or plans as data (YAML), expanded into cases.
+
+```yaml
+name: leg_pair_crossings
+robot: ../robots/planar_2rpr.urdf      # relative to this file (any ROBOT pmsing loads; task/actuators for MJCF...)
+compute: verify                        # verify | plan (plan: the time-optimal trajectory and its duration)
+grid_points: 300
+margin: 0.0                            # plan only: the force margin
+paths:
+  family: line                         # straight segments through a point at an angle
+  point_x: {linspace: [0.40, 0.60, 40]}
+  point_y: 0.0
+  angle_deg: {linspace: [20, 160, 50]}
+  length: 0.2
+```
+
+A parameter is a number, a list of numbers, ``{linspace: [start, stop, count]}`` or
+``{random: [low, high]}`` (drawn with ``seed``, ``samples`` draws of every random parameter together).
+The cases are the product of the list-valued parameters. Families:
+
+* ``line`` — r(s) = p + (s − L/2) u(angle), s ∈ [0, L]: point (``point_x``, ``point_y``), ``angle_deg``
+  from the x axis, ``length`` L (m); for the leg pair, lines through y = 0 cross its singular line;
+* ``file`` — ``files: [a.yaml, thesis:2, ...]`` (path files relative to the study, or built-ins).
+
+Bounded like every input: at most MAX_CASES cases, strict YAML, names and files confined to the study's
+folder.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import os
+from typing import Any, Optional
+
+import numpy as np
+
+from ..exceptions import InputError
+from ..files import read_text_bounded
+from ..yaml_input import load_yaml
+
+#: Largest study (cases) and study file (bytes) accepted.
+MAX_CASES = 1_000_000
+MAX_STUDY_BYTES = 1 << 18
+COMPUTE = ("verify", "plan")
+FAMILIES = ("line", "file")
+STUDY_KEYS = ("name", "robot", "task", "actuators", "compute", "grid_points", "margin", "paths", "seed", "samples")
+
+
+class StudyError(InputError):
+    """A study file that cannot be run as written."""
+
+
+@dataclasses.dataclass(frozen=True)
+class Study:
+    """An expanded study: what to compute and the cases (one mapping of inputs each)."""
+
+    name: str
+    robot: str
+    robot_digest: str
+    task: Optional[str]
+    actuators: tuple[str, ...]
+    compute: str
+    grid_points: int
+    margin: float
+    family: str
+    cases: tuple[dict, ...]
+    folder: str
+
+    def __repr__(self) -> str:
+        return f"Study({self.name!r}, {len(self.cases)} {self.compute} cases of {self.family} paths on {self.robot!r})"
+
+    def case_id(self, case: dict) -> str:
+        """Content address of a case: its inputs, what is computed and how, the robot file's bytes and
+        pmsing's version — a rerun recomputes a case only when one of them changed."""
+        from .. import __version__
+
+        key = {"case": case, "compute": self.compute, "grid_points": self.grid_points, "margin": self.margin,
+               "robot": self.robot_digest, "task": self.task, "actuators": list(self.actuators),
+               "family": self.family, "version": __version__}
+        return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:24]
+
+
+def _values(value: Any, name: str, rng: np.random.Generator, samples: int) -> list:
+    if isinstance(value, bool):
+        raise StudyError(f"{name}: expected numbers, got a boolean")
+    if isinstance(value, (int, float)):
+        return [float(value)]
+    if isinstance(value, str):
+        return [value]
+    if isinstance(value, list):
+        if not value or len(value) > MAX_CASES or not all(isinstance(v, (int, float, str)) and not isinstance(v, bool)
+                                                          for v in value):
+            raise StudyError(f"{name}: a list must hold numbers or names")
+        return [float(v) if not isinstance(v, str) else v for v in value]
+    if isinstance(value, dict) and set(value) == {"linspace"}:
+        spec = value["linspace"]
+        if not (isinstance(spec, list) and len(spec) == 3 and all(isinstance(v, (int, float)) for v in spec)):
+            raise StudyError(f"{name}: linspace takes [start, stop, count]")
+        count = int(spec[2])
+        if count != spec[2] or not 1 <= count <= MAX_CASES:
+            raise StudyError(f"{name}: the linspace count must be a whole number in [1, {MAX_CASES}]")
+        return np.linspace(float(spec[0]), float(spec[1]), count).tolist()
+    if isinstance(value, dict) and set(value) == {"random"}:
+        spec = value["random"]
+        if not (isinstance(spec, list) and len(spec) == 2 and all(isinstance(v, (int, float)) for v in spec)):
+            raise StudyError(f"{name}: random takes [low, high]")
+        return {"random": rng.uniform(float(spec[0]), float(spec[1]), samples).tolist()}  # type: ignore[return-value]
+    raise StudyError(f"{name}: expected a number, a list, {{linspace: [a, b, n]}} or {{random: [low, high]}}")
+
+
+def _finite(values: list, name: str) -> None:
+    if any(isinstance(v, float) and not math.isfinite(v) for v in values):
+        raise StudyError(f"{name}: contains a non-finite number")
+
+
+def load_study(filename: str | os.PathLike[str]) -> Study:
+    """Read and expand a study file (see the module docstring)."""
+    where = os.fspath(filename)
+    document = load_yaml(read_text_bounded(where, MAX_STUDY_BYTES, "study file", StudyError, StudyError), where,
+                         StudyError)
+    if not isinstance(document, dict):
+        raise StudyError(f"{where}: a study is a mapping with robot, compute and paths")
+    unknown = sorted(set(document) - set(STUDY_KEYS))
+    if unknown:
+        raise StudyError(f"{where}: unknown key {unknown[0]!r} (accepted: {', '.join(STUDY_KEYS)})")
+    folder = os.path.dirname(os.path.abspath(where))
+    robot = document.get("robot")
+    if not isinstance(robot, str) or not robot:
+        raise StudyError(f"{where}: robot must name a robot file")
+    robot_path = robot if robot.startswith("example-robot-data:") else os.path.normpath(os.path.join(folder, robot))
+    digest = "example-robot-data"
+    if not robot.startswith("example-robot-data:"):
+        try:
+            with open(robot_path, "rb") as stream:
+                digest = hashlib.sha256(stream.read(1 << 24)).hexdigest()
+        except OSError as exc:
+            raise StudyError(f"{where}: robot {robot!r}: {exc.strerror}") from None
+    compute = document.get("compute", "verify")
+    if compute not in COMPUTE:
+        raise StudyError(f"{where}: compute {compute!r} is not one of {', '.join(COMPUTE)}")
+    grid = document.get("grid_points", 300)
+    if not isinstance(grid, int) or isinstance(grid, bool) or not 10 <= grid <= 100_000:
+        raise StudyError(f"{where}: grid_points must be a whole number in [10, 100000]")
+    margin = document.get("margin", 0.0)
+    if not isinstance(margin, (int, float)) or isinstance(margin, bool) or not 0.0 <= margin < 1.0:
+        raise StudyError(f"{where}: margin must be a number in [0, 1)")
+    seed = document.get("seed", 0)
+    samples = document.get("samples", 100)
+    if not (isinstance(seed, int) and isinstance(samples, int)) or not 1 <= samples <= MAX_CASES:
+        raise StudyError(f"{where}: seed and samples must be whole numbers (samples in [1, {MAX_CASES}])")
+    paths = document.get("paths")
+    if not isinstance(paths, dict) or paths.get("family") not in FAMILIES:
+        raise StudyError(f"{where}: paths must be a mapping with family: {' | '.join(FAMILIES)}")
+    family = paths["family"]
+    rng = np.random.default_rng(seed)
+    if family == "line":
+        names = ("point_x", "point_y", "angle_deg", "length")
+        extra = sorted(set(paths) - {"family", *names})
+        if extra:
+            raise StudyError(f"{where}: line paths take {', '.join(names)}, not {extra[0]!r}")
+        grids, randoms = {}, {}
+        for name in names:
+            if name not in paths:
+                raise StudyError(f"{where}: line paths need {name}")
+            values = _values(paths[name], f"{where} paths.{name}", rng, samples)
+            if isinstance(values, dict):
+                randoms[name] = values["random"]
+            else:
+                _finite(values, f"{where} paths.{name}")
+                grids[name] = values
+        if any(isinstance(v, str) for values in grids.values() for v in values):
+            raise StudyError(f"{where}: line parameters must be numbers")
+        grid_names = [n for n in names if n in grids]
+        count = math.prod(len(grids[n]) for n in grid_names) * (samples if randoms else 1)
+        if count > MAX_CASES:
+            raise StudyError(f"{where}: {count} cases exceed the limit of {MAX_CASES}")
+        cases = []
+        for combo in itertools.product(*(grids[n] for n in grid_names)):
+            base = dict(zip(grid_names, combo))
+            if randoms:
+                for k in range(samples):
+                    cases.append(base | {n: randoms[n][k] for n in randoms})
+            else:
+                cases.append(base)
+        for case in cases:
+            if not case["length"] > 0:
+                raise StudyError(f"{where}: line length must be positive")
+    else:
+        files = paths.get("files")
+        if not isinstance(files, list) or not files or not all(isinstance(f, str) for f in files):
+            raise StudyError(f"{where}: file paths need files: [a list of path files or thesis:N]")
+        cases = []
+        for name in files:
+            if name.startswith("thesis:"):
+                cases.append({"path": name})
+                continue
+            resolved = os.path.realpath(os.path.join(folder, name))
+            if os.path.commonpath([resolved, os.path.realpath(folder)]) != os.path.realpath(folder):
+                raise StudyError(f"{where}: path file {name!r} is outside the study's folder")
+            cases.append({"path": resolved})
+    task = document.get("task")
+    actuators = document.get("actuators", [])
+    if task is not None and not isinstance(task, str) or not isinstance(actuators, list):
+        raise StudyError(f"{where}: task must be FRAME[:AXES] and actuators a list of NAME=MIN:MAX")
+    return Study(name=str(document.get("name", os.path.splitext(os.path.basename(where))[0])), robot=robot_path,
+                 robot_digest=digest, task=task, actuators=tuple(str(a) for a in actuators), compute=compute,
+                 grid_points=grid, margin=float(margin), family=family, cases=tuple(cases), folder=folder)
+
+
+def line_path(case: dict, name: str):
+    """The straight path of a ``line`` case (an expression path: exact derivatives, pmsing's checks)."""
+    from ..path import path_from_document
+
+    angle = math.radians(case["angle_deg"])
+    half = case["length"] / 2
+    ux, uy = math.cos(angle), math.sin(angle)
+    doc = {"type": "expressions", "pieces": [{"s": [0.0, case["length"]], "x": [
+        f"{case['point_x']!r} + ({ux!r})*(s - {half!r})", f"{case['point_y']!r} + ({uy!r})*(s - {half!r})"]}]}
+    return path_from_document(doc, name)
