@@ -3,7 +3,7 @@
 Targets (issue 13): throughput on 2 workers ≥ 1.7 × that on 1 (2 cores); Dask's overhead on 1 worker
 ≤ 10 % against the plain loop. Each Dask run starts its own local cluster (its start-up is included).
 
-    python benchmarks/sweep_scaling.py [--cases 2000] [--study studies/leg_pair_crossings.yaml]
+    python benchmarks/sweep_scaling.py [--cases 2000] [--repeats 2] [--study studies/leg_pair_crossings.yaml]
 """
 
 from __future__ import annotations
@@ -26,24 +26,31 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cases", type=int, default=2000)
     parser.add_argument("--study", default=os.path.join(ROOT, "studies", "leg_pair_crossings.yaml"))
+    parser.add_argument("--repeats", type=int, default=2)
     args = parser.parse_args()
     study = load_study(args.study)
     # An even spread over the whole study, so every run sees the same mix of cheap and costly cases.
     step = max(1, len(study.cases) // args.cases)
     study = dataclasses.replace(study, cases=study.cases[::step][: args.cases])
     n = len(study.cases)
-    start = time.perf_counter()
-    for k, case in enumerate(study.cases):
-        run_case(study, k, case)
-    loop = time.perf_counter() - start
-    walls = {}
-    for workers in (1, 2):
-        with tempfile.TemporaryDirectory() as folder:
-            start = time.perf_counter()
-            summary = run_study(study, os.path.join(folder, "out.parquet"), workers=workers)
-            walls[workers] = time.perf_counter() - start
-            assert summary["computed"] == n
-    print(f"{n} cases of {study.name} ({study.compute}, grid {study.grid_points})\n")
+    # The host's speed drifts (2× on these shared machines): the three engines alternate, --repeats
+    # times, and each is judged by its fastest run.
+    times: dict[str, list[float]] = {"loop": [], 1: [], 2: []}
+    for _ in range(args.repeats):
+        start = time.perf_counter()
+        for k, case in enumerate(study.cases):
+            run_case(study, k, case)
+        times["loop"].append(time.perf_counter() - start)
+        for workers in (1, 2):
+            with tempfile.TemporaryDirectory() as folder:
+                start = time.perf_counter()
+                summary = run_study(study, os.path.join(folder, "out.parquet"), workers=workers)
+                times[workers].append(time.perf_counter() - start)
+                assert summary["computed"] == n
+    loop = min(times["loop"])
+    walls = {workers: min(times[workers]) for workers in (1, 2)}
+    print(f"{n} cases of {study.name} ({study.compute}, grid {study.grid_points}); fastest of {args.repeats} "
+          "alternating runs\n")
     print(f"{'engine':28s} {'wall (s)':>9s} {'cases/s':>9s}")
     print(f"{'plain loop (1 process)':28s} {loop:9.1f} {n / loop:9.2f}")
     for workers, wall in walls.items():
