@@ -11,7 +11,8 @@ PROGRESS_DELAY = 1.0
 
 
 def progress_bar(label: str, enabled: Optional[bool] = None) -> Callable[[int, int], None]:
-    """A callback ``(done, total)`` drawing ``label [#####     ] 50%`` after PROGRESS_DELAY seconds."""
+    """A callback ``(done, total)`` drawing ``label [#####     ] 50%  12.3/s, 40 s left`` after
+    PROGRESS_DELAY seconds (rate and time left from the average so far)."""
     enabled = sys.stderr.isatty() if enabled is None else enabled
     start = time.perf_counter()
     state = {"last": -1}
@@ -24,7 +25,11 @@ def progress_bar(label: str, enabled: Optional[bool] = None) -> Callable[[int, i
             return
         state["last"] = percent
         filled = percent // 4
-        sys.stderr.write(f"\r{label} [{'#' * filled}{' ' * (25 - filled)}] {percent:3d}%")
+        elapsed = time.perf_counter() - start
+        rate = done / elapsed if elapsed > 0 else 0.0
+        eta = (total - done) / rate if rate > 0 else float("inf")
+        tail = f"  {rate:.3g}/s, {eta:.0f} s left" if 0 < done < total and eta < 1e7 else ""
+        sys.stderr.write(f"\r{label} [{'#' * filled}{' ' * (25 - filled)}] {percent:3d}%{tail}   ")
         if done >= total:
             sys.stderr.write("\n")
         sys.stderr.flush()

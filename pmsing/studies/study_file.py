@@ -215,9 +215,10 @@ def line_path(case: dict, name: str):
     """The straight path of a ``line`` case (an expression path: exact derivatives, pmsing's checks)."""
     from ..path import path_from_document
 
-    angle = math.radians(case["angle_deg"])
-    half = case["length"] / 2
+    x0, y0, length = float(case["point_x"]), float(case["point_y"]), float(case["length"])  # plain floats: exact reprs
+    angle = math.radians(float(case["angle_deg"]))
+    half = length / 2
     ux, uy = math.cos(angle), math.sin(angle)
-    doc = {"type": "expressions", "pieces": [{"s": [0.0, case["length"]], "x": [
-        f"{case['point_x']!r} + ({ux!r})*(s - {half!r})", f"{case['point_y']!r} + ({uy!r})*(s - {half!r})"]}]}
+    doc = {"type": "expressions", "pieces": [{"s": [0.0, length], "x": [
+        f"{x0!r} + ({ux!r})*(s - {half!r})", f"{y0!r} + ({uy!r})*(s - {half!r})"]}]}
     return path_from_document(doc, name)
