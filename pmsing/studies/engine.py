@@ -30,6 +30,18 @@ MAX_BATCH = 25
 BATCHES_PER_WORKER = 8
 #: Retries of a batch whose worker died.
 BATCH_RETRIES = 3
+#: Dask settings of pmsing's local cluster: its workers' statistical profiler (a stack sample of the
+#: running task every 10 ms) and its 20–100 ms housekeeping ticks slowed compute-bound cases by
+#: 40–70 % on 2 cores (measured); sampled once a second they cost a few per cent.
+QUIET_CLUSTER = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.worker.profile.interval": "1s",
+    "distributed.worker.profile.cycle": "10s",
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "2s",
+    "distributed.worker.memory.monitor-interval": "1s",
+    "distributed.nanny.memory.monitor-interval": "1s",
+}
 
 _ROBOTS: dict = {}
 
@@ -119,14 +131,17 @@ def run_study(study: Study, out: str, workers: Optional[int] = None, scheduler: 
                "computed": 0, "errors": 0, "out": os.path.abspath(out), "interrupted": False}
     if not todo:
         return summary | {"elapsed_s": 0.0}
+    import dask
+
     start = time.perf_counter()
     cluster = None
     if scheduler is None:
         count = workers or os.cpu_count() or 1
-        cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, host="127.0.0.1",
-                               dashboard_address=None, silence_logs=50)
+        with dask.config.set(QUIET_CLUSTER):  # the nannies pass it on to the worker processes
+            cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                   dashboard_address=None, silence_logs=50)
         client = Client(cluster)
-    else:
+    else:  # the user's cluster, with the user's settings
         client = Client(scheduler)
         count = max(1, len(client.scheduler_info().get("workers", {})))
     size = max(1, min(MAX_BATCH, math.ceil(len(todo) / (BATCHES_PER_WORKER * count))))
