@@ -27,13 +27,20 @@ from __future__ import annotations
 
 import os
 import tempfile
-from typing import Optional, Sequence
+from typing import Callable, Optional, Sequence
 from xml.etree.ElementTree import Element, tostring
 
 import numpy as np
 
 from .exceptions import RobotFileFormatError, UnknownJointError
-from .robot_file import ActuatorDeclaration, RobotFile, read_xml_root, required_task, xml_root_tag
+from .robot_file import (
+    ActuatorDeclaration,
+    RobotFile,
+    declared_numbers,
+    read_xml_root,
+    required_task,
+    xml_root_tag,
+)
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, captured_stderr
 
 #: MuJoCo's default gravity (m/s²).
@@ -52,15 +59,8 @@ def is_mjcf_text(text: str) -> bool:
 
 
 def _floats(text: Optional[str], where: str, count: Optional[int] = None) -> Optional[np.ndarray]:
-    if text is None:
-        return None
-    try:
-        values = np.array([float(v) for v in text.split()])
-    except ValueError:
-        raise RobotFileFormatError(f"{where}: {text!r} is not a list of numbers") from None
-    if count is not None and values.size != count or not np.all(np.isfinite(values)):
-        raise RobotFileFormatError(f"{where}: {text!r} must be {count or 'some'} finite numbers")
-    return values
+    """An MJCF attribute's numbers (:func:`declared_numbers`, spaces only), None when it is absent."""
+    return None if text is None else np.array(declared_numbers(text, count, where, commas=False))
 
 
 def _defaults(root: Element) -> dict[str, dict[str, dict[str, str]]]:
@@ -216,7 +216,8 @@ class _MJCFSource:
     def __init__(self, text: str) -> None:
         self.text = text
 
-    def build(self, reader, *args):
+    def build(self, read: Callable[[str], object]):
+        """``read(filename)`` on the prepared text written to a private file."""
         with tempfile.TemporaryDirectory(prefix="pmsing-mjcf-") as folder:
             name = os.path.join(folder, "model.xml")
             with open(name, "w", encoding="utf-8") as stream:
@@ -224,7 +225,7 @@ class _MJCFSource:
             capture = captured_stderr()
             try:
                 with capture:
-                    return reader(*args[:1], name, *args[1:]) if args else reader(name)
+                    return read(name)
             except Exception as exc:  # Pinocchio raises plain ValueError/RuntimeError
                 detail = " ".join((str(exc) or capture.text).split())[:300]
                 raise RobotFileFormatError(f"Pinocchio's MJCF reader refused the file ({detail})") from None
@@ -359,11 +360,16 @@ def closures_from_equalities(model, equalities: Sequence[Element], where: str, q
     return closures
 
 
+#: Relative tolerance under which another declaration's limits equal an MJCF motor's own.
+AGREEMENT = 1e-12
+
+
 def load_mjcf_file(path: str | os.PathLike[str], task=None, actuators: Sequence = (),
-                   limits: ResourceLimits = DEFAULT_LIMITS) -> RobotFile:
+                   limits: ResourceLimits = DEFAULT_LIMITS, declared_in: Optional[str] = None) -> RobotFile:
     """Read an MJCF file as a closed chain (see the module docstring). ``task``: ``"FRAME[:AXES]"`` or a
     :class:`TaskDeclaration`; ``actuators``: ``"NAME=MIN:MAX"`` strings or :class:`ActuatorDeclaration`s
-    that set or override limits."""
+    that set or override limits — or, with ``declared_in`` (the file they come from, a robot spec),
+    that only fill in motors without ranges: one that contradicts a motor's own range is an error."""
     import pinocchio as pin
 
     from .pinocchio_source import check_model
@@ -387,6 +393,12 @@ def load_mjcf_file(path: str | os.PathLike[str], task=None, actuators: Sequence 
     by_joint = {a.joint: a for a in declared}
     order = [a.joint for a in declared] + [j for j in unlimited if j not in by_joint]
     for a in overrides:
+        stated = by_joint.get(a.joint)
+        if declared_in is not None and stated is not None and not (
+                np.isclose(a.force_min, stated.force_min, rtol=AGREEMENT, atol=0)
+                and np.isclose(a.force_max, stated.force_max, rtol=AGREEMENT, atol=0)):
+            raise RobotFileFormatError(f"{declared_in}: actuator {a.joint!r} [{a.force_min:g}, {a.force_max:g}] "
+                                       f"contradicts the MJCF motor's [{stated.force_min:g}, {stated.force_max:g}]")
         by_joint[a.joint] = a
         if a.joint not in order:
             order.append(a.joint)
@@ -418,7 +430,7 @@ def load_mjcf_file(path: str | os.PathLike[str], task=None, actuators: Sequence 
                                      home_x=None, home_seed=refs)
 
     def visuals(built_model):
-        return source.build(pin.buildGeomFromMJCF, built_model, pin.GeometryType.VISUAL)
+        return source.build(lambda name: pin.buildGeomFromMJCF(built_model, name, pin.GeometryType.VISUAL))
 
     prepared = pin.Model(model)
     return RobotFile(path=where, urdf_text="", declarations=declarations, model_builder=lambda: pin.Model(prepared),

@@ -126,11 +126,14 @@ class RobotFile:
     home_configuration: Optional[tuple[float, ...]] = None
 
 
-def _floats(text: Optional[str], count: Optional[int], where: str) -> tuple[float, ...]:
+def declared_numbers(text: Optional[str], count: Optional[int], where: str, commas: bool = True) -> tuple[float, ...]:
+    """The numbers of an untrusted file's attribute or element text: ``count`` of them (any count with
+    None), finite, within ±MAX_DECLARED_MAGNITUDE; separated by spaces (and commas, with ``commas``).
+    One-line errors naming ``where``."""
     if text is None:
         raise RobotFileFormatError(f"{where}: missing value")
     try:
-        values = tuple(float(v) for v in text.replace(",", " ").split())
+        values = tuple(float(v) for v in (text.replace(",", " ") if commas else text).split())
     except ValueError:
         raise RobotFileFormatError(f"{where}: {text!r} is not a list of numbers") from None
     if count is not None and len(values) != count:
@@ -175,12 +178,12 @@ def _parse_closure(element: Element, index: int) -> ClosureDeclaration:
     kwargs: dict = {}
     for key in ("xyz_a", "rpy_a", "xyz_b", "rpy_b"):
         if element.get(key) is not None:
-            kwargs[key] = _floats(element.get(key), 3, f"{where} {key}")
+            kwargs[key] = declared_numbers(element.get(key), 3, f"{where} {key}")
     if element.get("damping") is not None:
         if closure_type not in ("point", "revolute"):
             raise RobotFileFormatError(f"{where}: damping applies to point and revolute closures (rotational "
                                        "joints) only")
-        (kwargs["damping"],) = _floats(element.get("damping"), 1, f"{where} damping")
+        (kwargs["damping"],) = declared_numbers(element.get("damping"), 1, f"{where} damping")
         if kwargs["damping"] < 0:
             raise RobotFileFormatError(f"{where}: damping {kwargs['damping']} must not be negative")
     if element.get("joints_in_series") is not None:
@@ -201,8 +204,8 @@ def _parse_closure(element: Element, index: int) -> ClosureDeclaration:
 def _parse_actuator(element: Element, index: int) -> ActuatorDeclaration:
     where = f"<actuator> #{index + 1}"
     joint = _required(element, "joint", where)
-    (force_min,) = _floats(element.get("min"), 1, f"{where} min")
-    (force_max,) = _floats(element.get("max"), 1, f"{where} max")
+    (force_min,) = declared_numbers(element.get("min"), 1, f"{where} min")
+    (force_max,) = declared_numbers(element.get("max"), 1, f"{where} max")
     if not force_min < force_max:
         raise RobotFileFormatError(f"{where} ({joint}): min {force_min} must be below max {force_max}")
     return ActuatorDeclaration(joint=joint, force_min=force_min, force_max=force_max)
@@ -234,7 +237,7 @@ def parse_declarations(root: Element) -> RobotDeclarations:
     gravity_element = block.find("gravity")
     gravity = (0.0, 0.0, -9.81)
     if gravity_element is not None:
-        gravity = _floats(gravity_element.get("xyz"), 3, "<gravity> xyz")
+        gravity = declared_numbers(gravity_element.get("xyz"), 3, "<gravity> xyz")
         if float(np.linalg.norm(gravity)) > MAX_GRAVITY:
             raise RobotFileFormatError(f"<gravity> xyz: |g| = {np.linalg.norm(gravity):.4g} m/s² exceeds {MAX_GRAVITY:g}")
     home_x = None
@@ -242,10 +245,10 @@ def parse_declarations(root: Element) -> RobotDeclarations:
     home = block.find("home")
     if home is not None:
         if home.get("x") is not None:
-            home_x = _floats(home.get("x"), None, "<home> x")
+            home_x = declared_numbers(home.get("x"), None, "<home> x")
         for i, seed in enumerate(home.findall("seed")):
             where = f"<home><seed> #{i + 1}"
-            (position,) = _floats(seed.get("position"), 1, f"{where} position")
+            (position,) = declared_numbers(seed.get("position"), 1, f"{where} position")
             home_seed[_required(seed, "joint", where)] = position
     return RobotDeclarations(
         task=task,
@@ -299,7 +302,7 @@ def open_chain_declarations(root: Element, path: str) -> RobotDeclarations:
             continue
         limit = joint.find("limit")
         name = joint.get("name", "?")
-        effort = _floats(limit.get("effort", "0"), 1, f"joint {name!r} <limit effort>")[0] if limit is not None else 0.0
+        effort = declared_numbers(limit.get("effort", "0"), 1, f"joint {name!r} <limit effort>")[0] if limit is not None else 0.0
         if not effort > 0:
             raise RobotFileFormatError(f"{path}: joint {name!r} has no positive effort limit to actuate it with")
         actuators.append(ActuatorDeclaration(joint=name, force_min=-effort, force_max=effort))

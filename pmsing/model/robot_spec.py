@@ -32,6 +32,7 @@ import numpy as np
 from ..files import read_text_bounded
 from ..yaml_input import load_yaml
 from .exceptions import RobotFileFormatError, RobotFileNotFoundError
+from .mjcf_file import AGREEMENT  # the tolerance under which a spec's numbers equal the model's own
 from .robot_file import (
     RobotDeclarations,
     RobotFile,
@@ -46,8 +47,6 @@ SPEC_KEYS = ("model", "task", "closures", "actuators", "gravity", "home")
 MAX_SPEC_BYTES = 1 << 18
 CLOSURE_KEYS = ("name", "type", "link_a", "link_b", "xyz_a", "rpy_a", "xyz_b", "rpy_b", "damping",
                 "joints_in_series")
-#: Relative tolerance under which a spec's numbers equal the model's own.
-AGREEMENT = 1e-12
 
 
 def is_robot_spec(path: str) -> bool:
@@ -177,24 +176,7 @@ def _mjcf_with_spec(model: str, document: dict, where: str, limits: ResourceLimi
     except RobotFileFormatError as exc:
         raise RobotFileFormatError(f"{where}: {exc}") from None
     spec_actuators = [a for a in spec.actuators if a.joint != "__placeholder__"]
-    import defusedxml.ElementTree as safe_et
-
-    from .mjcf_file import actuators_from_mjcf
-
-    try:
-        stated_list, _ = actuators_from_mjcf(safe_et.fromstring(read_text_bounded(
-            model, limits.max_bytes, "MJCF file", RobotFileNotFoundError, RobotFileFormatError)), model)
-    except RobotFileFormatError:
-        raise
-    except Exception:  # malformed XML: load_mjcf_file below gives the one-line reason
-        stated_list = []
-    stated = {a.joint: a for a in stated_list}
-    for a in spec_actuators:
-        if a.joint in stated and not (np.isclose(a.force_min, stated[a.joint].force_min, rtol=AGREEMENT, atol=0) and
-                                      np.isclose(a.force_max, stated[a.joint].force_max, rtol=AGREEMENT, atol=0)):
-            raise RobotFileFormatError(f"{where}: actuator {a.joint!r} [{a.force_min:g}, {a.force_max:g}] contradicts "
-                                       f"the MJCF motor's [{stated[a.joint].force_min:g}, {stated[a.joint].force_max:g}]")
-    base = load_mjcf_file(model, spec.task, spec_actuators, limits)
+    base = load_mjcf_file(model, spec.task, spec_actuators, limits, declared_in=where)
     if "gravity" in document and not np.allclose(spec.gravity, base.declarations.gravity, rtol=AGREEMENT, atol=0):
         raise RobotFileFormatError(f"{where}: gravity {list(spec.gravity)} contradicts the MJCF file's "
                                    f"{list(base.declarations.gravity)}")

@@ -33,10 +33,10 @@ import numpy as np
 
 from .exceptions import RobotFileFormatError
 from .robot_file import (
-    MAX_DECLARED_MAGNITUDE,
     ActuatorDeclaration,
     ClosureDeclaration,
     RobotDeclarations,
+    declared_numbers,
     RobotFile,
     parse_actuator_spec,
     read_xml_root,
@@ -54,14 +54,9 @@ def is_sdf_text(text: str) -> bool:
     return xml_root_tag(text) == "sdf"
 
 
-def _numbers(text, where: str, count: int):
-    try:
-        values = np.array([float(v) for v in (text or "").split()])
-    except ValueError:
-        raise RobotFileFormatError(f"{where}: {text!r} is not a list of numbers") from None
-    if values.size != count or not np.all(np.isfinite(values)) or np.any(np.abs(values) > MAX_DECLARED_MAGNITUDE):
-        raise RobotFileFormatError(f"{where}: expected {count} finite numbers within ±1e9, got {text!r}")
-    return values
+def _numbers(text, where: str, count: int) -> np.ndarray:
+    """An SDF element's numbers (:func:`declared_numbers`, spaces only)."""
+    return np.array(declared_numbers(text, count, where, commas=False))
 
 
 def _pose(element: Element, where: str):
@@ -168,7 +163,6 @@ def load_sdf_file(path: str | os.PathLike[str], task=None, actuators: Sequence =
             base = child
             continue
         by_parent[parent].append(joint)
-        by_parent[child].append(joint)  # a joint may be reached from its child (loops)
     if base is None:
         base = sdf_model.find("link").get("name")
         notices.append(f"{base}: no joint to the world; taken as the fixed base")
@@ -179,20 +173,15 @@ def load_sdf_file(path: str | os.PathLike[str], task=None, actuators: Sequence =
     placed = {base: (0, link_pose[base])}
     model.appendBodyToJoint(0, _inertia(links[base], f"{where}: <link name={base!r}>"), link_pose[base])
     model.addBodyFrame(base, 0, link_pose[base], 0)
-    closures, used = [], set()
+    closures = []
     # Depth first: Pinocchio's algorithms (crba among them) need every subtree's velocity indices to
     # be contiguous, so a joint's whole subtree is added before its next sibling.
     def attach(link: str, depth: int) -> None:
         if depth > limits.max_depth:
             raise RobotFileFormatError(f"{where}: links nested deeper than {limits.max_depth}")
-        for joint in by_parent[link]:
+        for joint in by_parent[link]:  # each link is attached once, so each joint is seen once
             name = joint.get("name")
-            if name in used:
-                continue
-            parent, child = joint.findtext("parent").strip(), joint.findtext("child").strip()
-            if parent != link:
-                continue  # reached from its child: it is handled from its parent
-            used.add(name)
+            parent, child = link, joint.findtext("child").strip()
             place = f"{where}: <joint name={name!r}>"
             kind = joint.get("type")
             joint_in_child = _pose(joint, place)  # the joint frame in the child link's frame
