@@ -51,13 +51,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..analysis import verify_path
-    from ..analysis.singular_positions import find_singular_positions
     from ..path import load_path
-    from ..path_dynamics import PathDynamics, node_grid
     from ..simulation.closed_loop import simulate
     from ..trajectory import PhaseTrajectory
     from ..trajectory.check import validate_for_path
     from ..views.figure_file import figure_format
+    from ..views.motion import singular_parameters
     from ..views.tracking_plots import plot_deviation, plot_forces, plot_tracking_phase
 
     figure_format(args.out)  # refuse an unknown extension before any work
@@ -75,9 +74,7 @@ def run(args: argparse.Namespace) -> int:
         singular = list(verification.singular_s)
         plot_tracking_phase(verification, run_result, args.out, trajectory=trajectory, ylim=args.ylim)
     else:
-        dynamics = PathDynamics(robot, path)
-        s, side = node_grid(path, 300)
-        singular = find_singular_positions(dynamics, dynamics.sample(s, side))
+        singular = singular_parameters(robot, path)  # found again: the trajectory file is not trusted for them
         if args.kind == "forces":
             plot_forces(robot, path, args.out, trajectory=trajectory, run=run_result, singular_s=singular)
         else:

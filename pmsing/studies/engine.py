@@ -62,7 +62,7 @@ def run_case(study: Study, index: int, case: dict) -> dict:
     from ..exceptions import PmsingError
 
     start = time.perf_counter()
-    row = {"index": index, "case_id": study.case_id(case), **{k: v for k, v in case.items()}, "compute": study.compute,
+    row = {"index": index, "case_id": study.case_id(case), **case, "compute": study.compute,
            "trackable": None, "reason": "", "singular_count": None, "duration": None, "error": "",
            "elapsed_s": 0.0}
     try:
@@ -91,16 +91,20 @@ def run_batch(study: Study, cases: list[tuple[int, dict]]) -> list[dict]:
     return [run_case(study, index, case) for index, case in cases]
 
 
+def _parts(out: str) -> list[str]:
+    """The finished part files of a results directory (temporary files are not parts yet), sorted."""
+    if not os.path.isdir(out):
+        return []
+    return sorted(os.path.join(out, n) for n in os.listdir(out) if n.startswith("part-") and n.endswith(".parquet"))
+
+
 def done_ids(out: str) -> set[str]:
     """Case ids already in the output directory's part files."""
-    if not os.path.isdir(out):
-        return set()
     import pyarrow.parquet as pq
 
     ids: set[str] = set()
-    for name in sorted(os.listdir(out)):
-        if name.startswith("part-") and name.endswith(".parquet"):
-            ids.update(pq.read_table(os.path.join(out, name), columns=["case_id"]).column("case_id").to_pylist())
+    for part in _parts(out):
+        ids.update(pq.read_table(part, columns=["case_id"]).column("case_id").to_pylist())
     return ids
 
 
@@ -173,7 +177,7 @@ def read_results(out: str):
 
     if not os.path.isdir(out):
         raise StudyError(f"{out}: no results directory")
-    parts = sorted(os.path.join(out, n) for n in os.listdir(out) if n.startswith("part-") and n.endswith(".parquet"))
+    parts = _parts(out)
     if not parts:
         raise StudyError(f"{out}: holds no results")
     frame = pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)

@@ -148,9 +148,9 @@ class RobotView:
 
         animation = Animation(default_framerate=ANIMATION_FPS)
         frame_times = animation_frame_times(float(np.asarray(times, dtype=float)[-1]), speed)
-        for frame, configuration in enumerate(_at_times(configurations, times, frame_times)):
+        for frame, k in enumerate(frame_samples(times, frame_times).tolist()):
             with animation.at_frame(self.viewer, frame) as target:
-                for node, transform in self.node_transforms(configuration):
+                for node, transform in self.node_transforms(configurations[k]):
                     target[node].set_transform(transform)
         self.viewer.set_animation(animation, play=True, repetitions=1000)
         return frame_times
@@ -198,12 +198,10 @@ def animation_frame_times(duration: float, speed: float) -> np.ndarray:
     return np.linspace(0.0, duration, MAX_ANIMATION_FRAMES)
 
 
-def _at_times(configurations: Sequence[np.ndarray], times: Sequence[float], frame_times: np.ndarray):
-    """The configuration shown at each frame: the last one recorded at or before the frame's time."""
+def frame_samples(times: Sequence[float], frame_times: np.ndarray) -> np.ndarray:
+    """The sample shown at each frame: the last one recorded at or before the frame's time."""
     times = np.asarray(times, dtype=float)
-    for t in frame_times:
-        k = int(np.clip(np.searchsorted(times, t + 1e-12) - 1, 0, len(configurations) - 1))
-        yield configurations[k]
+    return np.clip(np.searchsorted(times, frame_times + 1e-12) - 1, 0, times.size - 1)
 
 
 def default_speed(duration: float) -> float:
@@ -279,7 +277,7 @@ def export_motion_html(robot: ClosedChainRobot, path_points: np.ndarray, configu
         view.viewer["/Background"].set_property(key, BACKGROUND)
     view.display(configurations[0])
     frame_times = view.animate(configurations, times, speed)
-    frame_index = np.clip(np.searchsorted(times, frame_times + 1e-12) - 1, 0, len(configurations) - 1)
+    frame_index = frame_samples(times, frame_times)
     config = {
         "planar": planar, "lower": lower.tolist(), "upper": upper.tolist(), "fps": ANIMATION_FPS, "speed": speed,
         "duration": duration, "cell": cell, "frame_t": np.round(frame_times, 6).tolist(),

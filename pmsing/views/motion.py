@@ -67,6 +67,12 @@ def simulated_motion(run, rate: float = MOTION_RATE) -> Motion:
 
 def singular_points(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory | None = None) -> list[np.ndarray]:
     """Task coordinates of the path's singular positions."""
+    return [path.position(v) for v in singular_parameters(robot, path, trajectory)]
+
+
+def singular_parameters(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory | None = None) -> list[float]:
+    """s of the path's singular positions: those a trajectory file recorded, when they are plausible
+    (a few numbers on the path), else found on a 300-node grid."""
     values = (trajectory.meta.get("singular_s") if trajectory is not None else None)
     recorded = isinstance(values, list) and 0 < len(values) <= MAX_RECORDED_SINGULAR and all(
         isinstance(v, (int, float)) and not isinstance(v, bool) and path.s_start <= v <= path.s_end for v in values)
@@ -74,4 +80,4 @@ def singular_points(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajec
         dynamics = PathDynamics(robot, path)
         s, side = node_grid(path, 300)
         values = find_singular_positions(dynamics, dynamics.sample(s, side))
-    return [path.position(v) for v in values]
+    return [float(v) for v in values]
