@@ -6,7 +6,9 @@ anything pmsing printed or wrote, and no output file left behind.
 Classes covered: robot files (mesh references escaping their directory, Collada textures, size and
 structure bombs, non-physical inertias and limits, unsupported versions, example-robot-data names),
 path files (YAML alias bombs, expression blow-ups, cusps between samples, huge literals, bad knots),
-trajectory and segment files (deep nesting, another path's trajectory, wrong range), numeric options
+trajectory and segment files (deep nesting, another path's trajectory, wrong range), MJCF and SDF files
+(external entities, entity bombs, body bombs, meshes and includes outside, huge or NaN numbers), robot
+specs, Gepetto layouts and study files (YAML aliases, escapes, huge grids, a robot that is no robot), numeric options
 (zero, negative, NaN, infinite, overflowing, too large), and output files (missing directories,
 directories as files).
 """
@@ -179,7 +181,60 @@ def build_inputs(folder: pathlib.Path) -> dict[str, pathlib.Path]:
     (trajectories / "segments_empty.json").write_text("[]")
     (trajectories / "segments_bad.json").write_text('[["F", "x", 0, 50]]')
     (trajectories / "segments_outside.json").write_text('[["F", -2, 0, 100], ["B", 100, 0, 0]]')
+    _format_inputs(folder, files)
     return files
+
+
+def _format_inputs(folder: pathlib.Path, files: dict[str, pathlib.Path]) -> None:
+    """Robots in MJCF, SDF, spec YAML and the Gepetto layout, and study files, made hostile."""
+    formats = folder / "formats"
+    formats.mkdir()
+    mjcf = (ROOT / "robots" / "five_bar.xml").read_text()
+    sdf = (ROOT / "robots" / "planar_3rrr.sdf").read_text()
+    entity = f'<!DOCTYPE r [<!ENTITY x SYSTEM "file://{folder / "secret.png"}">]>\n'
+    laughs = '<!DOCTYPE r [<!ENTITY a "aaaaaaaaaa">' + "".join(
+        f'<!ENTITY {chr(98 + k)} "{("&" + chr(97 + k) + ";") * 10}">' for k in range(8)) + "]>\n"
+    bodies = "".join(f'<body name="b{k}"><joint name="j{k}"/><inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/></body>'
+                     for k in range(5000))
+    variants = {
+        "mjcf_xxe": ("five_bar.xml", entity + mjcf.replace('<mujoco model="five_bar">', '<mujoco model="&x;">')),
+        "mjcf_laughs": ("five_bar.xml", laughs + mjcf.replace('<mujoco model="five_bar">', '<mujoco model="&i;">')),
+        "mjcf_bodies": ("five_bar.xml", mjcf.replace("<worldbody>", "<worldbody>" + bodies)),
+        "mjcf_mesh_absolute": ("five_bar.xml", mjcf.replace("<worldbody>", f'<asset><mesh name="m" file="{folder / "secret.stl"}"/>'
+                                                                             "</asset><worldbody>")),
+        "mjcf_mesh_escape": ("five_bar.xml", mjcf.replace("<worldbody>", '<asset><mesh name="m" file="../../secret.stl"/>'
+                                                                           "</asset><worldbody>")),
+        "mjcf_include": ("five_bar.xml", mjcf.replace("<worldbody>", f'<include file="{folder / "secret.stl"}"/><worldbody>')),
+        "mjcf_gravity_huge": ("five_bar.xml", mjcf.replace('gravity="0 -9.81 0"', 'gravity="0 -1e300 0"')),
+        "sdf_xxe": ("planar_3rrr.sdf", sdf.replace('<sdf version="1.7">', entity + '<sdf version="1.7">', 1)
+                    .replace('<?xml version="1.0"?>\n', "", 1).replace('name="planar_3rrr"', 'name="&x;"')),
+        "sdf_mass_nan": ("planar_3rrr.sdf", sdf.replace("<mass>2.0</mass>", "<mass>nan</mass>", 1)),
+    }
+    for name, (base, text) in variants.items():
+        folder_k = formats / name
+        folder_k.mkdir()
+        files[name] = folder_k / base
+        files[name].write_text(text)
+    spec_dir = formats / "spec"
+    spec_dir.mkdir()
+    files["spec_aliases"] = spec_dir / "aliases.yaml"
+    files["spec_aliases"].write_text("model: m.urdf\ntask: &t ee:x,y\nclosures: [*t, *t]\n")
+    files["spec_model_escape"] = spec_dir / "escape.yaml"
+    files["spec_model_escape"].write_text(f"model: ../../{(folder / 'secret.stl').name}\ntask: ee:x,y\n")
+    layout = formats / "layout"
+    layout.mkdir()
+    (layout / "robot.urdf").write_text((ROOT / "robots" / "five_bar_gepetto" / "robot.urdf").read_text())
+    (layout / "robot.yaml").write_text("a: &a [1, 1, 1, 1, 1, 1, 1, 1]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a]\n"
+                                       "closed_loop: [*b, *b]\n")
+    files["gepetto_aliases"] = layout
+    study = f"name: s\nrobot: {PLANAR}\npaths:\n  family: line\n  point_x: {{linspace: [0.4, 0.6, 1000000000]}}\n" \
+            "  point_y: 0.0\n  angle_deg: 90\n  length: 0.1\n"
+    files["study_huge"] = formats / "huge.yaml"
+    files["study_huge"].write_text(study)
+    files["study_aliases"] = formats / "aliases.yaml"
+    files["study_aliases"].write_text(f"name: &n s\nrobot: {PLANAR}\ncompute: *n\n")
+    files["study_robot_secret"] = formats / "secret_robot.yaml"
+    files["study_robot_secret"].write_text(f"robot: {folder / 'secret.stl'}\npaths: {{family: file, files: [thesis:2]}}\n")
 
 
 def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: pathlib.Path,
@@ -286,6 +341,19 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
     for k, (args, fragment) in enumerate(options):
         status = 2 if "must be" in fragment or "directory" in fragment or "does not exist" in fragment else 1
         out.append(Case(f"option_{k}", args, status, fragment, (plan_out,)))
+    for name, fragment in [("mjcf_xxe", "not safe, well-formed XML"), ("mjcf_laughs", "not safe, well-formed XML"),
+                           ("mjcf_bodies", "exceed the limit"), ("mjcf_mesh_absolute", "only relative paths"),
+                           ("mjcf_mesh_escape", "outside the file's directory"), ("mjcf_include", "<include>"),
+                           ("mjcf_gravity_huge", "beyond"), ("sdf_xxe", "not safe, well-formed XML"),
+                           ("sdf_mass_nan", "finite"), ("spec_aliases", "anchors and aliases"),
+                           ("spec_model_escape", "outside the spec's directory"),
+                           ("gepetto_aliases", "anchors and aliases")]:
+        out.append(Case(name, ["verify", str(files[name]), "--path", "thesis:2", "--json"]
+                        + (["--task", "ee:x,y"] if not name.startswith("spec") else []), 1, fragment))
+    results = str(folder / "results.parquet")
+    for name, fragment in [("study_huge", "count must be a whole number"), ("study_aliases", "anchors and aliases"),
+                           ("study_robot_secret", "malformed XML")]:
+        out.append(Case(name, ["sweep", str(files[name]), "--out", results], 1, fragment, (results,)))
     out.append(Case("demo_out_file", ["demo", "--out", str(PLANAR)], 1, "not a directory"))
     out.append(Case("demo_out_uncreatable", ["demo", "--out", str(PLANAR) + "/sub"], 1, "cannot be created"))
     out.append(Case("misspelled_flag", ["verify", robot, "--path", "thesis:2", "--gird", "10"], 2,

@@ -371,12 +371,18 @@ def required_task(task, where: str, source: str) -> TaskDeclaration:
 
 
 def xml_root_tag(text: str) -> str:
-    """The root element's name of an XML text's first 4 kB (after the declaration and comments), or ""."""
+    """The root element's name of an XML text's first 4 kB (after the declaration, comments and a
+    DOCTYPE — which the readers then refuse), or ""."""
     head = text.lstrip()[:4096]
     if head.startswith("<?xml"):
         head = head[head.find("?>") + 2:].lstrip()
-    while head.startswith("<!--"):
-        head = head[head.find("-->") + 3:].lstrip()
+    while head.startswith(("<!--", "<!DOCTYPE")):
+        if head.startswith("<!--"):
+            head = head[head.find("-->") + 3:].lstrip()
+            continue
+        bracket, close = head.find("["), head.find(">")
+        end = head.find("]>", bracket) + 2 if 0 <= bracket < close else close + 1
+        head = head[end:].lstrip() if end > 0 else ""
     if not head.startswith("<"):
         return ""
     name = head[1:].split(None, 1)[0] if head[1:].split(None, 1) else ""

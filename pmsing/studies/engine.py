@@ -128,6 +128,8 @@ def run_study(study: Study, out: str, workers: Optional[int] = None, scheduler: 
         raise StudyError("studies need Dask: pip install 'pmsing[studies]'") from None
     if os.path.exists(out) and not os.path.isdir(out):
         raise StudyError(f"{out}: exists and is not a results directory")
+    # The robot once here first: a study whose robot does not load is one error, not an error row per case.
+    _robot(study.robot, study.robot_digest, study.task, study.actuators)
     os.makedirs(out, exist_ok=True)
     done = done_ids(out)
     todo = [(k, c) for k, c in enumerate(study.cases) if study.case_id(c) not in done]
