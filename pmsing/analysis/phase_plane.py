@@ -15,7 +15,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, SddotTable, rows_at_nodes, w_intervals
+from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, SddotTable, w_intervals
 from ..path_dynamics import PathCoefficients, PathDynamics, node_grid
 from ..validation import check_number
 from .singular_positions import find_singular_positions
@@ -151,6 +151,6 @@ def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, c
         tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
     else:
         tau_min, tau_max = dynamics.limits_at(s)
-    rows = rows_at_nodes(coefficients, tau_min, tau_max, sdot_upper_bound)
+    rows = dynamics.rows(coefficients, tau_min, tau_max, sdot_upper_bound)
     w = w_intervals(rows)
     return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)

@@ -89,16 +89,9 @@ class _ExactCurve:
 
     def __init__(self, plane: PhasePlane, upper: bool) -> None:
         self.plane, self.upper = plane, upper
-        d = plane.dynamics
-        self._tau = None if d.local_reserve is not None else (d.tau_min, d.tau_max)
 
     def rows(self, s: float, q_seed: np.ndarray) -> Rows:
-        d = self.plane.dynamics
-        c = d.at(s, 0, q_seed)
-        if self._tau is None:
-            lo, hi = d.limits_at(s)
-            return rows_at(c.a, c.c, c.g, c.J, lo[0], hi[0], self.plane.sdot_upper_bound)
-        return rows_at(c.a, c.c, c.g, c.J, *self._tau, self.plane.sdot_upper_bound)
+        return self.plane.dynamics.rows_at_s(s, q_seed, self.plane.sdot_upper_bound)
 
     def W(self, s: float, q_seed: np.ndarray) -> tuple[float, Rows]:
         rows = self.rows(s, q_seed)
@@ -176,6 +169,8 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
 
     def g(s: float) -> float:
         r = rows(s)
+        if r.P.shape != rows_k.P.shape:  # another row structure (e.g. a robust set's reduced rows)
+            raise ValueError("row structure changed")
         return constraint_w(r.P, r.q, a) - constraint_w(r.P, r.q, b)
 
     s_k, s_j = float(plane.s[k]), float(plane.s[j])

@@ -14,6 +14,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "check": ("plan_command", "check a trajectory's actuator forces densely, independent of the planner's grid"),
     "simulate": ("simulate_command",
                  "simulate tracking of a trajectory on the real closed chain (constrained dynamics, model errors)"),
+    "limits": ("limits_command", "find the largest payload or mass error for which a path stays robustly trackable"),
     "plot": ("plot_command", "draw actuator forces over time, the simulated (s, sdot) over the phase plane, "
                              "or the deviation over s"),
     "sweep": ("sweep_command", "run a study (many verifications or plans) on Dask, locally or on a cluster"),

@@ -23,6 +23,7 @@ from .arguments import add_limit_arguments, number, output_file, print_json, res
 #: Exit status of ``check`` when the trajectory is not feasible.
 EXIT_INFEASIBLE = 4
 from .progress import progress_bar
+from .robust_options import add_uncertainty_arguments, load_set, print_robust
 
 PLAN_HELP = help_for("plan")
 CHECK_HELP = help_for("check")
@@ -63,6 +64,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--format", choices=("table", "ros2"), default=None,
                    help="--export format: table (.csv/.parquet) or ros2 (trajectory_msgs/JointTrajectory as YAML); "
                         "default from the extension")
+    add_uncertainty_arguments(p)
     p.add_argument("--json", action="store_true", help="print a JSON summary")
     p.set_defaults(run=run_plan)
 
@@ -99,8 +101,22 @@ def run_plan(args: argparse.Namespace) -> int:
     kind = _export_kind(args)
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
-    trajectory = plan(robot, path, args.method, args.margin, args.grid, args.segments, args.sdot_peak, args.ramp,
-                      progress=progress_bar("planning"))
+    robust = None
+    if args.uncertainty:
+        from ..uncertainty import RobustAnalysisError
+        from ..uncertainty.robust_analysis import robust_plan
+
+        if args.method != "time-optimal" or args.margin:
+            raise RobustAnalysisError("--uncertainty plans with --method time-optimal and derives its own reserve "
+                                      "(no --margin)")
+        robust = robust_plan(robot, path, load_set(args, robot), args.tolerance, args.grid,
+                             progress=progress_bar("robust planning"))
+        if not robust.robust_trackable:
+            raise RobustAnalysisError(f"{path.name}: no robust plan within {args.tolerance * 1e3:g} mm: {robust.reason}")
+        trajectory = robust.trajectory
+    else:
+        trajectory = plan(robot, path, args.method, args.margin, args.grid, args.segments, args.sdot_peak, args.ramp,
+                          progress=progress_bar("planning"))
     trajectory.save(args.out)
     if kind is not None:
         columns = trajectory_columns(robot, path, trajectory, args.rate)
@@ -111,6 +127,8 @@ def run_plan(args: argparse.Namespace) -> int:
     summary = {"method": trajectory.method, "path": path.name, "duration": trajectory.duration,
                "nodes": int(trajectory.s.size), "out": args.out, "margin": args.margin,
                "check": trajectory.meta.get("check"), "export": args.export}
+    if robust is not None:
+        summary |= {"robust": robust.as_dict()}
     if args.json:
         print_json(summary)
     else:
@@ -121,6 +139,8 @@ def run_plan(args: argparse.Namespace) -> int:
                   f"{len(trajectory.meta.get('segments', []))} segments, in the file's meta")
         if args.export:
             print(f"exported at {args.rate:g} Hz to {args.export}")
+        if robust is not None:
+            print_robust(robust, path, robot)
     return 0
 
 

@@ -10,7 +10,9 @@ from ..trajectory import PhaseTrajectory
 from ..export.run_table import run_columns
 from ..export.tables import table_format, write_table
 from .commands import help_for
-from .arguments import add_limit_arguments, add_plant_arguments, output_file, plant_parameters, print_json, resolve_robot
+from .arguments import (add_limit_arguments, add_plant_arguments, number, output_file, plant_parameters, print_json,
+                        resolve_robot)
+from .robust_options import load_set
 from .progress import progress_bar
 
 HELP = help_for("simulate")
@@ -30,8 +32,37 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", metavar="RUN.csv|RUN.parquet", type=output_file("--out"),
                    help="write the run, one row per control step (t, s, sdot, s_ref, sdot_ref, x, x_ref, deviation, "
                         "q, qdot, tau and a saturation flag per actuator, closure drift); Parquet needs pandas, pyarrow")
+    p.add_argument("--uncertainty", metavar="FILE",
+                   help="simulate members of this uncertainty set instead of one plant (with --members)")
+    p.add_argument("--members", default="vertices", metavar="vertices|N|vertices+N",
+                   help="with --uncertainty: every vertex, N random members, or both (default vertices)")
+    p.add_argument("--seed", type=number("seed", 0, 2**31, integer=True), default=0,
+                   help="seed of the random members (default 0)")
+    p.add_argument("--workers", type=number("workers", 1, 256, integer=True), default=None,
+                   help="worker processes for --members (default: one per core)")
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
     p.set_defaults(run=run)
+
+
+def run_members(args: argparse.Namespace, robot, path, trajectory) -> int:
+    from ..uncertainty.member_runs import choose_members, distribution, simulate_members
+
+    uset = load_set(args, robot)
+    members = choose_members(uset, args.members, args.seed)
+    runs = simulate_members(robot, path, trajectory, args.controller, members, args.workers, args.lost_deviation,
+                            progress=progress_bar("simulating members"))
+    summary = distribution(runs)
+    if args.json:
+        print_json({"controller": args.controller, "uncertainty": uset.as_dict(), "distribution": summary,
+                    "runs": [r.as_dict() for r in runs]})
+        return 0
+    for r in runs:
+        print(f"{r.kind:6s} {r.member.describe()}: {r.reason}; max deviation {r.max_deviation * 1e3:.3g} mm, "
+              f"saturated {r.saturated_fraction:.1%}")
+    print(f"{summary['reached_end']}/{summary['members']} members reached the end; max deviation worst "
+          f"{summary['worst_max_deviation'] * 1e3:.3g} mm, median {summary['median_max_deviation'] * 1e3:.3g} mm, "
+          f"95th percentile {summary['p95_max_deviation'] * 1e3:.3g} mm")
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -41,6 +72,8 @@ def run(args: argparse.Namespace) -> int:
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
+    if args.uncertainty:
+        return run_members(args, robot, path, trajectory)
     result = simulate(robot, path, trajectory, args.controller, parameters,
                       progress=progress_bar("simulating"), lost_deviation=args.lost_deviation,
                       record_reference=bool(args.out))

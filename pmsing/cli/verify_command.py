@@ -13,6 +13,7 @@ from ..export.tables import table_format, write_table
 from .commands import help_for
 from .arguments import add_limit_arguments, number, output_file, print_json, resolve_robot
 from .progress import progress_bar
+from .robust_options import add_uncertainty_arguments, load_set, print_robust
 
 #: Exit status when the 13-step and reachability verdicts still disagree after refinement.
 EXIT_VERDICTS_DISAGREE = 3
@@ -21,7 +22,8 @@ HELP = help_for("verify")
 EXAMPLES = """examples:
   pmsing verify robots/planar_2rpr.urdf --path thesis:2 --plot path2.png
   pmsing verify robots/planar_2rpr.urdf --path thesis:4 --json
-  pmsing verify robots/stewart_platform.urdf --path robots/paths/stewart_through_singularity.yaml"""
+  pmsing verify robots/stewart_platform.urdf --path robots/paths/stewart_through_singularity.yaml
+  pmsing verify robots/planar_2rpr.urdf --path thesis:3 --uncertainty robots/uncertainty/example17.yaml --tolerance 2mm"""
 
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
@@ -46,8 +48,21 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                              "default: the UVC's maximum)")
     parser.add_argument("--export", metavar="CURVES.csv", type=output_file("--export"),
                         help="write the UVC, LVC, boundary curves and switching points as one table (.csv or .parquet)")
+    add_uncertainty_arguments(parser)
     parser.add_argument("--json", action="store_true", help="print JSON instead of a summary")
     parser.set_defaults(run=run)
+
+
+def run_robust(args: argparse.Namespace, robot, path) -> int:
+    from ..uncertainty.robust_analysis import robust_verify
+
+    uset = load_set(args, robot)
+    result = robust_verify(robot, path, uset, args.tolerance, args.grid, progress=progress_bar("robust analysis"))
+    if args.json:
+        print_json(result.as_dict())
+    else:
+        print_robust(result, path, robot)
+    return 0
 
 
 def run(args: argparse.Namespace) -> int:
@@ -55,6 +70,8 @@ def run(args: argparse.Namespace) -> int:
         table_format(args.export)
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
+    if args.uncertainty:
+        return run_robust(args, robot, path)
     result = verify_path(robot, path, grid_points=args.grid, sdot_upper_bound=args.sdot_max,
                          progress=progress_bar("sampling the path"))
     if args.plot:

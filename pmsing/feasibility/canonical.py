@@ -341,11 +341,20 @@ def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.
     Nodes whose J is square and well conditioned get Algorithm II's slabs from one batched inverse
     (the fast path of :func:`rows_at`, same condition test); the others go through :func:`rows_at`.
     """
-    count = len(coefficients)
+    if len(coefficients) == 0:
+        return []
+    return rows_at_arrays(np.array([c.a for c in coefficients]), np.array([c.c for c in coefficients]),
+                          np.array([c.g for c in coefficients]), np.array([c.J for c in coefficients]),
+                          tau_min, tau_max, sdot_upper_bound)
+
+
+def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min: np.ndarray,
+                   tau_max: np.ndarray, sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND) -> list[Rows]:
+    """:func:`rows_at_nodes` on stacked arrays: a, c, g (N, n), J (N, n, n_a); limits (n_a,) or (N, n_a)."""
+    count = J.shape[0]
     if count == 0:
         return []
     per_node = np.ndim(tau_min) == 2  # limits per node (a local reserve along s)
-    J = np.array([c.J for c in coefficients])
     n, na = J.shape[1], J.shape[2]
     out: list[Optional[Rows]] = [None] * count
     if n == na:
@@ -363,8 +372,7 @@ def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.
         fast = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)  # the fast path's test
         if fast.any():
             idx = np.flatnonzero(fast)
-            abc = np.stack([np.array([coefficients[i].a for i in idx]), np.array([coefficients[i].c for i in idx]),
-                            np.array([coefficients[i].g for i in idx])], axis=2)  # (k, n, 3)
+            abc = np.stack([a[idx], c[idx], g[idx]], axis=2)  # (k, n, 3)
             if per_node:
                 P, q = _slab_rows(inverse[idx] @ abc, tau_min[idx], tau_max[idx], sdot_upper_bound)
             else:
@@ -374,9 +382,8 @@ def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.
                 out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j])
     for i in range(count):
         if out[i] is None:
-            c = coefficients[i]
             lo, hi = (tau_min[i], tau_max[i]) if per_node else (tau_min, tau_max)
-            out[i] = rows_at(c.a, c.c, c.g, c.J, lo, hi, sdot_upper_bound)
+            out[i] = rows_at(a[i], c[i], g[i], J[i], lo, hi, sdot_upper_bound)
     return out  # type: ignore[return-value]
 
 

@@ -103,6 +103,24 @@ class PathDynamics:
     def __repr__(self) -> str:
         return f"PathDynamics(robot={self.robot.name!r}, path={self.path!r})"
 
+    def rows(self, coefficients: Sequence[PathCoefficients], tau_min: np.ndarray, tau_max: np.ndarray,
+             sdot_upper_bound: float) -> list:
+        """The feasible set's half-plane rows at the nodes (the phase plane's one model query).
+
+        Here the exact set of this model (:func:`~pmsing.feasibility.canonical.rows_at_nodes`);
+        :class:`pmsing.uncertainty.RobustPathDynamics` returns the intersection over a set of plants."""
+        from ..feasibility.canonical import rows_at_nodes
+
+        return rows_at_nodes(coefficients, tau_min, tau_max, sdot_upper_bound)
+
+    def rows_at_s(self, s: float, q_seed: Optional[np.ndarray], sdot_upper_bound: float):
+        """The rows at any s from the exact model (switching-point refinement between nodes)."""
+        from ..feasibility.canonical import rows_at
+
+        c = self.at(s, 0, q_seed)
+        lo, hi = self.limits_at(s)
+        return rows_at(c.a, c.c, c.g, c.J, lo[0], hi[0], sdot_upper_bound)
+
     def at(self, s: float, side: int = 0, q_seed: Optional[np.ndarray] = None) -> PathCoefficients:
         """Coefficients at s (side −1 / +1: left / right limit of r″ at a breakpoint)."""
         r, r1, r2 = self.path.derivatives(s, side)

@@ -111,7 +111,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
     steps = int(np.ceil(t_max / dt))
     times, s_log, x_log, r_log, tau_log, dev, saturated = [], [], [], [], [], [], 0
     q_log, path_log, reference_log, active_log, flags_log, drift_log = [], [], [], [], [], []
-    limit_band = SATURATION_BAND * (robot.force_max - robot.force_min)
+    limit_band = SATURATION_BAND * (plant.force_max - plant.force_min)
     max_rotation = 0.0
     reason = "time limit reached before the end of the path"
     t = 0.0
@@ -120,7 +120,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
         x, xdot = plant.measure()
         tau, s_ref, r = ctrl.command(t, x, xdot, dt)
         applied = plant.step(tau, dt)
-        at_limit = np.minimum(np.abs(applied - robot.force_min), np.abs(applied - robot.force_max)) <= limit_band
+        at_limit = np.minimum(np.abs(applied - plant.force_min), np.abs(applied - plant.force_max)) <= limit_band
         flags = (np.abs(applied - tau) > 1e-9 * (1 + np.abs(tau))) | at_limit
         if np.any(flags):
             saturated += 1

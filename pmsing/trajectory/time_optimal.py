@@ -240,8 +240,12 @@ REPAIR_FACTOR = 1.5
 
 def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 1000, margin: float = 0.0,
                       interpolation_margin: float = INTERPOLATION_MARGIN,
-                      progress: Optional[Callable[[int, int], None]] = None, repair: bool = True) -> PhaseTrajectory:
+                      progress: Optional[Callable[[int, int], None]] = None, repair: bool = True,
+                      make_dynamics: Optional[Callable[[float], PathDynamics]] = None) -> PhaseTrajectory:
     """The fastest trajectory the boundary curves allow, with ``margin`` of the range in reserve.
+
+    ``make_dynamics(fraction)`` builds the path dynamics planned with (default: this robot's, with
+    ``fraction`` of each range reserved; the robust planner passes its set of plants).
 
     The curves are planned with ``margin + interpolation_margin`` reserved. With ``repair`` the
     trajectory is then checked densely (``REPAIR_SAMPLES`` per interval, singular positions and left
@@ -265,7 +269,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     for round_ in range(MAX_REPAIR_ROUNDS + 1):
         if margin + reserve + max((h for _, h in bumps), default=0.0) >= 1.0:
             break
-        dynamics = reserved_dynamics(robot, path, margin + reserve)
+        dynamics = (make_dynamics or (lambda f: reserved_dynamics(robot, path, f)))(margin + reserve)
         dynamics.local_reserve = _hat_profile(bumps, width) if bumps else None
         trajectory, plane = _plan_envelope(dynamics, grid_points, margin, reserve, progress, plane)
         if not repair:

@@ -1,0 +1,319 @@
+"""Robust verdict, plan and limits: is this path trackable by every plant of a set, within ε, and how fast?
+
+``robust_plan`` plans the fastest trajectory in the robust feasible set (:mod:`.robust_sets`) and
+predicts every vertex member's closed-loop deviation on it (:mod:`.deviation`). Two design
+variables keep the prediction within the tolerance T:
+
+* the **feedback reserve** ρ — a fraction of each actuator's range kept out of the plan for the
+  feedback's transient (the model error itself is already inside the robust set). ρ is not guessed:
+  it is the smallest value, found by bracketing and bisection (``RESERVE_STEPS``), for which the
+  predicted deviation of every vertex stays ≤ T;
+* the **crossing speed** at each singular crossing — where the worst predicted deviation lies in a
+  crossing's band, that band's ṡ is capped (×``CROSSING_SLOWDOWN`` per round) before ρ is raised.
+
+``robust_verify`` answers robustly trackable within T iff the robust plane is trackable (13-step
+procedure on the intersected polygons, bands relaxed as documented) and such a plan exists; the
+reason names the place. ``robust_limit`` bisects the largest payload (or mass-scale bound) for which
+``robust_verify`` still says yes. A zero-width set is the nominal model: the nominal code path runs
+and the results are today's, bit for bit.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from typing import Callable, Optional
+
+import numpy as np
+
+from ..analysis.verdict import Verification, verify_dynamics, verify_path
+from ..model import ClosedChainRobot
+from ..path.base import Path
+from ..trajectory.exceptions import TrajectoryError
+from ..trajectory.profile import PhaseTrajectory
+from ..trajectory.time_optimal import SINGULAR_REFINEMENT, plan_time_optimal
+from .deviation import PredictedRun, predict_members
+from .exceptions import RobustAnalysisError, UncertaintyError
+from .robust_sets import CrossingBand, RobustPathDynamics, reserved_robust_dynamics
+from .uncertainty_file import Member, UncertaintySet
+
+#: Default tolerance on the path deviation (m).
+DEFAULT_TOLERANCE = 2e-3
+#: Reserve search: tried in this order until one meets T, then bisected between the last two.
+RESERVE_BRACKET = (0.0, 0.1, 0.25, 0.45, 0.7)
+RESERVE_STEPS = 3
+#: A crossing whose band holds the worst predicted deviation is slowed by this factor in ṡ per round.
+CROSSING_SLOWDOWN = 0.75
+MAX_CROSSING_ROUNDS = 3
+
+
+@dataclasses.dataclass
+class Crossing:
+    """One singular crossing of the robust plan."""
+
+    s: float
+    sdot: float
+    predicted_deviation: float  # m, worst over the members, in the band's window
+    band: tuple[float, float]
+    worst_member: Optional[Member]
+
+    def as_dict(self) -> dict:
+        return {"s": self.s, "sdot": self.sdot, "predicted_deviation": self.predicted_deviation,
+                "band": list(self.band), "worst_member": None if self.worst_member is None else self.worst_member.as_dict()}
+
+
+@dataclasses.dataclass
+class RobustResult:
+    """The robust verdict with the plan and predictions behind it."""
+
+    robust_trackable: bool
+    reason: str
+    tolerance: float
+    uncertainty: UncertaintySet
+    members: list[Member]
+    crossings: list[Crossing]
+    predictions: list[PredictedRun]
+    trajectory: Optional[PhaseTrajectory]
+    reserve: float
+    verification: Optional[Verification]
+    timings: dict
+    failure_s: Optional[float] = None
+
+    @property
+    def worst(self) -> Optional[PredictedRun]:
+        if not self.predictions:
+            return None
+        return max(self.predictions, key=lambda p: (not p.reached_end, p.predicted_deviation))
+
+    @property
+    def predicted_deviation(self) -> float:
+        worst = self.worst
+        return float("nan") if worst is None else worst.predicted_deviation
+
+    def __repr__(self) -> str:
+        return (f"RobustResult(robust_trackable={self.robust_trackable}, reason={self.reason!r}, "
+                f"predicted={self.predicted_deviation * 1e3:.3g} mm, tolerance={self.tolerance * 1e3:g} mm)")
+
+    def as_dict(self) -> dict:
+        worst = self.worst
+        return {
+            "robust_trackable": self.robust_trackable, "reason": self.reason, "tolerance": self.tolerance,
+            "failure_s": self.failure_s, "uncertainty": self.uncertainty.as_dict(), "members": len(self.members),
+            "predicted_deviation": self.predicted_deviation,
+            "crossings": [c.as_dict() for c in self.crossings],
+            "worst_member": None if worst is None else worst.member.as_dict(),
+            "reserve": self.reserve,
+            "duration": None if self.trajectory is None else self.trajectory.duration,
+            "member_predictions": [p.as_dict() for p in self.predictions],
+            "nominal_trackable": None if self.verification is None else self.verification.trackable,
+            "timings_s": self.timings,
+        }
+
+
+def _crossings(dynamics: RobustPathDynamics, trajectory: PhaseTrajectory, predictions: list[PredictedRun]
+               ) -> list[Crossing]:
+    out = []
+    for band in dynamics.bands:
+        window = band.s_range
+        values = [(p.window_max(*window), p) for p in predictions]
+        value, worst = max(values, key=lambda v: v[0]) if values else (0.0, None)
+        sdot = float(np.sqrt(max(np.interp(band.singular_s, trajectory.s, trajectory.sdot**2), 0.0)))
+        out.append(Crossing(band.singular_s, sdot, value, band.s_range, None if worst is None else worst.member))
+    return out
+
+
+def _plan(robot, path, uset, members, reserve, limits, grid_points, progress):
+    holder: dict = {}
+
+    def make(fraction):
+        d = reserved_robust_dynamics(robot, path, uset, fraction + reserve, members, limits)
+        holder["dynamics"] = d
+        return d
+
+    trajectory = plan_time_optimal(robot, path, grid_points, 0.0, progress=progress, make_dynamics=make)
+    dynamics = holder["dynamics"]
+    plane_coefficients = dynamics.parametric
+    return trajectory, dynamics, plane_coefficients
+
+
+def _evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress):
+    """(ok, trajectory, dynamics, predictions, worst_s) for one design, or raises TrajectoryError."""
+    trajectory, dynamics, pn = _plan(robot, path, uset, members, reserve, limits, grid_points, progress)
+    nominal = dynamics._last_coefficients
+    predictions = predict_members(pn, nominal, path, trajectory, members, tolerance=tolerance)
+    ok = all(p.reached_end and p.predicted_deviation <= tolerance for p in predictions)
+    worst = max(predictions, key=lambda p: (not p.reached_end, p.predicted_deviation))
+    worst_s = float(worst.s[int(np.argmax(worst.deviation))]) if worst.deviation.size else path.s_start
+    return ok, trajectory, dynamics, predictions, worst_s
+
+
+def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
+                grid_points: int = 1000, members: Optional[list[Member]] = None,
+                progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
+    """The fastest robust trajectory whose predicted deviation is ≤ ``tolerance`` at every vertex."""
+    if not (tolerance > 0 and np.isfinite(tolerance)):
+        raise UncertaintyError(f"tolerance {tolerance!r} must be a positive length in m")
+    start = time.perf_counter()
+    members = list(members) if members is not None else uset.vertices()
+    if uset.is_nominal:
+        return _nominal(robot, path, uset, tolerance, grid_points, progress, start)
+    limits: dict[int, tuple[float, float]] = {}
+    best = None
+    last_error = None
+    previous_ok_reserve, previous_bad_reserve = None, None
+    for reserve in RESERVE_BRACKET:
+        try:
+            ok, trajectory, dynamics, predictions, worst_s = _evaluate(
+                robot, path, uset, members, reserve, limits, grid_points, tolerance, progress)
+        except TrajectoryError as exc:
+            last_error, ok, dynamics = str(exc), False, None
+        rounds = 0
+        # Slow the crossing whose band holds the worst deviation; a cap that makes the plan fail is dropped.
+        while not ok and dynamics is not None and rounds < MAX_CROSSING_ROUNDS:
+            band = _band_at(dynamics, worst_s)
+            if band is None:
+                break
+            index, b = band
+            current = float(np.interp(b.singular_s, trajectory.s, trajectory.sdot))
+            trial = dict(limits)
+            trial[index] = (trial.get(index, (0.0, np.inf))[0], (CROSSING_SLOWDOWN * current) ** 2)
+            try:
+                result = _evaluate(robot, path, uset, members, reserve, trial, grid_points, tolerance, progress)
+            except TrajectoryError:
+                break
+            limits = trial
+            ok, trajectory, dynamics, predictions, worst_s = result
+            rounds += 1
+        if ok:
+            best = (trajectory, dynamics, predictions, reserve)
+            previous_ok_reserve = reserve
+            break
+        previous_bad_reserve = reserve
+    if best is not None and previous_bad_reserve is not None:
+        lo, hi = previous_bad_reserve, previous_ok_reserve
+        for _ in range(RESERVE_STEPS):
+            mid = 0.5 * (lo + hi)
+            try:
+                ok, trajectory, dynamics, predictions, _ = _evaluate(
+                    robot, path, uset, members, mid, limits, grid_points, tolerance, progress)
+            except TrajectoryError:
+                ok = False
+            if ok:
+                best, hi = (trajectory, dynamics, predictions, mid), mid
+            else:
+                lo = mid
+    elapsed = {"total": time.perf_counter() - start}
+    if best is None:
+        reason = last_error or "no reserve keeps the predicted deviation within the tolerance"
+        failure = None
+        if last_error is None and 'predictions' in locals() and predictions:
+            worst = max(predictions, key=lambda p: (not p.reached_end, p.predicted_deviation))
+            k = int(np.argmax(worst.deviation)) if worst.deviation.size else 0
+            failure = float(worst.s[k]) if worst.s.size else None
+            reason = (f"predicted deviation {worst.predicted_deviation * 1e3:.3g} mm exceeds {tolerance * 1e3:g} mm "
+                      f"for {worst.member.describe()} near s = {failure:.4g} (reserve up to "
+                      f"{RESERVE_BRACKET[-1]:g})")
+        return RobustResult(False, reason, tolerance, uset, members, [], [], None, RESERVE_BRACKET[-1], None,
+                            elapsed, failure)
+    trajectory, dynamics, predictions, reserve = best
+    trajectory.meta.update({"robust": True, "uncertainty": uset.describe(), "tolerance": tolerance,
+                            "feedback_reserve": reserve, "crossing_limits": {str(k): list(v) for k, v in limits.items()},
+                            "predicted_deviation": max(p.predicted_deviation for p in predictions)})
+    crossings = _crossings(dynamics, trajectory, predictions)
+    reason = (f"robustly trackable within {tolerance * 1e3:g} mm: predicted deviation "
+              f"{max(p.predicted_deviation for p in predictions) * 1e3:.3g} mm over {len(members)} vertices, "
+              f"feedback reserve {reserve:.3g}")
+    return RobustResult(True, reason, tolerance, uset, members, crossings, predictions, trajectory, reserve, None,
+                        elapsed)
+
+
+def _band_at(dynamics: Optional[RobustPathDynamics], s: float) -> Optional[tuple[int, CrossingBand]]:
+    if dynamics is None:
+        return None
+    for index, band in enumerate(dynamics.bands):
+        lo, hi = band.s_range
+        if lo <= s <= hi:
+            return index, band
+    return None
+
+
+def _nominal(robot, path, uset, tolerance, grid_points, progress, start) -> RobustResult:
+    """A zero-width set: today's plan and verdict, with the nominal member's prediction."""
+    from .parameter_model import parametric_nodes
+    from ..analysis.phase_plane import build_phase_plane
+    from ..path_dynamics import PathDynamics
+
+    member = uset.vertices()[0]
+    try:
+        trajectory = plan_time_optimal(robot, path, grid_points, 0.0, progress=progress)
+    except TrajectoryError as exc:
+        return RobustResult(False, str(exc), tolerance, uset, [member], [], [], None, 0.0, None,
+                            {"total": time.perf_counter() - start})
+    plane = build_phase_plane(PathDynamics(robot, path), grid_points, singular_refinement=SINGULAR_REFINEMENT)
+    pn = parametric_nodes(robot, plane.coefficients)
+    predictions = predict_members(pn, plane.coefficients, path, trajectory, [member], tolerance=tolerance)
+    ok = predictions[0].reached_end and predictions[0].predicted_deviation <= tolerance
+    reason = (f"nominal model: predicted deviation {predictions[0].predicted_deviation * 1e3:.3g} mm "
+              f"{'within' if ok else 'beyond'} {tolerance * 1e3:g} mm")
+    return RobustResult(ok, reason, tolerance, uset, [member], [], predictions, trajectory, 0.0, None,
+                        {"total": time.perf_counter() - start})
+
+
+def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
+                  grid_points: int = 1000, progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
+    """Robustly trackable within ``tolerance``: the robust plane's 13-step verdict, then a robust plan."""
+    start = time.perf_counter()
+    if uset.is_nominal:
+        verification = verify_path(robot, path, grid_points, progress=progress)
+        if not verification.trackable:
+            return RobustResult(False, verification.reason, tolerance, uset, uset.vertices(), [], [], None, 0.0,
+                                verification, {"total": time.perf_counter() - start},
+                                None if verification.failure_s is None else verification.failure_s[0])
+        result = robust_plan(robot, path, uset, tolerance, grid_points, progress=progress)
+        result.verification = verification
+        return result
+    dynamics = RobustPathDynamics(robot, path, uset)
+    verification = verify_dynamics(dynamics, grid_points, progress=progress, reachability=False)
+    if not verification.trackable:
+        failure = None if verification.failure_s is None else verification.failure_s[0]
+        return RobustResult(False, f"not trackable by every vertex of the set: {verification.reason}", tolerance,
+                            uset, dynamics.members, [], [], None, 0.0, verification,
+                            {"total": time.perf_counter() - start}, failure)
+    result = robust_plan(robot, path, uset, tolerance, grid_points, dynamics.members, progress)
+    result.verification = verification
+    result.timings["verify"] = verification.timings.get("total", 0.0)
+    result.timings["total"] = time.perf_counter() - start
+    return result
+
+
+def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, parameter: str,
+                 tolerance: float = DEFAULT_TOLERANCE, upper: Optional[float] = None, steps: int = 6,
+                 grid_points: int = 1000, progress=None) -> tuple[float, RobustResult, Optional[RobustResult]]:
+    """The largest ``payload`` (kg) or ``mass-scale`` upper bound keeping the path robustly trackable.
+
+    Bisection on the verdict of :func:`robust_verify` over [current upper bound, ``upper``]
+    (default: 20 kg, or a mass scale of 2), ``steps`` halvings. Returns (limit, result at the limit,
+    result at 1.25 × the limit — the refusal the tests and docs show).
+    """
+    if parameter not in ("payload", "mass-scale"):
+        raise UncertaintyError(f"limits: unknown parameter {parameter!r} (payload or mass-scale)")
+    base = uset.payload_mass[1] if parameter == "payload" else uset.mass_scale[1]
+    top = float(upper if upper is not None else (20.0 if parameter == "payload" else 2.0))
+    first = robust_verify(robot, path, uset, tolerance, grid_points, progress)
+    if not first.robust_trackable:
+        raise RobustAnalysisError(f"the path is not robustly trackable even at {parameter} {base:g}: {first.reason}")
+    lo, hi, best = base, top, first
+    top_result = robust_verify(robot, path, uset.scaled(parameter, top), tolerance, grid_points, progress)
+    if top_result.robust_trackable:
+        lo, best = top, top_result
+    else:
+        for _ in range(int(steps)):
+            mid = 0.5 * (lo + hi)
+            result = robust_verify(robot, path, uset.scaled(parameter, mid), tolerance, grid_points, progress)
+            if result.robust_trackable:
+                lo, best = mid, result
+            else:
+                hi = mid
+    beyond_value = 1.25 * lo if lo > 0 else (0.25 * top)
+    beyond = robust_verify(robot, path, uset.scaled(parameter, beyond_value), tolerance, grid_points, progress)
+    return lo, best, beyond

@@ -1,0 +1,297 @@
+"""Robust feasible sets: the (s̈, ṡ²) polygons feasible for every member of an uncertainty set.
+
+For fixed (s, s̈, ṡ) a member's required force y = a u + c w + g + e ṡ (u = s̈, w = ṡ²) is affine in
+its parameters and the producible forces J·[τ_min, τ_max] are convex, so the robust set is the
+intersection of the vertex members' polygons (exact; :mod:`.uncertainty_file`). Each polygon is
+pmsing's exact canonical form (:mod:`pmsing.feasibility.canonical`); the intersection is their rows
+stacked, and every downstream query (UVC, LVC, boundary curves, both verdicts, the planner) works
+on it unchanged.
+
+Damping. The term e ṡ is not linear in w = ṡ². For ṡ ∈ [0, T(w)] with the tangent bound
+T(w) = (w + w₀)/(2√w₀) ≥ √w (equality at w = w₀) the force is feasible for all such ṡ iff it is at
+ṡ = 0 and at ṡ = T(w) (convexity in ṡ), so a damped member contributes the undamped rows and the
+rows of y = a u + (c + e/(2√w₀)) w + (g + e √w₀/2): an inner (safe) approximation, exact on the
+curve w = w₀. w₀ is the robust UVC itself, found by ``DAMPING_ITERATIONS`` fixed-point rounds.
+
+Singular crossings. At a force singularity each member's polygon is a segment on which
+n₀ᵀ y = 0 (n₀ the singular direction), and members with different imbalances have disjoint segments:
+an exact crossing is feasible for isolated members only. Around each singular position pmsing
+therefore finds the *band* of nodes where the robust polygon is empty while the nominal one is not,
+widens it by ``BAND_WIDENING``, and there intersects the members' polygons with the singular
+component of each member's force replaced by the nominal's: the regular directions stay robust, and
+the unbalanced force n₀ᵀ(y_m − y_nom) becomes a deviation that :mod:`.deviation` predicts.
+``crossing_limits`` add rows w ≤ w_hi (and w ≥ w_lo) on a band's nodes: the crossing speed the
+planner chose for the predicted deviation.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Optional, Sequence
+
+import numpy as np
+
+from ..feasibility.canonical import Rows, rows_at_arrays, w_intervals
+from ..model import ClosedChainRobot
+from ..path.base import Path
+from ..path_dynamics import PathDynamics
+from .parameter_model import ParametricNodes, parametric_nodes
+from .uncertainty_file import Member, UncertaintySet, check_names, combine
+
+#: Fixed-point rounds for the damping linearisation point w₀ (the robust UVC).
+DAMPING_ITERATIONS = 2
+#: w₀ is at least this fraction of the nominal UVC (the tangent bound needs w₀ > 0).
+DAMPING_W0_FLOOR = 1e-4
+#: A band of empty robust polygons is widened to at least this factor of its width in s ...
+BAND_WIDENING = 2.0
+#: ... and on until the robust UVC is again at least this fraction of its median ratio to the nominal UVC.
+BAND_RATIO = 0.8
+#: ... but never beyond this factor of the empty stretch's width.
+BAND_MAX_WIDENING = 4.0
+#: An empty robust stretch counts as a singular crossing's band only if σ_min/σ_max of J falls below
+#: this inside it; elsewhere it is a robust failure of the path.
+BAND_SIGMA_RATIO = 0.05
+
+
+@dataclasses.dataclass
+class CrossingBand:
+    """The band around one singular position (node indices are the plane's)."""
+
+    singular_s: float
+    first: int  # first node of the widened band
+    last: int  # last node
+    s_range: tuple[float, float]
+    empty_range: tuple[float, float]  # where the robust polygon itself is empty
+    direction: np.ndarray  # n₀: unit left singular vector of J at the singular node
+
+    def as_dict(self) -> dict:
+        return {"s": self.singular_s, "band": list(self.s_range), "empty": list(self.empty_range)}
+
+
+#: Normalised rows whose coefficients agree to this are parallel: only the tightest is kept.
+PARALLEL_DECIMALS = 12
+
+
+def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
+    """Per node, the intersection of the sets' rows: stacked, parallel rows reduced to the tightest.
+
+    (A global mass scale k makes a member's rows parallel to the nominal's with q/k: the reduction
+    keeps the polygon exactly and the row count, which the pairwise w-interval query squares, small.)"""
+    out = []
+    for k in range(count):
+        parts = [rows[k] for rows in rows_list]
+        P = np.vstack([r.P for r in parts])
+        q = np.concatenate([r.q for r in parts])
+        keys, inverse = np.unique(np.round(P, PARALLEL_DECIMALS), axis=0, return_inverse=True)
+        if keys.shape[0] < P.shape[0]:
+            inverse = inverse.reshape(-1)
+            tight = np.full(keys.shape[0], np.inf)
+            np.minimum.at(tight, inverse, q)
+            first = np.full(keys.shape[0], -1)
+            first[inverse[::-1]] = np.arange(P.shape[0])[::-1]
+            P, q = P[first], tight
+        out.append(Rows(P=P, q=q, singular=any(r.singular for r in parts), sigma_ratio=parts[0].sigma_ratio))
+    return out
+
+
+class RobustPathDynamics(PathDynamics):
+    """Path dynamics whose rows are the intersection over an uncertainty set's members.
+
+    ``members``: the vertices (or any finite set); ``crossing_limits``: {band index: (w_lo, w_hi)}.
+    After a plane is built, ``bands`` holds its crossing bands and ``parametric`` its parametrisation.
+    """
+
+    def __init__(self, robot: ClosedChainRobot, path: Path, uset: UncertaintySet,
+                 members: Optional[Sequence[Member]] = None) -> None:
+        super().__init__(robot, path)
+        check_names(uset, robot)
+        self.uset = uset
+        self.members = combine(members if members is not None else uset.vertices())
+        self.crossing_limits: dict[int, tuple[float, float]] = {}
+        self.bands: list[CrossingBand] = []
+        self.parametric: Optional[ParametricNodes] = None
+        self._cache_key = None
+        self._work: Optional[ClosedChainRobot] = None
+        self.nominal_w: Optional[np.ndarray] = None
+        self._w0: tuple[np.ndarray, np.ndarray] = (np.zeros(1), np.zeros(1))
+        self.robust_w_unrelaxed: Optional[np.ndarray] = None
+
+    def __repr__(self) -> str:
+        return f"RobustPathDynamics(robot={self.robot.name!r}, path={self.path!r}, members={len(self.members)})"
+
+    def _parametric(self, coefficients) -> ParametricNodes:
+        key = (len(coefficients), tuple((c.s, c.side) for c in coefficients))
+        if self._cache_key != key:
+            names = [name for name, _ in self.uset.joint_damping]
+            self.parametric = parametric_nodes(self.robot, coefficients, names)
+            self._cache_key = key
+        return self.parametric
+
+    def _member_sets(self, pn: ParametricNodes, w0: np.ndarray, nominal=None) -> list[tuple[np.ndarray, ...]]:
+        """(a, c, g, derating) per row set: each member undamped, and damped members linearised at w₀.
+
+        ``nominal``: the nodes' own (a, c, g), used for a member equal to the verifier's model, so a
+        zero-width set reproduces its rows bit for bit."""
+        sets, seen = [], set()
+        root = np.sqrt(w0)[:, None]
+        for m in self.members:
+            a, c, g, e = pn.coefficients(m)
+            if nominal is not None and dataclasses.replace(m, derating=1.0) == Member():
+                a, c, g = nominal
+            key = (pn.member_pi(m).tobytes(), m.derating)
+            if key not in seen:
+                seen.add(key)
+                sets.append((a, c, g, m.derating))
+            if m.has_damping:
+                sets.append((a, c + e / (2.0 * root), g + 0.5 * e * root, m.derating))
+        return sets
+
+    def _rows_for(self, sets, J, tau_min, tau_max, sdot_upper_bound) -> list[Rows]:
+        """Each set's rows at every node, stacked per node; all sets in one batched call."""
+        count = J.shape[0]
+        lo, hi = np.asarray(tau_min, dtype=float), np.asarray(tau_max, dtype=float)
+        if lo.ndim == 1:
+            lo, hi = np.broadcast_to(lo, (count, lo.size)), np.broadcast_to(hi, (count, hi.size))
+        rows = rows_at_arrays(np.concatenate([a for a, _, _, _ in sets]), np.concatenate([c for _, c, _, _ in sets]),
+                              np.concatenate([g for _, _, g, _ in sets]), np.tile(J, (len(sets), 1, 1)),
+                              np.concatenate([d * lo for *_, d in sets]), np.concatenate([d * hi for *_, d in sets]),
+                              sdot_upper_bound)
+        return _stack([rows[i * count:(i + 1) * count] for i in range(len(sets))], count)
+
+    def rows(self, coefficients, tau_min, tau_max, sdot_upper_bound) -> list[Rows]:
+        pn = self._parametric(coefficients)
+        self._last_coefficients = list(coefficients)
+        nominal_rows = super().rows(coefficients, tau_min, tau_max, sdot_upper_bound)
+        w_nom = w_intervals(nominal_rows)
+        self.nominal_w = w_nom
+        floor = DAMPING_W0_FLOOR * np.nanmax(np.where(np.isfinite(w_nom[:, 1]), w_nom[:, 1], 0.0), initial=1.0)
+        w0 = np.where(np.isnan(w_nom[:, 1]), floor, np.maximum(w_nom[:, 1], floor))
+        damped = any(m.has_damping for m in self.members)
+        nominal = tuple(np.array([getattr(c, k) for c in coefficients]) for k in "acg")
+        for _ in range(DAMPING_ITERATIONS + 1 if damped else 1):
+            sets = self._member_sets(pn, w0, nominal)
+            rows = self._rows_for(sets, pn.J, tau_min, tau_max, sdot_upper_bound)
+            w = w_intervals(rows)
+            w0 = np.where(np.isnan(w[:, 1]), w0, np.maximum(w[:, 1], floor))
+        self._w0 = (pn.s.copy(), w0.copy())
+        self.robust_w_unrelaxed = w
+        self.bands = self._bands(pn, w, w_nom)
+        if self.bands:
+            a0 = np.array([c.a for c in coefficients])
+            c0 = np.array([c.c for c in coefficients])
+            g0 = np.array([c.g for c in coefficients])
+            n0 = np.zeros_like(a0)
+            for band in self.bands:
+                for k in range(band.first, band.last + 1):
+                    n0[k] = _weak_direction(pn.J[k])
+            relaxed = self._rows_for(_relaxed_sets(sets, n0, a0, c0, g0), pn.J, tau_min, tau_max, sdot_upper_bound)
+            for index, band in enumerate(self.bands):
+                limits = self.crossing_limits.get(index)
+                for k in range(band.first, band.last + 1):
+                    rows[k] = relaxed[k] if limits is None else _with_speed_rows(relaxed[k], *limits)
+        return rows
+
+    def rows_at_s(self, s: float, q_seed, sdot_upper_bound: float) -> Rows:
+        """The robust rows at any s (w₀ interpolated from the last plane's nodes; band rules by s)."""
+        c = self.at(s, 0, q_seed)
+        names = [name for name, _ in self.uset.joint_damping]
+        if self._work is None:
+            self._work = self.robot.copy()
+        pn = parametric_nodes(self.robot, [c], names, self._work)
+        knots, w0_nodes = self._w0
+        w0 = np.array([np.interp(s, knots, w0_nodes)])
+        sets = self._member_sets(pn, w0)
+        lo, hi = self.limits_at(s)
+        for index, band in enumerate(self.bands):
+            if band.s_range[0] <= s <= band.s_range[1]:
+                n0 = _weak_direction(pn.J[0])[None, :]
+                relaxed = _relaxed_sets(sets, n0, c.a[None, :], c.c[None, :], c.g[None, :])
+                rows = self._rows_for(relaxed, pn.J, lo[0], hi[0], sdot_upper_bound)[0]
+                limits = self.crossing_limits.get(index)
+                return rows if limits is None else _with_speed_rows(rows, *limits)
+        return self._rows_for(sets, pn.J, lo[0], hi[0], sdot_upper_bound)[0]
+
+    def _bands(self, pn, w, w_nom) -> list[CrossingBand]:
+        """Empty robust stretches around singular positions, widened to where the robust UVC is back
+        to its usual ratio to the nominal UVC (and at least ``BAND_WIDENING`` × their width in s)."""
+        empty = np.isnan(w[:, 1]) & ~np.isnan(w_nom[:, 1])
+        sigma = np.array([_sigma_ratio(J) for J in pn.J])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            ratio = np.sqrt(w[:, 1] / w_nom[:, 1])
+        typical = float(np.nanmedian(ratio)) if np.isfinite(ratio).any() else 1.0
+        s_nodes = pn.s
+        bands, k, count = [], 0, empty.size
+        while k < count:
+            if not empty[k]:
+                k += 1
+                continue
+            j = k
+            while j + 1 < count and empty[j + 1]:
+                j += 1
+            inside = slice(k, j + 1)
+            if sigma[inside].min() <= BAND_SIGMA_RATIO:
+                centre = k + int(np.argmin(sigma[inside]))
+                half = 0.5 * (BAND_WIDENING - 1.0) * max(s_nodes[j] - s_nodes[k], 0.0)
+                most = 0.5 * (BAND_MAX_WIDENING - 1.0) * max(s_nodes[j] - s_nodes[k], 0.0)
+                first, last = k, j
+                while first > 0 and s_nodes[first - 1] >= s_nodes[k] - most and (
+                        s_nodes[first - 1] >= s_nodes[k] - half or empty[first - 1]
+                        or not ratio[first - 1] >= BAND_RATIO * typical):
+                    first -= 1
+                while last < count - 1 and s_nodes[last + 1] <= s_nodes[j] + most and (
+                        s_nodes[last + 1] <= s_nodes[j] + half or empty[last + 1]
+                        or not ratio[last + 1] >= BAND_RATIO * typical):
+                    last += 1
+                U, _, _ = np.linalg.svd(pn.J[centre])
+                bands.append(CrossingBand(float(s_nodes[centre]), first, last,
+                                          (float(s_nodes[first]), float(s_nodes[last])),
+                                          (float(s_nodes[k]), float(s_nodes[j])), U[:, -1].copy()))
+            k = j + 1
+        # Bands that overlap after widening become one.
+        merged: list[CrossingBand] = []
+        for b in bands:
+            if merged and b.first <= merged[-1].last:
+                m = merged[-1]
+                m.last = max(m.last, b.last)
+                m.s_range = (m.s_range[0], float(s_nodes[m.last]))
+                m.empty_range = (m.empty_range[0], b.empty_range[1])
+            else:
+                merged.append(b)
+        return merged
+
+
+def _relaxed_sets(sets, n0: np.ndarray, a0: np.ndarray, c0: np.ndarray, g0: np.ndarray) -> list:
+    """Row sets with each member's singular-direction force (along n₀, per node) set to the nominal's."""
+    def swap(y, y0):
+        return y - n0 * np.sum(n0 * (y - y0), axis=1, keepdims=True)
+
+    return [(swap(a, a0), swap(c, c0), swap(g, g0), d) for a, c, g, d in sets]
+
+
+def _with_speed_rows(rows: Rows, w_lo: float, w_hi: float) -> Rows:
+    P = np.vstack([rows.P, [[0.0, 1.0], [0.0, -1.0]]])
+    q = np.concatenate([rows.q, [w_hi, -w_lo]])
+    return Rows(P=P, q=q, singular=rows.singular, sigma_ratio=rows.sigma_ratio)
+
+
+def _weak_direction(J: np.ndarray) -> np.ndarray:
+    """The unit task direction in which J's forces are weakest (left singular vector of σ_min)."""
+    U, _, _ = np.linalg.svd(J)
+    return U[:, -1]
+
+
+def _sigma_ratio(J: np.ndarray) -> float:
+    sv = np.linalg.svd(J, compute_uv=False)
+    return float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0
+
+
+def reserved_robust_dynamics(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, fraction: float,
+                             members: Optional[Sequence[Member]] = None,
+                             crossing_limits: Optional[dict] = None) -> RobustPathDynamics:
+    """Robust path dynamics with ``fraction`` of each actuator's range in reserve."""
+    dynamics = RobustPathDynamics(robot, path, uset, members)
+    half = 0.5 * fraction * (dynamics.tau_max - dynamics.tau_min)
+    dynamics.tau_min = dynamics.tau_min + half
+    dynamics.tau_max = dynamics.tau_max - half
+    dynamics.crossing_limits = dict(crossing_limits or {})
+    return dynamics
