@@ -20,7 +20,7 @@ from typing import Callable, Optional
 import numpy as np
 from ..brent import find_root
 
-from ..feasibility.canonical import Rows, binding_constraint, constraint_w, rows_at, sddot_interval, w_interval
+from ..feasibility.canonical import Rows, binding_constraint, constraint_w, sddot_interval, w_interval
 from .phase_plane import PhasePlane
 
 #: Step of the central difference for W′(s) during refinement.

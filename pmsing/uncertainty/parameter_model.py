@@ -35,7 +35,7 @@ def body_joint(robot: ClosedChainRobot, name: str) -> int:
         if frame.type == pin.BODY and frame.name == name:
             if frame.parentJoint == 0:
                 raise UncertaintyError(f"bodies: link {name!r} of {robot.name} is fixed to the world (no dynamics)")
-            previous = model.frames[frame.previousFrame] if hasattr(frame, "previousFrame") else None
+            previous = model.frames[frame.parentFrame]
             if previous is not None and previous.type != pin.JOINT:
                 owner = model.names[frame.parentJoint]
                 raise UncertaintyError(

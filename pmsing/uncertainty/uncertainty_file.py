@@ -31,7 +31,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import os
-from typing import Any, Optional, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 

@@ -1,0 +1,208 @@
+"""Robust trackability (docs/robustness.md): the parametrisation against pmsing's model, the damping
+force against dissipated power, zero-width sets against the nominal code path bit for bit, the set
+intersection's monotonicity over random sets, the deviation predictor against the full-tree plant,
+and Example 17's set end to end (robust plan, then the full plant at every vertex)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from pmsing.analysis.phase_plane import build_phase_plane
+from pmsing.analysis.verdict import verify_dynamics
+from pmsing.path import load_path
+from pmsing.path_dynamics import PathDynamics
+from pmsing.simulation.closed_loop import simulate
+from pmsing.simulation.plant import PlantParameters
+from pmsing.trajectory.planner import plan
+from pmsing.trajectory.time_optimal import plan_time_optimal
+from pmsing.uncertainty import Member, UncertaintyError, load_uncertainty, parse_uncertainty
+from pmsing.uncertainty.deviation import predict_member
+from pmsing.uncertainty.member_runs import choose_members, simulate_members
+from pmsing.uncertainty.parameter_model import parametric_nodes
+from pmsing.uncertainty.robust_analysis import robust_plan
+from pmsing.uncertainty.robust_sets import RobustPathDynamics
+
+from conftest import ROBOTS
+
+EX17 = ROBOTS / "uncertainty" / "example17.yaml"
+
+
+def _nodes(robot, spec, grid=120):
+    return build_phase_plane(PathDynamics(robot, load_path(spec)), grid).coefficients
+
+
+@pytest.mark.parametrize("spec", ["thesis:2", "thesis:5"])
+def test_parametrisation_reproduces_the_model(planar, spec):
+    nodes = _nodes(planar, spec)
+    pn = parametric_nodes(planar, nodes)
+    a, c, g, e = pn.coefficients(Member())
+    for name, mine in (("a", a), ("c", c), ("g", g)):
+        ref = np.array([getattr(n, name) for n in nodes])
+        assert np.abs(mine - ref).max() <= 1e-10 * (1 + np.abs(ref).max()), name
+    M = np.array([n.M for n in nodes])
+    assert np.abs(pn.mass_matrix(Member()) - M).max() <= 1e-10 * np.abs(M).max()
+    assert not np.any(e)
+    a2, c2, g2, _ = pn.coefficients(Member(mass_scale=1.3))
+    assert np.allclose(a2, 1.3 * a, rtol=1e-12, atol=1e-12) and np.allclose(g2, 1.3 * g, rtol=1e-12, atol=1e-12)
+
+
+def test_parametrisation_on_the_stewart_platform_with_a_payload(stewart):
+    """A payload is a second computation path too: the robot's own model with a heavier task body."""
+    nodes = _nodes(stewart, "robots/paths/stewart_through_singularity.yaml", 20)
+    pn = parametric_nodes(stewart, nodes)
+    member = Member(payload_mass=2.5, payload_com=(0.01, -0.02, 0.03))
+    a, c, g, _ = pn.coefficients(member)
+    heavy = stewart.copy()
+    j = heavy.model.frames[heavy.task.frame_id].parentJoint
+    from pmsing.simulation.plant import payload_inertia
+
+    heavy.model.inertias[j] = heavy.model.inertias[j] + payload_inertia(stewart, 2.5, (0.01, -0.02, 0.03))
+    heavy.data = heavy.model.createData()
+    reference = PathDynamics(heavy, load_path("robots/paths/stewart_through_singularity.yaml"))
+    for k in (0, 7, 19):
+        ref = reference.at(nodes[k].s, nodes[k].side, nodes[k].q)
+        for name, mine in (("a", a[k]), ("c", c[k]), ("g", g[k])):
+            r = getattr(ref, name)
+            assert np.abs(mine - r).max() <= 1e-9 * (1 + np.abs(r).max()), (name, k)
+
+
+def test_damping_force_dissipates_the_joints_power(planar):
+    """ẋᵀ f_d = Σ d q̇_j² + Σ d_c ‖ω_a − ω_b‖² (frame velocities from Pinocchio, not the closure Jacobian)."""
+    nodes = _nodes(planar, "thesis:2", 30)
+    pn = parametric_nodes(planar, nodes)
+    member = Member(damping_revolute=2.0, damping_prismatic=5.0)
+    e = pn.damping_vector(member)
+    model, data = planar.model, planar.model.createData()
+    for k in (3, 11, 25):
+        node = nodes[k]
+        state = planar.dynamics(node.r, node.r1, node.q)
+        v = state.phi @ node.r1
+        power = 0.0
+        for j in range(1, model.njoints):
+            kind = model.joints[j].shortname()
+            d = 2.0 if kind.startswith("JointModelR") else 5.0
+            power += d * v[model.joints[j].idx_v] ** 2
+        pin.forwardKinematics(model, data, state.q, v)
+        pin.updateFramePlacements(model, data)
+        for closure in planar.closures:
+            wa = pin.getFrameVelocity(model, data, closure.frame_a, pin.LOCAL_WORLD_ALIGNED).angular
+            wb = pin.getFrameVelocity(model, data, closure.frame_b, pin.LOCAL_WORLD_ALIGNED).angular
+            power += 2.0 / closure.joints_in_series * float((wa - wb) @ (wa - wb))
+        assert abs(float(node.r1 @ e[k]) - power) <= 1e-9 * (1 + power)
+
+
+def test_zero_width_set_is_the_nominal_model_bit_for_bit(planar):
+    path = load_path("thesis:2")
+    nominal = verify_dynamics(PathDynamics(planar, path), 300)
+    robust = verify_dynamics(RobustPathDynamics(planar, path, parse_uncertainty({})), 300)
+    assert robust.trackable == nominal.trackable and robust.reason == nominal.reason
+    assert np.array_equal(robust.plane.w_max, nominal.plane.w_max, equal_nan=True)
+    assert np.array_equal(robust.plane.w_min, nominal.plane.w_min, equal_nan=True)
+    result = robust_plan(planar, path, parse_uncertainty({"damping": {"revolute": 0.0}}), grid_points=300)
+    reference = plan_time_optimal(planar, path, 300)
+    for name in ("s", "sdot", "sddot"):
+        assert np.array_equal(getattr(result.trajectory, name), getattr(reference, name))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_enlarging_the_set_never_enlarges_the_feasible_sets(planar, seed):
+    rng = np.random.default_rng(seed)
+    path = load_path("thesis:2" if seed != 1 else "thesis:5")
+    k_hi, d_rev, d_pri = 1.0 + 0.2 * rng.random(), 2.0 * rng.random(), 4.0 * rng.random()
+    small = parse_uncertainty({"mass_scale": [1.0, k_hi], "damping": {"revolute": [0, d_rev], "prismatic": [0, d_pri]}})
+    big = parse_uncertainty({"mass_scale": [0.95, k_hi + 0.1],
+                             "damping": {"revolute": [0, 1.5 * d_rev], "prismatic": [0, 1.5 * d_pri]},
+                             "derating": [0.9, 1.0]})
+    widths = []
+    verdicts = []
+    for uset in (parse_uncertainty({}), small, big):
+        d = RobustPathDynamics(planar, path, uset)
+        result = verify_dynamics(d, 200, reachability=False)
+        widths.append(d.robust_w_unrelaxed[:, 1])
+        verdicts.append(result.trackable)
+    for inner, outer in ((widths[0], widths[1]), (widths[1], widths[2])):
+        both = ~np.isnan(outer)
+        assert np.all(~np.isnan(inner[both])), "a node feasible for the larger set must be feasible for the smaller"
+        assert np.all(outer[both] <= inner[both] * (1 + 1e-9) + 1e-9)
+    # An untrackable path never becomes trackable by enlarging the set.
+    assert verdicts[0] or not verdicts[1]
+    assert verdicts[1] or not verdicts[2]
+
+
+@pytest.mark.parametrize("member", [Member(), Member(mass_scale=1.15, damping_revolute=3.0, damping_prismatic=6.0)])
+def test_predictor_agrees_with_the_full_plant(planar, member):
+    """The reduced closed loop against the full tree under constraintDynamics (a different model)."""
+    path = load_path("thesis:2")
+    trajectory = plan(planar, path, "time-optimal", margin=0.25)
+    plane = build_phase_plane(PathDynamics(planar, path), 1000, singular_refinement=50)
+    pn = parametric_nodes(planar, plane.coefficients)
+    predicted = predict_member(pn, plane.coefficients, path, trajectory, member, planar.force_min, planar.force_max)
+    run = simulate(planar, path, trajectory, "modified", PlantParameters.from_member(member))
+    assert predicted.reached_end and run.reached_end
+    assert 0.85 <= predicted.max_deviation / run.max_deviation <= 1.15
+    assert predicted.predicted_deviation >= run.max_deviation
+
+
+def test_example_17_set_robust_plan_tracks_at_every_vertex(planar):
+    """Issue 10's must-show on path 3 (the 50 random members run in scripts/run_experiments.py)."""
+    path = load_path("thesis:3")
+    uset = load_uncertainty(EX17)
+    result = robust_plan(planar, path, uset, 2e-3)
+    assert result.robust_trackable, result.reason
+    assert len(result.crossings) == 2
+    runs = simulate_members(planar, path, result.trajectory, "modified", choose_members(uset, "vertices+2", 3))
+    worst = max(r.max_deviation for r in runs)
+    assert all(r.reached_end for r in runs)
+    assert worst <= 2e-3
+    assert result.predicted_deviation >= worst
+    assert result.predicted_deviation <= 3.0 * worst
+
+
+@pytest.mark.parametrize("document, message", [
+    ({"mass": 1}, "unknown key 'mass'"),
+    ({"mass_scale": [1.2, 1.0]}, "low is above high"),
+    ({"mass_scale": [1.0, float("nan")]}, "must be finite"),
+    ({"damping": {"revolute": [-1, 2]}}, "must lie in"),
+    ({"payload": {"mass": [0, 5], "com": [0, 0]}}, "three offsets"),
+    ({"derating": [0.5, 1.5]}, "must lie in"),
+    ({"bodies": {"leg1_lower": "big"}}, "must be a number or an interval"),
+    ([1, 2], "is a mapping"),
+])
+def test_bad_uncertainty_sets_are_refused(document, message):
+    with pytest.raises(UncertaintyError, match=message):
+        parse_uncertainty(document)
+
+
+def test_unknown_names_are_refused(planar):
+    with pytest.raises(UncertaintyError, match="no link 'arm'"):
+        RobustPathDynamics(planar, load_path("thesis:2"), parse_uncertainty({"bodies": {"arm": [1, 2]}}))
+    with pytest.raises(UncertaintyError, match="fixed to the body"):
+        RobustPathDynamics(planar, load_path("thesis:2"), parse_uncertainty({"bodies": {"end_effector": [1, 2]}}))
+    with pytest.raises(UncertaintyError, match="no joint 'knee'"):
+        RobustPathDynamics(planar, load_path("thesis:2"), parse_uncertainty({"damping": {"joints": {"knee": 1}}}))
+
+
+@pytest.mark.parametrize("text", ["mass_scale: &a [1, 2]\nderating: *a\n", "!!python/object/apply:os.system ['true']\n",
+                                  "mass_scale: [1, 2]\n" + "#" * 300_000])
+def test_hostile_uncertainty_files_fail_in_one_line(tmp_path, text):
+    file = tmp_path / "set.yaml"
+    file.write_text(text)
+    result = subprocess.run([sys.executable, "-m", "pmsing", "verify", str(ROBOTS / "planar_2rpr.urdf"), "--path",
+                             "thesis:2", "--uncertainty", str(file)], capture_output=True, text=True, timeout=120)
+    assert result.returncode != 0
+    assert "Traceback" not in result.stderr and len(result.stderr.strip().splitlines()) == 1, result.stderr
+
+
+def test_members_choice():
+    uset = load_uncertainty(EX17)
+    assert len(choose_members(uset, "vertices")) == 8
+    assert len(choose_members(uset, "vertices+5")) == 13
+    first, again = choose_members(uset, "4", 7), choose_members(uset, "4", 7)
+    assert first == again
+    with pytest.raises(UncertaintyError):
+        choose_members(uset, "all")
