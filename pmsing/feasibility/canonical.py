@@ -40,12 +40,18 @@ DEFAULT_SDOT_UPPER_BOUND = 1e3
 
 @dataclasses.dataclass(frozen=True)
 class Rows:
-    """Half-planes α u + β w ≤ q at one s (P = [α β], shape (m, 2))."""
+    """Half-planes α u + β w ≤ q at one s (P = [α β], shape (m, 2)).
+
+    ``exact``: optional (P_e, q_e, γ), rows α u + β w + γ √w ≤ q_e that the linear rows bound from
+    inside (viscous damping: a force linear in ṡ = √w; :mod:`pmsing.uncertainty.robust_sets`).
+    Queries at a given w (:class:`SddotTable`) then use the exact rows; queries over w use P, q.
+    """
 
     P: np.ndarray
     q: np.ndarray
     singular: bool
     sigma_ratio: float
+    exact: Optional[tuple] = None
 
 
 def _normalise(P: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -253,15 +259,21 @@ class SddotTable:
 
     def __init__(self, rows: list[Rows]) -> None:
         self._nodes = []
+        self._exact = []
         for r in rows:
             pos, neg, zero = [], [], []
-            for (a, b), q in zip(r.P.tolist(), r.q.tolist()):
-                if a > COEFFICIENT_TOLERANCE:
-                    pos.append((q, b, a))
-                elif a < -COEFFICIENT_TOLERANCE:
-                    neg.append((q, b, a))
-                else:
-                    zero.append((q, b))
+            if r.exact is None:
+                for (a, b), q in zip(r.P.tolist(), r.q.tolist()):
+                    if a > COEFFICIENT_TOLERANCE:
+                        pos.append((q, b, a))
+                    elif a < -COEFFICIENT_TOLERANCE:
+                        neg.append((q, b, a))
+                    else:
+                        zero.append((q, b))
+                self._exact.append(None)
+            else:
+                P_e, q_e, gamma = r.exact
+                self._exact.append((P_e, q_e, gamma))
             self._nodes.append((pos, neg, zero))
 
     def __len__(self) -> int:
@@ -272,6 +284,10 @@ class SddotTable:
 
     def __call__(self, k: int, w: float) -> tuple[float, float]:
         """[s̈_min, s̈_max] at node k and ṡ² = w; (nan, nan) when no s̈ is feasible."""
+        exact = self._exact[k]
+        if exact is not None:  # rows with a √w term: the √w part moves to the right-hand side
+            P_e, q_e, gamma = exact
+            return sddot_interval(P_e, q_e - gamma * np.sqrt(max(w, 0.0)), w)
         pos, neg, zero = self._nodes[k]
         slack = FEASIBILITY_SLACK * (1.0 + abs(w))
         for q, b in zero:

@@ -55,6 +55,8 @@ class PredictedRun:
     s: np.ndarray
     deviation: np.ndarray
     reason: str
+    #: Share of steps saturated while the plant is outside every crossing band (``bands`` given).
+    saturated_outside_bands: float = 0.0
 
     def window_max(self, s_lo: float, s_hi: float) -> float:
         """Predicted deviation (scaled) over the steps with s in [s_lo, s_hi]."""
@@ -103,7 +105,7 @@ class _NodeTable:
 def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
                    member: Member, tau_min: np.ndarray, tau_max: np.ndarray,
                    gains: ControllerGains = ControllerGains(), lost_deviation: float = LOST_DEVIATION,
-                   rate: float = CONTROL_RATE) -> PredictedRun:
+                   rate: float = CONTROL_RATE, bands: Sequence[tuple[float, float]] = ()) -> PredictedRun:
     """Run the reduced closed loop of ``member`` along ``trajectory`` (see the module docstring).
 
     ``nominal``: the plane's nominal coefficients at pn's nodes (M, a, c, g, r′, r″ of the model the
@@ -133,6 +135,7 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
     steps = int(np.ceil((TIME_ALLOWANCE[0] * trajectory.duration + TIME_ALLOWANCE[1]) / dt))
     times, s_log, dev_log = [], [], []
     saturated = 0
+    saturated_outside = 0
     reason = "time limit reached before the end of the path"
     done = False
     span = path.s_end - path.s_start
@@ -166,6 +169,8 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
         applied = np.clip(tau, lo_m, hi_m)
         if np.any(applied != tau):
             saturated += 1
+            if not any(lo_b <= sigma <= hi_b for lo_b, hi_b in bands):
+                saturated_outside += 1
         # The member over one period: constant acceleration, the reference moving with s̈_c.
         xddot = np.linalg.solve(Mms, J @ applied - bvms * sdot_p**2 - gms - ems * sdot_p)
         eddot = xddot - (r1 * sddot_c + r2s * sdot_c**2)
@@ -190,15 +195,16 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
             break
     deviations = np.array(dev_log)
     worst = float(deviations.max()) if deviations.size else 0.0
-    return PredictedRun(member, done, worst, predicted(worst), saturated / max(len(dev_log), 1),
-                        np.array(times), np.array(s_log), deviations, reason)
+    count = max(len(dev_log), 1)
+    return PredictedRun(member, done, worst, predicted(worst), saturated / count,
+                        np.array(times), np.array(s_log), deviations, reason, saturated_outside / count)
 
 
 def predict_members(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
                     members: Sequence[Member], gains: ControllerGains = ControllerGains(),
-                    tolerance: Optional[float] = None) -> list[PredictedRun]:
+                    tolerance: Optional[float] = None, bands: Sequence[tuple[float, float]] = ()) -> list[PredictedRun]:
     """:func:`predict_member` for every member (the robot's full limits are the controller's)."""
     robot = pn.robot
     lost = LOST_DEVIATION if tolerance is None else max(LOST_DEVIATION, 4.0 * tolerance)
-    return [predict_member(pn, nominal, path, trajectory, m, robot.force_min, robot.force_max, gains, lost)
-            for m in members]
+    return [predict_member(pn, nominal, path, trajectory, m, robot.force_min, robot.force_max, gains, lost,
+                           bands=bands) for m in members]

@@ -6,7 +6,8 @@ variables keep the prediction within the tolerance T:
 
 * the **feedback reserve** ρ — a fraction of each actuator's range kept out of the plan for the
   feedback's transient (the model error itself is already inside the robust set). ρ is not guessed:
-  it is the smallest value, found by bracketing and bisection (``RESERVE_STEPS``), for which the
+  it is the smallest value, found by bracketing (``RESERVE_BRACKET``, upwards until a plan exists
+  no more) and bisection (``RESERVE_STEPS``), for which the
   predicted deviation of every vertex stays ≤ T;
 * the **crossing speed** at each singular crossing — where the worst predicted deviation lies in a
   crossing's band, that band's ṡ is capped (×``CROSSING_SLOWDOWN`` per round) before ρ is raised.
@@ -40,11 +41,15 @@ from .uncertainty_file import Member, UncertaintySet
 #: Default tolerance on the path deviation (m).
 DEFAULT_TOLERANCE = 2e-3
 #: Reserve search: tried in this order until one meets T, then bisected between the last two.
-RESERVE_BRACKET = (0.0, 0.1, 0.25, 0.45, 0.7)
+RESERVE_BRACKET = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
 RESERVE_STEPS = 3
 #: A crossing whose band holds the worst predicted deviation is slowed by this factor in ṡ per round.
 CROSSING_SLOWDOWN = 0.75
 MAX_CROSSING_ROUNDS = 3
+#: A prediction is trusted only if its reduced loop saturates on at most this share of the steps
+#: outside the crossing bands: near the limits the modified controller's clipping switches on small
+#: differences, and the full plant can lose the path where the reduced one does not (docs/robustness.md).
+MAX_SATURATED_OUTSIDE = 0.01
 
 
 @dataclasses.dataclass
@@ -122,6 +127,12 @@ def _crossings(dynamics: RobustPathDynamics, trajectory: PhaseTrajectory, predic
     return out
 
 
+def _accepted(p: PredictedRun, tolerance: float) -> bool:
+    """A member's prediction meets the tolerance, and is trusted: its reduced loop stays off the force
+    limits outside the crossing bands (isolated steps at bang-bang switches aside)."""
+    return p.reached_end and p.predicted_deviation <= tolerance and p.saturated_outside_bands <= MAX_SATURATED_OUTSIDE
+
+
 def _plan(robot, path, uset, members, reserve, limits, grid_points, progress):
     holder: dict = {}
 
@@ -140,9 +151,10 @@ def _evaluate(robot, path, uset, members, reserve, limits, grid_points, toleranc
     """(ok, trajectory, dynamics, predictions, worst_s) for one design, or raises TrajectoryError."""
     trajectory, dynamics, pn = _plan(robot, path, uset, members, reserve, limits, grid_points, progress)
     nominal = dynamics._last_coefficients
-    predictions = predict_members(pn, nominal, path, trajectory, members, tolerance=tolerance)
-    ok = all(p.reached_end and p.predicted_deviation <= tolerance for p in predictions)
-    worst = max(predictions, key=lambda p: (not p.reached_end, p.predicted_deviation))
+    bands = [b.s_range for b in dynamics.bands]
+    predictions = predict_members(pn, nominal, path, trajectory, members, tolerance=tolerance, bands=bands)
+    ok = all(_accepted(p, tolerance) for p in predictions)
+    worst = max(predictions, key=lambda p: (not _accepted(p, tolerance), p.predicted_deviation))
     worst_s = float(worst.s[int(np.argmax(worst.deviation))]) if worst.deviation.size else path.s_start
     return ok, trajectory, dynamics, predictions, worst_s
 
@@ -159,17 +171,20 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
         return _nominal(robot, path, uset, tolerance, grid_points, progress, start)
     limits: dict[int, tuple[float, float]] = {}
     best = None
-    last_error = None
+    failed_plan: Optional[tuple[float, str]] = None  # (reserve, why no plan exists)
+    failed_prediction: Optional[tuple[float, PredictedRun]] = None  # (reserve, worst member's prediction)
     previous_ok_reserve, previous_bad_reserve = None, None
     for reserve in RESERVE_BRACKET:
         try:
             ok, trajectory, dynamics, predictions, worst_s = _evaluate(
                 robot, path, uset, members, reserve, limits, grid_points, tolerance, progress)
         except TrajectoryError as exc:
-            last_error, ok, dynamics = str(exc), False, None
+            # A larger reserve only shrinks the set further: stop searching upwards.
+            failed_plan = (reserve, str(exc))
+            break
         rounds = 0
         # Slow the crossing whose band holds the worst deviation; a cap that makes the plan fail is dropped.
-        while not ok and dynamics is not None and rounds < MAX_CROSSING_ROUNDS:
+        while not ok and rounds < MAX_CROSSING_ROUNDS:
             band = _band_at(dynamics, worst_s)
             if band is None:
                 break
@@ -188,7 +203,26 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
             best = (trajectory, dynamics, predictions, reserve)
             previous_ok_reserve = reserve
             break
+        failed_prediction = (reserve, max(predictions, key=lambda p: (not _accepted(p, tolerance),
+                                                                       p.predicted_deviation)))
         previous_bad_reserve = reserve
+    if best is None and failed_prediction is not None and failed_plan is not None:
+        # Between a reserve whose prediction is too large and one with no plan: bisect for one that works.
+        lo, hi = failed_prediction[0], failed_plan[0]
+        for _ in range(RESERVE_STEPS):
+            mid = 0.5 * (lo + hi)
+            try:
+                ok, trajectory, dynamics, predictions, _ = _evaluate(
+                    robot, path, uset, members, mid, limits, grid_points, tolerance, progress)
+            except TrajectoryError as exc:
+                hi, failed_plan = mid, (mid, str(exc))
+                continue
+            if ok:
+                best, previous_ok_reserve, previous_bad_reserve = (trajectory, dynamics, predictions, mid), mid, lo
+                break
+            lo = mid
+            failed_prediction = (mid, max(predictions, key=lambda p: (not _accepted(p, tolerance),
+                                                                       p.predicted_deviation)))
     if best is not None and previous_bad_reserve is not None:
         lo, hi = previous_bad_reserve, previous_ok_reserve
         for _ in range(RESERVE_STEPS):
@@ -204,17 +238,22 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
                 lo = mid
     elapsed = {"total": time.perf_counter() - start}
     if best is None:
-        reason = last_error or "no reserve keeps the predicted deviation within the tolerance"
-        failure = None
-        if last_error is None and 'predictions' in locals() and predictions:
-            worst = max(predictions, key=lambda p: (not p.reached_end, p.predicted_deviation))
+        parts, failure = [], None
+        if failed_prediction is not None:
+            reserve, worst = failed_prediction
             k = int(np.argmax(worst.deviation)) if worst.deviation.size else 0
             failure = float(worst.s[k]) if worst.s.size else None
-            reason = (f"predicted deviation {worst.predicted_deviation * 1e3:.3g} mm exceeds {tolerance * 1e3:g} mm "
-                      f"for {worst.member.describe()} near s = {failure:.4g} (reserve up to "
-                      f"{RESERVE_BRACKET[-1]:g})")
-        return RobustResult(False, reason, tolerance, uset, members, [], [], None, RESERVE_BRACKET[-1], None,
-                            elapsed, failure)
+            what = (f"predicted deviation {worst.predicted_deviation * 1e3:.3g} mm" if worst.reached_end
+                    else f"the predicted run {worst.reason}")
+            if worst.reached_end and worst.predicted_deviation <= tolerance:
+                what = f"the predicted run saturates on {worst.saturated_outside_bands:.1%} of its steps outside the bands"
+            where = f" near s = {failure:.4g}" if failure is not None else ""
+            parts.append(f"with feedback reserve {reserve:.3g}, {what} for {worst.member.describe()}{where}")
+        if failed_plan is not None:
+            parts.append(f"with reserve {failed_plan[0]:.3g} no plan exists ({failed_plan[1]})")
+        reason = "; ".join(parts) if parts else "no reserve keeps the predicted deviation within the tolerance"
+        return RobustResult(False, reason, tolerance, uset, members, [], [], None,
+                            failed_plan[0] if failed_plan else RESERVE_BRACKET[-1], None, elapsed, failure)
     trajectory, dynamics, predictions, reserve = best
     trajectory.meta.update({"robust": True, "uncertainty": uset.describe(), "tolerance": tolerance,
                             "feedback_reserve": reserve, "crossing_limits": {str(k): list(v) for k, v in limits.items()},

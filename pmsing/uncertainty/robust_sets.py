@@ -63,6 +63,17 @@ class CrossingBand:
     s_range: tuple[float, float]
     empty_range: tuple[float, float]  # where the robust polygon itself is empty
     direction: np.ndarray  # n₀: unit left singular vector of J at the singular node
+    #: ṡ² of the robust UVC just outside the band's ends: inside, the UVC is capped by the straight
+    #: line between them, so that the relaxed band does not open a jump up and down in the UVC
+    #: (the 13-step procedure knows discontinuities only at path breakpoints).
+    edge_w: tuple[float, float] = (np.inf, np.inf)
+
+    def cap(self, s: float) -> float:
+        lo, hi = self.s_range
+        if not (np.isfinite(self.edge_w[0]) and np.isfinite(self.edge_w[1])) or hi <= lo:
+            return min(self.edge_w)
+        t = min(max((s - lo) / (hi - lo), 0.0), 1.0)
+        return (1.0 - t) * self.edge_w[0] + t * self.edge_w[1]
 
     def as_dict(self) -> dict:
         return {"s": self.singular_s, "band": list(self.s_range), "empty": list(self.empty_range)}
@@ -76,21 +87,34 @@ def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
     """Per node, the intersection of the sets' rows: stacked, parallel rows reduced to the tightest.
 
     (A global mass scale k makes a member's rows parallel to the nominal's with q/k: the reduction
-    keeps the polygon exactly and the row count, which the pairwise w-interval query squares, small.)"""
+    keeps the polygon exactly and the row count, which the pairwise w-interval query squares, small.)
+    Rows with a √w term (``Rows.exact``) are kept as they are; if any set has them, the node's
+    ``exact`` rows are all sets' exact rows (γ = 0 for the others)."""
     out = []
     for k in range(count):
         parts = [rows[k] for rows in rows_list]
-        P = np.vstack([r.P for r in parts])
-        q = np.concatenate([r.q for r in parts])
-        keys, inverse = np.unique(np.round(P, PARALLEL_DECIMALS), axis=0, return_inverse=True)
-        if keys.shape[0] < P.shape[0]:
-            inverse = inverse.reshape(-1)
-            tight = np.full(keys.shape[0], np.inf)
-            np.minimum.at(tight, inverse, q)
-            first = np.full(keys.shape[0], -1)
-            first[inverse[::-1]] = np.arange(P.shape[0])[::-1]
-            P, q = P[first], tight
-        out.append(Rows(P=P, q=q, singular=any(r.singular for r in parts), sigma_ratio=parts[0].sigma_ratio))
+        plain = [r for r in parts if r.exact is None]
+        damped = [r for r in parts if r.exact is not None]
+        P = np.vstack([r.P for r in plain]) if plain else np.zeros((0, 2))
+        q = np.concatenate([r.q for r in plain]) if plain else np.zeros(0)
+        if P.shape[0]:
+            keys, inverse = np.unique(np.round(P, PARALLEL_DECIMALS), axis=0, return_inverse=True)
+            if keys.shape[0] < P.shape[0]:
+                inverse = inverse.reshape(-1)
+                tight = np.full(keys.shape[0], np.inf)
+                np.minimum.at(tight, inverse, q)
+                first = np.full(keys.shape[0], -1)
+                first[inverse[::-1]] = np.arange(P.shape[0])[::-1]
+                P, q = P[first], tight
+        exact = None
+        if damped:
+            exact = (np.vstack([P] + [r.exact[0] for r in damped]),
+                     np.concatenate([q] + [r.exact[1] for r in damped]),
+                     np.concatenate([np.zeros(q.size)] + [r.exact[2] for r in damped]))
+            P = np.vstack([P] + [r.P for r in damped])
+            q = np.concatenate([q] + [r.q for r in damped])
+        out.append(Rows(P=P, q=q, singular=any(r.singular for r in parts), sigma_ratio=parts[0].sigma_ratio,
+                        exact=exact))
     return out
 
 
@@ -128,35 +152,64 @@ class RobustPathDynamics(PathDynamics):
         return self.parametric
 
     def _member_sets(self, pn: ParametricNodes, w0: np.ndarray, nominal=None) -> list[tuple[np.ndarray, ...]]:
-        """(a, c, g, derating) per row set: each member undamped, and damped members linearised at w₀.
+        """(a, c, g, e, derating) per row set: e is the damping force per unit ṡ (None: undamped).
 
         ``nominal``: the nodes' own (a, c, g), used for a member equal to the verifier's model, so a
         zero-width set reproduces its rows bit for bit."""
         sets, seen = [], set()
-        root = np.sqrt(w0)[:, None]
         for m in self.members:
             a, c, g, e = pn.coefficients(m)
             if nominal is not None and dataclasses.replace(m, derating=1.0) == Member():
                 a, c, g = nominal
+            if m.has_damping:
+                sets.append((a, c, g, e, m.derating))
+                continue
             key = (pn.member_pi(m).tobytes(), m.derating)
             if key not in seen:
                 seen.add(key)
-                sets.append((a, c, g, m.derating))
-            if m.has_damping:
-                sets.append((a, c + e / (2.0 * root), g + 0.5 * e * root, m.derating))
+                sets.append((a, c, g, None, m.derating))
         return sets
 
-    def _rows_for(self, sets, J, tau_min, tau_max, sdot_upper_bound) -> list[Rows]:
-        """Each set's rows at every node, stacked per node; all sets in one batched call."""
+    def _rows_for(self, sets, J, tau_min, tau_max, sdot_upper_bound, w0: np.ndarray) -> list[Rows]:
+        """Each set's rows at every node, stacked per node; all sets in one batched call.
+
+        A damped set (e not None) is computed twice, with g and with g + e: the rows correspond one to
+        one (the normalisation and the elimination depend on a, c and J only), so γ = q(g) − q(g + e)
+        is each row's coefficient of ṡ, exactly. Its linear rows take γ ṡ ≤ γ (w + w₀)/(2√w₀) for
+        γ > 0 (the tangent bound; 0 for γ ≤ 0), and ``Rows.exact`` keeps α u + β w + γ √w ≤ q."""
         count = J.shape[0]
         lo, hi = np.asarray(tau_min, dtype=float), np.asarray(tau_max, dtype=float)
         if lo.ndim == 1:
             lo, hi = np.broadcast_to(lo, (count, lo.size)), np.broadcast_to(hi, (count, hi.size))
-        rows = rows_at_arrays(np.concatenate([a for a, _, _, _ in sets]), np.concatenate([c for _, c, _, _ in sets]),
-                              np.concatenate([g for _, _, g, _ in sets]), np.tile(J, (len(sets), 1, 1)),
-                              np.concatenate([d * lo for *_, d in sets]), np.concatenate([d * hi for *_, d in sets]),
+        blocks = []  # (a, c, g, derating) per batched block
+        for a, c, g, e, d in sets:
+            blocks.append((a, c, g, d))
+            if e is not None:
+                blocks.append((a, c, g + e, d))
+        rows = rows_at_arrays(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]),
+                              np.concatenate([b[2] for b in blocks]), np.tile(J, (len(blocks), 1, 1)),
+                              np.concatenate([b[3] * lo for b in blocks]), np.concatenate([b[3] * hi for b in blocks]),
                               sdot_upper_bound)
-        return _stack([rows[i * count:(i + 1) * count] for i in range(len(sets))], count)
+        per_set, i = [], 0
+        root = np.sqrt(np.maximum(w0, 0.0))
+        for a, c, g, e, d in sets:
+            base = rows[i * count:(i + 1) * count]
+            i += 1
+            if e is None:
+                per_set.append(base)
+                continue
+            shifted = rows[i * count:(i + 1) * count]
+            i += 1
+            out = []
+            for k, (r0, r1) in enumerate(zip(base, shifted)):
+                gamma = r0.q - r1.q if r0.q.shape == r1.q.shape else np.zeros_like(r0.q)
+                up = np.maximum(gamma, 0.0)
+                P = r0.P.copy()
+                P[:, 1] += up / (2.0 * root[k])
+                out.append(Rows(P=P, q=r0.q - 0.5 * up * root[k], singular=r0.singular,
+                                sigma_ratio=r0.sigma_ratio, exact=(r0.P, r0.q, gamma)))
+            per_set.append(out)
+        return _stack(per_set, count)
 
     def rows(self, coefficients, tau_min, tau_max, sdot_upper_bound) -> list[Rows]:
         pn = self._parametric(coefficients)
@@ -170,7 +223,7 @@ class RobustPathDynamics(PathDynamics):
         nominal = tuple(np.array([getattr(c, k) for c in coefficients]) for k in "acg")
         for _ in range(DAMPING_ITERATIONS + 1 if damped else 1):
             sets = self._member_sets(pn, w0, nominal)
-            rows = self._rows_for(sets, pn.J, tau_min, tau_max, sdot_upper_bound)
+            rows = self._rows_for(sets, pn.J, tau_min, tau_max, sdot_upper_bound, w0)
             w = w_intervals(rows)
             w0 = np.where(np.isnan(w[:, 1]), w0, np.maximum(w[:, 1], floor))
         self._w0 = (pn.s.copy(), w0.copy())
@@ -184,11 +237,13 @@ class RobustPathDynamics(PathDynamics):
             for band in self.bands:
                 for k in range(band.first, band.last + 1):
                     n0[k] = _weak_direction(pn.J[k])
-            relaxed = self._rows_for(_relaxed_sets(sets, n0, a0, c0, g0), pn.J, tau_min, tau_max, sdot_upper_bound)
+            relaxed = self._rows_for(_relaxed_sets(sets, n0, a0, c0, g0), pn.J, tau_min, tau_max, sdot_upper_bound, w0)
+            w_relaxed = w_intervals(relaxed)[:, 1]
             for index, band in enumerate(self.bands):
-                limits = self.crossing_limits.get(index)
+                band.edge_w = _edge_speeds(band, pn.s, w[:, 1], w_relaxed)
+                w_lo, w_hi = self.crossing_limits.get(index, (0.0, np.inf))
                 for k in range(band.first, band.last + 1):
-                    rows[k] = relaxed[k] if limits is None else _with_speed_rows(relaxed[k], *limits)
+                    rows[k] = _with_speed_rows(relaxed[k], w_lo, min(w_hi, band.cap(float(pn.s[k]))))
         return rows
 
     def rows_at_s(self, s: float, q_seed, sdot_upper_bound: float) -> Rows:
@@ -206,10 +261,10 @@ class RobustPathDynamics(PathDynamics):
             if band.s_range[0] <= s <= band.s_range[1]:
                 n0 = _weak_direction(pn.J[0])[None, :]
                 relaxed = _relaxed_sets(sets, n0, c.a[None, :], c.c[None, :], c.g[None, :])
-                rows = self._rows_for(relaxed, pn.J, lo[0], hi[0], sdot_upper_bound)[0]
-                limits = self.crossing_limits.get(index)
-                return rows if limits is None else _with_speed_rows(rows, *limits)
-        return self._rows_for(sets, pn.J, lo[0], hi[0], sdot_upper_bound)[0]
+                rows = self._rows_for(relaxed, pn.J, lo[0], hi[0], sdot_upper_bound, w0)[0]
+                w_lo, w_hi = self.crossing_limits.get(index, (0.0, np.inf))
+                return _with_speed_rows(rows, w_lo, min(w_hi, band.cap(s)))
+        return self._rows_for(sets, pn.J, lo[0], hi[0], sdot_upper_bound, w0)[0]
 
     def _bands(self, pn, w, w_nom) -> list[CrossingBand]:
         """Empty robust stretches around singular positions, widened to where the robust UVC is back
@@ -265,13 +320,31 @@ def _relaxed_sets(sets, n0: np.ndarray, a0: np.ndarray, c0: np.ndarray, g0: np.n
     def swap(y, y0):
         return y - n0 * np.sum(n0 * (y - y0), axis=1, keepdims=True)
 
-    return [(swap(a, a0), swap(c, c0), swap(g, g0), d) for a, c, g, d in sets]
+    zero = np.zeros_like(a0)
+    return [(swap(a, a0), swap(c, c0), swap(g, g0), None if e is None else swap(e, zero), d) for a, c, g, e, d in sets]
 
 
 def _with_speed_rows(rows: Rows, w_lo: float, w_hi: float) -> Rows:
-    P = np.vstack([rows.P, [[0.0, 1.0], [0.0, -1.0]]])
-    q = np.concatenate([rows.q, [w_hi, -w_lo]])
-    return Rows(P=P, q=q, singular=rows.singular, sigma_ratio=rows.sigma_ratio)
+    extra_P, extra_q = np.array([[0.0, 1.0], [0.0, -1.0]]), np.array([w_hi, -w_lo])
+    P = np.vstack([rows.P, extra_P])
+    q = np.concatenate([rows.q, extra_q])
+    exact = None
+    if rows.exact is not None:
+        P_e, q_e, gamma = rows.exact
+        exact = (np.vstack([P_e, extra_P]), np.concatenate([q_e, extra_q]), np.concatenate([gamma, [0.0, 0.0]]))
+    return Rows(P=P, q=q, singular=rows.singular, sigma_ratio=rows.sigma_ratio, exact=exact)
+
+
+def _edge_speeds(band: CrossingBand, s_nodes: np.ndarray, w_robust: np.ndarray, w_relaxed: np.ndarray
+                 ) -> tuple[float, float]:
+    """ṡ² just outside each end of the band (the robust UVC there; the relaxed one at the path's ends)."""
+    out = []
+    for k, inside in ((band.first - 1, band.first), (band.last + 1, band.last)):
+        value = w_robust[k] if 0 <= k < s_nodes.size else np.nan
+        if not np.isfinite(value):
+            value = w_relaxed[inside]
+        out.append(float(value) if np.isfinite(value) else np.inf)
+    return out[0], out[1]
 
 
 def _weak_direction(J: np.ndarray) -> np.ndarray:
