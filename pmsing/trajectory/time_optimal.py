@@ -241,11 +241,13 @@ REPAIR_FACTOR = 1.5
 def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 1000, margin: float = 0.0,
                       interpolation_margin: float = INTERPOLATION_MARGIN,
                       progress: Optional[Callable[[int, int], None]] = None, repair: bool = True,
-                      make_dynamics: Optional[Callable[[float], PathDynamics]] = None) -> PhaseTrajectory:
+                      make_dynamics: Optional[Callable[[float], PathDynamics]] = None,
+                      nodes_from=None) -> PhaseTrajectory:
     """The fastest trajectory the boundary curves allow, with ``margin`` of the range in reserve.
 
     ``make_dynamics(fraction)`` builds the path dynamics planned with (default: this robot's, with
-    ``fraction`` of each range reserved; the robust planner passes its set of plants).
+    ``fraction`` of each range reserved; the robust planner passes its set of plants). ``nodes_from``:
+    a phase plane of an earlier plan of this robot and path whose nodes and coefficients to reuse.
 
     The curves are planned with ``margin + interpolation_margin`` reserved. With ``repair`` the
     trajectory is then checked densely (``REPAIR_SAMPLES`` per interval, singular positions and left
@@ -265,7 +267,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     width = REPAIR_WIDTH * (path.s_end - path.s_start) / max(int(grid_points) - 1, 1)
     reserve = interpolation_margin
     bumps: list[list[float]] = []  # [s*, height] of each local reserve
-    plane = None  # after the first round, its nodes and coefficients are reused
+    plane = nodes_from  # after the first round, its nodes and coefficients are reused
     for round_ in range(MAX_REPAIR_ROUNDS + 1):
         if margin + reserve + max((h for _, h in bumps), default=0.0) >= 1.0:
             break

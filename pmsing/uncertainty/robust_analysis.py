@@ -133,23 +133,42 @@ def _accepted(p: PredictedRun, tolerance: float) -> bool:
     return p.reached_end and p.predicted_deviation <= tolerance and p.saturated_outside_bands <= MAX_SATURATED_OUTSIDE
 
 
-def _plan(robot, path, uset, members, reserve, limits, grid_points, progress):
+def _plan(robot, path, uset, members, reserve, limits, grid_points, progress, shared):
+    """One design's time-optimal plan; ``shared`` (one per robust plan) keeps the parametrisation and
+    the first plan's nodes, so later designs sample neither again."""
     holder: dict = {}
+    cache = shared.setdefault("parametric", {})
 
     def make(fraction):
-        d = reserved_robust_dynamics(robot, path, uset, fraction + reserve, members, limits)
+        d = reserved_robust_dynamics(robot, path, uset, fraction + reserve, members, limits, cache)
         holder["dynamics"] = d
         return d
 
-    trajectory = plan_time_optimal(robot, path, grid_points, 0.0, progress=progress, make_dynamics=make)
+    nodes = shared.get("plane")
+    trajectory = plan_time_optimal(robot, path, grid_points, 0.0, progress=progress, make_dynamics=make,
+                                   nodes_from=nodes)
     dynamics = holder["dynamics"]
+    if nodes is None:
+        shared["plane"] = _first_plane(dynamics, trajectory.meta.get("singular_s", []))
     plane_coefficients = dynamics.parametric
     return trajectory, dynamics, plane_coefficients
 
 
-def _evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress):
+def _first_plane(dynamics, singular_s):
+    """A plane holding the nodes and coefficients the planner sampled (for ``nodes_from``)."""
+    from ..analysis.phase_plane import PhasePlane
+    from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND
+
+    coefficients = dynamics._last_coefficients
+    s = np.array([c.s for c in coefficients])
+    side = np.array([c.side for c in coefficients])
+    empty = np.zeros(s.size)
+    return PhasePlane(dynamics, s, side, coefficients, [], empty, empty, list(singular_s), DEFAULT_SDOT_UPPER_BOUND)
+
+
+def _evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared):
     """(ok, trajectory, dynamics, predictions, worst_s) for one design, or raises TrajectoryError."""
-    trajectory, dynamics, pn = _plan(robot, path, uset, members, reserve, limits, grid_points, progress)
+    trajectory, dynamics, pn = _plan(robot, path, uset, members, reserve, limits, grid_points, progress, shared)
     nominal = dynamics._last_coefficients
     bands = [b.s_range for b in dynamics.bands]
     predictions = predict_members(pn, nominal, path, trajectory, members, tolerance=tolerance, bands=bands)
@@ -170,6 +189,7 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     if uset.is_nominal:
         return _nominal(robot, path, uset, tolerance, grid_points, progress, start)
     limits: dict[int, tuple[float, float]] = {}
+    shared: dict = {}
     best = None
     failed_plan: Optional[tuple[float, str]] = None  # (reserve, why no plan exists)
     failed_prediction: Optional[tuple[float, PredictedRun]] = None  # (reserve, worst member's prediction)
@@ -177,7 +197,7 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     for reserve in RESERVE_BRACKET:
         try:
             ok, trajectory, dynamics, predictions, worst_s = _evaluate(
-                robot, path, uset, members, reserve, limits, grid_points, tolerance, progress)
+                robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared)
         except TrajectoryError as exc:
             # A larger reserve only shrinks the set further: stop searching upwards.
             failed_plan = (reserve, str(exc))
@@ -193,7 +213,7 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
             trial = dict(limits)
             trial[index] = (trial.get(index, (0.0, np.inf))[0], (CROSSING_SLOWDOWN * current) ** 2)
             try:
-                result = _evaluate(robot, path, uset, members, reserve, trial, grid_points, tolerance, progress)
+                result = _evaluate(robot, path, uset, members, reserve, trial, grid_points, tolerance, progress, shared)
             except TrajectoryError:
                 break
             limits = trial
@@ -213,7 +233,7 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
             mid = 0.5 * (lo + hi)
             try:
                 ok, trajectory, dynamics, predictions, _ = _evaluate(
-                    robot, path, uset, members, mid, limits, grid_points, tolerance, progress)
+                    robot, path, uset, members, mid, limits, grid_points, tolerance, progress, shared)
             except TrajectoryError as exc:
                 hi, failed_plan = mid, (mid, str(exc))
                 continue
@@ -229,7 +249,7 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
             mid = 0.5 * (lo + hi)
             try:
                 ok, trajectory, dynamics, predictions, _ = _evaluate(
-                    robot, path, uset, members, mid, limits, grid_points, tolerance, progress)
+                    robot, path, uset, members, mid, limits, grid_points, tolerance, progress, shared)
             except TrajectoryError:
                 ok = False
             if ok:

@@ -83,36 +83,37 @@ class CrossingBand:
 PARALLEL_DECIMALS = 12
 
 
+def _tightest(P: np.ndarray, q: np.ndarray, extra: Optional[np.ndarray] = None):
+    """Rows with equal coefficients (P, and ``extra`` if given) reduced to the smallest right-hand side."""
+    key = P if extra is None else np.column_stack([P, extra])
+    keys, inverse = np.unique(np.round(key, PARALLEL_DECIMALS), axis=0, return_inverse=True)
+    if keys.shape[0] == key.shape[0]:
+        return P, q, extra
+    inverse = inverse.reshape(-1)
+    tight = np.full(keys.shape[0], np.inf)
+    np.minimum.at(tight, inverse, q)
+    first = np.full(keys.shape[0], -1)
+    first[inverse[::-1]] = np.arange(key.shape[0])[::-1]
+    return P[first], tight, (None if extra is None else extra[first])
+
+
 def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
     """Per node, the intersection of the sets' rows: stacked, parallel rows reduced to the tightest.
 
-    (A global mass scale k makes a member's rows parallel to the nominal's with q/k: the reduction
-    keeps the polygon exactly and the row count, which the pairwise w-interval query squares, small.)
-    Rows with a √w term (``Rows.exact``) are kept as they are; if any set has them, the node's
-    ``exact`` rows are all sets' exact rows (γ = 0 for the others)."""
+    (A global mass scale k makes a member's rows parallel to the nominal's with q/k; the bound rows
+    repeat in every set. The reduction keeps the polygon exactly and the row count, which the
+    pairwise w-interval query squares, small.) If any set has rows with a √w term, the node's
+    ``exact`` rows are every set's exact rows (γ = 0 for the others), reduced the same way."""
     out = []
     for k in range(count):
         parts = [rows[k] for rows in rows_list]
-        plain = [r for r in parts if r.exact is None]
-        damped = [r for r in parts if r.exact is not None]
-        P = np.vstack([r.P for r in plain]) if plain else np.zeros((0, 2))
-        q = np.concatenate([r.q for r in plain]) if plain else np.zeros(0)
-        if P.shape[0]:
-            keys, inverse = np.unique(np.round(P, PARALLEL_DECIMALS), axis=0, return_inverse=True)
-            if keys.shape[0] < P.shape[0]:
-                inverse = inverse.reshape(-1)
-                tight = np.full(keys.shape[0], np.inf)
-                np.minimum.at(tight, inverse, q)
-                first = np.full(keys.shape[0], -1)
-                first[inverse[::-1]] = np.arange(P.shape[0])[::-1]
-                P, q = P[first], tight
+        P, q, _ = _tightest(np.vstack([r.P for r in parts]), np.concatenate([r.q for r in parts]))
         exact = None
-        if damped:
-            exact = (np.vstack([P] + [r.exact[0] for r in damped]),
-                     np.concatenate([q] + [r.exact[1] for r in damped]),
-                     np.concatenate([np.zeros(q.size)] + [r.exact[2] for r in damped]))
-            P = np.vstack([P] + [r.P for r in damped])
-            q = np.concatenate([q] + [r.q for r in damped])
+        if any(r.exact is not None for r in parts):
+            P_e = np.vstack([r.P if r.exact is None else r.exact[0] for r in parts])
+            q_e = np.concatenate([r.q if r.exact is None else r.exact[1] for r in parts])
+            gamma = np.concatenate([np.zeros(r.q.size) if r.exact is None else r.exact[2] for r in parts])
+            exact = _tightest(P_e, q_e, gamma)
         out.append(Rows(P=P, q=q, singular=any(r.singular for r in parts), sigma_ratio=parts[0].sigma_ratio,
                         exact=exact))
     return out
@@ -126,7 +127,7 @@ class RobustPathDynamics(PathDynamics):
     """
 
     def __init__(self, robot: ClosedChainRobot, path: Path, uset: UncertaintySet,
-                 members: Optional[Sequence[Member]] = None) -> None:
+                 members: Optional[Sequence[Member]] = None, cache: Optional[dict] = None) -> None:
         super().__init__(robot, path)
         check_names(uset, robot)
         self.uset = uset
@@ -134,7 +135,8 @@ class RobustPathDynamics(PathDynamics):
         self.crossing_limits: dict[int, tuple[float, float]] = {}
         self.bands: list[CrossingBand] = []
         self.parametric: Optional[ParametricNodes] = None
-        self._cache_key = None
+        #: Parametrisations by node set, shared between dynamics of one robust plan (``cache``).
+        self._cache = cache if cache is not None else {}
         self._work: Optional[ClosedChainRobot] = None
         self.nominal_w: Optional[np.ndarray] = None
         self._w0: tuple[np.ndarray, np.ndarray] = (np.zeros(1), np.zeros(1))
@@ -145,10 +147,11 @@ class RobustPathDynamics(PathDynamics):
 
     def _parametric(self, coefficients) -> ParametricNodes:
         key = (len(coefficients), tuple((c.s, c.side) for c in coefficients))
-        if self._cache_key != key:
+        if key not in self._cache:
             names = [name for name, _ in self.uset.joint_damping]
-            self.parametric = parametric_nodes(self.robot, coefficients, names)
-            self._cache_key = key
+            self._cache.clear()  # one node set at a time
+            self._cache[key] = parametric_nodes(self.robot, coefficients, names)
+        self.parametric = self._cache[key]
         return self.parametric
 
     def _member_sets(self, pn: ParametricNodes, w0: np.ndarray, nominal=None) -> list[tuple[np.ndarray, ...]]:
@@ -360,9 +363,9 @@ def _sigma_ratio(J: np.ndarray) -> float:
 
 def reserved_robust_dynamics(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, fraction: float,
                              members: Optional[Sequence[Member]] = None,
-                             crossing_limits: Optional[dict] = None) -> RobustPathDynamics:
+                             crossing_limits: Optional[dict] = None, cache: Optional[dict] = None) -> RobustPathDynamics:
     """Robust path dynamics with ``fraction`` of each actuator's range in reserve."""
-    dynamics = RobustPathDynamics(robot, path, uset, members)
+    dynamics = RobustPathDynamics(robot, path, uset, members, cache)
     half = 0.5 * fraction * (dynamics.tau_max - dynamics.tau_min)
     dynamics.tau_min = dynamics.tau_min + half
     dynamics.tau_max = dynamics.tau_max - half
