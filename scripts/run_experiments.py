@@ -75,6 +75,77 @@ def run(label, robot, path_spec, method, controller, plant, margin=0.0, **kwargs
             "s_log": s_log, "time_log": result.time}
 
 
+ROBUST_CASES = (  # (label, robot, path spec, uncertainty file)
+    ("Ex. 17 set", "planar_2rpr.urdf", "thesis:3", "example17.yaml"),
+    ("Ex. 16 set", "planar_2rpr.urdf", "thesis:2", "example16.yaml"),
+    ("Ex. 16 set", "planar_2rpr.urdf", "thesis:3", "example16.yaml"),
+    ("Ex. 16 set", "planar_2rpr.urdf", "thesis:5", "example16.yaml"),
+    ("Stewart 0-5 kg, ±10 %", "stewart_platform.urdf", "paths/stewart_through_singularity.yaml",
+     "stewart_payload.yaml"),
+)
+LIMIT_CASES = (
+    ("planar_2rpr.urdf", "thesis:2", "example16.yaml"),
+    ("stewart_platform.urdf", "paths/stewart_through_singularity.yaml", "stewart_payload.yaml"),
+)
+ROBUST_TOLERANCE = 2e-3
+RANDOM_MEMBERS = 50
+
+
+def robust_experiments() -> list[str]:
+    """Issue 10's must-show: robust plans validated on the full plant at every vertex and 50 random
+    members; payload limits with the vertices at the limit and at 1.25 × it."""
+    from pmsing.uncertainty import load_uncertainty
+    from pmsing.uncertainty.member_runs import choose_members, simulate_members
+    from pmsing.uncertainty.robust_analysis import robust_limit, robust_plan
+
+    lines = ["", "## Robust plans (docs/robustness.md)", "",
+             f"Tolerance {ROBUST_TOLERANCE * 1e3:g} mm; modified controller; the full plant at every vertex and at "
+             f"{RANDOM_MEMBERS} random members (seed 1). 'ratio' = predicted / worst simulated deviation.", "",
+             "| set | path | plan (s) | feedback reserve | crossings (s: ṡ, predicted mm) | predicted (mm) | "
+             "worst simulated (mm) | ratio | members reaching the end | time to plan (s) |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for label, robot_file, spec, set_file in ROBUST_CASES:
+        robot = load_robot(ROOT / "robots" / robot_file)
+        path = load_path(spec if spec.startswith("thesis:") else str(ROOT / "robots" / spec))
+        uset = load_uncertainty(ROOT / "robots" / "uncertainty" / set_file)
+        grid = 1000 if spec.startswith("thesis:") else 600
+        result = robust_plan(robot, path, uset, ROBUST_TOLERANCE, grid)
+        if not result.robust_trackable:
+            lines.append(f"| {label} | {path.name} | — | — | — | — | — | — | refused: {result.reason} | "
+                         f"{result.timings['total']:.0f} |")
+            continue
+        runs = simulate_members(robot, path, result.trajectory, "modified",
+                                choose_members(uset, f"vertices+{RANDOM_MEMBERS}", 1))
+        worst = max(r.max_deviation for r in runs)
+        crossings = "; ".join(f"{c.s:.3f}: {c.sdot:.3g}, {c.predicted_deviation * 1e3:.2f}" for c in result.crossings)
+        print(f"robust {label} {path.name}: {result!r}; worst simulated {worst * 1e3:.3f} mm", file=sys.stderr)
+        lines.append(f"| {label} | {path.name} | {result.trajectory.duration:.4f} | {result.reserve:.3g} | {crossings} | "
+                     f"{result.predicted_deviation * 1e3:.3f} | {worst * 1e3:.3f} | {result.predicted_deviation / worst:.2f} | "
+                     f"{sum(r.reached_end for r in runs)}/{len(runs)} | {result.timings['total']:.0f} |")
+    lines += ["", "## Payload limits (`pmsing limits --payload`)", "",
+              "| robot | path | set | limit (kg) | vertices at the limit: worst (mm), reached | verifier at 1.25× | "
+              "limit's plan at the 1.25× vertices: worst (mm), reached |",
+              "| --- | --- | --- | --- | --- | --- | --- |"]
+    for robot_file, spec, set_file in LIMIT_CASES:
+        robot = load_robot(ROOT / "robots" / robot_file)
+        path = load_path(spec if spec.startswith("thesis:") else str(ROOT / "robots" / spec))
+        uset = load_uncertainty(ROOT / "robots" / "uncertainty" / set_file)
+        grid = 1000 if spec.startswith("thesis:") else 600
+        limit, at_limit, beyond = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, steps=5, grid_points=grid)
+        at = simulate_members(robot, path, at_limit.trajectory, "modified",
+                              choose_members(uset.scaled("payload", limit), "vertices"))
+        over = simulate_members(robot, path, at_limit.trajectory, "modified",
+                                choose_members(uset.scaled("payload", 1.25 * limit), "vertices"))
+        worst_at, worst_over = max(r.max_deviation for r in at), max(r.max_deviation for r in over)
+        print(f"limit {robot_file} {path.name}: {limit:.3g} kg; at {worst_at * 1e3:.3f} mm, 1.25x {worst_over * 1e3:.3f} mm",
+              file=sys.stderr)
+        lines.append(f"| {robot.name} | {path.name} | {set_file} | {limit:.3g} | {worst_at * 1e3:.3f}, "
+                     f"{sum(r.reached_end for r in at)}/{len(at)} | "
+                     f"{'trackable' if beyond.robust_trackable else 'refused: ' + beyond.reason} | "
+                     f"{worst_over * 1e3:.3f}, {sum(r.reached_end for r in over)}/{len(over)} |")
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", default=str(ROOT / "docs" / "experiments.md"))
@@ -166,6 +237,7 @@ def main() -> None:
                      f"{r['saturated']:.1%} | {'yes' if r['tracked'] else 'no'} |")
     lines += ["", "## Thesis outcomes", "", "| outcome | pmsing |", "| --- | --- |"]
     lines += [f"| {text} | {verdict} |" for text, verdict in outcomes]
+    lines += robust_experiments()
     lines += ["", f"Total wall time {time.perf_counter() - start:.0f} s.", ""]
     pathlib.Path(args.out).write_text("\n".join(lines), encoding="utf-8")
     print(f"wrote {args.out}")

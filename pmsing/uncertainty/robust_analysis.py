@@ -6,8 +6,8 @@ variables keep the prediction within the tolerance T:
 
 * the **feedback reserve** ρ — a fraction of each actuator's range kept out of the plan for the
   feedback's transient (the model error itself is already inside the robust set). ρ is not guessed:
-  it is the smallest value, found by bracketing (``RESERVE_BRACKET``, upwards until a plan exists
-  no more) and bisection (``RESERVE_STEPS``), for which the
+  it is the smallest value, found by a secant search on the worst predicted deviation (at most
+  ``MAX_DESIGNS`` plans, to ``RESERVE_RESOLUTION``; :func:`_next_reserve`), for which the
   predicted deviation of every vertex stays ≤ T;
 * the **crossing speed** at each singular crossing — where the worst predicted deviation lies in a
   crossing's band, that band's ṡ is capped (×``CROSSING_SLOWDOWN`` per round) before ρ is raised.
@@ -40,9 +40,13 @@ from .uncertainty_file import Member, UncertaintySet
 
 #: Default tolerance on the path deviation (m).
 DEFAULT_TOLERANCE = 2e-3
-#: Reserve search: tried in this order until one meets T, then bisected between the last two.
-RESERVE_BRACKET = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7)
-RESERVE_STEPS = 3
+#: Reserve search: the first reserve tried, at most this many designs, the resolution it stops at,
+#: the largest reserve, and the deviation assigned to an untrusted prediction (× the tolerance).
+RESERVE_START = 0.15
+MAX_DESIGNS = 6
+RESERVE_RESOLUTION = 0.025
+MAX_RESERVE = 0.9
+UNTRUSTED_FACTOR = 10.0
 #: A crossing whose band holds the worst predicted deviation is slowed by this factor in ṡ per round.
 CROSSING_SLOWDOWN = 0.75
 MAX_CROSSING_ROUNDS = 3
@@ -104,7 +108,7 @@ class RobustResult:
         return {
             "robust_trackable": self.robust_trackable, "reason": self.reason, "tolerance": self.tolerance,
             "failure_s": self.failure_s, "uncertainty": self.uncertainty.as_dict(), "members": len(self.members),
-            "predicted_deviation": self.predicted_deviation,
+            "predicted_deviation": None if self.worst is None else self.predicted_deviation,
             "crossings": [c.as_dict() for c in self.crossings],
             "worst_member": None if worst is None else worst.member.as_dict(),
             "reserve": self.reserve,
@@ -190,20 +194,18 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
         return _nominal(robot, path, uset, tolerance, grid_points, progress, start)
     limits: dict[int, tuple[float, float]] = {}
     shared: dict = {}
-    best = None
-    failed_plan: Optional[tuple[float, str]] = None  # (reserve, why no plan exists)
-    failed_prediction: Optional[tuple[float, PredictedRun]] = None  # (reserve, worst member's prediction)
-    previous_ok_reserve, previous_bad_reserve = None, None
-    for reserve in RESERVE_BRACKET:
-        try:
-            ok, trajectory, dynamics, predictions, worst_s = _evaluate(
-                robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared)
-        except TrajectoryError as exc:
-            # A larger reserve only shrinks the set further: stop searching upwards.
-            failed_plan = (reserve, str(exc))
-            break
+    best = None  # (trajectory, dynamics, predictions, reserve) of the smallest reserve that works
+    failed_plan: Optional[tuple[float, str]] = None  # (smallest reserve with no plan, why)
+    failed_prediction: Optional[tuple[float, PredictedRun]] = None  # (largest reserve too small, its worst)
+    bad: list[tuple[float, float]] = []  # (reserve, worst predicted deviation; large if untrusted)
+    best_value = np.inf
+
+    def design(reserve: float):
+        """Evaluate one reserve (slowing a crossing first if the worst deviation lies in its band)."""
+        nonlocal limits
+        ok, trajectory, dynamics, predictions, worst_s = _evaluate(
+            robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared)
         rounds = 0
-        # Slow the crossing whose band holds the worst deviation; a cap that makes the plan fail is dropped.
         while not ok and rounds < MAX_CROSSING_ROUNDS:
             band = _band_at(dynamics, worst_s)
             if band is None:
@@ -219,43 +221,31 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
             limits = trial
             ok, trajectory, dynamics, predictions, worst_s = result
             rounds += 1
+        return ok, trajectory, dynamics, predictions
+
+    reserve = RESERVE_START
+    for _ in range(MAX_DESIGNS):
+        try:
+            ok, trajectory, dynamics, predictions = design(reserve)
+        except TrajectoryError as exc:
+            ok, predictions = None, []
+            if failed_plan is None or reserve < failed_plan[0]:
+                failed_plan = (reserve, str(exc))
         if ok:
-            best = (trajectory, dynamics, predictions, reserve)
-            previous_ok_reserve = reserve
+            if best is None or reserve < best[3]:
+                best = (trajectory, dynamics, predictions, reserve)
+                best_value = max(p.predicted_deviation for p in predictions)
+        elif ok is not None:
+            worst = max(predictions, key=lambda p: (not _accepted(p, tolerance), p.predicted_deviation))
+            value = worst.predicted_deviation if (worst.reached_end and worst.saturated_outside_bands
+                                                   <= MAX_SATURATED_OUTSIDE) else UNTRUSTED_FACTOR * tolerance
+            bad.append((reserve, value))
+            if failed_prediction is None or reserve > failed_prediction[0]:
+                failed_prediction = (reserve, worst)
+        reserve = _next_reserve(bad, (best[3], best_value) if best else None,
+                                failed_plan[0] if failed_plan else None, tolerance)
+        if reserve is None:
             break
-        failed_prediction = (reserve, max(predictions, key=lambda p: (not _accepted(p, tolerance),
-                                                                       p.predicted_deviation)))
-        previous_bad_reserve = reserve
-    if best is None and failed_prediction is not None and failed_plan is not None:
-        # Between a reserve whose prediction is too large and one with no plan: bisect for one that works.
-        lo, hi = failed_prediction[0], failed_plan[0]
-        for _ in range(RESERVE_STEPS):
-            mid = 0.5 * (lo + hi)
-            try:
-                ok, trajectory, dynamics, predictions, _ = _evaluate(
-                    robot, path, uset, members, mid, limits, grid_points, tolerance, progress, shared)
-            except TrajectoryError as exc:
-                hi, failed_plan = mid, (mid, str(exc))
-                continue
-            if ok:
-                best, previous_ok_reserve, previous_bad_reserve = (trajectory, dynamics, predictions, mid), mid, lo
-                break
-            lo = mid
-            failed_prediction = (mid, max(predictions, key=lambda p: (not _accepted(p, tolerance),
-                                                                       p.predicted_deviation)))
-    if best is not None and previous_bad_reserve is not None:
-        lo, hi = previous_bad_reserve, previous_ok_reserve
-        for _ in range(RESERVE_STEPS):
-            mid = 0.5 * (lo + hi)
-            try:
-                ok, trajectory, dynamics, predictions, _ = _evaluate(
-                    robot, path, uset, members, mid, limits, grid_points, tolerance, progress, shared)
-            except TrajectoryError:
-                ok = False
-            if ok:
-                best, hi = (trajectory, dynamics, predictions, mid), mid
-            else:
-                lo = mid
     elapsed = {"total": time.perf_counter() - start}
     if best is None:
         parts, failure = [], None
@@ -273,7 +263,7 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
             parts.append(f"with reserve {failed_plan[0]:.3g} no plan exists ({failed_plan[1]})")
         reason = "; ".join(parts) if parts else "no reserve keeps the predicted deviation within the tolerance"
         return RobustResult(False, reason, tolerance, uset, members, [], [], None,
-                            failed_plan[0] if failed_plan else RESERVE_BRACKET[-1], None, elapsed, failure)
+                            failed_plan[0] if failed_plan else MAX_RESERVE, None, elapsed, failure)
     trajectory, dynamics, predictions, reserve = best
     trajectory.meta.update({"robust": True, "uncertainty": uset.describe(), "tolerance": tolerance,
                             "feedback_reserve": reserve, "crossing_limits": {str(k): list(v) for k, v in limits.items()},
@@ -284,6 +274,45 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
               f"feedback reserve {reserve:.3g}")
     return RobustResult(True, reason, tolerance, uset, members, crossings, predictions, trajectory, reserve, None,
                         elapsed)
+
+
+def _next_reserve(bad: list[tuple[float, float]], working: Optional[tuple[float, float]], fail: Optional[float],
+                  tolerance: float) -> Optional[float]:
+    """The next reserve to try, or None when the search is done.
+
+    ``bad``: (reserve, worst predicted deviation) of designs that plan but miss the tolerance;
+    ``working``: (reserve, worst predicted deviation) of the smallest reserve that works; ``fail``: the
+    smallest reserve with no plan. The predicted deviation falls about linearly with the reserve, so
+    the next try is the secant's estimate of where it meets 0.99 T (regula falsi once bracketed), kept
+    inside the bracket with a quarter of it as margin; without two points, a step of 0.15 or halving.
+    """
+    target = 0.99 * tolerance
+    ok = None if working is None else working[0]
+    low = max((r for r, _ in bad), default=None)
+    high = ok if ok is not None else (fail if fail is not None else MAX_RESERVE + RESERVE_RESOLUTION)
+    if low is None:
+        if ok is not None and ok >= RESERVE_RESOLUTION:
+            return 0.0 if ok <= RESERVE_START + 1e-9 and 0.0 not in [r for r, _ in bad] else 0.5 * ok
+        if ok is None and fail is not None and fail >= RESERVE_RESOLUTION:
+            return 0.5 * fail
+        return None
+    if high - low < RESERVE_RESOLUTION:
+        return None
+    trusted = sorted((r, v) for r, v in bad if v < UNTRUSTED_FACTOR * tolerance)
+    guess = None
+    if trusted and working is not None and trusted[-1][0] == low:
+        (r0, v0), (r1, v1) = trusted[-1], working
+        if v1 < v0:
+            guess = r0 + (v0 - target) * (r1 - r0) / (v0 - v1)
+    elif len(trusted) >= 2:
+        (r0, v0), (r1, v1) = trusted[-2], trusted[-1]
+        if v1 < v0:
+            guess = r1 + (v1 - target) * (r1 - r0) / (v0 - v1)
+    if guess is None:
+        guess = 0.5 * (low + high) if high <= MAX_RESERVE else low + 0.15
+    margin = 0.25 * (high - low) if high <= MAX_RESERVE else 0.0
+    guess = min(max(guess, low + max(margin, 0.5 * RESERVE_RESOLUTION)), min(high - max(margin, 0.5 * RESERVE_RESOLUTION), MAX_RESERVE))
+    return float(guess) if guess > low else None
 
 
 def _band_at(dynamics: Optional[RobustPathDynamics], s: float) -> Optional[tuple[int, CrossingBand]]:

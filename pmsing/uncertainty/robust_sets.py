@@ -79,43 +79,36 @@ class CrossingBand:
         return {"s": self.singular_s, "band": list(self.s_range), "empty": list(self.empty_range)}
 
 
-#: Normalised rows whose coefficients agree to this are parallel: only the tightest is kept.
-PARALLEL_DECIMALS = 12
 
 
-def _tightest(P: np.ndarray, q: np.ndarray, extra: Optional[np.ndarray] = None):
-    """Rows with equal coefficients (P, and ``extra`` if given) reduced to the smallest right-hand side."""
-    key = P if extra is None else np.column_stack([P, extra])
-    keys, inverse = np.unique(np.round(key, PARALLEL_DECIMALS), axis=0, return_inverse=True)
-    if keys.shape[0] == key.shape[0]:
-        return P, q, extra
-    inverse = inverse.reshape(-1)
-    tight = np.full(keys.shape[0], np.inf)
-    np.minimum.at(tight, inverse, q)
-    first = np.full(keys.shape[0], -1)
-    first[inverse[::-1]] = np.arange(key.shape[0])[::-1]
-    return P[first], tight, (None if extra is None else extra[first])
+_BOUND_ROWS = 4  # every canonical row set ends with w ≥ 0, w ≤ ṡ_ub², s̈ ≤ cap, −s̈ ≤ cap (normalised)
+
+
+def _without_bounds(P: np.ndarray, q: np.ndarray, *more: np.ndarray) -> tuple:
+    return (P[:-_BOUND_ROWS], q[:-_BOUND_ROWS], *(m[:-_BOUND_ROWS] for m in more))
 
 
 def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
-    """Per node, the intersection of the sets' rows: stacked, parallel rows reduced to the tightest.
-
-    (A global mass scale k makes a member's rows parallel to the nominal's with q/k; the bound rows
-    repeat in every set. The reduction keeps the polygon exactly and the row count, which the
-    pairwise w-interval query squares, small.) If any set has rows with a √w term, the node's
-    ``exact`` rows are every set's exact rows (γ = 0 for the others), reduced the same way."""
+    """Per node, the intersection of the sets' rows, stacked; the bound rows, the same in every set,
+    kept once. If any set has rows with a √w term, the node's ``exact`` rows are every set's exact
+    rows (γ = 0 for the others)."""
     out = []
     for k in range(count):
         parts = [rows[k] for rows in rows_list]
-        P, q, _ = _tightest(np.vstack([r.P for r in parts]), np.concatenate([r.q for r in parts]))
+        first = parts[0]
+        P = [first.P] + [_without_bounds(r.P, r.q)[0] for r in parts[1:]]
+        q = [first.q] + [_without_bounds(r.P, r.q)[1] for r in parts[1:]]
         exact = None
         if any(r.exact is not None for r in parts):
-            P_e = np.vstack([r.P if r.exact is None else r.exact[0] for r in parts])
-            q_e = np.concatenate([r.q if r.exact is None else r.exact[1] for r in parts])
-            gamma = np.concatenate([np.zeros(r.q.size) if r.exact is None else r.exact[2] for r in parts])
-            exact = _tightest(P_e, q_e, gamma)
-        out.append(Rows(P=P, q=q, singular=any(r.singular for r in parts), sigma_ratio=parts[0].sigma_ratio,
-                        exact=exact))
+            P_e, q_e, g_e = [], [], []
+            for i, r in enumerate(parts):
+                Pi, qi, gi = (r.P, r.q, np.zeros(r.q.size)) if r.exact is None else r.exact
+                if i:
+                    Pi, qi, gi = _without_bounds(Pi, qi, gi)
+                P_e.append(Pi), q_e.append(qi), g_e.append(gi)
+            exact = (np.concatenate(P_e), np.concatenate(q_e), np.concatenate(g_e))
+        out.append(Rows(P=np.concatenate(P), q=np.concatenate(q), singular=any(r.singular for r in parts),
+                        sigma_ratio=first.sigma_ratio, exact=exact))
     return out
 
 
@@ -159,18 +152,26 @@ class RobustPathDynamics(PathDynamics):
 
         ``nominal``: the nodes' own (a, c, g), used for a member equal to the verifier's model, so a
         zero-width set reproduces its rows bit for bit."""
-        sets, seen = [], set()
+        sets = []
+        undamped: dict = {}  # (π direction, derating) → (|π|, member)
+        straddle = bool(np.all(self.tau_min <= 0.0) and np.all(self.tau_max >= 0.0))
         for m in self.members:
-            a, c, g, e = pn.coefficients(m)
-            if nominal is not None and dataclasses.replace(m, derating=1.0) == Member():
-                a, c, g = nominal
             if m.has_damping:
+                a, c, g, e = pn.coefficients(m)
                 sets.append((a, c, g, e, m.derating))
                 continue
-            key = (pn.member_pi(m).tobytes(), m.derating)
-            if key not in seen:
-                seen.add(key)
-                sets.append((a, c, g, None, m.derating))
+            # Undamped members whose π differ by a factor k ≥ 1 need τ ∈ [τ_min, τ_max]/k for the
+            # same row directions: only the largest k of each direction binds (limits around 0).
+            pi = pn.member_pi(m)
+            size = float(np.linalg.norm(pi))
+            key = (tuple(np.round(pi / size, 12)) if straddle and size > 0 else pi.tobytes(), m.derating)
+            if key not in undamped or size > undamped[key][0]:
+                undamped[key] = (size, m)
+        for _, m in undamped.values():
+            a, c, g, _ = pn.coefficients(m)
+            if nominal is not None and dataclasses.replace(m, derating=1.0) == Member():
+                a, c, g = nominal
+            sets.insert(0, (a, c, g, None, m.derating))
         return sets
 
     def _rows_for(self, sets, J, tau_min, tau_max, sdot_upper_bound, w0: np.ndarray) -> list[Rows]:
