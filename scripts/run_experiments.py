@@ -131,7 +131,7 @@ def robust_experiments() -> list[str]:
         path = load_path(spec if spec.startswith("thesis:") else str(ROOT / "robots" / spec))
         uset = load_uncertainty(ROOT / "robots" / "uncertainty" / set_file)
         grid = 1000 if spec.startswith("thesis:") else 600
-        limit, at_limit, beyond = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, steps=5, grid_points=grid)
+        limit, at_limit, beyond = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, grid_points=grid)
         at = simulate_members(robot, path, at_limit.trajectory, "modified",
                               choose_members(uset.scaled("payload", limit), "vertices"))
         over = simulate_members(robot, path, at_limit.trajectory, "modified",

@@ -104,7 +104,8 @@ def test_zero_width_set_is_the_nominal_model_bit_for_bit(planar):
     assert np.array_equal(robust.plane.w_max, nominal.plane.w_max, equal_nan=True)
     assert np.array_equal(robust.plane.w_min, nominal.plane.w_min, equal_nan=True)
     result = robust_plan(planar, path, parse_uncertainty({"damping": {"revolute": 0.0}}), grid_points=300)
-    reference = plan_time_optimal(planar, path, 300)
+    assert result.robust_trackable, result.reason
+    reference = plan_time_optimal(planar, path, 300, result.reserve)  # today's planner at that margin
     for name in ("s", "sdot", "sddot"):
         assert np.array_equal(getattr(result.trajectory, name), getattr(reference, name))
 
@@ -206,3 +207,73 @@ def test_members_choice():
     assert first == again
     with pytest.raises(UncertaintyError):
         choose_members(uset, "all")
+
+
+def _cli(*args, timeout=600):
+    return subprocess.run([sys.executable, "-m", "pmsing", *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout)
+
+
+def test_cli_robust_verify_json_and_member_simulations(tmp_path):
+    import json
+
+    robot = ROBOTS / "planar_2rpr.urdf"
+    result = _cli("verify", robot, "--path", "thesis:2", "--uncertainty", ROBOTS / "uncertainty" / "example16.yaml",
+                  "--tolerance", "2mm", "--grid", "400", "--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["robust_trackable"] is True and report["tolerance"] == pytest.approx(2e-3)
+    assert len(report["crossings"]) == 2
+    for crossing in report["crossings"]:
+        assert set(crossing) >= {"s", "sdot", "predicted_deviation", "band"}
+        assert crossing["band"][0] < crossing["s"] < crossing["band"][1]
+        assert 0 < crossing["predicted_deviation"] <= 2e-3
+    assert report["worst_member"]["mass_scale"] == pytest.approx(1.1)
+    traj = tmp_path / "robust.json"
+    planned = _cli("plan", robot, "--path", "thesis:2", "--method", "time-optimal", "--uncertainty",
+                   ROBOTS / "uncertainty" / "example16.yaml", "--grid", "400", "--out", traj, "--json")
+    assert planned.returncode == 0, planned.stderr
+    assert json.loads(planned.stdout)["robust"]["reserve"] == pytest.approx(report["reserve"])
+    runs = _cli("simulate", robot, "--path", "thesis:2", "--trajectory", traj, "--controller", "modified",
+                "--uncertainty", ROBOTS / "uncertainty" / "example16.yaml", "--members", "3", "--seed", "5", "--json")
+    assert runs.returncode == 0, runs.stderr
+    summary = json.loads(runs.stdout)
+    assert summary["distribution"]["members"] == 3 and len(summary["runs"]) == 3
+    assert summary["distribution"]["reached_end"] == 3
+    assert summary["distribution"]["worst_max_deviation"] <= report["predicted_deviation"]
+
+
+def test_cli_limits_refuses_beyond_the_limit(tmp_path):
+    """A mass-scale limit (the payload limits of path 2 and the Stewart path: scripts/run_experiments.py)."""
+    import json
+
+    uset = tmp_path / "scale.yaml"
+    uset.write_text("mass_scale: [1.0, 1.0]\n")
+    result = _cli("limits", ROBOTS / "planar_2rpr.urdf", "--path", "thesis:2", "--uncertainty", uset,
+                  "--mass-scale", "--upper", "2", "--grid", "200", "--json")
+    assert result.returncode == 0, result.stderr
+    report = json.loads(result.stdout)
+    assert report["at_limit"]["robust_trackable"] is True
+    assert report["beyond"]["robust_trackable"] is False
+    assert 1 < report["limit"] < 2
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--tolerance", "2 parsecs"], "must be a length"),
+    (["--tolerance=-1mm"], "must be a length"),
+    (["--tolerance", "5m"], "must be in"),
+])
+def test_cli_tolerance_is_checked(args, message):
+    result = _cli("verify", ROBOTS / "planar_2rpr.urdf", "--path", "thesis:2", "--uncertainty", EX17, *args)
+    assert result.returncode != 0 and message in result.stderr and "Traceback" not in result.stderr
+
+
+@pytest.mark.parametrize("members", ["0", "all", "vertices+x", "100000"])
+def test_cli_members_are_checked(tmp_path, members):
+    traj = tmp_path / "t.json"
+    assert _cli("plan", ROBOTS / "planar_2rpr.urdf", "--path", "thesis:2", "--method", "trapezoid",
+                "--out", traj).returncode == 0
+    result = _cli("simulate", ROBOTS / "planar_2rpr.urdf", "--path", "thesis:2", "--trajectory", traj,
+                  "--controller", "modified", "--uncertainty", EX17, "--members", members)
+    assert result.returncode != 0 and "--members" in result.stderr and "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1

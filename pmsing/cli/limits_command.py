@@ -28,8 +28,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     which.add_argument("--mass-scale", action="store_true", help="largest upper bound of the global mass scale")
     p.add_argument("--upper", type=number("upper", 0, 1e4, low_open=True), default=None, metavar="V",
                    help="search up to V (default 20 kg, or a mass scale of 2)")
-    p.add_argument("--steps", type=number("steps", 1, 20, integer=True), default=6, metavar="K",
-                   help="bisection steps (default 6)")
+    p.add_argument("--steps", type=number("steps", 1, 20, integer=True), default=8, metavar="K",
+                   help="at most K bisection steps (default 8; it stops once the refused bound is within 1.2× "
+                        "of the trackable one)")
     p.add_argument("--grid", type=number("grid", 50, 100_000, integer=True), default=1000, metavar="N",
                    help="grid points along s (default 1000)")
     p.add_argument("--out", metavar="TRAJ.json", type=output_file("--out"),

@@ -140,6 +140,17 @@ def _accepted(p: PredictedRun, tolerance: float) -> bool:
 def _plan(robot, path, uset, members, reserve, limits, grid_points, progress, shared):
     """One design's time-optimal plan; ``shared`` (one per robust plan) keeps the parametrisation and
     the first plan's nodes, so later designs sample neither again."""
+    if uset.is_nominal:  # the verifier's own model: today's planner with the reserve as its margin
+        trajectory = plan_time_optimal(robot, path, grid_points, reserve, progress=progress)
+        if "nominal" not in shared:
+            from ..analysis.phase_plane import build_phase_plane
+            from ..path_dynamics import PathDynamics
+            from .parameter_model import parametric_nodes
+
+            plane = build_phase_plane(PathDynamics(robot, path), grid_points, singular_refinement=SINGULAR_REFINEMENT)
+            shared["nominal"] = (_NominalDesign(list(plane.coefficients)), parametric_nodes(robot, plane.coefficients))
+        design, pn = shared["nominal"]
+        return trajectory, design, pn
     holder: dict = {}
     cache = shared.setdefault("parametric", {})
 
@@ -156,6 +167,14 @@ def _plan(robot, path, uset, members, reserve, limits, grid_points, progress, sh
         shared["plane"] = _first_plane(dynamics, trajectory.meta.get("singular_s", []))
     plane_coefficients = dynamics.parametric
     return trajectory, dynamics, plane_coefficients
+
+
+@dataclasses.dataclass
+class _NominalDesign:
+    """What a design needs of its dynamics when the set is the nominal model: nodes, no bands."""
+
+    _last_coefficients: list
+    bands: list = dataclasses.field(default_factory=list)
 
 
 def _first_plane(dynamics, singular_s):
@@ -190,8 +209,6 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
         raise UncertaintyError(f"tolerance {tolerance!r} must be a positive length in m")
     start = time.perf_counter()
     members = list(members) if members is not None else uset.vertices()
-    if uset.is_nominal:
-        return _nominal(robot, path, uset, tolerance, grid_points, progress, start)
     limits: dict[int, tuple[float, float]] = {}
     shared: dict = {}
     best = None  # (trajectory, dynamics, predictions, reserve) of the smallest reserve that works
@@ -325,28 +342,6 @@ def _band_at(dynamics: Optional[RobustPathDynamics], s: float) -> Optional[tuple
     return None
 
 
-def _nominal(robot, path, uset, tolerance, grid_points, progress, start) -> RobustResult:
-    """A zero-width set: today's plan and verdict, with the nominal member's prediction."""
-    from .parameter_model import parametric_nodes
-    from ..analysis.phase_plane import build_phase_plane
-    from ..path_dynamics import PathDynamics
-
-    member = uset.vertices()[0]
-    try:
-        trajectory = plan_time_optimal(robot, path, grid_points, 0.0, progress=progress)
-    except TrajectoryError as exc:
-        return RobustResult(False, str(exc), tolerance, uset, [member], [], [], None, 0.0, None,
-                            {"total": time.perf_counter() - start})
-    plane = build_phase_plane(PathDynamics(robot, path), grid_points, singular_refinement=SINGULAR_REFINEMENT)
-    pn = parametric_nodes(robot, plane.coefficients)
-    predictions = predict_members(pn, plane.coefficients, path, trajectory, [member], tolerance=tolerance)
-    ok = predictions[0].reached_end and predictions[0].predicted_deviation <= tolerance
-    reason = (f"nominal model: predicted deviation {predictions[0].predicted_deviation * 1e3:.3g} mm "
-              f"{'within' if ok else 'beyond'} {tolerance * 1e3:g} mm")
-    return RobustResult(ok, reason, tolerance, uset, [member], [], predictions, trajectory, 0.0, None,
-                        {"total": time.perf_counter() - start})
-
-
 def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
                   grid_points: int = 1000, progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
     """Robustly trackable within ``tolerance``: the robust plane's 13-step verdict, then a robust plan."""
@@ -374,19 +369,26 @@ def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tol
     return result
 
 
+#: ``robust_limit`` stops once the bracket [trackable, refused] is this narrow (ratio high / low).
+LIMIT_RATIO = 1.2
+
+
 def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, parameter: str,
-                 tolerance: float = DEFAULT_TOLERANCE, upper: Optional[float] = None, steps: int = 6,
-                 grid_points: int = 1000, progress=None) -> tuple[float, RobustResult, Optional[RobustResult]]:
+                 tolerance: float = DEFAULT_TOLERANCE, upper: Optional[float] = None, steps: int = 8,
+                 grid_points: int = 1000, progress=None) -> tuple[float, RobustResult, RobustResult]:
     """The largest ``payload`` (kg) or ``mass-scale`` upper bound keeping the path robustly trackable.
 
     Bisection on the verdict of :func:`robust_verify` over [current upper bound, ``upper``]
-    (default: 20 kg, or a mass scale of 2), ``steps`` halvings. Returns (limit, result at the limit,
-    result at 1.25 × the limit — the refusal the tests and docs show).
+    (default: 20 kg, or a mass scale of 2), at most ``steps`` halvings, stopping once the refused
+    bound is within ``LIMIT_RATIO`` of the trackable one — so that 1.25 × the limit lies beyond a
+    refused bound. Returns (limit, result at the limit, result at 1.25 × the limit).
     """
     if parameter not in ("payload", "mass-scale"):
         raise UncertaintyError(f"limits: unknown parameter {parameter!r} (payload or mass-scale)")
     base = uset.payload_mass[1] if parameter == "payload" else uset.mass_scale[1]
     top = float(upper if upper is not None else (20.0 if parameter == "payload" else 2.0))
+    if not top > base:
+        raise UncertaintyError(f"limits: --upper {top:g} must exceed the set's current bound {base:g}")
     first = robust_verify(robot, path, uset, tolerance, grid_points, progress)
     if not first.robust_trackable:
         raise RobustAnalysisError(f"the path is not robustly trackable even at {parameter} {base:g}: {first.reason}")
@@ -396,12 +398,14 @@ def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, para
         lo, best = top, top_result
     else:
         for _ in range(int(steps)):
+            if lo > 0 and hi <= LIMIT_RATIO * lo:
+                break
             mid = 0.5 * (lo + hi)
             result = robust_verify(robot, path, uset.scaled(parameter, mid), tolerance, grid_points, progress)
             if result.robust_trackable:
                 lo, best = mid, result
             else:
                 hi = mid
-    beyond_value = 1.25 * lo if lo > 0 else (0.25 * top)
+    beyond_value = 1.25 * lo if lo > 0 else 0.5 * hi
     beyond = robust_verify(robot, path, uset.scaled(parameter, beyond_value), tolerance, grid_points, progress)
     return lo, best, beyond
