@@ -277,3 +277,30 @@ def test_cli_members_are_checked(tmp_path, members):
                   "--controller", "modified", "--uncertainty", EX17, "--members", members)
     assert result.returncode != 0 and "--members" in result.stderr and "Traceback" not in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_robust_study_cases(tmp_path):
+    """compute: robust with a payload axis: rows carry the robust verdict, the reserve and the prediction;
+    a heavier payload never turns a refused path trackable (monotone in the set)."""
+    from pmsing.studies.engine import run_case
+    from pmsing.studies.study_file import StudyError, load_study
+
+    (tmp_path / "set.yaml").write_text("mass_scale: [1.0, 1.1]\n")
+    study_file = tmp_path / "study.yaml"
+    study_file.write_text(f"robot: {ROBOTS / 'planar_2rpr.urdf'}\ncompute: robust\nuncertainty: set.yaml\n"
+                          "grid_points: 200\npayloads: [0.0, 40.0]\npaths: {family: file, files: [thesis:2]}\n")
+    study = load_study(study_file)
+    assert len(study.cases) == 2 and study.cases[1]["payload"] == 40.0
+    rows = [run_case(study, i, case) for i, case in enumerate(study.cases)]
+    assert not any(r["error"] for r in rows), rows
+    assert rows[0]["trackable"] is True and 0 < rows[0]["predicted_deviation"] <= 2e-3
+    assert rows[0]["duration"] > 0 and rows[0]["reserve"] >= 0
+    assert rows[1]["trackable"] is False and rows[1]["duration"] is None
+    (tmp_path / "bad.yaml").write_text(f"robot: {ROBOTS / 'planar_2rpr.urdf'}\ncompute: robust\n"
+                                       "uncertainty: ../outside.yaml\npaths: {family: file, files: [thesis:2]}\n")
+    with pytest.raises(StudyError, match="outside the study's folder"):
+        load_study(tmp_path / "bad.yaml")
+    (tmp_path / "bad2.yaml").write_text(f"robot: {ROBOTS / 'planar_2rpr.urdf'}\ncompute: verify\n"
+                                        "payloads: [1]\npaths: {family: file, files: [thesis:2]}\n")
+    with pytest.raises(StudyError, match="need compute: robust"):
+        load_study(tmp_path / "bad2.yaml")

@@ -65,6 +65,8 @@ def run_case(study: Study, index: int, case: dict) -> dict:
     row = {"index": index, "case_id": study.case_id(case), **case, "compute": study.compute,
            "trackable": None, "reason": "", "singular_count": None, "duration": None, "error": "",
            "elapsed_s": 0.0}
+    if study.compute == "robust":
+        row |= {"reserve": None, "predicted_deviation": None}
     try:
         from ..analysis import verify_path
         from ..path import load_path
@@ -72,6 +74,10 @@ def run_case(study: Study, index: int, case: dict) -> dict:
         robot = _robot(study.robot, study.robot_digest, study.task, study.actuators)
         robot.reset_warm_start()
         path = line_path(case, f"{study.name}[{row['case_id'][:8]}]") if study.family == "line" else load_path(case["path"])
+        if study.compute == "robust":
+            _robust_case(study, robot, path, case, row)
+            row["elapsed_s"] = time.perf_counter() - start
+            return row
         result = verify_path(robot, path, grid_points=study.grid_points)
         row.update(trackable=bool(result.trackable), reason=result.reason, singular_count=len(result.singular_s))
         if study.compute == "plan" and result.trackable:
@@ -85,6 +91,22 @@ def run_case(study: Study, index: int, case: dict) -> dict:
         row["error"] = f"{type(exc).__name__}: {' '.join(str(exc).split())[:480]}"
     row["elapsed_s"] = time.perf_counter() - start
     return row
+
+
+def _robust_case(study: Study, robot, path, case: dict, row: dict) -> None:
+    """A robust case: the verdict within the study's tolerance, its plan's duration and reserve."""
+    from ..uncertainty import load_uncertainty
+    from ..uncertainty.robust_analysis import robust_verify
+
+    uset = load_uncertainty(study.uncertainty)
+    if "payload" in case:
+        uset = uset.scaled("payload", max(case["payload"], uset.payload_mass[0]))
+    result = robust_verify(robot, path, uset, study.tolerance, study.grid_points)
+    worst = result.worst
+    row.update(trackable=bool(result.robust_trackable), reason=result.reason,
+               singular_count=len(result.crossings),
+               duration=None if result.trajectory is None else float(result.trajectory.duration),
+               reserve=float(result.reserve), predicted_deviation=None if worst is None else float(worst.predicted_deviation))
 
 
 def run_batch(study: Study, cases: list[tuple[int, dict]]) -> list[dict]:

@@ -4,6 +4,7 @@
 name: leg_pair_crossings
 robot: ../robots/planar_2rpr.urdf      # relative to this file (any ROBOT pmsing loads; task/actuators for MJCF...)
 compute: verify                        # verify | plan (plan: the time-optimal trajectory and its duration)
+                                       # | robust (robust verdict and plan for an uncertainty set)
 grid_points: 300
 margin: 0.0                            # plan only: the force margin
 paths:
@@ -13,6 +14,10 @@ paths:
   angle_deg: {linspace: [20, 160, 50]}
   length: 0.2
 ```
+
+``compute: robust`` needs ``uncertainty: SET.yaml`` (relative to the study, confined to its folder;
+docs/robustness.md) and takes ``tolerance`` (m, default 0.002) and ``payloads: [kg, ...]`` (an axis:
+each case's payload-mass interval is [set's low, value]).
 
 A parameter is a number, a list of numbers, ``{linspace: [start, stop, count]}`` or
 ``{random: [low, high]}`` (drawn with ``seed``, ``samples`` draws of every random parameter together).
@@ -45,9 +50,12 @@ from ..yaml_input import load_yaml
 #: Largest study (cases) and study file (bytes) accepted.
 MAX_CASES = 1_000_000
 MAX_STUDY_BYTES = 1 << 18
-COMPUTE = ("verify", "plan")
+COMPUTE = ("verify", "plan", "robust")
 FAMILIES = ("line", "file")
-STUDY_KEYS = ("name", "robot", "task", "actuators", "compute", "grid_points", "margin", "paths", "seed", "samples")
+STUDY_KEYS = ("name", "robot", "task", "actuators", "compute", "grid_points", "margin", "paths", "seed", "samples",
+              "uncertainty", "tolerance", "payloads")
+#: Most payload values one robust study sweeps.
+MAX_PAYLOADS = 1000
 
 
 class StudyError(InputError):
@@ -69,6 +77,9 @@ class Study:
     family: str
     cases: tuple[dict, ...]
     folder: str
+    uncertainty: Optional[str] = None  # robust: the uncertainty file (absolute, inside the folder)
+    uncertainty_digest: str = ""
+    tolerance: float = 2e-3
 
     def __repr__(self) -> str:
         return f"Study({self.name!r}, {len(self.cases)} {self.compute} cases of {self.family} paths on {self.robot!r})"
@@ -81,6 +92,8 @@ class Study:
         key = {"case": case, "compute": self.compute, "grid_points": self.grid_points, "margin": self.margin,
                "robot": self.robot_digest, "task": self.task, "actuators": list(self.actuators),
                "family": self.family, "version": __version__}
+        if self.compute == "robust":
+            key |= {"uncertainty": self.uncertainty_digest, "tolerance": self.tolerance}
         return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:24]
 
 
@@ -202,13 +215,41 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
             if os.path.commonpath([resolved, os.path.realpath(folder)]) != os.path.realpath(folder):
                 raise StudyError(f"{where}: path file {name!r} is outside the study's folder")
             cases.append({"path": resolved})
+    uncertainty, uncertainty_digest, tolerance = None, "", 2e-3
+    if compute == "robust":
+        name = document.get("uncertainty")
+        if not isinstance(name, str) or not name:
+            raise StudyError(f"{where}: compute robust needs uncertainty: an uncertainty file")
+        uncertainty = os.path.realpath(os.path.join(folder, name))
+        if os.path.commonpath([uncertainty, os.path.realpath(folder)]) != os.path.realpath(folder):
+            raise StudyError(f"{where}: uncertainty file {name!r} is outside the study's folder")
+        try:
+            with open(uncertainty, "rb") as stream:
+                uncertainty_digest = hashlib.sha256(stream.read(1 << 20)).hexdigest()
+        except OSError as exc:
+            raise StudyError(f"{where}: uncertainty {name!r}: {exc.strerror}") from None
+        tolerance = document.get("tolerance", 2e-3)
+        if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not 0 < tolerance <= 1:
+            raise StudyError(f"{where}: tolerance must be a length in (0, 1] m")
+        payloads = document.get("payloads")
+        if payloads is not None:
+            values = _values(payloads, f"{where} payloads", rng, samples)
+            if (isinstance(values, dict) or not values or len(values) > MAX_PAYLOADS
+                    or any(isinstance(v, (bool, str)) or not 0 <= v <= 1e4 for v in values)):
+                raise StudyError(f"{where}: payloads must list at most {MAX_PAYLOADS} masses in [0, 10000] kg")
+            cases = [case | {"payload": float(m)} for case in cases for m in values]
+            if len(cases) > MAX_CASES:
+                raise StudyError(f"{where}: {len(cases)} cases exceed the limit of {MAX_CASES}")
+    elif any(k in document for k in ("uncertainty", "tolerance", "payloads")):
+        raise StudyError(f"{where}: uncertainty, tolerance and payloads need compute: robust")
     task = document.get("task")
     actuators = document.get("actuators", [])
     if task is not None and not isinstance(task, str) or not isinstance(actuators, list):
         raise StudyError(f"{where}: task must be FRAME[:AXES] and actuators a list of NAME=MIN:MAX")
     return Study(name=str(document.get("name", os.path.splitext(os.path.basename(where))[0])), robot=robot_path,
                  robot_digest=digest, task=task, actuators=tuple(str(a) for a in actuators), compute=compute,
-                 grid_points=grid, margin=float(margin), family=family, cases=tuple(cases), folder=folder)
+                 grid_points=grid, margin=float(margin), family=family, cases=tuple(cases), folder=folder,
+                 uncertainty=uncertainty, uncertainty_digest=uncertainty_digest, tolerance=float(tolerance))
 
 
 def line_path(case: dict, name: str):

@@ -7,11 +7,13 @@ pmsing's exact canonical form (:mod:`pmsing.feasibility.canonical`); the interse
 stacked, and every downstream query (UVC, LVC, boundary curves, both verdicts, the planner) works
 on it unchanged.
 
-Damping. The term e ṡ is not linear in w = ṡ². For ṡ ∈ [0, T(w)] with the tangent bound
-T(w) = (w + w₀)/(2√w₀) ≥ √w (equality at w = w₀) the force is feasible for all such ṡ iff it is at
-ṡ = 0 and at ṡ = T(w) (convexity in ṡ), so a damped member contributes the undamped rows and the
-rows of y = a u + (c + e/(2√w₀)) w + (g + e √w₀/2): an inner (safe) approximation, exact on the
-curve w = w₀. w₀ is the robust UVC itself, found by ``DAMPING_ITERATIONS`` fixed-point rounds.
+Damping. The term e ṡ is not linear in w = ṡ². Each damped member's rows are computed twice, with
+g and with g + e; since normalisation and elimination depend on a, c and J only, the rows
+correspond one to one and γ = q(g) − q(g + e) is each row's coefficient of ṡ, exactly. Queries at a
+given w (the boundary curves' s̈ bounds) use α u + β w + γ √w ≤ q exactly (``Rows.exact``); queries
+over w (UVC, LVC, switching points) use the tangent bound γ√w ≤ γ (w + w₀)/(2√w₀) for γ > 0 and
+γ√w ≤ 0 for γ < 0, an inner approximation exact at w = w₀, with w₀ the robust UVC itself
+(``DAMPING_ITERATIONS`` fixed-point rounds).
 
 Singular crossings. At a force singularity each member's polygon is a segment on which
 n₀ᵀ y = 0 (n₀ the singular direction), and members with different imbalances have disjoint segments:
@@ -20,7 +22,9 @@ therefore finds the *band* of nodes where the robust polygon is empty while the 
 widens it by ``BAND_WIDENING``, and there intersects the members' polygons with the singular
 component of each member's force replaced by the nominal's: the regular directions stay robust, and
 the unbalanced force n₀ᵀ(y_m − y_nom) becomes a deviation that :mod:`.deviation` predicts.
-``crossing_limits`` add rows w ≤ w_hi (and w ≥ w_lo) on a band's nodes: the crossing speed the
+Inside a band the UVC is also capped by the straight line between the robust UVC's values just
+outside its ends (the 13-step procedure knows UVC discontinuities only at path breakpoints).
+``crossing_limits`` add rows w ≤ w_hi (and w ≥ w_lo) on a band's nodes: a crossing speed the
 planner chose for the predicted deviation.
 """
 
@@ -39,7 +43,7 @@ from .parameter_model import ParametricNodes, parametric_nodes
 from .uncertainty_file import Member, UncertaintySet, check_names, combine
 
 #: Fixed-point rounds for the damping linearisation point w₀ (the robust UVC).
-DAMPING_ITERATIONS = 2
+DAMPING_ITERATIONS = 1
 #: w₀ is at least this fraction of the nominal UVC (the tangent bound needs w₀ > 0).
 DAMPING_W0_FLOOR = 1e-4
 #: A band of empty robust polygons is widened to at least this factor of its width in s ...
