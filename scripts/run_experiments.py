@@ -83,9 +83,9 @@ ROBUST_CASES = (  # (label, robot, path spec, uncertainty file)
     ("Stewart 0-5 kg, ±10 %", "stewart_platform.urdf", "paths/stewart_through_singularity.yaml",
      "stewart_payload.yaml"),
 )
-LIMIT_CASES = (
-    ("planar_2rpr.urdf", "thesis:2", "example16.yaml"),
-    ("stewart_platform.urdf", "paths/stewart_through_singularity.yaml", "stewart_payload.yaml"),
+LIMIT_CASES = (  # (robot, path spec, uncertainty file, upper end of the payload search in kg)
+    ("planar_2rpr.urdf", "thesis:2", "example16.yaml", 20.0),
+    ("stewart_platform.urdf", "paths/stewart_through_singularity.yaml", "stewart_payload.yaml", 200.0),
 )
 ROBUST_TOLERANCE = 2e-3
 RANDOM_MEMBERS = 50
@@ -111,7 +111,7 @@ def robust_experiments() -> list[str]:
         grid = 1000 if spec.startswith("thesis:") else 600
         result = robust_plan(robot, path, uset, ROBUST_TOLERANCE, grid)
         if not result.robust_trackable:
-            lines.append(f"| {label} | {path.name} | — | — | — | — | — | — | refused: {result.reason} | "
+            lines.append(f"| {label} | {pathlib.Path(path.name).name} | — | — | — | — | — | — | refused: {result.reason} | "
                          f"{result.timings['total']:.0f} |")
             continue
         runs = simulate_members(robot, path, result.trajectory, "modified",
@@ -119,19 +119,20 @@ def robust_experiments() -> list[str]:
         worst = max(r.max_deviation for r in runs)
         crossings = "; ".join(f"{c.s:.3f}: {c.sdot:.3g}, {c.predicted_deviation * 1e3:.2f}" for c in result.crossings)
         print(f"robust {label} {path.name}: {result!r}; worst simulated {worst * 1e3:.3f} mm", file=sys.stderr)
-        lines.append(f"| {label} | {path.name} | {result.trajectory.duration:.4f} | {result.reserve:.3g} | {crossings} | "
+        lines.append(f"| {label} | {pathlib.Path(path.name).name} | {result.trajectory.duration:.4f} | {result.reserve:.3g} | {crossings} | "
                      f"{result.predicted_deviation * 1e3:.3f} | {worst * 1e3:.3f} | {result.predicted_deviation / worst:.2f} | "
                      f"{sum(r.reached_end for r in runs)}/{len(runs)} | {result.timings['total']:.0f} |")
     lines += ["", "## Payload limits (`pmsing limits --payload`)", "",
               "| robot | path | set | limit (kg) | vertices at the limit: worst (mm), reached | verifier at 1.25× | "
               "limit's plan at the 1.25× vertices: worst (mm), reached |",
               "| --- | --- | --- | --- | --- | --- | --- |"]
-    for robot_file, spec, set_file in LIMIT_CASES:
+    for robot_file, spec, set_file, upper in LIMIT_CASES:
         robot = load_robot(ROOT / "robots" / robot_file)
         path = load_path(spec if spec.startswith("thesis:") else str(ROOT / "robots" / spec))
         uset = load_uncertainty(ROOT / "robots" / "uncertainty" / set_file)
         grid = 1000 if spec.startswith("thesis:") else 600
-        limit, at_limit, beyond = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, grid_points=grid)
+        limit, at_limit, beyond = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, upper,
+                                               grid_points=grid)
         at = simulate_members(robot, path, at_limit.trajectory, "modified",
                               choose_members(uset.scaled("payload", limit), "vertices"))
         over = simulate_members(robot, path, at_limit.trajectory, "modified",
@@ -139,7 +140,7 @@ def robust_experiments() -> list[str]:
         worst_at, worst_over = max(r.max_deviation for r in at), max(r.max_deviation for r in over)
         print(f"limit {robot_file} {path.name}: {limit:.3g} kg; at {worst_at * 1e3:.3f} mm, 1.25x {worst_over * 1e3:.3f} mm",
               file=sys.stderr)
-        lines.append(f"| {robot.name} | {path.name} | {set_file} | {limit:.3g} | {worst_at * 1e3:.3f}, "
+        lines.append(f"| {robot.name} | {pathlib.Path(path.name).name} | {set_file} | {limit:.3g} | {worst_at * 1e3:.3f}, "
                      f"{sum(r.reached_end for r in at)}/{len(at)} | "
                      f"{'trackable' if beyond.robust_trackable else 'refused: ' + beyond.reason} | "
                      f"{worst_over * 1e3:.3f}, {sum(r.reached_end for r in over)}/{len(over)} |")
