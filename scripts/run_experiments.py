@@ -142,7 +142,7 @@ def robust_experiments() -> list[str]:
               file=sys.stderr)
         lines.append(f"| {robot.name} | {pathlib.Path(path.name).name} | {set_file} | {limit:.3g} | {worst_at * 1e3:.3f}, "
                      f"{sum(r.reached_end for r in at)}/{len(at)} | "
-                     f"{'trackable' if beyond.robust_trackable else 'refused: ' + beyond.reason} | "
+                     f"{'trackable' if beyond.robust_trackable else 'refused: ' + beyond.reason.replace(str(ROOT / 'robots' / 'paths') + '/', '')} | "
                      f"{worst_over * 1e3:.3f}, {sum(r.reached_end for r in over)}/{len(over)} |")
     return lines
 
