@@ -140,3 +140,32 @@ def test_sweep_and_plot_study_command_line(study_file, tmp_path):
         result = verify_path(robot, line_path(row._asdict(), "check"), grid_points=200)
         assert result.trackable == row.trackable and result.reason == row.reason
     assert np.isfinite(frame.loc[frame["trackable"] == True, "duration"]).all()  # noqa: E712
+
+
+def test_spline_family_cases_rebuild_alone(tmp_path):
+    """A spline case's path depends on (seed, k) only: rebuilt alone it is the same path; rows carry
+    both verdicts' agreement."""
+    import numpy as np
+
+    from pmsing.studies.engine import run_case
+    from pmsing.studies.study_file import StudyError, load_study, spline_path
+
+    study_file = tmp_path / "s.yaml"
+    study_file.write_text(f"robot: {PLANAR}\ncompute: verify\ngrid_points: 200\n"
+                          "seed: 7\npaths: {family: spline, count: 6, waypoints: 4, low: [0.4, -0.15], high: [0.6, 0.2]}\n")
+    study = load_study(study_file)
+    assert len(study.cases) == 6 and len({study.case_id(c) for c in study.cases}) == 6
+    a, b = spline_path(study.cases[4], "a"), spline_path(dict(study.cases[4]), "b")
+    s = np.linspace(a.s_start, a.s_end, 7)
+    assert np.array_equal(a.sample(s)[0], b.sample(s)[0])
+    other = spline_path(study.cases[5], "c")
+    assert not np.allclose(a.sample(s)[0], other.sample(s)[0])
+    rows = [run_case(study, i, c) for i, c in enumerate(study.cases[:3])]
+    for row in rows:
+        assert row["error"] or row["verdicts_agree"] is True, row
+    for bad, message in (("count: 0", "count"), ("count: 3, waypoints: 1", "waypoints"),
+                         ("count: 3, low: [0.4], high: [0.6, 0.2]", "low and high"), ("count: 3, knots: 2", "not 'knots'")):
+        (tmp_path / "bad.yaml").write_text(f"robot: {PLANAR}\n"
+                                           f"paths: {{family: spline, low: [0.4, -0.15], high: [0.6, 0.2], {bad}}}\n")
+        with pytest.raises(StudyError, match=message):
+            load_study(tmp_path / "bad.yaml")

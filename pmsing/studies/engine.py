@@ -23,7 +23,7 @@ import time
 import uuid
 from typing import Callable, Optional
 
-from .study_file import Study, StudyError, line_path
+from .study_file import Study, StudyError, case_path
 
 #: Cases per batch at most, and batches per worker aimed at (small batches balance, large ones amortise).
 MAX_BATCH = 25
@@ -64,22 +64,22 @@ def run_case(study: Study, index: int, case: dict) -> dict:
     start = time.perf_counter()
     row = {"index": index, "case_id": study.case_id(case), **case, "compute": study.compute,
            "trackable": None, "reason": "", "singular_count": None, "duration": None, "error": "",
-           "elapsed_s": 0.0}
+           "elapsed_s": 0.0, "verdicts_agree": None, "grid_used": None}
     if study.compute == "robust":
         row |= {"reserve": None, "predicted_deviation": None}
     try:
         from ..analysis import verify_path
-        from ..path import load_path
 
         robot = _robot(study.robot, study.robot_digest, study.task, study.actuators)
         robot.reset_warm_start()
-        path = line_path(case, f"{study.name}[{row['case_id'][:8]}]") if study.family == "line" else load_path(case["path"])
+        path = case_path(study, case, f"{study.name}[{row['case_id'][:8]}]")
         if study.compute == "robust":
             _robust_case(study, robot, path, case, row)
             row["elapsed_s"] = time.perf_counter() - start
             return row
         result = verify_path(robot, path, grid_points=study.grid_points)
-        row.update(trackable=bool(result.trackable), reason=result.reason, singular_count=len(result.singular_s))
+        row.update(trackable=bool(result.trackable), reason=result.reason, singular_count=len(result.singular_s),
+                   verdicts_agree=result.verdicts_agree, grid_used=result.grid_points)
         if study.compute == "plan" and result.trackable:
             from ..trajectory import plan
 

@@ -25,7 +25,10 @@ The cases are the product of the list-valued parameters. Families:
 
 * ``line`` — r(s) = p + (s − L/2) u(angle), s ∈ [0, L]: point (``point_x``, ``point_y``), ``angle_deg``
   from the x axis, ``length`` L (m); for the leg pair, lines through y = 0 cross its singular line;
-* ``file`` — ``files: [a.yaml, thesis:2, ...]`` (path files relative to the study, or built-ins).
+* ``file`` — ``files: [a.yaml, thesis:2, ...]`` (path files relative to the study, or built-ins);
+* ``spline`` — ``count`` random cubic splines through ``waypoints`` points drawn uniformly in the box
+  ``low``–``high`` (task coordinates); spline k's points come from numpy's generator seeded with
+  [``seed``, k], so any case can be rebuilt alone (:func:`spline_path`).
 
 Bounded like every input: at most MAX_CASES cases, strict YAML, names and files confined to the study's
 folder.
@@ -51,7 +54,9 @@ from ..yaml_input import load_yaml
 MAX_CASES = 1_000_000
 MAX_STUDY_BYTES = 1 << 18
 COMPUTE = ("verify", "plan", "robust")
-FAMILIES = ("line", "file")
+FAMILIES = ("line", "file", "spline")
+#: Random splines: at most this many waypoints each.
+MAX_SPLINE_WAYPOINTS = 32
 STUDY_KEYS = ("name", "robot", "task", "actuators", "compute", "grid_points", "margin", "paths", "seed", "samples",
               "uncertainty", "tolerance", "payloads")
 #: Most payload values one robust study sweeps.
@@ -202,6 +207,24 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
         for case in cases:
             if not case["length"] > 0:
                 raise StudyError(f"{where}: line length must be positive")
+    elif family == "spline":
+        names = ("count", "waypoints", "low", "high")
+        extra = sorted(set(paths) - {"family", *names})
+        if extra:
+            raise StudyError(f"{where}: spline paths take {', '.join(names)}, not {extra[0]!r}")
+        count, waypoints = paths.get("count"), paths.get("waypoints", 4)
+        low, high = paths.get("low"), paths.get("high")
+        if not (isinstance(count, int) and not isinstance(count, bool) and 1 <= count <= MAX_CASES):
+            raise StudyError(f"{where}: spline count must be a whole number in [1, {MAX_CASES}]")
+        if not (isinstance(waypoints, int) and not isinstance(waypoints, bool) and 2 <= waypoints <= MAX_SPLINE_WAYPOINTS):
+            raise StudyError(f"{where}: spline waypoints must be a whole number in [2, {MAX_SPLINE_WAYPOINTS}]")
+        box_ok = (isinstance(low, list) and isinstance(high, list) and 1 <= len(low) == len(high) <= 6
+                  and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+                          for v in low + high) and all(a < b for a, b in zip(low, high)))
+        if not box_ok:
+            raise StudyError(f"{where}: spline low and high must be equally long lists of finite numbers, low < high")
+        cases = [{"spline": k, "spline_seed": int(seed), "waypoints": waypoints,
+                  "low": [float(v) for v in low], "high": [float(v) for v in high]} for k in range(count)]
     else:
         files = paths.get("files")
         if not isinstance(files, list) or not files or not all(isinstance(f, str) for f in files):
@@ -250,6 +273,26 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
                  robot_digest=digest, task=task, actuators=tuple(str(a) for a in actuators), compute=compute,
                  grid_points=grid, margin=float(margin), family=family, cases=tuple(cases), folder=folder,
                  uncertainty=uncertainty, uncertainty_digest=uncertainty_digest, tolerance=float(tolerance))
+
+
+def spline_path(case: dict, name: str):
+    """The random spline of a ``spline`` case: its waypoints from numpy's generator seeded [seed, k]."""
+    from ..path import SplinePath
+
+    rng = np.random.default_rng([int(case["spline_seed"]), int(case["spline"])])
+    points = rng.uniform(case["low"], case["high"], size=(int(case["waypoints"]), len(case["low"])))
+    return SplinePath(points, name=name)
+
+
+def case_path(study: "Study", case: dict, name: str):
+    """The path of any case of ``study``."""
+    from ..path import load_path
+
+    if study.family == "line":
+        return line_path(case, name)
+    if study.family == "spline":
+        return spline_path(case, name)
+    return load_path(case["path"])
 
 
 def line_path(case: dict, name: str):
