@@ -16,7 +16,7 @@ pytest.importorskip("dask.distributed")
 from pmsing.studies.engine import done_ids, read_results, run_study  # noqa: E402
 from pmsing.studies.study_file import StudyError, load_study  # noqa: E402
 
-from conftest import PLANAR  # noqa: E402
+from conftest import PLANAR, ROOT as ROOT_DIR  # noqa: E402
 
 STUDY = """name: small
 robot: {robot}
@@ -169,3 +169,47 @@ def test_spline_family_cases_rebuild_alone(tmp_path):
                                            f"paths: {{family: spline, low: [0.4, -0.15], high: [0.6, 0.2], {bad}}}\n")
         with pytest.raises(StudyError, match=message):
             load_study(tmp_path / "bad.yaml")
+
+
+def test_generator_studies_build_each_design(tmp_path):
+    """robot: {generator: stewart, ...}: one case per design; each design's robot is the generator's
+    URDF for it (the default design is robots/stewart_platform.urdf), checked design by design."""
+    from pmsing.model import load_robot
+    from pmsing.model.generators.stewart import StewartDesign, generate_urdf
+    from pmsing.studies.engine import _generated_robot, run_case
+
+    library = tmp_path / "paths"
+    library.mkdir()
+    (library / "p.yaml").write_text((ROOT_DIR / "robots" / "paths" / "stewart_through_singularity.yaml").read_text())
+    study_file = tmp_path / "s.yaml"
+    study_file.write_text("robot: {generator: stewart, base_radius: [0.45, 0.55], platform_radius: 0.3}\n"
+                          "compute: verify\ngrid_points: 150\npaths: {family: file, files: [paths/p.yaml]}\n")
+    study = load_study(study_file)
+    assert [c["base_radius"] for c in study.cases] == [0.45, 0.55]
+    robots = [_generated_robot(study, c) for c in study.cases]
+    assert robots[0] is not robots[1]
+    # The design changes the geometry: the base joints sit on the requested circle.
+    for case, robot in zip(study.cases, robots):
+        reference = load_robot(_write(tmp_path / f"{case['base_radius']}.urdf",
+                                      generate_urdf(StewartDesign.from_parameters({"base_radius": case["base_radius"],
+                                                                                    "platform_radius": 0.3}))))
+        assert np.allclose(robot.home_q, reference.home_q)
+        frame = robot.model.getFrameId("leg1_cross")
+        import pinocchio as pin
+
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, robot.home_q)
+        assert np.hypot(*data.oMf[frame].translation[:2]) == pytest.approx(case["base_radius"], abs=1e-9)
+    rows = [run_case(study, i, c) for i, c in enumerate(study.cases)]
+    assert all(not r["error"] and r["trackable"] is not None for r in rows), rows
+    for bad, message in (("{generator: stewart, arm_length: 1}", "unknown stewart design parameter"),
+                         ("{generator: stewart, base_radius: 9}", "must be a number in"),
+                         ("{generator: python, base_radius: 0.5}", "robot.generator must be one of")):
+        (tmp_path / "bad.yaml").write_text(f"robot: {bad}\npaths: {{family: file, files: [thesis:2]}}\n")
+        with pytest.raises(StudyError, match=message):
+            load_study(tmp_path / "bad.yaml")
+
+
+def _write(path, text):
+    path.write_text(text)
+    return path

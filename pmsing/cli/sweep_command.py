@@ -61,12 +61,18 @@ def run_sweep(args: argparse.Namespace) -> int:
 def run_plot(args: argparse.Namespace) -> int:
     from ..studies.engine import read_results
     from ..studies.study_file import StudyError
-    from ..views.study_plots import plot_line_study
+    from ..model.generators.stewart import StewartDesign
+    from ..views.study_plots import plot_design_study, plot_line_study
 
     frame = read_results(args.results)
-    if "angle_deg" not in frame.columns:
-        raise StudyError(f"{args.results}: maps are drawn for line studies (point_x × angle_deg)")
-    plot_line_study(frame, args.out, title="")
+    design = [c for c in frame.columns if c in StewartDesign.RANGES and frame[c].nunique() > 1]
+    if "angle_deg" in frame.columns:
+        plot_line_study(frame, args.out, title="")
+    elif len(design) == 2:
+        plot_design_study(frame, design[0], design[1], args.out)
+    else:
+        raise StudyError(f"{args.results}: maps are drawn for line studies (point_x × angle_deg) and for design "
+                         "studies with two design parameters")
     counts = {"cases": int(len(frame)), "trackable": int((frame["trackable"] == True).sum()),  # noqa: E712
               "untrackable": int((frame["trackable"] == False).sum()),  # noqa: E712
               "errors": int((frame["error"] != "").sum())}

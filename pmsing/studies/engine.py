@@ -57,6 +57,28 @@ def _robot(study_robot: str, digest: str, task, actuators):
     return robot
 
 
+def _generated_robot(study: Study, case: dict):
+    """A generator study's robot for this case's design, built once per worker and design."""
+    import hashlib
+    import tempfile
+
+    from ..model import load_robot
+    from ..model.generators.stewart import StewartDesign, generate_urdf
+
+    text = generate_urdf(StewartDesign.from_parameters({k: case[k] for k in study.design_parameters}))
+    digest = hashlib.sha256(text.encode()).hexdigest()[:24]
+    robot = _ROBOTS.get(digest)
+    if robot is None:
+        folder = os.path.join(tempfile.gettempdir(), f"pmsing-designs-{os.getuid()}")
+        os.makedirs(folder, mode=0o700, exist_ok=True)
+        target = os.path.join(folder, f"{digest}.urdf")
+        with open(target + ".tmp", "w", encoding="utf-8") as stream:
+            stream.write(text)
+        os.replace(target + ".tmp", target)
+        robot = _ROBOTS[digest] = load_robot(target)
+    return robot
+
+
 def run_case(study: Study, index: int, case: dict) -> dict:
     """One case's row (no exception escapes: a failure is an error row)."""
     from ..exceptions import PmsingError
@@ -70,7 +92,8 @@ def run_case(study: Study, index: int, case: dict) -> dict:
     try:
         from ..analysis import verify_path
 
-        robot = _robot(study.robot, study.robot_digest, study.task, study.actuators)
+        robot = (_generated_robot(study, case) if study.robot.startswith("generator:")
+                 else _robot(study.robot, study.robot_digest, study.task, study.actuators))
         robot.reset_warm_start()
         path = case_path(study, case, f"{study.name}[{row['case_id'][:8]}]")
         if study.compute == "robust":
@@ -151,7 +174,11 @@ def run_study(study: Study, out: str, workers: Optional[int] = None, scheduler: 
     if os.path.exists(out) and not os.path.isdir(out):
         raise StudyError(f"{out}: exists and is not a results directory")
     # The robot once here first: a study whose robot does not load is one error, not an error row per case.
-    _robot(study.robot, study.robot_digest, study.task, study.actuators)
+    if study.robot.startswith("generator:"):
+        if study.cases:
+            _generated_robot(study, study.cases[0])
+    else:
+        _robot(study.robot, study.robot_digest, study.task, study.actuators)
     os.makedirs(out, exist_ok=True)
     done = done_ids(out)
     todo = [(k, c) for k, c in enumerate(study.cases) if study.case_id(c) not in done]

@@ -3,6 +3,8 @@
 ```yaml
 name: leg_pair_crossings
 robot: ../robots/planar_2rpr.urdf      # relative to this file (any ROBOT pmsing loads; task/actuators for MJCF...)
+                                       # or {generator: stewart, base_radius: {linspace: [0.4, 0.6, 5]}, ...}:
+                                       # a design axis per parameter (pmsing.model.generators.stewart)
 compute: verify                        # verify | plan (plan: the time-optimal trajectory and its duration)
                                        # | robust (robust verdict and plan for an uncertainty set)
 grid_points: 300
@@ -83,6 +85,7 @@ class Study:
     cases: tuple[dict, ...]
     folder: str
     uncertainty: Optional[str] = None  # robust: the uncertainty file (absolute, inside the folder)
+    design_parameters: tuple = ()  # generator studies: the case keys that are design parameters
     uncertainty_digest: str = ""
     tolerance: float = 2e-3
 
@@ -147,11 +150,27 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
         raise StudyError(f"{where}: unknown key {unknown[0]!r} (accepted: {', '.join(STUDY_KEYS)})")
     folder = os.path.dirname(os.path.abspath(where))
     robot = document.get("robot")
+    generator, design_axes = None, {}
+    if isinstance(robot, dict):
+        generator = robot.get("generator")
+        from ..model.generators import GENERATORS
+        from ..model.generators.stewart import StewartDesign
+
+        if generator not in GENERATORS:
+            raise StudyError(f"{where}: robot.generator must be one of {', '.join(GENERATORS)}")
+        for name, value in robot.items():
+            if name == "generator":
+                continue
+            if name not in StewartDesign.RANGES:
+                raise StudyError(f"{where}: robot: unknown {generator} design parameter {name!r} "
+                                 f"(accepted: {', '.join(StewartDesign.RANGES)})")
+            design_axes[name] = value
+        robot = f"generator:{generator}"
     if not isinstance(robot, str) or not robot:
-        raise StudyError(f"{where}: robot must name a robot file")
-    robot_path = robot if robot.startswith("example-robot-data:") else os.path.normpath(os.path.join(folder, robot))
-    digest = "example-robot-data"
-    if not robot.startswith("example-robot-data:"):
+        raise StudyError(f"{where}: robot must name a robot file or be {{generator: NAME, parameters...}}")
+    robot_path = robot if robot.startswith(("example-robot-data:", "generator:")) else os.path.normpath(os.path.join(folder, robot))
+    digest = "example-robot-data" if generator is None else f"{robot} (pmsing's own code: the version covers it)"
+    if not robot.startswith(("example-robot-data:", "generator:")):
         try:
             with open(robot_path, "rb") as stream:
                 digest = hashlib.sha256(stream.read(1 << 24)).hexdigest()
@@ -238,6 +257,27 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
             if os.path.commonpath([resolved, os.path.realpath(folder)]) != os.path.realpath(folder):
                 raise StudyError(f"{where}: path file {name!r} is outside the study's folder")
             cases.append({"path": resolved})
+    if design_axes:
+        from ..model.generators.stewart import StewartDesign
+
+        grids, randoms = {}, {}
+        for name, value in design_axes.items():
+            values = _values(value, f"{where} robot.{name}", rng, samples)
+            if isinstance(values, dict):
+                randoms[name] = values["random"]
+            else:
+                grids[name] = values
+        designs = [dict(zip(grids, combo)) for combo in itertools.product(*grids.values())]
+        if randoms:
+            designs = [d | {n: randoms[n][k] for n in randoms} for d in designs for k in range(samples)]
+        for design in designs:
+            try:
+                StewartDesign.from_parameters(design)
+            except ValueError as exc:
+                raise StudyError(f"{where}: robot: {exc}") from None
+        if len(designs) * len(cases) > MAX_CASES:
+            raise StudyError(f"{where}: {len(designs) * len(cases)} cases exceed the limit of {MAX_CASES}")
+        cases = [design | case for design in designs for case in cases]
     uncertainty, uncertainty_digest, tolerance = None, "", 2e-3
     if compute == "robust":
         name = document.get("uncertainty")
@@ -272,7 +312,8 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
     return Study(name=str(document.get("name", os.path.splitext(os.path.basename(where))[0])), robot=robot_path,
                  robot_digest=digest, task=task, actuators=tuple(str(a) for a in actuators), compute=compute,
                  grid_points=grid, margin=float(margin), family=family, cases=tuple(cases), folder=folder,
-                 uncertainty=uncertainty, uncertainty_digest=uncertainty_digest, tolerance=float(tolerance))
+                 uncertainty=uncertainty, uncertainty_digest=uncertainty_digest, tolerance=float(tolerance),
+                 design_parameters=tuple(design_axes))
 
 
 def spline_path(case: dict, name: str):

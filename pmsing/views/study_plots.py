@@ -55,3 +55,41 @@ def plot_line_study(frame, filename: Optional[str | os.PathLike[str]] = None, ti
     fig.tight_layout()
     save_figure(fig, filename)
     return fig
+
+
+def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | os.PathLike[str]] = None,
+                      title: str = ""):
+    """Design parameter × design parameter: colour = the fraction of the path library trackable (robust
+    studies: robustly within the tolerance), each cell annotated with it and, where all paths pass,
+    the slowest plan's duration (s)."""
+    xs, ys = np.unique(frame[x_name]), np.unique(frame[y_name])
+    fraction = np.full((ys.size, xs.size), np.nan)
+    slowest = np.full((ys.size, xs.size), np.nan)
+    for i, y in enumerate(ys):
+        for j, x in enumerate(xs):
+            cell = frame[(frame[x_name] == x) & (frame[y_name] == y)]
+            if len(cell):
+                ok = cell["trackable"] == True  # noqa: E712
+                fraction[i, j] = float(ok.sum()) / len(cell)
+                if ok.all() and "duration" in cell and cell["duration"].notna().all():
+                    slowest[i, j] = float(cell["duration"].max())
+    fig = new_figure(filename, (8.0, 6.0))
+    ax = fig.add_subplot()
+    image = ax.imshow(fraction, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0.0, vmax=1.0,
+                      interpolation="nearest")
+    fig.colorbar(image, ax=ax, label="fraction of the path library trackable")
+    for i in range(ys.size):
+        for j in range(xs.size):
+            if np.isnan(fraction[i, j]):
+                continue
+            text = f"{fraction[i, j]:.0%}" + (f"\n{slowest[i, j]:.3f} s" if np.isfinite(slowest[i, j]) else "")
+            ax.text(j, i, text, ha="center", va="center", fontsize=8)
+    ax.set_xticks(range(xs.size), [f"{v:.3g}" for v in xs])
+    ax.set_yticks(range(ys.size), [f"{v:.3g}" for v in ys])
+    ax.set_xlabel(x_name.replace("_", " ") + (" (m)" if x_name.endswith("radius") else ""))
+    ax.set_ylabel(y_name.replace("_", " ") + (" (m)" if y_name.endswith("radius") else ""))
+    ax.set_title(title or f"trackability by design — {int(np.nansum(fraction == 1))} of {int(np.sum(~np.isnan(fraction)))} "
+                          "designs track every path", fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, filename)
+    return fig
