@@ -173,7 +173,7 @@ def _plan(robot, path, uset, members, reserve, limits, grid_points, progress, sh
 class _NominalDesign:
     """What a design needs of its dynamics when the set is the nominal model: nodes, no bands."""
 
-    _last_coefficients: list
+    last_coefficients: list
     bands: list = dataclasses.field(default_factory=list)
 
 
@@ -182,7 +182,7 @@ def _first_plane(dynamics, singular_s):
     from ..analysis.phase_plane import PhasePlane
     from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND
 
-    coefficients = dynamics._last_coefficients
+    coefficients = dynamics.last_coefficients
     s = np.array([c.s for c in coefficients])
     side = np.array([c.side for c in coefficients])
     empty = np.zeros(s.size)
@@ -192,7 +192,7 @@ def _first_plane(dynamics, singular_s):
 def _evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared):
     """(ok, trajectory, dynamics, predictions, worst_s) for one design, or raises TrajectoryError."""
     trajectory, dynamics, pn = _plan(robot, path, uset, members, reserve, limits, grid_points, progress, shared)
-    nominal = dynamics._last_coefficients
+    nominal = dynamics.last_coefficients
     bands = [b.s_range for b in dynamics.bands]
     predictions = predict_members(pn, nominal, path, trajectory, members, tolerance=tolerance, bands=bands)
     ok = all(_accepted(p, tolerance) for p in predictions)

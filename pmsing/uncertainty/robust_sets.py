@@ -136,6 +136,8 @@ class RobustPathDynamics(PathDynamics):
         self._cache = cache if cache is not None else {}
         self._work: Optional[ClosedChainRobot] = None
         self.nominal_w: Optional[np.ndarray] = None
+        #: The nominal coefficients of the last plane's nodes (the deviation predictor's controller model).
+        self.last_coefficients: list = []
         self._w0: tuple[np.ndarray, np.ndarray] = (np.zeros(1), np.zeros(1))
         self.robust_w_unrelaxed: Optional[np.ndarray] = None
 
@@ -221,7 +223,7 @@ class RobustPathDynamics(PathDynamics):
 
     def rows(self, coefficients, tau_min, tau_max, sdot_upper_bound) -> list[Rows]:
         pn = self._parametric(coefficients)
-        self._last_coefficients = list(coefficients)
+        self.last_coefficients = list(coefficients)
         nominal_rows = super().rows(coefficients, tau_min, tau_max, sdot_upper_bound)
         w_nom = w_intervals(nominal_rows)
         self.nominal_w = w_nom
