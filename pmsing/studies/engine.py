@@ -21,6 +21,7 @@ import math
 import os
 import time
 import uuid
+import warnings
 from typing import Callable, Optional
 
 from .study_file import Study, StudyError, case_path
@@ -193,8 +194,12 @@ def run_study(study: Study, out: str, workers: Optional[int] = None, scheduler: 
     if scheduler is None:
         count = workers or os.cpu_count() or 1
         with dask.config.set(QUIET_CLUSTER):  # the nannies pass it on to the worker processes
-            cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                   dashboard_address=None, silence_logs=50)
+            with warnings.catch_warnings():
+                # Without a dashboard the scheduler still serves /health on 127.0.0.1:8787; a second
+                # concurrent study moves to a free port, which Dask announces as a warning.
+                warnings.filterwarnings("ignore", message="Port 8787 is already in use")
+                cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                       dashboard_address=None, silence_logs=50)
         client = Client(cluster)
     else:  # the user's cluster, with the user's settings
         client = Client(scheduler)
