@@ -65,10 +65,13 @@ def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | 
     xs, ys = np.unique(frame[x_name]), np.unique(frame[y_name])
     fraction = np.full((ys.size, xs.size), np.nan)
     slowest = np.full((ys.size, xs.size), np.nan)
+    failed = np.zeros((ys.size, xs.size), dtype=bool)
     for i, y in enumerate(ys):
         for j, x in enumerate(xs):
             cell = frame[(frame[x_name] == x) & (frame[y_name] == y)]
-            if len(cell):
+            if len(cell) and (cell["error"] != "").all():
+                failed[i, j] = True  # e.g. the path leaves this design's workspace
+            elif len(cell):
                 ok = cell["trackable"] == True  # noqa: E712
                 fraction[i, j] = float(ok.sum()) / len(cell)
                 if ok.all() and "duration" in cell and cell["duration"].notna().all():
@@ -78,8 +81,12 @@ def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | 
     image = ax.imshow(fraction, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0.0, vmax=1.0,
                       interpolation="nearest")
     fig.colorbar(image, ax=ax, label="fraction of the path library trackable")
+    ax.imshow(np.where(failed, 1.0, np.nan), origin="lower", aspect="auto", cmap="Greys", vmin=0.0, vmax=4.0,
+              interpolation="nearest")
     for i in range(ys.size):
         for j in range(xs.size):
+            if failed[i, j]:
+                ax.text(j, i, "failed:\noutside the\nworkspace", ha="center", va="center", fontsize=7)
             if np.isnan(fraction[i, j]):
                 continue
             text = f"{fraction[i, j]:.0%}" + (f"\n{slowest[i, j]:.3f} s" if np.isfinite(slowest[i, j]) else "")
@@ -88,8 +95,8 @@ def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | 
     ax.set_yticks(range(ys.size), [f"{v:.3g}" for v in ys])
     ax.set_xlabel(x_name.replace("_", " ") + (" (m)" if x_name.endswith("radius") else ""))
     ax.set_ylabel(y_name.replace("_", " ") + (" (m)" if y_name.endswith("radius") else ""))
-    ax.set_title(title or f"trackability by design — {int(np.nansum(fraction == 1))} of {int(np.sum(~np.isnan(fraction)))} "
-                          "designs track every path", fontsize=10)
+    ax.set_title(title or f"trackability by design — {int(np.nansum(fraction == 1))} of {fraction.size} designs track "
+                          f"every path ({int(failed.sum())} failed)", fontsize=10)
     fig.tight_layout()
     save_figure(fig, filename)
     return fig
