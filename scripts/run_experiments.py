@@ -91,10 +91,19 @@ ROBUST_TOLERANCE = 2e-3
 RANDOM_MEMBERS = 50
 
 
+def _robust_case(robot_file: str, spec: str, set_file: str):
+    """(robot, path, uncertainty set, grid) of a robust case (thesis paths on 1000 nodes, files on 600)."""
+    from pmsing.uncertainty import load_uncertainty
+
+    robot = load_robot(ROOT / "robots" / robot_file)
+    path = load_path(spec if spec.startswith("thesis:") else str(ROOT / "robots" / spec))
+    uset = load_uncertainty(ROOT / "robots" / "uncertainty" / set_file)
+    return robot, path, uset, (1000 if spec.startswith("thesis:") else 600)
+
+
 def robust_experiments() -> list[str]:
     """Issue 10's must-show: robust plans validated on the full plant at every vertex and 50 random
     members; payload limits with the vertices at the limit and at 1.25 × it."""
-    from pmsing.uncertainty import load_uncertainty
     from pmsing.uncertainty.member_runs import choose_members, simulate_members
     from pmsing.uncertainty.robust_analysis import robust_limit, robust_plan
 
@@ -105,10 +114,7 @@ def robust_experiments() -> list[str]:
              "worst simulated (mm) | ratio | members reaching the end | time to plan (s) |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, robot_file, spec, set_file in ROBUST_CASES:
-        robot = load_robot(ROOT / "robots" / robot_file)
-        path = load_path(spec if spec.startswith("thesis:") else str(ROOT / "robots" / spec))
-        uset = load_uncertainty(ROOT / "robots" / "uncertainty" / set_file)
-        grid = 1000 if spec.startswith("thesis:") else 600
+        robot, path, uset, grid = _robust_case(robot_file, spec, set_file)
         result = robust_plan(robot, path, uset, ROBUST_TOLERANCE, grid)
         if not result.robust_trackable:
             lines.append(f"| {label} | {pathlib.Path(path.name).name} | — | — | — | — | — | — | refused: {result.reason} | "
@@ -127,10 +133,7 @@ def robust_experiments() -> list[str]:
               "limit's plan at the 1.25× vertices: worst (mm), reached |",
               "| --- | --- | --- | --- | --- | --- | --- |"]
     for robot_file, spec, set_file, upper in LIMIT_CASES:
-        robot = load_robot(ROOT / "robots" / robot_file)
-        path = load_path(spec if spec.startswith("thesis:") else str(ROOT / "robots" / spec))
-        uset = load_uncertainty(ROOT / "robots" / "uncertainty" / set_file)
-        grid = 1000 if spec.startswith("thesis:") else 600
+        robot, path, uset, grid = _robust_case(robot_file, spec, set_file)
         limit, at_limit, beyond = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, upper,
                                                grid_points=grid)
         at = simulate_members(robot, path, at_limit.trajectory, "modified",
