@@ -19,6 +19,7 @@ polygon (Fourier–Motzkin on u), which gives the velocity limit curves without 
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, Optional, Sequence
 
 import numpy as np
@@ -273,7 +274,14 @@ class SddotTable:
                 self._exact.append(None)
             else:
                 P_e, q_e, gamma = r.exact
-                self._exact.append((P_e, q_e, gamma))
+                for (a, b), q, g in zip(P_e.tolist(), q_e.tolist(), gamma.tolist()):
+                    if a > COEFFICIENT_TOLERANCE:
+                        pos.append((q, b, a, g))
+                    elif a < -COEFFICIENT_TOLERANCE:
+                        neg.append((q, b, a, g))
+                    else:
+                        zero.append((q, b, g))
+                self._exact.append(True)
             self._nodes.append((pos, neg, zero))
 
     def __len__(self) -> int:
@@ -284,10 +292,8 @@ class SddotTable:
 
     def __call__(self, k: int, w: float) -> tuple[float, float]:
         """[s̈_min, s̈_max] at node k and ṡ² = w; (nan, nan) when no s̈ is feasible."""
-        exact = self._exact[k]
-        if exact is not None:  # rows with a √w term: the √w part moves to the right-hand side
-            P_e, q_e, gamma = exact
-            return sddot_interval(P_e, q_e - gamma * np.sqrt(max(w, 0.0)), w)
+        if self._exact[k] is not None:  # rows with a √w term: the √w part moves to the right-hand side
+            return self._exact_query(k, w)
         pos, neg, zero = self._nodes[k]
         slack = FEASIBILITY_SLACK * (1.0 + abs(w))
         for q, b in zero:
@@ -295,6 +301,19 @@ class SddotTable:
                 return np.nan, np.nan
         upper = min([(q - b * w) / a for q, b, a in pos]) if pos else np.inf
         lower = max([(q - b * w) / a for q, b, a in neg]) if neg else -np.inf
+        return _interval(lower, upper, slack)
+
+    def _exact_query(self, k: int, w: float) -> tuple[float, float]:
+        """:meth:`__call__` for rows α u + β w + γ √w ≤ q (the same arithmetic as sddot_interval on
+        q − γ √w)."""
+        pos, neg, zero = self._nodes[k]
+        root = math.sqrt(max(w, 0.0))
+        slack = FEASIBILITY_SLACK * (1.0 + abs(w))
+        for q, b, g in zero:
+            if q - g * root - b * w < -slack:
+                return np.nan, np.nan
+        upper = min([(q - g * root - b * w) / a for q, b, a, g in pos]) if pos else np.inf
+        lower = max([(q - g * root - b * w) / a for q, b, a, g in neg]) if neg else -np.inf
         return _interval(lower, upper, slack)
 
 

@@ -181,7 +181,11 @@ class RobustPathDynamics(PathDynamics):
         return sets
 
     def _rows_for(self, sets, J, tau_min, tau_max, sdot_upper_bound, w0: np.ndarray) -> list[Rows]:
-        """Each set's rows at every node, stacked per node; all sets in one batched call.
+        """Each set's rows at every node, stacked per node (see :meth:`_set_rows`)."""
+        return _stack(self._set_rows(sets, J, tau_min, tau_max, sdot_upper_bound, w0), J.shape[0])
+
+    def _set_rows(self, sets, J, tau_min, tau_max, sdot_upper_bound, w0: np.ndarray) -> list[list[Rows]]:
+        """Each set's rows at every node (one list per set); all sets in one batched call.
 
         A damped set (e not None) is computed twice, with g and with g + e: the rows correspond one to
         one (the normalisation and the elimination depend on a, c and J only), so γ = q(g) − q(g + e)
@@ -219,7 +223,7 @@ class RobustPathDynamics(PathDynamics):
                 out.append(Rows(P=P, q=r0.q - 0.5 * up * root[k], singular=r0.singular,
                                 sigma_ratio=r0.sigma_ratio, exact=(r0.P, r0.q, gamma)))
             per_set.append(out)
-        return _stack(per_set, count)
+        return per_set
 
     def rows(self, coefficients, tau_min, tau_max, sdot_upper_bound) -> list[Rows]:
         pn = self._parametric(coefficients)
@@ -231,24 +235,31 @@ class RobustPathDynamics(PathDynamics):
         w0 = np.where(np.isnan(w_nom[:, 1]), floor, np.maximum(w_nom[:, 1], floor))
         damped = any(m.has_damping for m in self.members)
         nominal = tuple(np.array([getattr(c, k) for c in coefficients]) for k in "acg")
+        sets = self._member_sets(pn, w0, nominal)
+        plain = [x for x in sets if x[3] is None]
+        plain_rows = self._set_rows(plain, pn.J, tau_min, tau_max, sdot_upper_bound, w0) if plain else []
         for _ in range(DAMPING_ITERATIONS + 1 if damped else 1):
-            sets = self._member_sets(pn, w0, nominal)
-            rows = self._rows_for(sets, pn.J, tau_min, tau_max, sdot_upper_bound, w0)
+            # Undamped sets do not depend on w₀: their rows are computed once.
+            damped_rows = self._set_rows([x for x in sets if x[3] is not None], pn.J, tau_min, tau_max,
+                                         sdot_upper_bound, w0) if damped else []
+            rows = _stack(plain_rows + damped_rows, len(coefficients))
             w = w_intervals(rows)
             w0 = np.where(np.isnan(w[:, 1]), w0, np.maximum(w[:, 1], floor))
         self._w0 = (pn.s.copy(), w0.copy())
         self.robust_w_unrelaxed = w
         self.bands = self._bands(pn, w, w_nom)
         if self.bands:
-            a0 = np.array([c.a for c in coefficients])
-            c0 = np.array([c.c for c in coefficients])
-            g0 = np.array([c.g for c in coefficients])
-            n0 = np.zeros_like(a0)
-            for band in self.bands:
-                for k in range(band.first, band.last + 1):
-                    n0[k] = _weak_direction(pn.J[k])
-            relaxed = self._rows_for(_relaxed_sets(sets, n0, a0, c0, g0), pn.J, tau_min, tau_max, sdot_upper_bound, w0)
-            w_relaxed = w_intervals(relaxed)[:, 1]
+            # Only the bands' nodes need the relaxed rows.
+            idx = np.concatenate([np.arange(b.first, b.last + 1) for b in self.bands])
+            a0, c0, g0 = (x[idx] for x in nominal)
+            n0 = np.array([_weak_direction(pn.J[k]) for k in idx])
+            local = [(a[idx], c[idx], g[idx], None if e is None else e[idx], d) for a, c, g, e, d in sets]
+            lo, hi = (np.asarray(t)[idx] if np.ndim(t) == 2 else t for t in (tau_min, tau_max))
+            relaxed_band = self._rows_for(_relaxed_sets(local, n0, a0, c0, g0), pn.J[idx], lo, hi, sdot_upper_bound,
+                                          w0[idx])
+            relaxed = dict(zip(idx.tolist(), relaxed_band))
+            w_relaxed = np.full(len(coefficients), np.nan)
+            w_relaxed[idx] = w_intervals(relaxed_band)[:, 1]
             for index, band in enumerate(self.bands):
                 band.edge_w = _edge_speeds(band, pn.s, w[:, 1], w_relaxed)
                 w_lo, w_hi = self.crossing_limits.get(index, (0.0, np.inf))
