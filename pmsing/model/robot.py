@@ -219,6 +219,25 @@ class ClosedChainRobot:
             )
         return joint_id
 
+    def body_joint(self, link: str) -> int:
+        """The joint whose rigid body is ``link`` (its inertia in ``model.inertias``).
+
+        Raises :class:`UnknownFrameError` for an unknown link, one fixed to the world (no dynamics) or
+        one fused by a fixed joint into another link's body (name that joint's child link instead:
+        the body is one rigid body to Pinocchio)."""
+        model = self.model
+        for frame in model.frames:
+            if frame.type == pin.BODY and frame.name == link:
+                if frame.parentJoint == 0:
+                    raise UnknownFrameError(f"link {link!r} of {self.name} is fixed to the world (no dynamics)")
+                if model.frames[frame.parentFrame].type != pin.JOINT:
+                    owner = model.names[frame.parentJoint]
+                    raise UnknownFrameError(
+                        f"link {link!r} of {self.name} is fixed to the body of joint {owner!r}; name that "
+                        "joint's child link (the scale applies to the whole rigid body)")
+                return int(frame.parentJoint)
+        raise UnknownFrameError(f"{self.name} has no link {link!r}")
+
     def _frame(self, name: str, what: str) -> int:
         if not self.model.existFrame(name):
             raise UnknownFrameError(f"{self.robot_file.path}: {what} names {name!r}, which is no link or frame")

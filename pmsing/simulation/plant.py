@@ -93,11 +93,9 @@ def payload_inertia(robot: ClosedChainRobot, mass: float, com) -> "pin.Inertia":
 
 def member_inertias(robot: ClosedChainRobot, parameters: PlantParameters) -> list:
     """The plant's joint-body inertias: nominal × mass_scale × body scale, plus the payload."""
-    from ..uncertainty.parameter_model import body_joint
-
     scale = np.full(robot.model.njoints, float(parameters.mass_scale))
     for name, value in parameters.body_scales:
-        scale[body_joint(robot, name)] *= value
+        scale[robot.body_joint(name)] *= value
     out = [robot.model.inertias[0]]
     for i in range(1, robot.model.njoints):
         inertia = robot.model.inertias[i]

@@ -24,25 +24,7 @@ import pinocchio as pin
 
 from ..model import ClosedChainRobot
 from ..simulation.plant import closure_damping_list, damping_matrix, joint_damping_vector, payload_inertia
-from .exceptions import UncertaintyError
 from .uncertainty_file import Member
-
-
-def body_joint(robot: ClosedChainRobot, name: str) -> int:
-    """The joint whose rigid body is link ``name`` (refused for unknown, fixed-to-world or fused links)."""
-    model = robot.model
-    for frame in model.frames:
-        if frame.type == pin.BODY and frame.name == name:
-            if frame.parentJoint == 0:
-                raise UncertaintyError(f"bodies: link {name!r} of {robot.name} is fixed to the world (no dynamics)")
-            previous = model.frames[frame.parentFrame]
-            if previous is not None and previous.type != pin.JOINT:
-                owner = model.names[frame.parentJoint]
-                raise UncertaintyError(
-                    f"bodies: link {name!r} of {robot.name} is fixed to the body of joint {owner!r}; name that "
-                    "joint's child link (the scale applies to the whole rigid body)")
-            return int(frame.parentJoint)
-    raise UncertaintyError(f"bodies: {robot.name} has no link {name!r}")
 
 
 @dataclasses.dataclass
@@ -76,7 +58,7 @@ class ParametricNodes:
         robot = self.robot
         scale = np.full(robot.model.njoints - 1, float(member.mass_scale))
         for name, value in member.body_scales:
-            scale[body_joint(robot, name) - 1] *= value
+            scale[robot.body_joint(name) - 1] *= value
         pi = (self.pi_nominal.reshape(-1, 10) * scale[:, None]).reshape(-1)
         if member.payload_mass:
             j = robot.model.frames[robot.task.frame_id].parentJoint

@@ -147,10 +147,6 @@ class UncertaintySet:
             derating=values[("derating",)],
         )
 
-    def nominal_member(self) -> Member:
-        """The members' centre (interval midpoints) — not necessarily the verifier's nominal model."""
-        return self.member_at(lambda key, iv: 0.5 * (iv[0] + iv[1]))
-
     def vertices(self) -> list[Member]:
         """Every vertex of the box (2^p for p uncertain parameters, p ≤ MAX_FULL_VERTEX_PARAMETERS).
 
@@ -290,10 +286,13 @@ def load_uncertainty(filename: str | os.PathLike[str]) -> UncertaintySet:
 
 def check_names(uset: UncertaintySet, robot) -> None:
     """Refuse body or joint names the robot does not have (a typo would silently mean 'exact')."""
-    from .parameter_model import body_joint
+    from ..model.exceptions import UnknownFrameError
 
     for name, _ in uset.body_scales:
-        body_joint(robot, name)
+        try:
+            robot.body_joint(name)
+        except UnknownFrameError as exc:
+            raise UncertaintyError(f"bodies: {exc}") from None
     joints = set(robot.model.names[1:]) | {c.name for c in robot.closures}
     for name, _ in uset.joint_damping:
         if name not in joints:
