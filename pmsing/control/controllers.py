@@ -83,6 +83,36 @@ def _algorithm_two(a_hat: np.ndarray, b_hat: np.ndarray, tau_min: np.ndarray, ta
     return (lower, upper) if lower <= upper else (np.nan, np.nan)
 
 
+def modified_law(gains: ControllerGains, alpha: float, reference: HermiteCurve, s: float, sdot: float,
+                 r1: np.ndarray, r2: np.ndarray, e: np.ndarray, edot: np.ndarray, integral: np.ndarray,
+                 M: np.ndarray, b: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray
+                 ) -> tuple[np.ndarray, float, bool]:
+    """One step of the modified controller's law (3.3)–(3.7): (τ_c, s̈_c, whether s̈ was feasible).
+
+    ``s``, ``sdot``: the controller's path states; ``e`` = x ⊖ r(s), ``edot`` = ẋ − r′(s) ṡ and
+    ``integral`` = ∫e dt; M, b, J: the controller's model at the measured state. When no s̈ is
+    feasible, s̈_c stays unclipped and the actuators saturate (thesis 3.1). Shared by
+    :class:`ModifiedController` and the robust deviation predictor, so both run the same law.
+    """
+    xddot_c = -gains.kp * e - gains.kv * edot - gains.ki * integral  # (3.3)
+    w_r, sddot_r = reference(s, +1)  # ṡ_r², s̈_r (3.2)
+    sddot_c = sddot_r + 0.5 * alpha * (w_r - sdot**2)  # (3.4)
+    a_c = M @ r1
+    b_c = M @ (r2 * sdot**2 + xddot_c) + b
+    J_inv = regular_inverse(J)  # J# = J⁻¹ while J is well conditioned
+    if J_inv is not None:
+        lo, hi = _algorithm_two(J_inv @ a_c, J_inv @ b_c, tau_min, tau_max)
+    else:  # at or near a singularity: the exact canonical form (any rank)
+        rows = rows_at(a_c, np.zeros_like(a_c), b_c, J, tau_min, tau_max)
+        lo, hi = sddot_interval(rows.P, rows.q, 0.0)
+    feasible = not np.isnan(lo)
+    if feasible:
+        sddot_c = min(max(sddot_c, lo), hi)  # (3.6)
+    force = M @ (r1 * sddot_c + xddot_c + r2 * sdot**2) + b
+    tau = (J_inv if J_inv is not None else _pinv(J)) @ force  # (3.7); J# = J⁻¹ at full rank
+    return tau, sddot_c, feasible
+
+
 class _Controller:
     def __init__(self, robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory,
                  gains: ControllerGains = ControllerGains()) -> None:
@@ -132,29 +162,17 @@ class ModifiedController(_Controller):
         self.alpha = gains.alpha_for(path)
 
     def command(self, t: float, x: np.ndarray, xdot: np.ndarray, dt: float) -> tuple[np.ndarray, float, np.ndarray]:
-        g, path = self.gains, self.path
+        path = self.path
         s = min(max(self.s, path.s_start), path.s_end)
         r, r1, r2 = path.derivatives(s)
         e = self._error(x, r)
         self.integral += e * dt
-        xddot_c = -g.kp * e - g.kv * (xdot - r1 * self.sdot) - g.ki * self.integral  # (3.3)
-        w_r, sddot_r = self._reference(s, +1)  # ṡ_r², s̈_r (3.2)
-        sddot_c = sddot_r + 0.5 * self.alpha * (w_r - self.sdot**2)  # (3.4)
         state = self.robot.dynamics(x, xdot)
-        a_c = state.M @ r1
-        b_c = state.M @ (r2 * self.sdot**2 + xddot_c) + state.b
-        J_inv = regular_inverse(state.J)  # J# = J⁻¹ while J is well conditioned
-        if J_inv is not None:
-            lo, hi = _algorithm_two(J_inv @ a_c, J_inv @ b_c, self.robot.force_min, self.robot.force_max)
-        else:  # at or near a singularity: the exact canonical form (any rank)
-            rows = rows_at(a_c, np.zeros_like(a_c), b_c, state.J, self.robot.force_min, self.robot.force_max)
-            lo, hi = sddot_interval(rows.P, rows.q, 0.0)
-        if np.isnan(lo):
-            self.infeasible_steps += 1  # keep s̈_c unclipped: the actuators saturate
-        else:
-            sddot_c = min(max(sddot_c, lo), hi)  # (3.6)
-        force = state.M @ (r1 * sddot_c + xddot_c + r2 * self.sdot**2) + state.b
-        tau = (J_inv if J_inv is not None else _pinv(state.J)) @ force  # (3.7); J# = J⁻¹ at full rank
+        tau, sddot_c, feasible = modified_law(self.gains, self.alpha, self._reference, s, self.sdot, r1, r2, e,
+                                              xdot - r1 * self.sdot, self.integral, state.M, state.b, state.J,
+                                              self.robot.force_min, self.robot.force_max)
+        if not feasible:
+            self.infeasible_steps += 1
         # Controller states: semi-implicit Euler at the control rate; ṡ ≥ 0 (the path is not reversed).
         self.sdot = max(self.sdot + sddot_c * dt, 0.0)
         self.s = self.s + self.sdot * dt

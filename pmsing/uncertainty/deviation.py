@@ -29,8 +29,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..control import ControllerGains
-from ..control.controllers import _algorithm_two, _pinv
-from ..feasibility.canonical import regular_inverse, rows_at, sddot_interval
+from ..control.controllers import modified_law
 from ..path.base import Path
 from ..simulation.closed_loop import CONTROL_RATE, END_S_TOLERANCE, LOST_DEVIATION, TIME_ALLOWANCE
 from ..trajectory.profile import HermiteCurve, PhaseTrajectory
@@ -150,22 +149,8 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
         sdot_p = float(r1 @ xdot) / norm2 if norm2 > 0 else 0.0
         # The controller (3.3–3.7) on the nominal model at the measured state.
         integral += e * dt
-        xddot_c = -gains.kp * e - gains.kv * edot - gains.ki * integral
-        w_r, sddot_r = reference(s, +1)
-        sddot_c = sddot_r + 0.5 * alpha * (w_r - sdot_c**2)
-        b0 = bv0s * sdot_p**2 + g0s
-        a_c = M0s @ r1
-        b_c = M0s @ (r2s * sdot_c**2 + xddot_c) + b0
-        J_inv = regular_inverse(J)
-        if J_inv is not None:
-            lo, hi = _algorithm_two(J_inv @ a_c, J_inv @ b_c, tau_min, tau_max)
-        else:
-            rows = rows_at(a_c, np.zeros_like(a_c), b_c, J, tau_min, tau_max)
-            lo, hi = sddot_interval(rows.P, rows.q, 0.0)
-        if not np.isnan(lo):
-            sddot_c = min(max(sddot_c, lo), hi)
-        force = M0s @ (r1 * sddot_c + xddot_c + r2s * sdot_c**2) + b0
-        tau = (J_inv if J_inv is not None else _pinv(J)) @ force
+        tau, sddot_c, _ = modified_law(gains, alpha, reference, s, sdot_c, r1, r2s, e, edot, integral, M0s,
+                                       bv0s * sdot_p**2 + g0s, J, tau_min, tau_max)
         applied = np.clip(tau, lo_m, hi_m)
         if np.any(applied != tau):
             saturated += 1
