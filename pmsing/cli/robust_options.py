@@ -5,8 +5,6 @@ from __future__ import annotations
 import argparse
 import re
 
-from ..uncertainty.exceptions import UncertaintyError
-
 #: Accepted tolerance: a length with unit m, cm, mm or µm/um (bare numbers are metres).
 _LENGTH = re.compile(r"^\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(m|cm|mm|um|µm)?\s*$")
 _UNITS = {None: 1.0, "m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "µm": 1e-6}
@@ -58,4 +56,4 @@ def print_robust(result, path, robot) -> None:
     print(f"elapsed    {result.timings.get('total', 0.0):.1f} s")
 
 
-__all__ = ["UncertaintyError", "add_uncertainty_arguments", "length", "load_set", "print_robust"]
+__all__ = ["add_uncertainty_arguments", "length", "load_set", "print_robust"]

@@ -66,7 +66,6 @@ class CrossingBand:
     last: int  # last node
     s_range: tuple[float, float]
     empty_range: tuple[float, float]  # where the robust polygon itself is empty
-    direction: np.ndarray  # n₀: unit left singular vector of J at the singular node
     #: ṡ² of the robust UVC just outside the band's ends: inside, the UVC is capped by the straight
     #: line between them, so that the relaxed band does not open a jump up and down in the UVC
     #: (the 13-step procedure knows discontinuities only at path breakpoints).
@@ -135,7 +134,6 @@ class RobustPathDynamics(PathDynamics):
         #: Parametrisations by node set, shared between dynamics of one robust plan (``cache``).
         self._cache = cache if cache is not None else {}
         self._work: Optional[ClosedChainRobot] = None
-        self.nominal_w: Optional[np.ndarray] = None
         #: The nominal coefficients of the last plane's nodes (the deviation predictor's controller model).
         self.last_coefficients: list = []
         self._w0: tuple[np.ndarray, np.ndarray] = (np.zeros(1), np.zeros(1))
@@ -230,7 +228,6 @@ class RobustPathDynamics(PathDynamics):
         self.last_coefficients = list(coefficients)
         nominal_rows = super().rows(coefficients, tau_min, tau_max, sdot_upper_bound)
         w_nom = w_intervals(nominal_rows)
-        self.nominal_w = w_nom
         floor = DAMPING_W0_FLOOR * np.nanmax(np.where(np.isfinite(w_nom[:, 1]), w_nom[:, 1], 0.0), initial=1.0)
         w0 = np.where(np.isnan(w_nom[:, 1]), floor, np.maximum(w_nom[:, 1], floor))
         damped = any(m.has_damping for m in self.members)
@@ -318,10 +315,9 @@ class RobustPathDynamics(PathDynamics):
                         s_nodes[last + 1] <= s_nodes[j] + half or empty[last + 1]
                         or not ratio[last + 1] >= BAND_RATIO * typical):
                     last += 1
-                U, _, _ = np.linalg.svd(pn.J[centre])
                 bands.append(CrossingBand(float(s_nodes[centre]), first, last,
                                           (float(s_nodes[first]), float(s_nodes[last])),
-                                          (float(s_nodes[k]), float(s_nodes[j])), U[:, -1].copy()))
+                                          (float(s_nodes[k]), float(s_nodes[j]))))
             k = j + 1
         # Bands that overlap after widening become one.
         merged: list[CrossingBand] = []
