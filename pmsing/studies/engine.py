@@ -44,6 +44,7 @@ QUIET_CLUSTER = {
     "distributed.nanny.memory.monitor-interval": "1s",
 }
 
+_SETS: dict = {}  # a robust study's uncertainty set, per worker process
 _ROBOTS: dict = {}
 
 
@@ -122,7 +123,10 @@ def _robust_case(study: Study, robot, path, case: dict, row: dict) -> None:
     from ..uncertainty import load_uncertainty
     from ..uncertainty.robust_analysis import robust_verify
 
-    uset = load_uncertainty(study.uncertainty)
+    key = (study.uncertainty, study.uncertainty_digest)
+    if key not in _SETS:  # read once per worker, like the robot
+        _SETS[key] = load_uncertainty(study.uncertainty)
+    uset = _SETS[key]
     if "payload" in case:
         uset = uset.scaled("payload", max(case["payload"], uset.payload_mass[0]))
     result = robust_verify(robot, path, uset, study.tolerance, study.grid_points)
