@@ -235,6 +235,31 @@ def _format_inputs(folder: pathlib.Path, files: dict[str, pathlib.Path]) -> None
     files["study_aliases"].write_text(f"name: &n s\nrobot: {PLANAR}\ncompute: *n\n")
     files["study_robot_secret"] = formats / "secret_robot.yaml"
     files["study_robot_secret"].write_text(f"robot: {folder / 'secret.stl'}\npaths: {{family: file, files: [thesis:2]}}\n")
+    # Uncertainty sets and robust, generator and spline studies (0.3).
+    files["set_aliases"] = formats / "set_aliases.yaml"
+    files["set_aliases"].write_text("mass_scale: &k [1.0, 1.2]\nderating: *k\n")
+    files["set_python"] = formats / "set_python.yaml"
+    files["set_python"].write_text("mass_scale: !!python/object/apply:os.system ['touch pwned']\n")
+    files["set_huge"] = formats / "set_huge.yaml"
+    files["set_huge"].write_text("mass_scale: [1, 1.1]\n" + "# padding\n" * 40000)
+    files["set_nan"] = formats / "set_nan.yaml"
+    files["set_nan"].write_text("mass_scale: [1.0, .nan]\n")
+    files["set_negative_damping"] = formats / "set_damping.yaml"
+    files["set_negative_damping"].write_text("damping: {revolute: [-5, 1]}\n")
+    files["set_payload_huge"] = formats / "set_payload.yaml"
+    files["set_payload_huge"].write_text("payload: {mass: [0, 1.0e+12]}\n")
+    files["study_set_escape"] = formats / "set_escape.yaml"
+    files["study_set_escape"].write_text(f"robot: {PLANAR}\ncompute: robust\nuncertainty: ../secret.stl\n"
+                                         "paths: {family: file, files: [thesis:2]}\n")
+    files["study_generator_code"] = formats / "generator.yaml"
+    files["study_generator_code"].write_text("robot: {generator: ../../evil.py, base_radius: 0.5}\n"
+                                             "paths: {family: file, files: [thesis:2]}\n")
+    files["study_generator_range"] = formats / "generator_range.yaml"
+    files["study_generator_range"].write_text("robot: {generator: stewart, base_radius: 1e9}\n"
+                                              "paths: {family: file, files: [thesis:2]}\n")
+    files["study_splines_huge"] = formats / "splines.yaml"
+    files["study_splines_huge"].write_text(f"robot: {PLANAR}\npaths: {{family: spline, count: 1000000000, "
+                                           "low: [0.4, -0.1], high: [0.6, 0.1]}\n")
 
 
 def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: pathlib.Path,
@@ -354,6 +379,15 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
     for name, fragment in [("study_huge", "count must be a whole number"), ("study_aliases", "anchors and aliases"),
                            ("study_robot_secret", "malformed XML")]:
         out.append(Case(name, ["sweep", str(files[name]), "--out", results], 1, fragment, (results,)))
+    for name, fragment in [("study_set_escape", "outside the study's folder"),
+                           ("study_generator_code", "robot.generator must be one of"),
+                           ("study_generator_range", "must be a number in"),
+                           ("study_splines_huge", "count must be a whole number")]:
+        out.append(Case(name, ["sweep", str(files[name]), "--out", results], 1, fragment, (results,)))
+    for name, fragment in [("set_aliases", "anchors and aliases"), ("set_python", "only plain data"),
+                           ("set_huge", "byte limit"), ("set_nan", "must be finite"),
+                           ("set_negative_damping", "must lie in"), ("set_payload_huge", "must lie in")]:
+        out.append(Case(name, ["verify", robot, "--path", "thesis:2", "--uncertainty", str(files[name])], 1, fragment))
     out.append(Case("demo_out_file", ["demo", "--out", str(PLANAR)], 1, "not a directory"))
     out.append(Case("demo_out_uncreatable", ["demo", "--out", str(PLANAR) + "/sub"], 1, "cannot be created"))
     out.append(Case("misspelled_flag", ["verify", robot, "--path", "thesis:2", "--gird", "10"], 2,
