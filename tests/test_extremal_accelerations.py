@@ -152,3 +152,28 @@ def test_batched_feasible_sets_equal_the_per_node_ones(spec):
         for w in (0.0, 0.5 * top, top, 2.0 * top + 1.0):
             expected = sddot_interval(single.P, single.q, w)
             assert np.array_equal(plane.sddot(k, w), expected, equal_nan=True)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_float_w_range_equals_the_numpy_one(seed):
+    """The controllable-set recursion's pure-float twins of w_interval and _normalise give the same
+    bits as the numpy functions on random polygons (flat rows, parallel rows, empty sets, both clamps)."""
+    from pmsing.feasibility.canonical import _normalise, normalised_rows, w_interval, w_range
+
+    rng = np.random.default_rng(seed)
+    empty = 0
+    for _ in range(3000):
+        m = int(rng.integers(1, 9))
+        P, q = rng.normal(size=(m, 2)), rng.normal(size=m)
+        P[0, 0] = 0.0  # w_interval needs a row without u (every phase-plane polygon has the bound rows)
+        if m > 2 and rng.random() < 0.3:
+            P[2] = P[1] * rng.choice([-1.0, 2.0])  # parallel or opposite rows
+        alpha, beta, rhs = normalised_rows(P[:, 0].tolist(), P[:, 1].tolist(), q.tolist())
+        P, q = _normalise(P, q)
+        assert np.array_equal(P[:, 0], alpha) and np.array_equal(P[:, 1], beta) and np.array_equal(q, rhs)
+        for clamp in (True, False):
+            expected = w_interval(P, q, clamp)
+            assert np.array_equal(expected, w_range(P[:, 0].tolist(), P[:, 1].tolist(), q.tolist(), clamp),
+                                  equal_nan=True)
+            empty += bool(np.isnan(expected[0]))
+    assert empty > 100  # the empty-set branches were exercised

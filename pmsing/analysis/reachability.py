@@ -23,7 +23,7 @@ import dataclasses
 
 import numpy as np
 
-from ..feasibility.canonical import _normalise, w_interval
+from ..feasibility.canonical import normalised_rows, w_range
 from .phase_plane import PhasePlane
 
 #: 0 ∈ K_0 is accepted with this slack on w (1/s²).
@@ -45,33 +45,49 @@ class ReachabilityVerdict:
 
 
 def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
+    """K_i = [lo_i, hi_i] for every node, from the end backwards (nan from the first empty set on).
+
+    The recursion runs on Python floats (:func:`w_range`, :func:`normalised_rows`): the same
+    arithmetic as numpy's :func:`w_interval` on the same rows, without its per-call overhead on a
+    handful of rows per node.
+    """
     n = len(plane)
     lo, hi = np.full(n, np.nan), np.full(n, np.nan)
     if plane.admissible[-1] and plane.w_min[-1] <= ZERO_SLACK:
         lo[-1], hi[-1] = 0.0, 0.0
     else:
         return lo, hi
-    band = np.array([[0.0, 1.0], [0.0, -1.0]])
+    s = plane.s.tolist()
+    admissible = plane.admissible.tolist()
+    rows = plane.rows
+    lo_next, hi_next = 0.0, 0.0
+    nxt = _row_lists(rows[n - 1])
     for i in range(n - 2, -1, -1):
-        if np.isnan(lo[i + 1]) or not plane.admissible[i]:
+        if not admissible[i]:
             break
-        h = plane.s[i + 1] - plane.s[i]
+        h = s[i + 1] - s[i]
         # V_{i+1}: range of v = w − h u' over P_{i+1} ∩ {w ∈ K_{i+1}}; in (u', v), w = v + h u'.
-        nxt = plane.rows[i + 1]
-        P_next = np.vstack([nxt.P, band])
-        q_next = np.concatenate([nxt.q, [hi[i + 1], -lo[i + 1]]])
-        P_v = np.column_stack([P_next[:, 0] + h * P_next[:, 1], P_next[:, 1]])
+        alpha, beta, q = nxt
+        beta = beta + [1.0, -1.0]  # the band lo_{i+1} ≤ w ≤ hi_{i+1}
+        alpha_v = [a + h * b for a, b in zip(alpha + [0.0, 0.0], beta)]
         # v is also the trapezoid's estimate of w at mid-interval: it must not be negative (a start
         # from rest needs s̈ ≥ 0, an arrival at rest s̈ ≤ 0) — hence the clamp to v ≥ 0.
-        v_lo, v_hi = w_interval(*_normalise(P_v, q_next), clamp=True)
-        if np.isnan(v_lo):
+        v_lo, v_hi = w_range(*normalised_rows(alpha_v, beta, q + [hi_next, -lo_next]), clamp=True)
+        if v_lo != v_lo:
             break
         # K_i: w-range of P_i ∩ {v_lo ≤ w + h u ≤ v_hi}.
-        extra = np.array([[h, 1.0], [-h, -1.0]])
-        here = plane.rows[i]
-        P, q = _normalise(np.vstack([here.P, extra]), np.concatenate([here.q, [v_hi, -v_lo]]))
-        lo[i], hi[i] = w_interval(P, q)
+        here = _row_lists(rows[i])
+        alpha, beta, q = here
+        lo_i, hi_i = w_range(*normalised_rows(alpha + [h, -h], beta + [1.0, -1.0], q + [v_hi, -v_lo]))
+        lo[i], hi[i] = lo_i, hi_i
+        if lo_i != lo_i:
+            break
+        lo_next, hi_next, nxt = lo_i, hi_i, here
     return lo, hi
+
+
+def _row_lists(rows) -> tuple[list[float], list[float], list[float]]:
+    return rows.P[:, 0].tolist(), rows.P[:, 1].tolist(), rows.q.tolist()
 
 
 def reachability_verdict(plane: PhasePlane) -> ReachabilityVerdict:

@@ -249,6 +249,78 @@ def w_interval(P: np.ndarray, q: np.ndarray, clamp: bool = True) -> tuple[float,
     return float(max(w_min, 0.0)), float(max(w_max, max(w_min, 0.0)))
 
 
+def w_range(alpha: Sequence[float], beta: Sequence[float], q: Sequence[float], clamp: bool = True
+            ) -> tuple[float, float]:
+    """:func:`w_interval` of rows α u + β w ≤ q given as Python floats.
+
+    The same Fourier–Motzkin combinations, slack tests and IEEE operations in the same order, so the
+    result is identical to :func:`w_interval` on the same rows, at a fraction of numpy's per-call cost
+    on a handful of rows (the controllable-set recursion calls it twice per node). Rows whose
+    combination gives NaN (an infinite right-hand side) are handed to :func:`w_interval`, whose NaN
+    propagation Python's ``min``/``max`` would not reproduce.
+    """
+    tol = COEFFICIENT_TOLERANCE
+    gammas: list[float] = []
+    deltas: list[float] = []
+    pos, neg = [], []
+    for a, b, r in zip(alpha, beta, q):
+        if a > tol:
+            pos.append((a, b, r))
+        elif a < -tol:
+            neg.append((a, b, r))
+        else:
+            gammas.append(b)
+            deltas.append(r)
+    if pos and neg:
+        for ai, bi, qi in pos:
+            for aj, bj, qj in neg:
+                gammas.append(ai * bj - aj * bi)
+                deltas.append(ai * qj - aj * qi)
+    largest = 0.0
+    for d in deltas:
+        if d != d:
+            return w_interval(np.column_stack([alpha, beta]), np.asarray(q, dtype=float), clamp)
+        magnitude = abs(d)
+        if magnitude > largest:
+            largest = magnitude
+    scale = 1.0 + largest
+    w_max, w_min = math.inf, -math.inf
+    limit = -FEASIBILITY_SLACK * scale
+    for g, d in zip(gammas, deltas):
+        if g > tol:
+            ratio = d / g
+            if ratio < w_max:
+                w_max = ratio
+        elif g < -tol:
+            ratio = d / g
+            if ratio > w_min:
+                w_min = ratio
+        elif d < limit:
+            return math.nan, math.nan
+    if w_min > w_max + FEASIBILITY_SLACK * (1.0 + abs(w_max)):
+        return math.nan, math.nan
+    if not clamp:
+        return w_min, max(w_max, w_min)
+    if w_max < -FEASIBILITY_SLACK * (1.0 + abs(w_max)):
+        return math.nan, math.nan
+    lower = max(w_min, 0.0)
+    return lower, max(w_max, lower)
+
+
+def normalised_rows(alpha: Sequence[float], beta: Sequence[float], q: Sequence[float]
+                    ) -> tuple[list[float], list[float], list[float]]:
+    """:func:`_normalise` on Python floats (‖(α, β)‖ = 1 where the norm exceeds the tolerance)."""
+    out_a, out_b, out_q = [], [], []
+    for a, b, r in zip(alpha, beta, q):
+        norm = math.sqrt(a * a + b * b)
+        if not norm > COEFFICIENT_TOLERANCE:
+            norm = 1.0
+        out_a.append(a / norm)
+        out_b.append(b / norm)
+        out_q.append(r / norm)
+    return out_a, out_b, out_q
+
+
 class SddotTable:
     """:func:`sddot_interval` for many nodes' rows, prepared once for repeated queries.
 
