@@ -92,3 +92,27 @@ def test_forward_kinematics_inverts_inverse_kinematics(robot):
 def test_closure_residual_reported(robot):
     x, v = random_state(robot, 3)
     assert robot.dynamics(x, v).closure_residual < 1e-10
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_dynamics_along_equals_one_state_at_a_time(robot, seed):
+    """The batched sampler (stacked projections) against robot.dynamics state by state, on a short
+    random walk of task states: the same q, M, b_velocity, b_gravity and J up to rounding."""
+    from pmsing.model.task_dynamics import task_dynamics_along
+
+    rng = np.random.default_rng(seed)
+    states = [robot.home_x]
+    for _ in range(11):
+        states.append(robot.task.integrate(states[-1], 0.004 * rng.standard_normal(robot.dim)))
+    X = np.array(states)
+    Xdot = 0.3 * rng.standard_normal((X.shape[0], robot.dim))
+    along = task_dynamics_along(robot, X, Xdot)
+    robot.reset_warm_start()
+    for k in range(X.shape[0]):
+        one = robot.dynamics(X[k], Xdot[k])
+        scale = 1.0 + np.abs(one.M).max()
+        assert np.allclose(along.q[k], one.q, rtol=0, atol=1e-10)
+        assert np.allclose(along.M[k], one.M, rtol=0, atol=1e-11 * scale)
+        assert np.allclose(along.b_velocity[k], one.b_velocity, rtol=0, atol=1e-11 * (1 + np.abs(one.b_velocity).max()))
+        assert np.allclose(along.b_gravity[k], one.b_gravity, rtol=0, atol=1e-11 * (1 + np.abs(one.b_gravity).max()))
+        assert np.allclose(along.J[k], one.J, rtol=0, atol=1e-11)

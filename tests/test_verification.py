@@ -75,8 +75,8 @@ def test_single_acceleration_at_singular_state_with_physical_J(planar):
 class TransposedJ(PathDynamics):
     """The thesis's printed (transposed) J, to show the verdicts depend on it."""
 
-    def _coefficients(self, *args):  # every coefficient (at() and sample()) is made here
-        c = super()._coefficients(*args)
+    def _make_coefficients(self, *args):  # every coefficient (at() and sample()) is made here
+        c = super()._make_coefficients(*args)
         import dataclasses
 
         return dataclasses.replace(c, J=c.J.T.copy())

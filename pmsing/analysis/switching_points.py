@@ -20,7 +20,7 @@ from typing import Callable, Optional
 import numpy as np
 from ..brent import find_root
 
-from ..feasibility.canonical import Rows, binding_constraint, constraint_w, sddot_interval, w_interval
+from ..feasibility.canonical import Rows, binding_constraint, constraint_w, sddot_interval, w_interval, w_range
 from .phase_plane import PhasePlane
 
 #: Step of the central difference for W′(s) during refinement.
@@ -85,17 +85,27 @@ def _node_slopes(plane: PhasePlane, W: np.ndarray) -> np.ndarray:
 
 
 class _ExactCurve:
-    """W(s) and f(s) from the exact model, for refinement."""
+    """W(s) and f(s) from the exact model, for refinement.
+
+    The first evaluation of a search starts the kinematics from the bracket's node (``start``), the
+    later ones from the last solution — all within the bracket, so the robot's predictor and chord
+    step apply (one Newton step instead of a fresh solve from the node's configuration).
+    """
 
     def __init__(self, plane: PhasePlane, upper: bool) -> None:
         self.plane, self.upper = plane, upper
+        self._seed: Optional[np.ndarray] = None
+
+    def start(self, q_seed: np.ndarray) -> None:
+        self._seed = q_seed
 
     def rows(self, s: float, q_seed: np.ndarray) -> Rows:
-        return self.plane.dynamics.rows_at_s(s, q_seed, self.plane.sdot_upper_bound)
+        seed, self._seed = self._seed, None
+        return self.plane.dynamics.rows_at_s(s, seed, self.plane.sdot_upper_bound)
 
     def W(self, s: float, q_seed: np.ndarray) -> tuple[float, Rows]:
         rows = self.rows(s, q_seed)
-        lo, hi = w_interval(rows.P, rows.q)
+        lo, hi = w_range(rows.P[:, 0].tolist(), rows.P[:, 1].tolist(), rows.q.tolist())
         return (hi if self.upper else lo), rows
 
     def f(self, s: float, q_seed: np.ndarray) -> float:
@@ -187,13 +197,16 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
     w_exact = hi if curve.upper else lo
     if not abs(w_exact - w_a) <= KINK_TOLERANCE * (1.0 + abs(w_a)):
         return None  # another constraint binds there: not a simple kink
-    # Sink on the left (slope of a), source on the right (slope of b).
+    # Sink on the left (slope of a), source on the right (slope of b). At the kink itself the
+    # feasible s̈ on the VLC jumps (a's pair binds on the left, b's on the right), so each side's
+    # test takes its own one-sided s̈ and slope.
     h = SLOPE_STEP
     left, right = rows(root - h), rows(root + h)
-    slope_a = (w_a - constraint_w(left.P, left.q, a)) / h
-    slope_b = (constraint_w(right.P, right.q, b) - w_b) / h
-    u = _feasible_sddot(r, w_exact)
-    if sign * (2.0 * u - slope_a) > 0 and sign * (2.0 * u - slope_b) < 0:
+    w_left, w_right = constraint_w(left.P, left.q, a), constraint_w(right.P, right.q, b)
+    slope_a = (w_a - w_left) / h
+    slope_b = (w_right - w_b) / h
+    u_left, u_right = _feasible_sddot(left, w_left), _feasible_sddot(right, w_right)
+    if sign * (2.0 * u_left - slope_a) > 0 and sign * (2.0 * u_right - slope_b) < 0:
         return root
     return None
 
@@ -221,9 +234,12 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
             continue
         if sign * f[k] > 0 and sign * f[j] < 0:
             seed = plane.coefficients[k].q
+            curve.start(seed)
             root = _critical_point(curve, plane, k, j, sign, seed)
             if root is None:
+                curve.start(seed)
                 root = _refine(curve, s[k], s[j], f[k], seed)
+            curve.start(seed)
             w_root, rows = curve.W(root, seed)
             if not np.isfinite(w_root):
                 continue  # no admissible velocity at the refined root: the VLC breaks off between nodes

@@ -18,6 +18,7 @@ least-squares solve by SVD (``numpy.linalg.lstsq``), which accepts any rank.
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Callable
 
 import numpy as np
@@ -99,8 +100,7 @@ def newton_solve(
             return q
         step = None
         if iteration == 0 and step_inverse is not None:
-            r = rows.size
-            step = -(step_inverse[:, :r] @ r_closure[rows] + step_inverse[:, r:] @ r_extra)
+            step = step_inverse @ -np.concatenate((r_closure[rows], r_extra))
         else:
             K = closure_jacobian(robot)
             J_extra = extra_jacobian()
@@ -109,7 +109,7 @@ def newton_solve(
                 step = square_solve(np.vstack([K[rows], J_extra]), -np.concatenate([r_closure[rows], r_extra]))
             if step is None or not np.all(np.isfinite(step)):
                 step = np.linalg.lstsq(np.vstack([K, J_extra]), -np.concatenate([r_closure, r_extra]), rcond=None)[0]
-        norm = float(np.sqrt(step @ step))
+        norm = math.sqrt(float(step @ step))
         if norm > KINEMATICS_MAX_STEP:
             step *= KINEMATICS_MAX_STEP / norm
         q = pin.integrate(model, q, step)

@@ -210,3 +210,80 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
         qddot_drift=qddot_d,
     )
 
+
+
+@dataclasses.dataclass(slots=True)
+class TaskDynamicsAlong:
+    """M, b, J at a sequence of task states (x_k, ẋ_k): arrays with a leading node axis.
+
+    The same quantities as :class:`TaskDynamics` (units there), for N states: q (N, nq), M (N, n, n),
+    b_velocity and b_gravity (N, n), J (N, n, n_a).
+    """
+
+    q: np.ndarray
+    M: np.ndarray
+    b_velocity: np.ndarray
+    b_gravity: np.ndarray
+    J: np.ndarray
+
+    def __repr__(self) -> str:
+        return f"TaskDynamicsAlong(states={self.q.shape[0]})"
+
+
+def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarray,
+                        progress=None) -> TaskDynamicsAlong:
+    """:meth:`ClosedChainRobot.dynamics` at the states (X[k], Xdot[k]) in order, warm-starting each
+    configuration from the previous one (the robot's predictor and chord step).
+
+    The per-state loop keeps only what needs Pinocchio at that configuration — the kinematics, Φ,
+    the drift q̈_d and the tree's M_t, h_t, g_t; the projections M = Φᵀ M_t Φ,
+    b = Φᵀ (M_t q̈_d + h_t), b_gravity = Φᵀ g_t and J = (S_a Φ)ᵀ are then one stacked product each,
+    instead of a handful of small numpy calls per state. On a :class:`WorkspaceError` the exception
+    carries ``node_index``, the failing state's index.
+    """
+    model, data = robot.model, robot.data
+    task, closures, zero_v = robot.task, robot.closures, robot.zero_v
+    count = X.shape[0]
+    nv, n = model.nv, task.dim
+    Q = np.empty((count, model.nq))
+    Phi = np.empty((count, nv, n))
+    M_tree = np.empty((count, nv, nv))
+    H = np.empty((count, nv))
+    G = np.empty((count, nv))
+    Qdd = np.empty((count, nv))
+    crba, nle, gravity, forward = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity, pin.forwardKinematics
+    single = closures[0] if len(closures) == 1 else None
+    robot.reset_warm_start()
+    for k in range(count):
+        x, xdot = X[k], Xdot[k]
+        try:
+            q = robot.configuration(x)  # leaves the Jacobians at q in data
+            velocity_map = VelocityMap(robot)
+        except WorkspaceError as exc:
+            exc.node_index = k
+            raise
+        phi = velocity_map.phi
+        qdot = phi @ xdot
+        forward(model, data, q, qdot, zero_v)
+        gamma_x = task.drift(model, data)
+        if single is not None:
+            gamma_K = single.drift(model, data)
+        else:
+            gamma_K = np.concatenate([c.drift(model, data) for c in closures]) if closures else np.zeros(0)
+        qddot_d = velocity_map.drift_acceleration(gamma_K, gamma_x)
+        M_tree[k] = crba(model, data, q)  # upper triangle filled
+        H[k] = nle(model, data, q, qdot)
+        G[k] = gravity(model, data, q)
+        Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
+        robot._warm_x, robot._warm_phi, robot._warm_inverse = x, phi, velocity_map.square_inverse
+        robot._warm_xdot, robot._warm_qddot = xdot, qddot_d
+        if progress is not None:
+            progress(k + 1, count)
+    flat = M_tree.reshape(count, -1)
+    flat[:, robot.lower_flat] = flat[:, robot.upper_flat]
+    Phi_T = Phi.transpose(0, 2, 1)
+    M = Phi_T @ (M_tree @ Phi)
+    b = (Phi_T @ ((M_tree @ Qdd[:, :, None]) + H[:, :, None]))[:, :, 0]
+    b_gravity = (Phi_T @ G[:, :, None])[:, :, 0]
+    return TaskDynamicsAlong(q=Q, M=M, b_velocity=b - b_gravity, b_gravity=b_gravity,
+                             J=Phi[:, robot.active_idx_v, :].transpose(0, 2, 1))

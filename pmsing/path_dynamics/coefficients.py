@@ -15,6 +15,7 @@ from typing import Iterable, Optional, Sequence
 import numpy as np
 
 from ..model import ClosedChainRobot, WorkspaceError
+from ..model.task_dynamics import task_dynamics_along
 from ..path.base import Path
 from ..path.exceptions import PathSpecError, PathWorkspaceError
 
@@ -133,10 +134,14 @@ class PathDynamics:
         except WorkspaceError as exc:
             raise PathWorkspaceError(f"{self.path.name} at s = {s:.6g}: {exc}", s) from None
         M = state.M
-        return PathCoefficients(
-            s=s, side=side, a=M @ r1, c=M @ r2 + state.b_velocity, g=state.b_gravity,
-            J=state.J, M=M, r=r, r1=r1, r2=r2, q=state.q,
-        )
+        return self._make_coefficients(s, side, M @ r1, M @ r2 + state.b_velocity, state.b_gravity, state.J, M,
+                                       r, r1, r2, state.q)
+
+    def _make_coefficients(self, s: float, side: int, a: np.ndarray, c: np.ndarray, g: np.ndarray,
+                           J: np.ndarray, M: np.ndarray, r: np.ndarray, r1: np.ndarray, r2: np.ndarray,
+                           q: np.ndarray) -> PathCoefficients:
+        """Every coefficient (:meth:`at` and :meth:`sample`) is made here."""
+        return PathCoefficients(s=s, side=side, a=a, c=c, g=g, J=J, M=M, r=r, r1=r1, r2=r2, q=q)
 
     def sample(self, s: Sequence[float], side: Optional[Sequence[int]] = None,
                progress=None) -> list[PathCoefficients]:
@@ -150,10 +155,16 @@ class PathDynamics:
             r, r1, r2 = (np.array(v, dtype=float).reshape(s.size, -1) for v in self.path.sample(s))
         for k in np.flatnonzero(side < 0):
             r2[k] = self.path.second(float(s[k]), -1)
-        self.robot.reset_warm_start()
-        out = []
-        for k in range(s.size):
-            out.append(self._coefficients(float(s[k]), int(side[k]), r[k], r1[k], r2[k], None))
-            if progress is not None:
-                progress(k + 1, s.size)
-        return out
+        try:
+            along = task_dynamics_along(self.robot, r, r1, progress)
+        except WorkspaceError as exc:
+            k = getattr(exc, "node_index", 0)
+            raise PathWorkspaceError(f"{self.path.name} at s = {s[k]:.6g}: {exc}", float(s[k])) from None
+        M = along.M
+        a = (M @ r1[:, :, None])[:, :, 0]
+        c = (M @ r2[:, :, None])[:, :, 0] + along.b_velocity
+        g, J, q = along.b_gravity, along.J, along.q
+        s_list, side_list = s.tolist(), side.tolist()
+        make = self._make_coefficients
+        return [make(s_list[k], side_list[k], a[k], c[k], g[k], J[k], M[k], r[k], r1[k], r2[k], q[k])
+                for k in range(s.size)]
