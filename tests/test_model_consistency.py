@@ -116,3 +116,24 @@ def test_dynamics_along_equals_one_state_at_a_time(robot, seed):
         assert np.allclose(along.b_velocity[k], one.b_velocity, rtol=0, atol=1e-11 * (1 + np.abs(one.b_velocity).max()))
         assert np.allclose(along.b_gravity[k], one.b_gravity, rtol=0, atol=1e-11 * (1 + np.abs(one.b_gravity).max()))
         assert np.allclose(along.J[k], one.J, rtol=0, atol=1e-11)
+
+
+def test_dynamics_along_open_chain_equals_one_state_at_a_time():
+    """The open-chain shortcut of the batched sampler (q = x, Φ constant, no kinematics) against the
+    general per-state path on the UR5 in joint coordinates."""
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+    from pmsing.model.task_dynamics import _joint_space_permutation, task_dynamics_along
+
+    ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
+    assert _joint_space_permutation(ur5) is not None
+    rng = np.random.default_rng(7)
+    X = ur5.home_x + 0.3 * rng.standard_normal((9, ur5.dim))
+    Xdot = rng.standard_normal((9, ur5.dim))
+    along = task_dynamics_along(ur5, X, Xdot)
+    for k in range(X.shape[0]):
+        one = ur5.dynamics(X[k], Xdot[k])
+        assert np.allclose(along.q[k], one.q, rtol=0, atol=1e-12)
+        for name in ("M", "b_velocity", "b_gravity", "J"):
+            expected = getattr(one, name)
+            assert np.allclose(getattr(along, name)[k], expected, rtol=0, atol=1e-12 * (1 + np.abs(expected).max()))

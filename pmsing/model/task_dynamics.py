@@ -212,6 +212,19 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
 
 
 
+def _joint_space_permutation(robot: "ClosedChainRobot") -> Optional[np.ndarray]:
+    """For an open chain whose task is all its one-DOF joints (nq = nv = task dim), the task's joint
+    indices; else None."""
+    from .task_space import JointTask
+
+    task, model = robot.task, robot.model
+    if robot.closures or not isinstance(task, JointTask) or not model.nq == model.nv == task.dim:
+        return None
+    if sorted(task.idx_q.tolist()) != list(range(model.nq)) or not np.array_equal(task.idx_q, task.idx_v):
+        return None
+    return task.idx_q
+
+
 @dataclasses.dataclass(slots=True)
 class TaskDynamicsAlong:
     """M, b, J at a sequence of task states (x_k, ẋ_k): arrays with a leading node axis.
@@ -254,7 +267,32 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     crba, nle, gravity, forward = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity, pin.forwardKinematics
     single = closures[0] if len(closures) == 1 else None
     robot.reset_warm_start()
-    for k in range(count):
+    permutation = _joint_space_permutation(robot)
+    if permutation is not None:
+        # Open chain in joint coordinates: q = x up to the joints' order, Φ the constant selection,
+        # q̈_d = 0 — no kinematics to solve (the same quantities the general loop computes).
+        phi = np.zeros((nv, n))
+        phi[task.idx_v, np.arange(n)] = 1.0
+        Q[:, task.idx_q] = X
+        Phi[:] = phi
+        Qdd[:] = 0.0
+        Qdot = np.zeros((count, nv))
+        Qdot[:, task.idx_v] = Xdot
+        for k in range(count):
+            q = Q[k]
+            try:
+                robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(X[k], precision=6)}")
+            except WorkspaceError as exc:
+                exc.node_index = k
+                raise
+            M_tree[k] = crba(model, data, q)
+            H[k] = nle(model, data, q, Qdot[k])
+            G[k] = gravity(model, data, q)
+            if progress is not None:
+                progress(k + 1, count)
+        robot._q_warm = Q[-1].copy() if count else robot._q_warm
+        robot.last_closure_residual = 0.0
+    for k in range(count if permutation is None else 0):
         x, xdot = X[k], Xdot[k]
         try:
             q = robot.configuration(x)  # leaves the Jacobians at q in data
