@@ -331,30 +331,41 @@ class SddotTable:
     """
 
     def __init__(self, rows: list[Rows]) -> None:
-        self._nodes = []
-        self._exact = []
-        for r in rows:
-            pos, neg, zero = [], [], []
+        self._nodes: list = [None] * len(rows)
+        self._exact: list = [None] * len(rows)
+        # Plain rows, grouped by row count: classified by one vectorised test and a stable sort per
+        # group (row order within each class kept), then split into the three lists per node.
+        by_size: dict[int, list[int]] = {}
+        for k, r in enumerate(rows):
             if r.exact is None:
-                for (a, b), q in zip(r.P.tolist(), r.q.tolist()):
-                    if a > COEFFICIENT_TOLERANCE:
-                        pos.append((q, b, a))
-                    elif a < -COEFFICIENT_TOLERANCE:
-                        neg.append((q, b, a))
-                    else:
-                        zero.append((q, b))
-                self._exact.append(None)
-            else:
-                P_e, q_e, gamma = r.exact
-                for (a, b), q, g in zip(P_e.tolist(), q_e.tolist(), gamma.tolist()):
-                    if a > COEFFICIENT_TOLERANCE:
-                        pos.append((q, b, a, g))
-                    elif a < -COEFFICIENT_TOLERANCE:
-                        neg.append((q, b, a, g))
-                    else:
-                        zero.append((q, b, g))
-                self._exact.append(True)
-            self._nodes.append((pos, neg, zero))
+                by_size.setdefault(r.P.shape[0], []).append(k)
+        for size, members in by_size.items():
+            P = np.array([rows[k].P for k in members]).reshape(len(members), size, 2)
+            q = np.array([rows[k].q for k in members]).reshape(len(members), size)
+            alpha = P[:, :, 0]
+            code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
+            order = np.argsort(code, axis=1, kind="stable")
+            triples = np.stack([q, P[:, :, 1], alpha], axis=2)
+            triples = np.take_along_axis(triples, order[:, :, None], axis=1).tolist()
+            counts_pos = (code == 0).sum(axis=1).tolist()
+            counts_neg = (code == 1).sum(axis=1).tolist()
+            for j, k in enumerate(members):
+                node, n_pos, n_neg = triples[j], counts_pos[j], counts_neg[j]
+                self._nodes[k] = (node[:n_pos], node[n_pos:n_pos + n_neg], node[n_pos + n_neg:])
+        for k, r in enumerate(rows):
+            if r.exact is None:
+                continue
+            pos, neg, zero = [], [], []
+            P_e, q_e, gamma = r.exact
+            for (a, b), q, g in zip(P_e.tolist(), q_e.tolist(), gamma.tolist()):
+                if a > COEFFICIENT_TOLERANCE:
+                    pos.append((q, b, a, g))
+                elif a < -COEFFICIENT_TOLERANCE:
+                    neg.append((q, b, a, g))
+                else:
+                    zero.append((q, b, g))
+            self._exact[k] = True
+            self._nodes[k] = (pos, neg, zero)
 
     def __len__(self) -> int:
         return len(self._nodes)
@@ -368,7 +379,7 @@ class SddotTable:
             return self._exact_query(k, w)
         pos, neg, zero = self._nodes[k]
         slack = FEASIBILITY_SLACK * (1.0 + abs(w))
-        for q, b in zero:
+        for q, b, _ in zero:
             if q - b * w < -slack:
                 return np.nan, np.nan
         upper = min([(q - b * w) / a for q, b, a in pos]) if pos else np.inf

@@ -39,6 +39,8 @@ class CoefficientInterpolant:
         self.c = np.array([c.c for c in coefficients])
         self.g = np.array([c.g for c in coefficients])
         self.J = np.array([c.J for c in coefficients])
+        #: J the same at every node (an open chain in joint coordinates): interpolated J is that J.
+        self._constant_J = bool(self.J.shape[0]) and bool((self.J == self.J[0]).all())
         self.sigma_ratio = np.asarray(sigma_ratio, dtype=float)
         self.breakpoints = np.asarray(sorted(breakpoints), dtype=float)
         # Piece of each node: a node at a breakpoint belongs to the piece on its side.
@@ -48,6 +50,11 @@ class CoefficientInterpolant:
         self.piece = piece
         self._first = {int(p): int(np.flatnonzero(piece == p)[0]) for p in np.unique(piece)}
         self._last = {int(p): int(np.flatnonzero(piece == p)[-1]) for p in np.unique(piece)}
+        # The same as arrays indexed by piece (pieces are 0 … len(breakpoints)); -1 where empty.
+        self._first_of = np.full(self.breakpoints.size + 1, -1, dtype=int)
+        self._last_of = np.full(self.breakpoints.size + 1, -1, dtype=int)
+        for p, k in self._first.items():
+            self._first_of[p], self._last_of[p] = k, self._last[p]
 
     def __repr__(self) -> str:
         return f"CoefficientInterpolant(nodes={self.s.size}, pieces={len(self._first)})"
@@ -57,8 +64,9 @@ class CoefficientInterpolant:
         piece = np.searchsorted(self.breakpoints, points, side="right")
         on_break = np.isin(points, self.breakpoints) & (sides < 0)
         piece[on_break] -= 1
-        first = np.array([self._first[int(p)] for p in piece])
-        last = np.array([self._last[int(p)] for p in piece])
+        first, last = self._first_of[piece], self._last_of[piece]
+        if (first < 0).any():
+            raise KeyError(int(piece[np.argmax(first < 0)]))  # a piece without nodes (as the dicts would)
         index = np.empty(points.size, dtype=int)
         for p in np.unique(piece):
             mask = piece == p
@@ -84,14 +92,22 @@ class CoefficientInterpolant:
 
     def at(self, points, sides=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """(a, c, g, J) at many s (side −1 at a breakpoint: the left piece)."""
+        return self.evaluate(points, sides)[:4]
+
+    def evaluate(self, points, sides=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(a, c, g, J, reliable) at many s: :meth:`at` and :meth:`reliable` from one set of stencils."""
         points = np.asarray(points, dtype=float)
         sides = np.zeros(points.size, dtype=int) if sides is None else np.asarray(sides, dtype=int)
         nodes, weights = self._stencils(points, sides)
+        reliable = np.all(self.sigma_ratio[nodes] >= RELIABLE_SIGMA_RATIO, axis=1)
         a = np.einsum("kj,kjd->kd", weights, self.a[nodes])
         c = np.einsum("kj,kjd->kd", weights, self.c[nodes])
         g = np.einsum("kj,kjd->kd", weights, self.g[nodes])
-        J = np.einsum("kj,kjdm->kdm", weights, self.J[nodes])
-        return a, c, g, J
+        if self._constant_J:
+            J = np.broadcast_to(self.J[0], (points.size,) + self.J.shape[1:]).copy()
+        else:
+            J = np.einsum("kj,kjdm->kdm", weights, self.J[nodes])
+        return a, c, g, J, reliable
 
     def reliable(self, points, sides=None) -> np.ndarray:
         """Whether the stencil of each query is far from force singularities (σ ratio ≥ threshold)."""

@@ -26,7 +26,7 @@ from typing import Callable, Optional
 import numpy as np
 from ..analysis.singular_positions import find_singular_positions
 from ..brent import minimize_bounded
-from ..feasibility.canonical import SINGULAR_TOLERANCE
+from ..feasibility.canonical import FAST_PATH_CONDITION, SINGULAR_TOLERANCE, _one_norm_condition
 from ..path_dynamics import PathCoefficients, PathDynamics
 from ..validation import check_number
 from .exceptions import TrajectoryError
@@ -132,7 +132,41 @@ def forces_from_arrays(a: np.ndarray, cc: np.ndarray, g: np.ndarray, J: np.ndarr
 def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(excess, unproducible, τ) of required task forces f (rows) with J τ = f, batched (see
-    :func:`forces_at_samples`)."""
+    :func:`forces_at_samples`).
+
+    Square, well-conditioned J (1-norm condition estimate below the feasible sets' fast-path bound,
+    far from σ_tol) are solved with one stacked inverse; the others by a stacked SVD with the rank
+    test, the unproducible part and the LP on the free forces.
+    """
+    n = f.shape[0]
+    if n and J.shape[1] == J.shape[2]:
+        try:
+            if (J == J[0]).all():  # one J for every sample (an open chain in joint coordinates)
+                inverse = np.broadcast_to(np.linalg.inv(J[0]), J.shape)
+            else:
+                inverse = np.linalg.inv(J)
+        except np.linalg.LinAlgError:
+            inverse = None
+        if inverse is not None:
+            with np.errstate(invalid="ignore", over="ignore"):
+                conditions = _one_norm_condition(J, inverse)
+            regular = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)
+            if regular.all():
+                tau = (inverse @ f[:, :, None])[:, :, 0]
+                violation = np.maximum(0.0, signed_violation(tau, tau_min, tau_max))
+                return violation, np.zeros(n), tau
+            if regular.any():
+                excess, unproducible, tau = np.empty(n), np.zeros(n), np.empty((n, J.shape[2]))
+                tau[regular] = (inverse[regular] @ f[regular][:, :, None])[:, :, 0]
+                excess[regular] = np.maximum(0.0, signed_violation(tau[regular], tau_min, tau_max))
+                rest = ~regular
+                excess[rest], unproducible[rest], tau[rest] = _forces_by_svd(f[rest], J[rest], tau_min, tau_max)
+                return excess, unproducible, tau
+    return _forces_by_svd(f, J, tau_min, tau_max)
+
+
+def _forces_by_svd(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n = f.shape[0]
     U, S, Vt = np.linalg.svd(J)  # (n, d, d), (n, k), (n, m, m)
     k = S.shape[1]
@@ -347,8 +381,8 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
     points = np.array([s for _, s, _ in samples])
     sides = np.array([side for _, _, side in samples])
     w, u = _states(trajectory, samples)
-    a, c, g, J = interpolant.at(points, sides)
-    exact = ~interpolant.reliable(points, sides)
+    a, c, g, J, reliable = interpolant.evaluate(points, sides)
+    exact = ~reliable
     exact[regular:] = True
     for i in np.flatnonzero(exact).tolist():
         coefficients = cache.get(float(points[i]), int(sides[i]))
