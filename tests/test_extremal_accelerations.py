@@ -177,3 +177,23 @@ def test_float_w_range_equals_the_numpy_one(seed):
                                   equal_nan=True)
             empty += bool(np.isnan(expected[0]))
     assert empty > 100  # the empty-set branches were exercised
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_batched_w_intervals_equal_the_scalar_one_on_random_sets(seed):
+    """w_intervals (opposite-sign pairs gathered per node, padded) against w_interval node by node, on
+    random row sets of different sizes (flat rows, empty sets): the same bits."""
+    from pmsing.feasibility.canonical import Rows, w_interval, w_intervals
+
+    rng = np.random.default_rng(seed)
+    sets = []
+    for _ in range(2000):
+        m = int(rng.integers(1, 14))
+        P, q = rng.normal(size=(m, 2)), rng.normal(size=m)
+        P[0, 0] = 0.0
+        if rng.random() < 0.3:
+            P[int(rng.integers(0, m)), 0] = 0.0
+        sets.append(Rows(P=P, q=q, singular=False, sigma_ratio=1.0))
+    expected = np.array([w_interval(r.P, r.q) for r in sets])
+    assert np.isnan(expected[:, 0]).sum() > 50 and np.isfinite(expected[:, 0]).sum() > 50
+    assert np.array_equal(w_intervals(sets), expected, equal_nan=True)

@@ -422,15 +422,24 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     pos = valid & (alpha > COEFFICIENT_TOLERANCE)
     neg = valid & (alpha < -COEFFICIENT_TOLERANCE)
     zero = valid & ~(pos | neg)
-    # Pairs (i, j), i < j, of opposite signs; the scalar function's ordered pair is (positive,
-    # negative), so where i is the negative row both products change sign (computed as such).
-    i, j = np.triu_indices(m, 1)
-    forward = pos[:, i] & neg[:, j]
-    backward = neg[:, i] & pos[:, j]
-    a_i, a_j, b_i, b_j, q_i, q_j = alpha[:, i], alpha[:, j], beta[:, i], beta[:, j], q[:, i], q[:, j]
-    gamma_pair = np.where(forward, a_i * b_j - a_j * b_i, a_j * b_i - a_i * b_j)
-    delta_pair = np.where(forward, a_i * q_j - a_j * q_i, a_j * q_i - a_i * q_j)
-    pair = forward | backward
+    # The scalar function's pairs: every positive row i with every negative row j, as
+    # γ = α_i β_j − α_j β_i, δ = α_i q_j − α_j q_i. Rows are gathered per node into a positive and a
+    # negative block (stable order, padded), so only opposite-sign pairs are formed.
+    n_pos, n_neg = pos.sum(axis=1), neg.sum(axis=1)
+    width_pos, width_neg = int(n_pos.max(initial=0)), int(n_neg.max(initial=0))
+    if width_pos and width_neg:
+        order_pos = np.argsort(~pos, axis=1, kind="stable")[:, :width_pos]
+        order_neg = np.argsort(~neg, axis=1, kind="stable")[:, :width_neg]
+        has_pos = np.arange(width_pos)[None, :] < n_pos[:, None]
+        has_neg = np.arange(width_neg)[None, :] < n_neg[:, None]
+        a_i, b_i, q_i = (np.take_along_axis(x, order_pos, axis=1)[:, :, None] for x in (alpha, beta, q))
+        a_j, b_j, q_j = (np.take_along_axis(x, order_neg, axis=1)[:, None, :] for x in (alpha, beta, q))
+        pair = (has_pos[:, :, None] & has_neg[:, None, :]).reshape(count, -1)
+        gamma_pair = (a_i * b_j - a_j * b_i).reshape(count, -1)
+        delta_pair = (a_i * q_j - a_j * q_i).reshape(count, -1)
+    else:
+        pair = np.zeros((count, 0), dtype=bool)
+        gamma_pair = delta_pair = np.zeros((count, 0))
     gamma = np.concatenate([np.where(zero, beta, 0.0), np.where(pair, gamma_pair, 0.0)], axis=1)
     delta = np.concatenate([np.where(zero, q, 0.0), np.where(pair, delta_pair, 0.0)], axis=1)
     used = np.concatenate([zero, pair], axis=1)

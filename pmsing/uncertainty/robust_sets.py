@@ -91,10 +91,22 @@ def _without_bounds(P: np.ndarray, q: np.ndarray, *more: np.ndarray) -> tuple:
     return (P[:-_BOUND_ROWS], q[:-_BOUND_ROWS], *(m[:-_BOUND_ROWS] for m in more))
 
 
+def _stacked(base: list[Rows], shifted: list[Rows]) -> Optional[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """(P of base, q of base, q of shifted) as (nodes, rows, …) arrays when every node has the same
+    row count in both; else None."""
+    shapes = {r.q.shape for r in base} | {r.q.shape for r in shifted}
+    if len(shapes) != 1 or not base:
+        return None
+    return np.array([r.P for r in base]), np.array([r.q for r in base]), np.array([r.q for r in shifted])
+
+
 def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
     """Per node, the intersection of the sets' rows, stacked; the bound rows, the same in every set,
     kept once. If any set has rows with a √w term, the node's ``exact`` rows are every set's exact
     rows (γ = 0 for the others)."""
+    fast = _stack_uniform(rows_list, count)
+    if fast is not None:
+        return fast
     out = []
     for k in range(count):
         parts = [rows[k] for rows in rows_list]
@@ -113,6 +125,42 @@ def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
         out.append(Rows(P=np.concatenate(P), q=np.concatenate(q), singular=any(r.singular for r in parts),
                         sigma_ratio=first.sigma_ratio, exact=exact))
     return out
+
+
+def _stack_uniform(rows_list: Sequence[list[Rows]], count: int) -> Optional[list[Rows]]:
+    """:func:`_stack` with one concatenation per set for all nodes, when within each set every node
+    has the same row count and either every node or no node has exact rows; else None."""
+    if count == 0 or not rows_list:
+        return None
+    for rows in rows_list:
+        if len({r.q.shape for r in rows}) != 1 or len({r.exact is None for r in rows}) != 1:
+            return None
+        if rows[0].exact is not None and len({r.exact[1].shape for r in rows}) != 1:
+            return None
+    P_parts, q_parts, exact_parts = [], [], []
+    any_exact = any(rows[0].exact is not None for rows in rows_list)
+    for i, rows in enumerate(rows_list):
+        keep = slice(None) if i == 0 else slice(None, -_BOUND_ROWS)
+        P_parts.append(np.array([r.P for r in rows])[:, keep])
+        q_parts.append(np.array([r.q for r in rows])[:, keep])
+        if any_exact:
+            if rows[0].exact is None:
+                P_e, q_e = P_parts[-1], q_parts[-1]
+                g_e = np.zeros(q_e.shape)
+            else:
+                P_e = np.array([r.exact[0] for r in rows])[:, keep]
+                q_e = np.array([r.exact[1] for r in rows])[:, keep]
+                g_e = np.array([r.exact[2] for r in rows])[:, keep]
+            exact_parts.append((P_e, q_e, g_e))
+    P, q = np.concatenate(P_parts, axis=1), np.concatenate(q_parts, axis=1)
+    if any_exact:
+        P_e = np.concatenate([e[0] for e in exact_parts], axis=1)
+        q_e = np.concatenate([e[1] for e in exact_parts], axis=1)
+        g_e = np.concatenate([e[2] for e in exact_parts], axis=1)
+    singular = np.any([[r.singular for r in rows] for rows in rows_list], axis=0).tolist()
+    first = rows_list[0]
+    return [Rows(P=P[k], q=q[k], singular=singular[k], sigma_ratio=first[k].sigma_ratio,
+                 exact=(P_e[k], q_e[k], g_e[k]) if any_exact else None) for k in range(count)]
 
 
 class RobustPathDynamics(PathDynamics):
@@ -212,6 +260,17 @@ class RobustPathDynamics(PathDynamics):
                 continue
             shifted = rows[i * count:(i + 1) * count]
             i += 1
+            stacked = _stacked(base, shifted)
+            if stacked is not None:  # every node's rows of one shape: the same arithmetic, stacked
+                P0, q0, q1 = stacked
+                gamma = q0 - q1
+                up = np.maximum(gamma, 0.0)
+                P = P0.copy()
+                P[:, :, 1] += up / (2.0 * root[:, None])
+                q = q0 - 0.5 * up * root[:, None]
+                per_set.append([Rows(P=P[k], q=q[k], singular=r0.singular, sigma_ratio=r0.sigma_ratio,
+                                     exact=(r0.P, r0.q, gamma[k])) for k, r0 in enumerate(base)])
+                continue
             out = []
             for k, (r0, r1) in enumerate(zip(base, shifted)):
                 gamma = r0.q - r1.q if r0.q.shape == r1.q.shape else np.zeros_like(r0.q)
