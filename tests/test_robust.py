@@ -304,3 +304,29 @@ def test_robust_study_cases(tmp_path):
                                         "payloads: [1]\npaths: {family: file, files: [thesis:2]}\n")
     with pytest.raises(StudyError, match="need compute: robust"):
         load_study(tmp_path / "bad2.yaml")
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_stacked_intersection_equals_the_per_node_one(seed):
+    """robust_sets._stack (nodes grouped by row structure, one concatenation per set and group)
+    against the per-node reference, on random row sets of mixed sizes with and without exact rows."""
+    from pmsing.feasibility.canonical import Rows
+    from pmsing.uncertainty.robust_sets import _stack, _stack_per_node
+
+    rng = np.random.default_rng(seed)
+    count, sets = 60, 3
+
+    def rows(m, exact):
+        P, q = rng.normal(size=(m, 2)), rng.normal(size=m)
+        extra = (rng.normal(size=(m, 2)), rng.normal(size=m), rng.normal(size=m)) if exact else None
+        return Rows(P=P, q=q, singular=bool(rng.random() < 0.2), sigma_ratio=float(rng.random()), exact=extra)
+
+    rows_list = [[rows(int(rng.choice([8, 10])), bool(i and rng.random() < 0.5)) for _ in range(count)]
+                 for i in range(sets)]
+    fast, reference = _stack(rows_list, count), _stack_per_node(rows_list, count)
+    for a, b in zip(fast, reference):
+        assert np.array_equal(a.P, b.P) and np.array_equal(a.q, b.q)
+        assert a.singular == b.singular and a.sigma_ratio == b.sigma_ratio
+        assert (a.exact is None) == (b.exact is None)
+        if a.exact is not None:
+            assert all(np.array_equal(x, y) for x, y in zip(a.exact, b.exact))

@@ -238,6 +238,9 @@ class TaskDynamicsAlong:
     b_velocity: np.ndarray
     b_gravity: np.ndarray
     J: np.ndarray
+    #: Φ (N, nv, n) and the drift acceleration q̈_d (N, nv) at each state.
+    phi: np.ndarray
+    qddot_drift: np.ndarray
 
     def __repr__(self) -> str:
         return f"TaskDynamicsAlong(states={self.q.shape[0]})"
@@ -324,4 +327,4 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     b = (Phi_T @ ((M_tree @ Qdd[:, :, None]) + H[:, :, None]))[:, :, 0]
     b_gravity = (Phi_T @ G[:, :, None])[:, :, 0]
     return TaskDynamicsAlong(q=Q, M=M, b_velocity=b - b_gravity, b_gravity=b_gravity,
-                             J=Phi[:, robot.active_idx_v, :].transpose(0, 2, 1))
+                             J=Phi[:, robot.active_idx_v, :].transpose(0, 2, 1), phi=Phi, qddot_drift=Qdd)

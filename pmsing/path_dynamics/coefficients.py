@@ -35,6 +35,10 @@ class PathCoefficients:
     r1: np.ndarray
     r2: np.ndarray
     q: np.ndarray
+    #: Φ (nv × n) and q̈_d at r(s) (task velocity r′), where the model computed them: the
+    #: parametrisation of :mod:`pmsing.uncertainty` reuses them instead of solving the kinematics again.
+    phi: Optional[np.ndarray] = None
+    qddot_drift: Optional[np.ndarray] = None
 
     def b_c(self, sdot: float) -> np.ndarray:
         """b_c = c ṡ² + g (2.5)."""
@@ -135,13 +139,15 @@ class PathDynamics:
             raise PathWorkspaceError(f"{self.path.name} at s = {s:.6g}: {exc}", s) from None
         M = state.M
         return self._make_coefficients(s, side, M @ r1, M @ r2 + state.b_velocity, state.b_gravity, state.J, M,
-                                       r, r1, r2, state.q)
+                                       r, r1, r2, state.q, state.phi, state.qddot_drift)
 
     def _make_coefficients(self, s: float, side: int, a: np.ndarray, c: np.ndarray, g: np.ndarray,
                            J: np.ndarray, M: np.ndarray, r: np.ndarray, r1: np.ndarray, r2: np.ndarray,
-                           q: np.ndarray) -> PathCoefficients:
+                           q: np.ndarray, phi: Optional[np.ndarray] = None,
+                           qddot_drift: Optional[np.ndarray] = None) -> PathCoefficients:
         """Every coefficient (:meth:`at` and :meth:`sample`) is made here."""
-        return PathCoefficients(s=s, side=side, a=a, c=c, g=g, J=J, M=M, r=r, r1=r1, r2=r2, q=q)
+        return PathCoefficients(s=s, side=side, a=a, c=c, g=g, J=J, M=M, r=r, r1=r1, r2=r2, q=q, phi=phi,
+                                qddot_drift=qddot_drift)
 
     def sample(self, s: Sequence[float], side: Optional[Sequence[int]] = None,
                progress=None) -> list[PathCoefficients]:
@@ -163,8 +169,8 @@ class PathDynamics:
         M = along.M
         a = (M @ r1[:, :, None])[:, :, 0]
         c = (M @ r2[:, :, None])[:, :, 0] + along.b_velocity
-        g, J, q = along.b_gravity, along.J, along.q
+        g, J, q, phi, qddot = along.b_gravity, along.J, along.q, along.phi, along.qddot_drift
         s_list, side_list = s.tolist(), side.tolist()
         make = self._make_coefficients
-        return [make(s_list[k], side_list[k], a[k], c[k], g[k], J[k], M[k], r[k], r1[k], r2[k], q[k])
+        return [make(s_list[k], side_list[k], a[k], c[k], g[k], J[k], M[k], r[k], r1[k], r2[k], q[k], phi[k], qddot[k])
                 for k in range(s.size)]

@@ -119,16 +119,19 @@ def parametric_nodes(robot: ClosedChainRobot, coefficients: Sequence, joint_name
         in_pri = vec @ pri_joints > 0
         singles[name] = (vec, closures, bool(in_rev), bool(in_pri))
     for k, node in enumerate(coefficients):
-        state = work.dynamics(node.r, node.r1, node.q)
-        q, phi = state.q, state.phi
+        if node.phi is not None and node.qddot_drift is not None:
+            # The model's own Φ and q̈_d at the node (what solving the kinematics again would give).
+            q, phi, qddot_drift, J[k] = node.q, node.phi, node.qddot_drift, node.J
+        else:
+            state = work.dynamics(node.r, node.r1, node.q)
+            q, phi, qddot_drift, J[k] = state.q, state.phi, state.qddot_drift, state.J
         Y0 = _regressor(model, data, q, zero_nv, zero_nv)
         v = phi @ node.r1
         Ya = _regressor(model, data, q, zero_nv, v) - Y0
-        Yc = _regressor(model, data, q, v, phi @ node.r2 + state.qddot_drift) - Y0
+        Yc = _regressor(model, data, q, v, phi @ node.r2 + qddot_drift) - Y0
         A[k], C[k], G[k] = phi.T @ Ya, phi.T @ Yc, phi.T @ Y0
         for i in range(n):
             M_basis[k, :, i, :] = phi.T @ (_regressor(model, data, q, zero_nv, phi[:, i]) - Y0)
-        J[k] = state.J
         E_rev[k] = phi.T @ (damping_matrix(model, data, q, rev_joints, rev_closures) @ v)
         E_pri[k] = phi.T @ (pri_joints * v)
         for name, (vec, closures, in_rev, in_pri) in singles.items():

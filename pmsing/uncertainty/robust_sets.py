@@ -91,22 +91,25 @@ def _without_bounds(P: np.ndarray, q: np.ndarray, *more: np.ndarray) -> tuple:
     return (P[:-_BOUND_ROWS], q[:-_BOUND_ROWS], *(m[:-_BOUND_ROWS] for m in more))
 
 
-def _stacked(base: list[Rows], shifted: list[Rows]) -> Optional[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-    """(P of base, q of base, q of shifted) as (nodes, rows, …) arrays when every node has the same
-    row count in both; else None."""
-    shapes = {r.q.shape for r in base} | {r.q.shape for r in shifted}
-    if len(shapes) != 1 or not base:
-        return None
-    return np.array([r.P for r in base]), np.array([r.q for r in base]), np.array([r.q for r in shifted])
-
-
 def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
     """Per node, the intersection of the sets' rows, stacked; the bound rows, the same in every set,
     kept once. If any set has rows with a √w term, the node's ``exact`` rows are every set's exact
     rows (γ = 0 for the others)."""
-    fast = _stack_uniform(rows_list, count)
-    if fast is not None:
-        return fast
+    out: list = [None] * count
+    groups: dict = {}
+    for k in range(count):
+        key = tuple((rows[k].q.shape, None if rows[k].exact is None else rows[k].exact[1].shape) for rows in rows_list)
+        groups.setdefault(key, []).append(k)
+    for members in groups.values():
+        # Nodes whose sets have one row structure each: one concatenation per set for all of them.
+        stacked = _stack_uniform([[rows[k] for k in members] for rows in rows_list], len(members))
+        for j, k in enumerate(members):
+            out[k] = stacked[j]
+    return out
+
+
+def _stack_per_node(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
+    """:func:`_stack` one node at a time (the reference the stacked version is tested against)."""
     out = []
     for k in range(count):
         parts = [rows[k] for rows in rows_list]
@@ -127,16 +130,9 @@ def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
     return out
 
 
-def _stack_uniform(rows_list: Sequence[list[Rows]], count: int) -> Optional[list[Rows]]:
-    """:func:`_stack` with one concatenation per set for all nodes, when within each set every node
-    has the same row count and either every node or no node has exact rows; else None."""
-    if count == 0 or not rows_list:
-        return None
-    for rows in rows_list:
-        if len({r.q.shape for r in rows}) != 1 or len({r.exact is None for r in rows}) != 1:
-            return None
-        if rows[0].exact is not None and len({r.exact[1].shape for r in rows}) != 1:
-            return None
+def _stack_uniform(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
+    """:func:`_stack` with one concatenation per set, for nodes where within each set every node has
+    the same row count and either every node or no node has exact rows (of one count)."""
     P_parts, q_parts, exact_parts = [], [], []
     any_exact = any(rows[0].exact is not None for rows in rows_list)
     for i, rows in enumerate(rows_list):
@@ -260,25 +256,34 @@ class RobustPathDynamics(PathDynamics):
                 continue
             shifted = rows[i * count:(i + 1) * count]
             i += 1
-            stacked = _stacked(base, shifted)
-            if stacked is not None:  # every node's rows of one shape: the same arithmetic, stacked
-                P0, q0, q1 = stacked
-                gamma = q0 - q1
+            out: list = [None] * count
+            groups: dict = {}
+            for k, (r0, r1) in enumerate(zip(base, shifted)):
+                groups.setdefault((r0.q.shape, r1.q.shape), []).append(k)
+            for (shape0, shape1), members in groups.items():
+                if shape0 != shape1:
+                    continue  # row structures differ (per node below)
+                # Nodes with rows of one shape: the per-node arithmetic below, stacked.
+                P0 = np.array([base[k].P for k in members])
+                q0 = np.array([base[k].q for k in members])
+                gamma = q0 - np.array([shifted[k].q for k in members])
                 up = np.maximum(gamma, 0.0)
                 P = P0.copy()
-                P[:, :, 1] += up / (2.0 * root[:, None])
-                q = q0 - 0.5 * up * root[:, None]
-                per_set.append([Rows(P=P[k], q=q[k], singular=r0.singular, sigma_ratio=r0.sigma_ratio,
-                                     exact=(r0.P, r0.q, gamma[k])) for k, r0 in enumerate(base)])
-                continue
-            out = []
+                P[:, :, 1] += up / (2.0 * root[members][:, None])
+                q = q0 - 0.5 * up * root[members][:, None]
+                for j, k in enumerate(members):
+                    r0 = base[k]
+                    out[k] = Rows(P=P[j], q=q[j], singular=r0.singular, sigma_ratio=r0.sigma_ratio,
+                                  exact=(r0.P, r0.q, gamma[j]))
             for k, (r0, r1) in enumerate(zip(base, shifted)):
+                if out[k] is not None:
+                    continue
                 gamma = r0.q - r1.q if r0.q.shape == r1.q.shape else np.zeros_like(r0.q)
                 up = np.maximum(gamma, 0.0)
                 P = r0.P.copy()
                 P[:, 1] += up / (2.0 * root[k])
-                out.append(Rows(P=P, q=r0.q - 0.5 * up * root[k], singular=r0.singular,
-                                sigma_ratio=r0.sigma_ratio, exact=(r0.P, r0.q, gamma)))
+                out[k] = Rows(P=P, q=r0.q - 0.5 * up * root[k], singular=r0.singular,
+                              sigma_ratio=r0.sigma_ratio, exact=(r0.P, r0.q, gamma))
             per_set.append(out)
         return per_set
 
