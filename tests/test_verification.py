@@ -206,3 +206,45 @@ def test_critical_points_located_on_the_binding_constraints_agree_with_bisection
         bisected = 0.5 * (a + b)
         assert abs(root - bisected) <= 2 * sp.BISECTION_TOLERANCE
     assert kinks == 2
+
+
+@pytest.mark.parametrize("spec", ["thesis:2", "thesis:3"])
+def test_uvc_switching_points_match_a_dense_exact_scan(planar, spec):
+    """Every tangency/critical point on the UVC is where a dense scan of the exact model (step 1e-5,
+    one grid step either side, W′ by finite differences, no root finding) sees f = 2 ū − W′ turn from
+    sink (> 0) to source (< 0) — including kinks whose binding constraints change right next to a
+    node, where the grid's central difference straddles the kink."""
+    from pmsing.analysis.switching_points import _feasible_sddot
+    from pmsing.feasibility.canonical import w_interval
+    from pmsing.path_dynamics import PathDynamics
+
+    result = verify_path(planar, load_path(spec), grid_points=1000)
+    dynamics = PathDynamics(planar, load_path(spec))
+    step = float(result.plane.s[1] - result.plane.s[0])
+    points = [p for p in result.switching_points if p.curve == "uvc" and p.kind == "tangency/critical"]
+    assert len(points) >= 3
+    for p in points:
+        grid = np.linspace(p.s - step, p.s + step, int(round(2 * step / 1e-5)) + 1)
+        W, U = np.empty(grid.size), np.empty(grid.size)
+        for i, s in enumerate(grid):
+            rows = dynamics.rows_at_s(float(s), None, result.plane.sdot_upper_bound)
+            W[i] = w_interval(rows.P, rows.q)[1]
+            U[i] = _feasible_sddot(rows, W[i])
+        f = 2.0 * U - np.gradient(W, grid)
+        turns = grid[:-1][(f[:-1] > 0) & (f[1:] < 0)]
+        assert turns.size and np.min(np.abs(turns - p.s)) <= 2e-5, (p, turns)
+
+
+@pytest.mark.parametrize("spec", ["thesis:1", "thesis:2"])
+def test_switching_points_repeat_with_the_paths_period(planar, spec):
+    """Paths 1 and 2 are periodic in s with period 2π (the same state at s and s + 2π) and run over
+    [−2, 5]: every tangency/critical point on the UVC in [−2, 5 − 2π] must reappear 2π later at the
+    same speed — an independent check on locating them (the grid's nodes do not repeat with the
+    period). Before kinks next to a node were located, pairs differed by up to 2e-2 in ṡ."""
+    result = verify_path(planar, load_path(spec), grid_points=1000)
+    points = [p for p in result.switching_points if p.curve == "uvc" and p.kind == "tangency/critical"]
+    early = [p for p in points if p.s + 2 * np.pi <= 5.0]
+    assert early
+    for p in early:
+        twin = min(points, key=lambda other: abs(other.s - (p.s + 2 * np.pi)))
+        assert abs(twin.s - (p.s + 2 * np.pi)) <= 1e-6 and abs(twin.sdot - p.sdot) <= 1e-6 * p.sdot, (p, twin)

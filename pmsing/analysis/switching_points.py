@@ -153,15 +153,16 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarra
 KINK_TOLERANCE = 1e-9
 
 
-def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign: float, q_seed: np.ndarray
-                    ) -> Optional[float]:
+def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign: float, q_seed: np.ndarray,
+                    within: Optional[tuple[float, float]] = None) -> Optional[float]:
     """A critical point (kink of the VLC) between nodes k and j, located exactly; None otherwise.
 
     If a different constraint binds the VLC at the two nodes, the kink is the root of the smooth
     w_a(s) − w_b(s) of the two constraints (Brent's method, one model evaluation per step, instead
     of bisecting the discontinuous f). It is the switching point if the VLC really is w_a = w_b
     there and turns from sink (slope of a) to source (slope of b); otherwise None, and the caller
-    bisects f as before.
+    bisects f as before. ``within``: accept the kink only inside this stretch of s (a kink found
+    between k and j but outside the bracket being refined is not that bracket's switching point).
     """
     rows_k, rows_j = plane.rows[k], plane.rows[j]
     if rows_k.P.shape != rows_j.P.shape:
@@ -190,6 +191,8 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
             return None
         root = find_root(g, s_k, s_j, xtol=1e-12)
     except (ValueError, ZeroDivisionError):
+        return None
+    if within is not None and not within[0] <= root <= within[1]:
         return None
     r = rows(root)
     w_a, w_b = constraint_w(r.P, r.q, a), constraint_w(r.P, r.q, b)
@@ -236,6 +239,17 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
             seed = plane.coefficients[k].q
             curve.start(seed)
             root = _critical_point(curve, plane, k, j, sign, seed)
+            # The nodes' f uses central differences over two grid steps: a kink in the interval
+            # before k or after j can flip the sign here. Then the constraint binding one node
+            # further out meets the other end's: the kink is located as above.
+            for left, right in ((k - 1, j), (k, j + 1)):
+                if root is not None or left < 0 or right >= s.size or not (valid[left] and valid[right]):
+                    continue
+                if s[left] < s[k] or s[right] > s[j]:
+                    curve.start(seed)
+                    root = _critical_point(curve, plane, left, right, sign, seed)
+            if root is not None and any(abs(root - p.s) <= BISECTION_TOLERANCE for p in found):
+                continue  # the same kink, already found from the neighbouring bracket
             if root is None:
                 curve.start(seed)
                 root = _refine(curve, s[k], s[j], f[k], seed)
