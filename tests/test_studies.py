@@ -213,3 +213,32 @@ def test_generator_studies_build_each_design(tmp_path):
 def _write(path, text):
     path.write_text(text)
     return path
+
+
+def test_file_family_cases_do_not_depend_on_the_folder_and_follow_the_files(tmp_path):
+    """Path files are named relative to the study's folder in rows and content addresses: the same
+    study in two folders has the same case ids and rows; editing a path file changes its case id
+    (a rerun recomputes it), and the rows hold no absolute path."""
+    import shutil
+
+    from pmsing.studies.engine import run_case
+
+    source = ROOT_DIR / "robots" / "paths" / "planar_away_from_singularity.yaml"
+    for name in ("a", "b"):
+        folder = tmp_path / name
+        (folder / "lib").mkdir(parents=True)
+        shutil.copy(source, folder / "lib" / "p.yaml")
+        shutil.copy(ROOT_DIR / "robots" / "planar_2rpr.urdf", folder / "robot.urdf")
+        (folder / "s.yaml").write_text("robot: robot.urdf\ncompute: verify\ngrid_points: 120\n"
+                                       "paths: {family: file, files: [lib/p.yaml, thesis:2]}\n")
+    first, second = load_study(tmp_path / "a" / "s.yaml"), load_study(tmp_path / "b" / "s.yaml")
+    assert [first.case_id(c) for c in first.cases] == [second.case_id(c) for c in second.cases]
+    assert first.cases[0]["path"] == "lib/p.yaml"
+    row = run_case(second, 0, second.cases[0])
+    assert not row["error"] and row["trackable"] is True
+    assert str(tmp_path) not in repr(row)
+    text = (tmp_path / "b" / "lib" / "p.yaml").read_text()
+    (tmp_path / "b" / "lib" / "p.yaml").write_text(text + "\n# edited\n")
+    edited = load_study(tmp_path / "b" / "s.yaml")
+    assert edited.case_id(edited.cases[0]) != first.case_id(first.cases[0])
+    assert edited.case_id(edited.cases[1]) == first.case_id(first.cases[1])  # thesis:2 is unchanged

@@ -256,7 +256,10 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
             resolved = os.path.realpath(os.path.join(folder, name))
             if os.path.commonpath([resolved, os.path.realpath(folder)]) != os.path.realpath(folder):
                 raise StudyError(f"{where}: path file {name!r} is outside the study's folder")
-            cases.append({"path": resolved})
+            # Relative to the study's folder (rows and content addresses do not depend on where the
+            # folder is), with the file's digest, so that editing the file recomputes its cases.
+            cases.append({"path": os.path.relpath(resolved, os.path.realpath(folder)).replace(os.sep, "/"),
+                          "path_digest": _file_digest(resolved, where, name)})
     if design_axes:
         from ..model.generators.stewart import StewartDesign
 
@@ -325,15 +328,29 @@ def spline_path(case: dict, name: str):
     return SplinePath(points, name=name)
 
 
+def _file_digest(resolved: str, where: str, name: str) -> str:
+    """sha256 of a path file's bytes (read up to the path reader's size bound; it refuses larger)."""
+    from ..path.path_file import MAX_PATH_FILE_SIZE
+
+    try:
+        with open(resolved, "rb") as stream:
+            return hashlib.sha256(stream.read(MAX_PATH_FILE_SIZE + 1)).hexdigest()
+    except OSError as exc:
+        raise StudyError(f"{where}: cannot read path file {name!r} ({exc.strerror or exc})") from None
+
+
 def case_path(study: "Study", case: dict, name: str):
-    """The path of any case of ``study``."""
+    """The path of any case of ``study`` (a file family's files relative to the study's folder)."""
     from ..path import load_path
 
     if study.family == "line":
         return line_path(case, name)
     if study.family == "spline":
         return spline_path(case, name)
-    return load_path(case["path"])
+    spec = case["path"]
+    if spec.startswith("thesis:"):
+        return load_path(spec)
+    return load_path(os.path.join(study.folder, spec))
 
 
 def line_path(case: dict, name: str):
