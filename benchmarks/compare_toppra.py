@@ -6,7 +6,12 @@ same nodes, the dense force check of both (``pmsing check``: excess over the lim
 paths without singularities, where toppra's standard ``SecondOrderConstraint`` route applies — the
 end-to-end wall time of both from the same model functions on the same grid.
 
-    python benchmarks/compare_toppra.py [--samples 10] [--repeat 5]
+    python benchmarks/compare_toppra.py [--samples 10] [--repeat 5] [--baseline REV]
+
+``--baseline REV`` (e.g. ``0bc8617``, version 0.2.0) adds a second table: pmsing's planning time and
+duration per case for the current code and for that revision (a temporary git worktree), each in
+fresh processes, alternating ``--repeat`` times — the speed-up over the previous release and the
+change of the durations.
 """
 
 from __future__ import annotations
@@ -42,11 +47,67 @@ def median_time(function, repeat: int):
     return statistics.median(times), value
 
 
+def plan_times(repeat: int) -> dict:
+    """{case: (median planning time s, duration s)} with whatever pmsing is importable."""
+    planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
+    ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
+    out = {}
+    for name, robot, spec in [(f"planar thesis:{n}", planar, f"thesis:{n}") for n in (2, 3, 5)] + [
+            ("planar away from y=0", planar, str(ROOT / "robots/paths/planar_away_from_singularity.yaml")),
+            ("UR5 joint spline", ur5, str(ROOT / "robots/paths/ur5_joint_spline.yaml"))]:
+        path = load_path(spec)
+        plan_time_optimal(robot, path, GRID)  # warm-up
+        elapsed, trajectory = median_time(lambda: plan_time_optimal(robot, path, GRID), repeat)
+        out[name] = (elapsed, trajectory.duration)
+    return out
+
+
+def against_baseline(revision: str, repeat: int) -> None:
+    import json
+    import os
+    import subprocess
+    import tempfile
+
+    def run(source: str) -> dict:
+        done = subprocess.run([sys.executable, __file__, "--emit-json", "--repeat", "3"], capture_output=True,
+                              text=True, check=True, env=dict(os.environ, PYTHONPATH=source))
+        return json.loads(done.stdout)
+
+    with tempfile.TemporaryDirectory() as folder:
+        checkout = os.path.join(folder, "baseline")
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", checkout, revision], check=True,
+                       capture_output=True)
+        try:
+            ours, theirs = [], []
+            for _ in range(repeat):
+                ours.append(run(str(ROOT)))
+                theirs.append(run(checkout))
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", checkout], capture_output=True)
+    print(f"\nagainst {revision[:7]} (fresh processes, alternating, {repeat} pairs; medians)")
+    print(f"{'case':<22}{'T now':>12}{'T ' + revision[:7]:>14}{'|ΔT|/T':>10}{'plan s':>9}{revision[:7] + ' s':>11}"
+          f"{'speed-up':>9}")
+    for name in ours[0]:
+        t_now, t_old = ours[-1][name][1], theirs[-1][name][1]
+        now = statistics.median(r[name][0] for r in ours)
+        old = statistics.median(r[name][0] for r in theirs)
+        ratio = statistics.median(b[name][0] / a[name][0] for a, b in zip(ours, theirs))
+        print(f"{name:<22}{t_now:>12.8f}{t_old:>14.8f}{abs(t_now - t_old) / t_old:>10.1e}{now:>9.3f}{old:>11.3f}"
+              f"{ratio:>8.2f}×")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--samples", type=int, default=10, help="check samples per interval")
     parser.add_argument("--repeat", type=int, default=5)
+    parser.add_argument("--baseline", metavar="REV", help="also time this git revision of pmsing")
+    parser.add_argument("--emit-json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
+    if args.emit_json:
+        import json
+
+        print(json.dumps(plan_times(args.repeat)))
+        return
     planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
     ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
     cases = [(f"planar thesis:{n}", planar, f"thesis:{n}", True) for n in (2, 3, 5)]
@@ -80,6 +141,8 @@ def main() -> None:
             speed = f"{statistics.median(b / a for a, b in zip(ours_times, theirs_times)):.2f}×"
         print(f"{name:<22}{ours.duration:>10.4f}{t_collocation:>10.4f}{ours.duration / t_collocation:>8.4f}"
               f"{ours_excess:>17.3g}{theirs_excess:>17.3g}{t_pmsing:>10.3f}{end_to_end:>10}{speed:>9}")
+    if args.baseline:
+        against_baseline(args.baseline, args.repeat)
 
 
 if __name__ == "__main__":

@@ -5,57 +5,120 @@ Columns: model sampling (path dynamics at every node, singular positions, feasib
 the reachability verdict (controllable sets, N = 1000 grid points), the full 13-step analysis
 (model sampling included) — the median of ``--repeat`` runs.
 
-    python benchmarks/verify.py [--repeat 3]
+    python benchmarks/verify.py [--repeat 3] [--baseline REV]
+
+``--baseline REV`` (e.g. ``0bc8617``, version 0.2.0) times that revision of pmsing too, checked out in
+a temporary git worktree: both run in fresh processes of this script, alternating ``--repeat`` times
+(the host's speed drifts 2×), and the table adds the baseline's full time and the speed-up.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import pathlib
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 
-from pmsing.analysis import build_phase_plane, reachability_verdict, verify_path
-from pmsing.model import load_robot
-from pmsing.path import load_path
-from pmsing.path_dynamics import PathDynamics
-
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-TARGETS = {"reachability": 0.3, "full": 2.0, "stewart": 20.0}
+#: Issue 13: full analysis ≤ 0.1 s per thesis path (was 2 s); the Stewart path keeps its 20 s.
+TARGETS = {"reachability": 0.3, "full": 0.1, "stewart": 20.0}
+CASES = [(f"thesis:{n}", "planar", f"thesis:{n}") for n in range(1, 7)]
+CASES.append(("stewart singular path", "stewart", str(ROOT / "robots" / "paths" / "stewart_through_singularity.yaml")))
 
 
-def time_case(robot, path, repeat: int) -> tuple[float, float, float, bool]:
-    sampling, reach, full = [], [], []
-    verdict = False
-    for _ in range(repeat):
-        start = time.perf_counter()
-        plane = build_phase_plane(PathDynamics(robot, path), 1000)
-        sampling.append(time.perf_counter() - start)
-        start = time.perf_counter()
-        reachability_verdict(plane)
-        reach.append(time.perf_counter() - start)
-        start = time.perf_counter()
-        verdict = verify_path(robot, path, grid_points=1000).trackable
-        full.append(time.perf_counter() - start)
-    return statistics.median(sampling), statistics.median(reach), statistics.median(full), verdict
+def measure(repeat: int) -> dict[str, dict]:
+    """{case: {sampling, reach, full (medians, s), trackable}} with whatever pmsing is importable."""
+    from pmsing.analysis import build_phase_plane, reachability_verdict, verify_path
+    from pmsing.model import load_robot
+    from pmsing.path import load_path
+    from pmsing.path_dynamics import PathDynamics
+
+    robots = {"planar": load_robot(ROOT / "robots" / "planar_2rpr.urdf"),
+              "stewart": load_robot(ROOT / "robots" / "stewart_platform.urdf")}
+    out = {}
+    for name, robot_name, spec in CASES:
+        robot, path = robots[robot_name], load_path(spec)
+        verify_path(robot, path, grid_points=1000)  # warm-up
+        sampling, reach, full = [], [], []
+        trackable = False
+        for _ in range(repeat):
+            start = time.perf_counter()
+            plane = build_phase_plane(PathDynamics(robot, path), 1000)
+            sampling.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            reachability_verdict(plane)
+            reach.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            trackable = verify_path(robot, path, grid_points=1000).trackable
+            full.append(time.perf_counter() - start)
+        out[name] = {"sampling": statistics.median(sampling), "reach": statistics.median(reach),
+                     "full": statistics.median(full), "trackable": bool(trackable)}
+    return out
 
 
-def main() -> None:
+def in_process(source: str, repeat: int) -> dict[str, dict]:
+    """:func:`measure` in a fresh process importing pmsing from ``source`` (a checkout's root)."""
+    env = dict(os.environ, PYTHONPATH=source)
+    done = subprocess.run([sys.executable, __file__, "--emit-json", "--repeat", str(repeat)], env=env,
+                          capture_output=True, text=True, check=True)
+    return json.loads(done.stdout)
+
+
+def table(current: dict[str, list[dict]], baseline: dict[str, list[dict]] | None, label: str) -> bool:
+    head = f"{'path':<24}{'sampling s':>11}{'reach s':>9}{'full s':>8}{'target':>8}"
+    if baseline:
+        head += f"{label + ' s':>16}{'speed-up':>10}"
+    print(head + "  verdict      check")
+    ok = True
+    for name, _, _ in CASES:
+        runs = current[name]
+        sampling = statistics.median(r["sampling"] for r in runs)
+        reach = statistics.median(r["reach"] for r in runs)
+        full = statistics.median(r["full"] for r in runs)
+        target = TARGETS["stewart"] if name.startswith("stewart") else TARGETS["full"]
+        met = full <= target and reach <= TARGETS["reachability"]
+        ok &= met
+        line = f"{name:<24}{sampling:>11.3f}{reach:>9.3f}{full:>8.3f}{target:>8.1f}"
+        if baseline:
+            old = statistics.median(r["full"] for r in baseline[name])
+            ratios = [b["full"] / a["full"] for a, b in zip(runs, baseline[name])]
+            line += f"{old:>16.3f}{statistics.median(ratios):>9.2f}×"
+        print(f"{line}  {'trackable' if runs[-1]['trackable'] else 'untrackable':<12} {'ok' if met else 'SLOW'}")
+    return ok
+
+
+def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--baseline", metavar="REV", help="also time this git revision of pmsing")
+    parser.add_argument("--emit-json", action="store_true", help=argparse.SUPPRESS)
     args = parser.parse_args()
-    planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
-    stewart = load_robot(ROOT / "robots" / "stewart_platform.urdf")
-    cases = [(f"thesis:{n}", planar, load_path(f"thesis:{n}"), TARGETS["full"]) for n in range(1, 7)]
-    cases.append(("stewart singular path", stewart,
-                  load_path(str(ROOT / "robots" / "paths" / "stewart_through_singularity.yaml")), TARGETS["stewart"]))
-    print(f"{'path':<24}{'sampling s':>11}{'reach s':>9}{'full s':>8}{'target':>8}  verdict      check")
-    for name, robot, path, target in cases:
-        sampling, reach, full, trackable = time_case(robot, path, args.repeat)
-        ok = full <= target and reach <= TARGETS["reachability"]
-        print(f"{name:<24}{sampling:>11.3f}{reach:>9.3f}{full:>8.3f}{target:>8.1f}  "
-              f"{'trackable' if trackable else 'untrackable':<12} {'ok' if ok else 'SLOW'}")
+    if args.emit_json:
+        print(json.dumps(measure(args.repeat)))
+        return 0
+    if not args.baseline:
+        result = measure(args.repeat)
+        return 0 if table({k: [v] for k, v in result.items()}, None, "") else 1
+    with tempfile.TemporaryDirectory() as folder:
+        checkout = os.path.join(folder, "baseline")
+        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", checkout, args.baseline],
+                       check=True, capture_output=True)
+        try:
+            current: dict[str, list[dict]] = {name: [] for name, _, _ in CASES}
+            baseline: dict[str, list[dict]] = {name: [] for name, _, _ in CASES}
+            for _ in range(args.repeat):  # alternating fresh processes, one median-of-3 each
+                for store, source in ((current, str(ROOT)), (baseline, checkout)):
+                    for name, value in in_process(source, 3).items():
+                        store[name].append(value)
+        finally:
+            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", checkout], capture_output=True)
+    return 0 if table(current, baseline, f"{args.baseline[:7]}") else 1
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
