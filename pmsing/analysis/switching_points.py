@@ -153,16 +153,15 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarra
 KINK_TOLERANCE = 1e-9
 
 
-def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign: float, q_seed: np.ndarray,
-                    within: Optional[tuple[float, float]] = None) -> Optional[float]:
+def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign: float, q_seed: np.ndarray
+                    ) -> Optional[float]:
     """A critical point (kink of the VLC) between nodes k and j, located exactly; None otherwise.
 
     If a different constraint binds the VLC at the two nodes, the kink is the root of the smooth
     w_a(s) − w_b(s) of the two constraints (Brent's method, one model evaluation per step, instead
     of bisecting the discontinuous f). It is the switching point if the VLC really is w_a = w_b
     there and turns from sink (slope of a) to source (slope of b); otherwise None, and the caller
-    bisects f as before. ``within``: accept the kink only inside this stretch of s (a kink found
-    between k and j but outside the bracket being refined is not that bracket's switching point).
+    bisects f as before.
     """
     rows_k, rows_j = plane.rows[k], plane.rows[j]
     if rows_k.P.shape != rows_j.P.shape:
@@ -191,8 +190,6 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
             return None
         root = find_root(g, s_k, s_j, xtol=1e-12)
     except (ValueError, ZeroDivisionError):
-        return None
-    if within is not None and not within[0] <= root <= within[1]:
         return None
     r = rows(root)
     w_a, w_b = constraint_w(r.P, r.q, a), constraint_w(r.P, r.q, b)
