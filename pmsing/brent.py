@@ -11,7 +11,7 @@ implementations over many random functions.
 from __future__ import annotations
 
 import math
-from typing import Callable
+from typing import Callable, Optional
 
 from .exceptions import PmsingError
 
@@ -29,15 +29,17 @@ class NotConvergedError(PmsingError, RuntimeError):
 
 
 def find_root(f: Callable[[float], float], a: float, b: float, xtol: float = 2e-12, rtol: float = 4 * _EPS,
-              maxiter: int = 100) -> float:
+              maxiter: int = 100, fa: Optional[float] = None, fb: Optional[float] = None) -> float:
     """A root of f in [a, b], where f(a) and f(b) differ in sign: |x − x*| ≤ xtol + rtol·|x|.
 
     Each step keeps a bracket [b, c] with f(b) f(c) ≤ 0 and |f(b)| ≤ |f(c)|, tries inverse quadratic
     interpolation (or the secant through the last two points) and falls back to bisection whenever the
     interpolated step would not halve the bracket fast enough — so it never needs more than about
-    (log₂((b − a)/tol))² evaluations and usually far fewer.
+    (log₂((b − a)/tol))² evaluations and usually far fewer. ``fa``, ``fb``: f(a) and f(b) when the
+    caller has them (not evaluated again).
     """
-    fa, fb = float(f(a)), float(f(b))
+    fa = float(f(a)) if fa is None else float(fa)
+    fb = float(f(b)) if fb is None else float(fb)
     if fa == 0.0:
         return float(a)
     if fb == 0.0:

@@ -118,11 +118,14 @@ class _NotANumber(Exception):
     pass
 
 
-def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarray) -> float:
+def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarray) -> Optional[float]:
     """Root of f in [a, b] (f(a) = fa and f(b) of opposite signs) to BISECTION_TOLERANCE.
 
     Brent's method (bracketing, so it cannot leave [a, b]; a handful of exact-model evaluations
-    instead of bisection's ~25); where f is nan inside the bracket, plain bisection decides.
+    instead of bisection's ~25); where f is nan inside the bracket, plain bisection decides. None
+    when the exact f has one sign at both ends: the nodes' sign change came from their central
+    differences straddling a jump or kink of the VLC outside [a, b] (a robust crossing band's end),
+    and the exact model sees no switch from sink to source here.
     """
     def f(s: float) -> float:
         value = curve.f(s, q_seed)
@@ -133,7 +136,10 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarra
     try:
         fb = f(b)
         if (fb > 0) != (fa > 0) and fb != 0.0:
-            return find_root(f, a, b, xtol=BISECTION_TOLERANCE)
+            fa_exact = f(a)
+            if fa_exact != 0.0 and (fa_exact > 0) == (fb > 0):
+                return None
+            return find_root(f, a, b, xtol=BISECTION_TOLERANCE, fa=fa_exact, fb=fb)
     except (_NotANumber, ValueError):
         pass
     while b - a > BISECTION_TOLERANCE:
@@ -250,6 +256,8 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
             if root is None:
                 curve.start(seed)
                 root = _refine(curve, s[k], s[j], f[k], seed)
+                if root is None:
+                    continue
             curve.start(seed)
             w_root, rows = curve.W(root, seed)
             if not np.isfinite(w_root):
