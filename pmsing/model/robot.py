@@ -93,6 +93,8 @@ class ClosedChainRobot:
         self.last_closure_residual = 0.0
         self._limited_q, self._lower, self._upper = self._limited_joints()
         self._lower_slack, self._upper_slack = self._lower - JOINT_LIMIT_SLACK, self._upper + JOINT_LIMIT_SLACK
+        # The same bounds as Python floats: the per-configuration test runs on a handful of joints.
+        self._limit_triples = list(zip(self._limited_q.tolist(), self._lower_slack.tolist(), self._upper_slack.tolist()))
         #: Rows of the closure Jacobian chosen as independent (set at load; see kinematics).
         self.independent_rows: Optional[np.ndarray] = None
 
@@ -359,6 +361,9 @@ class ClosedChainRobot:
 
     def check_joint_limits(self, q: np.ndarray, what: Callable[[], str]) -> None:
         """Raise :class:`WorkspaceError` naming the first one-DOF joint outside its URDF limits."""
+        q_list = q.tolist()
+        if all(lo <= q_list[i] <= hi or q_list[i] != q_list[i] for i, lo, hi in self._limit_triples):
+            return  # (a nan passes here as in the array test below; the residual check rejects it)
         values = q[self._limited_q]
         outside = (values < self._lower_slack) | (values > self._upper_slack)
         if outside.any():

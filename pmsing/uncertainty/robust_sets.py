@@ -313,7 +313,7 @@ class RobustPathDynamics(PathDynamics):
             # Only the bands' nodes need the relaxed rows.
             idx = np.concatenate([np.arange(b.first, b.last + 1) for b in self.bands])
             a0, c0, g0 = (x[idx] for x in nominal)
-            n0 = np.array([_weak_direction(pn.J[k]) for k in idx])
+            n0 = np.linalg.svd(pn.J[idx])[0][:, :, -1]  # each node's weak direction, one stacked SVD
             local = [(a[idx], c[idx], g[idx], None if e is None else e[idx], d) for a, c, g, e, d in sets]
             lo, hi = (np.asarray(t)[idx] if np.ndim(t) == 2 else t for t in (tau_min, tau_max))
             relaxed_band = self._rows_for(_relaxed_sets(local, n0, a0, c0, g0), pn.J[idx], lo, hi, sdot_upper_bound,
@@ -352,7 +352,9 @@ class RobustPathDynamics(PathDynamics):
         """Empty robust stretches around singular positions, widened to where the robust UVC is back
         to its usual ratio to the nominal UVC (and at least ``BAND_WIDENING`` × their width in s)."""
         empty = np.isnan(w[:, 1]) & ~np.isnan(w_nom[:, 1])
-        sigma = np.array([_sigma_ratio(J) for J in pn.J])
+        sv = np.linalg.svd(pn.J, compute_uv=False)  # one stacked call: the same values as node by node
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sigma = np.where(sv[:, 0] > 0, sv[:, -1] / np.where(sv[:, 0] > 0, sv[:, 0], 1.0), 0.0)
         with np.errstate(invalid="ignore", divide="ignore"):
             ratio = np.sqrt(w[:, 1] / w_nom[:, 1])
         typical = float(np.nanmedian(ratio)) if np.isfinite(ratio).any() else 1.0
@@ -432,11 +434,6 @@ def _weak_direction(J: np.ndarray) -> np.ndarray:
     """The unit task direction in which J's forces are weakest (left singular vector of σ_min)."""
     U, _, _ = np.linalg.svd(J)
     return U[:, -1]
-
-
-def _sigma_ratio(J: np.ndarray) -> float:
-    sv = np.linalg.svd(J, compute_uv=False)
-    return float(sv[-1] / sv[0]) if sv[0] > 0 else 0.0
 
 
 def reserved_robust_dynamics(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, fraction: float,
