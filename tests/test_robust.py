@@ -337,22 +337,8 @@ def test_robust_switching_points_match_a_dense_exact_scan(planar):
     a dense scan of the exact robust rows (step 5e-5, one grid step either side) sees f = 2 ū − W′
     turn from sink to source. A crossing band's end makes the nodes' central differences change
     sign one interval later; no point may be reported there (0.2 reported node + 2.7e-8)."""
-    from pmsing.analysis.switching_points import _feasible_sddot
-    from pmsing.analysis.verdict import verify_dynamics
-    from pmsing.feasibility.canonical import w_interval
+    from conftest import assert_uvc_points_on_dense_scan
 
     dynamics = RobustPathDynamics(planar, load_path("thesis:2"), load_uncertainty(EX17))
     result = verify_dynamics(dynamics, 1000, reachability=False)
-    step = float(result.plane.s[1] - result.plane.s[0])
-    points = [p for p in result.switching_points if p.curve == "uvc" and p.kind == "tangency/critical"]
-    assert len(points) >= 4
-    for p in points:
-        grid = np.linspace(p.s - step, p.s + step, int(round(2 * step / 5e-5)) + 1)
-        W, U = np.empty(grid.size), np.empty(grid.size)
-        for i, s in enumerate(grid):
-            rows = dynamics.rows_at_s(float(s), None, result.plane.sdot_upper_bound)
-            W[i] = w_interval(rows.P, rows.q)[1]
-            U[i] = _feasible_sddot(rows, W[i])
-        f = 2.0 * U - np.gradient(W, grid)
-        turns = grid[:-1][(f[:-1] > 0) & (f[1:] < 0)]
-        assert turns.size and np.min(np.abs(turns - p.s)) <= 1e-4, (p, turns)
+    assert_uvc_points_on_dense_scan(dynamics, result, spacing=5e-5, tolerance=1e-4, at_least=4)

@@ -214,25 +214,12 @@ def test_uvc_switching_points_match_a_dense_exact_scan(planar, spec):
     one grid step either side, W′ by finite differences, no root finding) sees f = 2 ū − W′ turn from
     sink (> 0) to source (< 0) — including kinks whose binding constraints change right next to a
     node, where the grid's central difference straddles the kink."""
-    from pmsing.analysis.switching_points import _feasible_sddot
-    from pmsing.feasibility.canonical import w_interval
+    from conftest import assert_uvc_points_on_dense_scan
     from pmsing.path_dynamics import PathDynamics
 
     result = verify_path(planar, load_path(spec), grid_points=1000)
-    dynamics = PathDynamics(planar, load_path(spec))
-    step = float(result.plane.s[1] - result.plane.s[0])
-    points = [p for p in result.switching_points if p.curve == "uvc" and p.kind == "tangency/critical"]
-    assert len(points) >= 3
-    for p in points:
-        grid = np.linspace(p.s - step, p.s + step, int(round(2 * step / 1e-5)) + 1)
-        W, U = np.empty(grid.size), np.empty(grid.size)
-        for i, s in enumerate(grid):
-            rows = dynamics.rows_at_s(float(s), None, result.plane.sdot_upper_bound)
-            W[i] = w_interval(rows.P, rows.q)[1]
-            U[i] = _feasible_sddot(rows, W[i])
-        f = 2.0 * U - np.gradient(W, grid)
-        turns = grid[:-1][(f[:-1] > 0) & (f[1:] < 0)]
-        assert turns.size and np.min(np.abs(turns - p.s)) <= 2e-5, (p, turns)
+    assert_uvc_points_on_dense_scan(PathDynamics(planar, load_path(spec)), result, spacing=1e-5, tolerance=2e-5,
+                                    at_least=3)
 
 
 @pytest.mark.parametrize("spec", ["thesis:1", "thesis:2"])
