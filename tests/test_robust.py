@@ -342,3 +342,23 @@ def test_robust_switching_points_match_a_dense_exact_scan(planar):
     dynamics = RobustPathDynamics(planar, load_path("thesis:2"), load_uncertainty(EX17))
     result = verify_dynamics(dynamics, 1000, reachability=False)
     assert_uvc_points_on_dense_scan(dynamics, result, spacing=5e-5, tolerance=1e-4, at_least=4)
+
+
+def test_a_crossing_bands_end_is_a_discontinuity_point(planar):
+    """With Example 17's set on path 2 the robust UVC drops where the second crossing band ends (its
+    speed cap gives way to the robust rows): a type (b) point there, at the right limit — the exact
+    rows just past the band's end — where the right side is a source."""
+    from pmsing.feasibility.canonical import w_interval
+
+    dynamics = RobustPathDynamics(planar, load_path("thesis:2"), load_uncertainty(EX17))
+    result = verify_dynamics(dynamics, 1000, reachability=False)
+    ends = {band.s_range[1] for band in dynamics.bands}
+    points = [p for p in result.switching_points if p.kind.startswith("band end")]
+    assert [p.kind for p in points] == ["band end (b)"]
+    p = points[0]
+    assert min(abs(p.s - e) for e in ends) <= 1e-12
+    just_past = dynamics.rows_at_s(p.s + 1e-9, None, result.plane.sdot_upper_bound)
+    inside = dynamics.rows_at_s(p.s, None, result.plane.sdot_upper_bound)
+    w_right, w_left = w_interval(just_past.P, just_past.q)[1], w_interval(inside.P, inside.q)[1]
+    assert w_left > w_right * (1 + 1e-3)  # a jump down
+    assert p.sdot ** 2 == pytest.approx(w_right, rel=1e-6)

@@ -257,6 +257,16 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
                 curve.start(seed)
                 root = _refine(curve, s[k], s[j], f[k], seed)
                 if root is None:
+                    # No switch inside [s_k, s_j] by the exact f: the nodes' sign change came from a
+                    # node nearby where the rows change structure (a robust crossing band's end),
+                    # whose kink or jump the central differences straddle. Test that node's sides.
+                    edge = _structure_edge(plane, k, j, valid)
+                    if edge is None:
+                        continue
+                    curve.start(seed)
+                    point = _edge_point(curve, float(s[edge]), edge, sign, upper, seed)
+                    if point is not None and not any(abs(point.s - p.s) <= BISECTION_TOLERANCE for p in found):
+                        found.append(point)
                     continue
             curve.start(seed)
             w_root, rows = curve.W(root, seed)
@@ -267,6 +277,62 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     found += _discontinuity_points(plane, upper, f, W, lo_s, hi_s)
     found.sort(key=lambda p: p.s)
     return found
+
+
+def _structure_edge(plane: PhasePlane, k: int, j: int, valid: np.ndarray) -> Optional[int]:
+    """The node next to the bracket [k, j] (k − 1, k, j or j + 1) where the rows change structure
+    (another row count than a neighbour's: a robust crossing band's end), or None."""
+    count = len(plane)
+    for e in (k - 1, k, j, j + 1):
+        if not 0 < e < count - 1 or not valid[e]:
+            continue
+        shape = plane.rows[e].P.shape
+        if plane.rows[e - 1].P.shape != shape or plane.rows[e + 1].P.shape != shape:
+            return e
+    return None
+
+
+#: A change of the VLC across a structure edge below this (relative) is continuity, not a jump.
+GRACE_JUMP = 1e-6
+
+
+def _edge_point(curve: "_ExactCurve", s_edge: float, edge: int, sign: float, upper: bool, q_seed: np.ndarray
+                ) -> Optional[SwitchingPoint]:
+    """The switching point where the rows change structure at node ``edge`` (s_edge), or None.
+
+    The VLC's one-sided values and slopes there come from the exact rows SLOPE_STEP and twice that
+    to either side (s_edge belongs to the side whose rows it has; the other side's limit is
+    extrapolated). Continuous there, it is a kink: a switching point if it turns from sink to
+    source. Otherwise it is a jump, classified like a breakpoint's (thesis Fig. 2.21): on the UVC,
+    up with a sink on the left (a, at the left value) or down with a source on the right (b, at the
+    right value); on the LVC, down with a sink on the left (c) or up with a source on the right (d).
+    """
+    h = SLOPE_STEP
+    w_mid, rows_mid = curve.W(s_edge, q_seed)
+    w_left, rows_left = curve.W(s_edge - h, q_seed)
+    w_left2, _ = curve.W(s_edge - 2 * h, q_seed)
+    w_right, rows_right = curve.W(s_edge + h, q_seed)
+    w_right2, _ = curve.W(s_edge + 2 * h, q_seed)
+    if not all(np.isfinite(v) for v in (w_mid, w_left, w_left2, w_right, w_right2)):
+        return None
+    in_left = rows_mid.P.shape == rows_left.P.shape
+    # The other side's limit at s_edge, extrapolated linearly from its two samples (error O(h²)).
+    left_value, right_value = (w_mid, 2.0 * w_right - w_right2) if in_left else (2.0 * w_left - w_left2, w_mid)
+    slope_left = (w_mid - w_left) / h if in_left else (w_left - w_left2) / h
+    slope_right = (w_right2 - w_right) / h if in_left else (w_right - w_mid) / h
+    sink = sign * (2.0 * _feasible_sddot(rows_left, w_left) - slope_left) > 0
+    source = sign * (2.0 * _feasible_sddot(rows_right, w_right) - slope_right) < 0
+    jump = right_value - left_value
+    if abs(jump) <= GRACE_JUMP * (1.0 + abs(left_value)):
+        kind, w = ("band end (kink)", w_mid) if sink and source else (None, 0.0)
+    elif (jump > 0) == upper:  # up on the UVC, down on the LVC: the left side decides
+        kind, w = ((f"band end ({'a' if upper else 'c'})", left_value) if sink else (None, 0.0))
+    else:
+        kind, w = ((f"band end ({'b' if upper else 'd'})", right_value) if source else (None, 0.0))
+    if kind is None:
+        return None
+    return SwitchingPoint(s_edge, float(np.sqrt(max(w, 0.0))), kind, "uvc" if upper else "lvc",
+                          edge + 1 if in_left else edge, rows_mid)
 
 
 def _discontinuity_points(plane: PhasePlane, upper: bool, f: np.ndarray, W: np.ndarray, lo_s: float,
