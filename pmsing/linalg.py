@@ -22,6 +22,16 @@ def identity(n: int) -> np.ndarray:
     return matrix
 
 
+def max_abs(values: np.ndarray) -> float:
+    """max |v| over a small array of any shape; nan if any entry is nan (Python's ``max`` alone would
+    keep or drop a nan depending on where it sits). Cheaper than numpy's reduction at this size."""
+    flat = values.ravel().tolist()
+    if not flat:
+        return 0.0
+    total = sum(flat)  # a nan (or inf − inf) propagates through the sum
+    return max(map(abs, flat)) if total == total else float("nan")
+
+
 def square_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
     """X with matrix X = rhs by LAPACK's gesv (LU with partial pivoting, through numpy); None when the
     matrix is exactly singular (a zero pivot). With rhs = identity(n) this is the inverse."""

@@ -101,3 +101,20 @@ def test_square_solve_and_singular_matrix():
     A = np.array([[2.0, 1.0], [1.0, 3.0]])
     assert np.allclose(square_solve(A, np.eye(2)) @ A, np.eye(2), atol=1e-15)
     assert square_solve(np.array([[1.0, 2.0], [2.0, 4.0]]), np.eye(2)) is None
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_max_abs_matches_numpy_and_keeps_every_nan(seed):
+    """linalg.max_abs (the model's per-state bound checks) against numpy's reduction on random arrays
+    of several shapes, and nan wherever a nan sits (Python's max alone drops it unless it is first)."""
+    from pmsing.linalg import max_abs
+
+    rng = np.random.default_rng(seed)
+    for shape in [(1,), (3,), (4, 4), (2, 3, 2)]:
+        values = rng.normal(scale=10.0, size=shape)
+        assert max_abs(values) == np.abs(values).max()
+        for k in range(values.size):
+            poisoned = values.copy().reshape(-1)
+            poisoned[k] = np.nan
+            assert np.isnan(max_abs(poisoned.reshape(shape)))
+    assert max_abs(np.zeros(0)) == 0.0

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 import pinocchio as pin
 
-from ..linalg import square_solve
+from ..linalg import max_abs, square_solve
 from .exceptions import WorkspaceError
 
 if TYPE_CHECKING:
@@ -58,11 +58,6 @@ def closure_jacobian(robot: "ClosedChainRobot") -> np.ndarray:
     return np.vstack([c.jacobian(robot.model, robot.data) for c in robot.closures])
 
 
-def _max_abs(values: np.ndarray) -> float:
-    """max |v| of a short vector (Python's max is cheaper than numpy's reduction at this size)."""
-    return max(map(abs, values.tolist())) if values.size else 0.0
-
-
 def newton_solve(
     robot: "ClosedChainRobot",
     q0: np.ndarray,
@@ -90,8 +85,9 @@ def newton_solve(
         pin.updateFramePlacements(model, data)
         r_closure = closure_residual(robot)
         r_extra = extra_residual(q)
-        closure_norm = _max_abs(r_closure)
-        residual_norm = max(closure_norm, _max_abs(r_extra))
+        closure_norm, extra_norm = max_abs(r_closure), max_abs(r_extra)
+        # (Python's max would drop a nan in second place; a nan residual must stop the iteration.)
+        residual_norm = max(closure_norm, extra_norm) if extra_norm == extra_norm else extra_norm
         if residual_norm != residual_norm or residual_norm == np.inf:  # NaN or inf
             break
         if residual_norm < KINEMATICS_TOLERANCE:

@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import WorkspaceError
-from ..linalg import identity, square_solve
+from ..linalg import identity, max_abs, square_solve
 from .kinematics import closure_jacobian
 
 if TYPE_CHECKING:
@@ -92,15 +92,6 @@ class TaskDynamics:
         )
 
 
-def _max_abs(values: np.ndarray) -> float:
-    """max |v| of a small array, nan if any entry is nan (numpy's reduction costs more at this size)."""
-    flat = values.ravel().tolist()
-    if not flat:
-        return 0.0
-    total = sum(flat)  # nan (or inf − inf) propagates here, whatever max() would keep
-    return max(map(abs, flat)) if total == total else float("nan")
-
-
 class VelocityMap:
     """Φ at one configuration and the solver of K q̈ = −γ_K, J_x q̈ = −γ_x.
 
@@ -121,8 +112,8 @@ class VelocityMap:
             other = robot.redundant_rows
             # K_sel Φ = 0 by construction; the redundant rows must vanish too, or the selection no
             # longer spans K's row space (then the SVD path decides).
-            if other.size and not _max_abs(self.K[other] @ self.phi) <= NULL_SPACE_TOLERANCE * (
-                    1 + _max_abs(self.phi)):
+            if other.size and not max_abs(self.K[other] @ self.phi) <= NULL_SPACE_TOLERANCE * (
+                    1 + max_abs(self.phi)):
                 self.square_inverse = None
         if self.square_inverse is None:
             self._svd_path()
@@ -138,7 +129,7 @@ class VelocityMap:
         if inverse is None:
             return None
         # An ill-conditioned square system shows as huge entries; the SVD path then decides.
-        if not _max_abs(inverse) < MAX_FAST_INVERSE_ENTRY:
+        if not max_abs(inverse) < MAX_FAST_INVERSE_ENTRY:
             return None
         return inverse
 
