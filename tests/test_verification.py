@@ -191,15 +191,15 @@ def test_critical_points_located_on_the_binding_constraints_agree_with_bisection
         f_j = 2 * sp._feasible_sddot(plane.rows[k + 1], W[k + 1]) - slope[k + 1]
         if not (f_k > 0 > f_j) or plane.capped()[k] or plane.capped()[k + 1]:
             continue
-        seed = plane.coefficients[k].q
-        root = sp._critical_point(curve, plane, k, k + 1, 1.0, seed)
+        curve.start(plane.coefficients[k].q)  # the search's first evaluation starts from node k
+        root = sp._critical_point(curve, plane, k, k + 1, 1.0)
         if root is None:
             continue
         kinks += 1
         a, b = plane.s[k], plane.s[k + 1]
         while b - a > sp.BISECTION_TOLERANCE:  # plain bisection on f
             m = 0.5 * (a + b)
-            if curve.f(m, seed) > 0:
+            if curve.f(m) > 0:
                 a = m
             else:
                 b = m

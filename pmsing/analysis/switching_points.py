@@ -99,18 +99,18 @@ class _ExactCurve:
     def start(self, q_seed: np.ndarray) -> None:
         self._seed = q_seed
 
-    def rows(self, s: float, q_seed: np.ndarray) -> Rows:
+    def rows(self, s: float) -> Rows:
         seed, self._seed = self._seed, None
         return self.plane.dynamics.rows_at_s(s, seed, self.plane.sdot_upper_bound)
 
-    def W(self, s: float, q_seed: np.ndarray) -> tuple[float, Rows]:
-        rows = self.rows(s, q_seed)
+    def W(self, s: float) -> tuple[float, Rows]:
+        rows = self.rows(s)
         lo, hi = w_range(rows.P[:, 0].tolist(), rows.P[:, 1].tolist(), rows.q.tolist())
         return (hi if self.upper else lo), rows
 
-    def f(self, s: float, q_seed: np.ndarray) -> float:
-        w, rows = self.W(s, q_seed)
-        slope = (self.W(s + SLOPE_STEP, q_seed)[0] - self.W(s - SLOPE_STEP, q_seed)[0]) / (2 * SLOPE_STEP)
+    def f(self, s: float) -> float:
+        w, rows = self.W(s)
+        slope = (self.W(s + SLOPE_STEP)[0] - self.W(s - SLOPE_STEP)[0]) / (2 * SLOPE_STEP)
         return 2.0 * _feasible_sddot(rows, w) - slope
 
 
@@ -118,7 +118,7 @@ class _NotANumber(Exception):
     pass
 
 
-def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarray) -> Optional[float]:
+def _refine(curve: _ExactCurve, a: float, b: float, fa: float) -> Optional[float]:
     """Root of f in [a, b] (f(a) = fa and f(b) of opposite signs) to BISECTION_TOLERANCE.
 
     Brent's method (bracketing, so it cannot leave [a, b]; a handful of exact-model evaluations
@@ -128,7 +128,7 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarra
     and the exact model sees no switch from sink to source here.
     """
     def f(s: float) -> float:
-        value = curve.f(s, q_seed)
+        value = curve.f(s)
         if value != value:
             raise _NotANumber
         return value
@@ -144,7 +144,7 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarra
         pass
     while b - a > BISECTION_TOLERANCE:
         m = 0.5 * (a + b)
-        fm = curve.f(m, q_seed)
+        fm = curve.f(m)
         if np.isnan(fm):
             break
         if (fm > 0) == (fa > 0):
@@ -159,8 +159,7 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float, q_seed: np.ndarra
 KINK_TOLERANCE = 1e-9
 
 
-def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign: float, q_seed: np.ndarray
-                    ) -> Optional[float]:
+def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign: float) -> Optional[float]:
     """A critical point (kink of the VLC) between nodes k and j, located exactly; None otherwise.
 
     If a different constraint binds the VLC at the two nodes, the kink is the root of the smooth
@@ -180,7 +179,7 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
 
     def rows(s: float) -> Rows:
         if s not in cache:
-            cache[s] = curve.rows(s, q_seed)
+            cache[s] = curve.rows(s)
         return cache[s]
 
     def g(s: float) -> float:
@@ -241,7 +240,7 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
         if sign * f[k] > 0 and sign * f[j] < 0:
             seed = plane.coefficients[k].q
             curve.start(seed)
-            root = _critical_point(curve, plane, k, j, sign, seed)
+            root = _critical_point(curve, plane, k, j, sign)
             # The nodes' f uses central differences over two grid steps: a kink in the interval
             # before k or after j can flip the sign here. Then the constraint binding one node
             # further out meets the other end's: the kink is located as above.
@@ -250,12 +249,12 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
                     continue
                 if s[left] < s[k] or s[right] > s[j]:
                     curve.start(seed)
-                    root = _critical_point(curve, plane, left, right, sign, seed)
+                    root = _critical_point(curve, plane, left, right, sign)
             if root is not None and any(abs(root - p.s) <= BISECTION_TOLERANCE for p in found):
                 continue  # the same kink, already found from the neighbouring bracket
             if root is None:
                 curve.start(seed)
-                root = _refine(curve, s[k], s[j], f[k], seed)
+                root = _refine(curve, s[k], s[j], f[k])
                 if root is None:
                     # No switch inside [s_k, s_j] by the exact f: the nodes' sign change came from a
                     # node nearby where the rows change structure (a robust crossing band's end),
@@ -264,12 +263,12 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
                     if edge is None:
                         continue
                     curve.start(seed)
-                    point = _edge_point(curve, float(s[edge]), edge, sign, upper, seed)
+                    point = _edge_point(curve, float(s[edge]), edge, sign, upper)
                     if point is not None and not any(abs(point.s - p.s) <= BISECTION_TOLERANCE for p in found):
                         found.append(point)
                     continue
             curve.start(seed)
-            w_root, rows = curve.W(root, seed)
+            w_root, rows = curve.W(root)
             if not np.isfinite(w_root):
                 continue  # no admissible velocity at the refined root: the VLC breaks off between nodes
             found.append(SwitchingPoint(root, float(np.sqrt(max(w_root, 0.0))), "tangency/critical",
@@ -296,8 +295,7 @@ def _structure_edge(plane: PhasePlane, k: int, j: int, valid: np.ndarray) -> Opt
 GRACE_JUMP = 1e-6
 
 
-def _edge_point(curve: "_ExactCurve", s_edge: float, edge: int, sign: float, upper: bool, q_seed: np.ndarray
-                ) -> Optional[SwitchingPoint]:
+def _edge_point(curve: "_ExactCurve", s_edge: float, edge: int, sign: float, upper: bool) -> Optional[SwitchingPoint]:
     """The switching point where the rows change structure at node ``edge`` (s_edge), or None.
 
     The VLC's one-sided values and slopes there come from the exact rows SLOPE_STEP and twice that
@@ -308,11 +306,11 @@ def _edge_point(curve: "_ExactCurve", s_edge: float, edge: int, sign: float, upp
     right value); on the LVC, down with a sink on the left (c) or up with a source on the right (d).
     """
     h = SLOPE_STEP
-    w_mid, rows_mid = curve.W(s_edge, q_seed)
-    w_left, rows_left = curve.W(s_edge - h, q_seed)
-    w_left2, _ = curve.W(s_edge - 2 * h, q_seed)
-    w_right, rows_right = curve.W(s_edge + h, q_seed)
-    w_right2, _ = curve.W(s_edge + 2 * h, q_seed)
+    w_mid, rows_mid = curve.W(s_edge)
+    w_left, rows_left = curve.W(s_edge - h)
+    w_left2, _ = curve.W(s_edge - 2 * h)
+    w_right, rows_right = curve.W(s_edge + h)
+    w_right2, _ = curve.W(s_edge + 2 * h)
     if not all(np.isfinite(v) for v in (w_mid, w_left, w_left2, w_right, w_right2)):
         return None
     in_left = rows_mid.P.shape == rows_left.P.shape
