@@ -123,10 +123,10 @@ def test_dynamics_along_open_chain_equals_one_state_at_a_time():
     general per-state path on the UR5 in joint coordinates."""
     from pmsing.model import load_robot
     from pmsing.model.example_robots import example_robot_path
-    from pmsing.model.task_dynamics import _joint_space_permutation, task_dynamics_along
+    from pmsing.model.task_dynamics import _in_joint_space, task_dynamics_along
 
     ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
-    assert _joint_space_permutation(ur5) is not None
+    assert _in_joint_space(ur5)
     rng = np.random.default_rng(7)
     X = ur5.home_x + 0.3 * rng.standard_normal((9, ur5.dim))
     Xdot = rng.standard_normal((9, ur5.dim))

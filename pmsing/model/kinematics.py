@@ -58,6 +58,15 @@ def closure_jacobian(robot: "ClosedChainRobot") -> np.ndarray:
     return np.vstack([c.jacobian(robot.model, robot.data) for c in robot.closures])
 
 
+def closure_drift(robot: "ClosedChainRobot") -> np.ndarray:
+    """All closure drift rows γ_K = K̇ q̇ after ``forwardKinematics(q, q̇, 0)`` on ``robot.data``."""
+    if not robot.closures:
+        return np.zeros(0)
+    if len(robot.closures) == 1:
+        return robot.closures[0].drift(robot.model, robot.data)
+    return np.concatenate([c.drift(robot.model, robot.data) for c in robot.closures])
+
+
 def newton_solve(
     robot: "ClosedChainRobot",
     q0: np.ndarray,

@@ -31,7 +31,7 @@ import pinocchio as pin
 
 from .exceptions import WorkspaceError
 from ..linalg import identity, max_abs, square_solve
-from .kinematics import closure_jacobian
+from .kinematics import closure_drift, closure_jacobian
 
 if TYPE_CHECKING:
     from .robot import ClosedChainRobot
@@ -152,6 +152,12 @@ class VelocityMap:
             raise WorkspaceError("the task coordinates do not determine the configuration here")
         self.phi = N @ np.linalg.inv(W)
 
+    def drift(self, robot: "ClosedChainRobot", q: np.ndarray, qdot: np.ndarray) -> np.ndarray:
+        """q̈_d at (q, q̇): the drifts γ = J̇ q̇ from classical accelerations at q̈ = 0, then
+        :meth:`drift_acceleration` (leaves the velocities of that pass in ``robot.data``)."""
+        pin.forwardKinematics(robot.model, robot.data, q, qdot, robot.zero_v)
+        return self.drift_acceleration(closure_drift(robot), robot.task.drift(robot.model, robot.data))
+
     def drift_acceleration(self, gamma_K: np.ndarray, gamma_x: np.ndarray) -> np.ndarray:
         """q̈_d with K q̈_d = −γ_K and J_x q̈_d = −γ_x."""
         if self.square_inverse is not None:
@@ -171,16 +177,7 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
     velocity_map = VelocityMap(robot)
     phi = velocity_map.phi
     qdot = phi @ xdot
-
-    # Drifts γ = J̇ q̇ from classical accelerations at q̈ = 0.
-    pin.forwardKinematics(model, data, q, qdot, robot.zero_v)
-    gamma_x = robot.task.drift(model, data)
-    closures = robot.closures
-    if len(closures) == 1:
-        gamma_K = closures[0].drift(model, data)
-    else:
-        gamma_K = np.concatenate([c.drift(model, data) for c in closures]) if closures else np.zeros(0)
-    qddot_d = velocity_map.drift_acceleration(gamma_K, gamma_x)
+    qddot_d = velocity_map.drift(robot, q, qdot)
 
     M_tree = pin.crba(model, data, q)  # upper triangle filled
     flat = M_tree.reshape(-1)
@@ -212,17 +209,14 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
 
 
 
-def _joint_space_permutation(robot: "ClosedChainRobot") -> Optional[np.ndarray]:
-    """For an open chain whose task is all its one-DOF joints (nq = nv = task dim), the task's joint
-    indices; else None."""
+def _in_joint_space(robot: "ClosedChainRobot") -> bool:
+    """An open chain whose task is all its one-DOF joints (nq = nv = task dim, q and v indices alike)."""
     from .task_space import JointTask
 
     task, model = robot.task, robot.model
     if robot.closures or not isinstance(task, JointTask) or not model.nq == model.nv == task.dim:
-        return None
-    if sorted(task.idx_q.tolist()) != list(range(model.nq)) or not np.array_equal(task.idx_q, task.idx_v):
-        return None
-    return task.idx_q
+        return False
+    return sorted(task.idx_q.tolist()) == list(range(model.nq)) and np.array_equal(task.idx_q, task.idx_v)
 
 
 @dataclasses.dataclass(slots=True)
@@ -258,7 +252,7 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     carries ``node_index``, the failing state's index.
     """
     model, data = robot.model, robot.data
-    task, closures, zero_v = robot.task, robot.closures, robot.zero_v
+    task = robot.task
     count = X.shape[0]
     nv, n = model.nv, task.dim
     Q = np.empty((count, model.nq))
@@ -267,11 +261,10 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     H = np.empty((count, nv))
     G = np.empty((count, nv))
     Qdd = np.empty((count, nv))
-    crba, nle, gravity, forward = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity, pin.forwardKinematics
-    single = closures[0] if len(closures) == 1 else None
+    crba, nle, gravity = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
     robot.reset_warm_start()
-    permutation = _joint_space_permutation(robot)
-    if permutation is not None:
+    joint_space = _in_joint_space(robot)
+    if joint_space:
         # Open chain in joint coordinates: q = x up to the joints' order, Φ the constant selection,
         # q̈_d = 0 — no kinematics to solve (the same quantities the general loop computes).
         phi = np.zeros((nv, n))
@@ -281,45 +274,32 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         Qdd[:] = 0.0
         Qdot = np.zeros((count, nv))
         Qdot[:, task.idx_v] = Xdot
-        for k in range(count):
-            q = Q[k]
-            try:
-                robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(X[k], precision=6)}")
-            except WorkspaceError as exc:
-                exc.node_index = k
-                raise
-            M_tree[k] = crba(model, data, q)
-            H[k] = nle(model, data, q, Qdot[k])
-            G[k] = gravity(model, data, q)
-            if progress is not None:
-                progress(k + 1, count)
-        robot._q_warm = Q[-1].copy() if count else robot._q_warm
-        robot.last_closure_residual = 0.0
-    for k in range(count if permutation is None else 0):
-        x, xdot = X[k], Xdot[k]
+    for k in range(count):
         try:
-            q = robot.configuration(x)  # leaves the Jacobians at q in data
-            velocity_map = VelocityMap(robot)
+            if joint_space:
+                q, qdot = Q[k], Qdot[k]
+                robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(X[k], precision=6)}")
+            else:
+                x, xdot = X[k], Xdot[k]
+                q = robot.configuration(x)  # leaves the Jacobians at q in data
+                velocity_map = VelocityMap(robot)
         except WorkspaceError as exc:
             exc.node_index = k
             raise
-        phi = velocity_map.phi
-        qdot = phi @ xdot
-        forward(model, data, q, qdot, zero_v)
-        gamma_x = task.drift(model, data)
-        if single is not None:
-            gamma_K = single.drift(model, data)
-        else:
-            gamma_K = np.concatenate([c.drift(model, data) for c in closures]) if closures else np.zeros(0)
-        qddot_d = velocity_map.drift_acceleration(gamma_K, gamma_x)
+        if not joint_space:
+            phi = velocity_map.phi
+            qdot = phi @ xdot
+            qddot_d = velocity_map.drift(robot, q, qdot)
+            Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
+            robot._warm_x, robot._warm_phi, robot._warm_inverse = x, phi, velocity_map.square_inverse
+            robot._warm_xdot, robot._warm_qddot = xdot, qddot_d
         M_tree[k] = crba(model, data, q)  # upper triangle filled
         H[k] = nle(model, data, q, qdot)
         G[k] = gravity(model, data, q)
-        Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
-        robot._warm_x, robot._warm_phi, robot._warm_inverse = x, phi, velocity_map.square_inverse
-        robot._warm_xdot, robot._warm_qddot = xdot, qddot_d
         if progress is not None:
             progress(k + 1, count)
+    if joint_space and count:
+        robot._q_warm, robot.last_closure_residual = Q[-1].copy(), 0.0
     flat = M_tree.reshape(count, -1)
     flat[:, robot.lower_flat] = flat[:, robot.upper_flat]
     Phi_T = Phi.transpose(0, 2, 1)
