@@ -306,12 +306,34 @@ def test_robust_study_cases(tmp_path):
         load_study(tmp_path / "bad2.yaml")
 
 
+def _stack_per_node(rows_list, count):
+    """The intersection node by node: the first set's rows whole, the others' without their four
+    bound rows; exact rows (γ = 0 for sets without them) where any set has them."""
+    from pmsing.feasibility.canonical import Rows
+
+    out = []
+    for k in range(count):
+        parts = [rows[k] for rows in rows_list]
+        P = [parts[0].P] + [r.P[:-4] for r in parts[1:]]
+        q = [parts[0].q] + [r.q[:-4] for r in parts[1:]]
+        exact = None
+        if any(r.exact is not None for r in parts):
+            pieces = []
+            for i, r in enumerate(parts):
+                Pi, qi, gi = (r.P, r.q, np.zeros(r.q.size)) if r.exact is None else r.exact
+                pieces.append((Pi, qi, gi) if i == 0 else (Pi[:-4], qi[:-4], gi[:-4]))
+            exact = tuple(np.concatenate([p[m] for p in pieces]) for m in range(3))
+        out.append(Rows(P=np.concatenate(P), q=np.concatenate(q), singular=any(r.singular for r in parts),
+                        sigma_ratio=parts[0].sigma_ratio, exact=exact))
+    return out
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_stacked_intersection_equals_the_per_node_one(seed):
     """robust_sets._stack (nodes grouped by row structure, one concatenation per set and group)
     against the per-node reference, on random row sets of mixed sizes with and without exact rows."""
     from pmsing.feasibility.canonical import Rows
-    from pmsing.uncertainty.robust_sets import _stack, _stack_per_node
+    from pmsing.uncertainty.robust_sets import _stack
 
     rng = np.random.default_rng(seed)
     count, sets = 60, 3

@@ -82,13 +82,7 @@ class CrossingBand:
         return {"s": self.singular_s, "band": list(self.s_range), "empty": list(self.empty_range)}
 
 
-
-
 _BOUND_ROWS = 4  # every canonical row set ends with w ≥ 0, w ≤ ṡ_ub², s̈ ≤ cap, −s̈ ≤ cap (normalised)
-
-
-def _without_bounds(P: np.ndarray, q: np.ndarray, *more: np.ndarray) -> tuple:
-    return (P[:-_BOUND_ROWS], q[:-_BOUND_ROWS], *(m[:-_BOUND_ROWS] for m in more))
 
 
 def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
@@ -105,28 +99,6 @@ def _stack(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
         stacked = _stack_uniform([[rows[k] for k in members] for rows in rows_list], len(members))
         for j, k in enumerate(members):
             out[k] = stacked[j]
-    return out
-
-
-def _stack_per_node(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
-    """:func:`_stack` one node at a time (the reference the stacked version is tested against)."""
-    out = []
-    for k in range(count):
-        parts = [rows[k] for rows in rows_list]
-        first = parts[0]
-        P = [first.P] + [_without_bounds(r.P, r.q)[0] for r in parts[1:]]
-        q = [first.q] + [_without_bounds(r.P, r.q)[1] for r in parts[1:]]
-        exact = None
-        if any(r.exact is not None for r in parts):
-            P_e, q_e, g_e = [], [], []
-            for i, r in enumerate(parts):
-                Pi, qi, gi = (r.P, r.q, np.zeros(r.q.size)) if r.exact is None else r.exact
-                if i:
-                    Pi, qi, gi = _without_bounds(Pi, qi, gi)
-                P_e.append(Pi), q_e.append(qi), g_e.append(gi)
-            exact = (np.concatenate(P_e), np.concatenate(q_e), np.concatenate(g_e))
-        out.append(Rows(P=np.concatenate(P), q=np.concatenate(q), singular=any(r.singular for r in parts),
-                        sigma_ratio=first.sigma_ratio, exact=exact))
     return out
 
 
@@ -260,13 +232,12 @@ class RobustPathDynamics(PathDynamics):
             groups: dict = {}
             for k, (r0, r1) in enumerate(zip(base, shifted)):
                 groups.setdefault((r0.q.shape, r1.q.shape), []).append(k)
+            # Nodes grouped by the two row structures, each group stacked. Where the structures
+            # differ (a rank change between the two computations) γ is taken as 0: no ṡ term.
             for (shape0, shape1), members in groups.items():
-                if shape0 != shape1:
-                    continue  # row structures differ (per node below)
-                # Nodes with rows of one shape: the per-node arithmetic below, stacked.
                 P0 = np.array([base[k].P for k in members])
                 q0 = np.array([base[k].q for k in members])
-                gamma = q0 - np.array([shifted[k].q for k in members])
+                gamma = q0 - np.array([shifted[k].q for k in members]) if shape0 == shape1 else np.zeros_like(q0)
                 up = np.maximum(gamma, 0.0)
                 P = P0.copy()
                 P[:, :, 1] += up / (2.0 * root[members][:, None])
@@ -275,15 +246,6 @@ class RobustPathDynamics(PathDynamics):
                     r0 = base[k]
                     out[k] = Rows(P=P[j], q=q[j], singular=r0.singular, sigma_ratio=r0.sigma_ratio,
                                   exact=(r0.P, r0.q, gamma[j]))
-            for k, (r0, r1) in enumerate(zip(base, shifted)):
-                if out[k] is not None:
-                    continue
-                gamma = r0.q - r1.q if r0.q.shape == r1.q.shape else np.zeros_like(r0.q)
-                up = np.maximum(gamma, 0.0)
-                P = r0.P.copy()
-                P[:, 1] += up / (2.0 * root[k])
-                out[k] = Rows(P=P, q=r0.q - 0.5 * up * root[k], singular=r0.singular,
-                              sigma_ratio=r0.sigma_ratio, exact=(r0.P, r0.q, gamma))
             per_set.append(out)
         return per_set
 
@@ -354,8 +316,7 @@ class RobustPathDynamics(PathDynamics):
         empty = np.isnan(w[:, 1]) & ~np.isnan(w_nom[:, 1])
         sv = np.linalg.svd(pn.J, compute_uv=False)  # one stacked call: the same values as node by node
         with np.errstate(invalid="ignore", divide="ignore"):
-            sigma = np.where(sv[:, 0] > 0, sv[:, -1] / np.where(sv[:, 0] > 0, sv[:, 0], 1.0), 0.0)
-        with np.errstate(invalid="ignore", divide="ignore"):
+            sigma = np.where(sv[:, 0] > 0, sv[:, -1] / sv[:, 0], 0.0)
             ratio = np.sqrt(w[:, 1] / w_nom[:, 1])
         typical = float(np.nanmedian(ratio)) if np.isfinite(ratio).any() else 1.0
         s_nodes = pn.s
