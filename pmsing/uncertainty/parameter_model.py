@@ -94,10 +94,10 @@ def parametric_nodes(robot: ClosedChainRobot, coefficients: Sequence, joint_name
                      work: Optional[ClosedChainRobot] = None) -> ParametricNodes:
     """The parametrisation at nodes whose nominal coefficients (q, r, r′, r″) are given (a plane's).
 
-    ``work``: a copy of the robot to evaluate on (its warm starts change), made here if not given."""
+    ``work``: a copy of the robot to solve the kinematics on (its warm starts change) for nodes that
+    do not carry the model's Φ and drift; made here only if one is needed."""
     model = robot.model
-    work = work if work is not None else robot.copy()
-    data = work.model.createData()
+    data = model.createData()
     count, n = len(coefficients), robot.task.dim
     p = 10 * (model.njoints - 1)
     A, C, G = np.zeros((count, n, p)), np.zeros((count, n, p)), np.zeros((count, n, p))
@@ -123,6 +123,7 @@ def parametric_nodes(robot: ClosedChainRobot, coefficients: Sequence, joint_name
             # The model's own Φ and q̈_d at the node (what solving the kinematics again would give).
             q, phi, qddot_drift, J[k] = node.q, node.phi, node.qddot_drift, node.J
         else:
+            work = work if work is not None else robot.copy()
             state = work.dynamics(node.r, node.r1, node.q)
             q, phi, qddot_drift, J[k] = state.q, state.phi, state.qddot_drift, state.J
         Y0 = _regressor(model, data, q, zero_nv, zero_nv)
