@@ -48,16 +48,15 @@ class CoefficientInterpolant:
         at_break = np.isin(self.s, self.breakpoints)
         piece[at_break & (self.side < 0)] -= 1
         self.piece = piece
-        self._first = {int(p): int(np.flatnonzero(piece == p)[0]) for p in np.unique(piece)}
-        self._last = {int(p): int(np.flatnonzero(piece == p)[-1]) for p in np.unique(piece)}
-        # The same as arrays indexed by piece (pieces are 0 … len(breakpoints)); -1 where empty.
+        # First and last node of each piece (pieces are 0 … len(breakpoints)); -1 where it has none.
         self._first_of = np.full(self.breakpoints.size + 1, -1, dtype=int)
         self._last_of = np.full(self.breakpoints.size + 1, -1, dtype=int)
-        for p, k in self._first.items():
-            self._first_of[p], self._last_of[p] = k, self._last[p]
+        for p in np.unique(piece).tolist():
+            nodes = np.flatnonzero(piece == p)
+            self._first_of[p], self._last_of[p] = nodes[0], nodes[-1]
 
     def __repr__(self) -> str:
-        return f"CoefficientInterpolant(nodes={self.s.size}, pieces={len(self._first)})"
+        return f"CoefficientInterpolant(nodes={self.s.size}, pieces={int((self._first_of >= 0).sum())})"
 
     def _stencils(self, points: np.ndarray, sides: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Node indices (k, 4) and Lagrange weights (k, 4) for each query."""
@@ -66,11 +65,11 @@ class CoefficientInterpolant:
         piece[on_break] -= 1
         first, last = self._first_of[piece], self._last_of[piece]
         if (first < 0).any():
-            raise KeyError(int(piece[np.argmax(first < 0)]))  # a piece without nodes (as the dicts would)
+            raise KeyError(int(piece[np.argmax(first < 0)]))  # a piece without nodes
         index = np.empty(points.size, dtype=int)
-        for p in np.unique(piece):
+        for p in np.unique(piece).tolist():
             mask = piece == p
-            lo, hi = self._first[int(p)], self._last[int(p)]
+            lo, hi = int(self._first_of[p]), int(self._last_of[p])
             index[mask] = lo + np.searchsorted(self.s[lo:hi + 1], points[mask], side="right") - 1
         start = np.clip(index - 1, first, np.maximum(last - 3, first))
         nodes = start[:, None] + np.arange(4)[None, :]
@@ -111,7 +110,4 @@ class CoefficientInterpolant:
 
     def reliable(self, points, sides=None) -> np.ndarray:
         """Whether the stencil of each query is far from force singularities (σ ratio ≥ threshold)."""
-        points = np.asarray(points, dtype=float)
-        sides = np.zeros(points.size, dtype=int) if sides is None else np.asarray(sides, dtype=int)
-        nodes, _ = self._stencils(points, sides)
-        return np.all(self.sigma_ratio[nodes] >= RELIABLE_SIGMA_RATIO, axis=1)
+        return self.evaluate(points, sides)[4]
