@@ -52,16 +52,10 @@ def main() -> int:
     parser.add_argument("--baseline", metavar="REV", help="also time this git revision of pmsing")
     args = parser.parse_args()
     if args.baseline:
-        import tempfile
+        from revision import checkout
 
-        with tempfile.TemporaryDirectory() as folder:
-            checkout = os.path.join(folder, "baseline")
-            subprocess.run(["git", "-C", ROOT, "worktree", "add", "--detach", checkout, args.baseline],
-                           check=True, capture_output=True)
-            try:
-                return run(args, checkout)
-            finally:
-                subprocess.run(["git", "-C", ROOT, "worktree", "remove", "--force", checkout], capture_output=True)
+        with checkout(args.baseline) as tree:
+            return run(args, tree)
     return run(args, None)
 
 

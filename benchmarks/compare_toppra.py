@@ -63,27 +63,13 @@ def plan_times(repeat: int) -> dict:
 
 
 def against_baseline(revision: str, repeat: int) -> None:
-    import json
-    import os
-    import subprocess
-    import tempfile
+    from revision import ROOT as here, checkout, emitted
 
-    def run(source: str) -> dict:
-        done = subprocess.run([sys.executable, __file__, "--emit-json", "--repeat", "3"], capture_output=True,
-                              text=True, check=True, env=dict(os.environ, PYTHONPATH=source))
-        return json.loads(done.stdout)
-
-    with tempfile.TemporaryDirectory() as folder:
-        checkout = os.path.join(folder, "baseline")
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", checkout, revision], check=True,
-                       capture_output=True)
-        try:
-            ours, theirs = [], []
-            for _ in range(repeat):
-                ours.append(run(str(ROOT)))
-                theirs.append(run(checkout))
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", checkout], capture_output=True)
+    with checkout(revision) as tree:
+        ours, theirs = [], []
+        for _ in range(repeat):
+            ours.append(emitted(__file__, here, "--repeat", "3"))
+            theirs.append(emitted(__file__, tree, "--repeat", "3"))
     print(f"\nagainst {revision[:7]} (fresh processes, alternating, {repeat} pairs; medians)")
     print(f"{'case':<22}{'T now':>12}{'T ' + revision[:7]:>14}{'|ΔT|/T':>10}{'plan s':>9}{revision[:7] + ' s':>11}"
           f"{'speed-up':>9}")

@@ -16,12 +16,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import pathlib
 import statistics
-import subprocess
 import sys
-import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
@@ -61,14 +58,6 @@ def measure(repeat: int) -> dict[str, dict]:
     return out
 
 
-def in_process(source: str, repeat: int) -> dict[str, dict]:
-    """:func:`measure` in a fresh process importing pmsing from ``source`` (a checkout's root)."""
-    env = dict(os.environ, PYTHONPATH=source)
-    done = subprocess.run([sys.executable, __file__, "--emit-json", "--repeat", str(repeat)], env=env,
-                          capture_output=True, text=True, check=True)
-    return json.loads(done.stdout)
-
-
 def table(current: dict[str, list[dict]], baseline: dict[str, list[dict]] | None, label: str) -> bool:
     head = f"{'path':<24}{'sampling s':>11}{'reach s':>9}{'full s':>8}{'target':>8}"
     if baseline:
@@ -104,19 +93,15 @@ def main() -> int:
     if not args.baseline:
         result = measure(args.repeat)
         return 0 if table({k: [v] for k, v in result.items()}, None, "") else 1
-    with tempfile.TemporaryDirectory() as folder:
-        checkout = os.path.join(folder, "baseline")
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", checkout, args.baseline],
-                       check=True, capture_output=True)
-        try:
-            current: dict[str, list[dict]] = {name: [] for name, _, _ in CASES}
-            baseline: dict[str, list[dict]] = {name: [] for name, _, _ in CASES}
-            for _ in range(args.repeat):  # alternating fresh processes, one median-of-3 each
-                for store, source in ((current, str(ROOT)), (baseline, checkout)):
-                    for name, value in in_process(source, 3).items():
-                        store[name].append(value)
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", checkout], capture_output=True)
+    from revision import checkout, emitted
+
+    current: dict[str, list[dict]] = {name: [] for name, _, _ in CASES}
+    baseline: dict[str, list[dict]] = {name: [] for name, _, _ in CASES}
+    with checkout(args.baseline) as tree:
+        for _ in range(args.repeat):  # alternating fresh processes, one median-of-3 each
+            for store, source in ((current, str(ROOT)), (baseline, tree)):
+                for name, value in emitted(__file__, source, "--repeat", "3").items():
+                    store[name].append(value)
     return 0 if table(current, baseline, f"{args.baseline[:7]}") else 1
 
 
