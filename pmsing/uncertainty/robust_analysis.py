@@ -131,10 +131,20 @@ def _crossings(dynamics: RobustPathDynamics, trajectory: PhaseTrajectory, predic
     return out
 
 
+def _trusted(p: PredictedRun) -> bool:
+    """A prediction that reached the end with its reduced loop off the force limits outside the
+    crossing bands (isolated steps at bang-bang switches aside)."""
+    return p.reached_end and p.saturated_outside_bands <= MAX_SATURATED_OUTSIDE
+
+
 def _accepted(p: PredictedRun, tolerance: float) -> bool:
-    """A member's prediction meets the tolerance, and is trusted: its reduced loop stays off the force
-    limits outside the crossing bands (isolated steps at bang-bang switches aside)."""
-    return p.reached_end and p.predicted_deviation <= tolerance and p.saturated_outside_bands <= MAX_SATURATED_OUTSIDE
+    """A member's prediction meets the tolerance, and is trusted."""
+    return _trusted(p) and p.predicted_deviation <= tolerance
+
+
+def _worst(predictions: list[PredictedRun], tolerance: float) -> PredictedRun:
+    """The worst member: a refused one before any accepted one, then by predicted deviation."""
+    return max(predictions, key=lambda p: (not _accepted(p, tolerance), p.predicted_deviation))
 
 
 def _plan(robot, path, uset, members, reserve, limits, grid_points, progress, shared):
@@ -196,7 +206,7 @@ def _evaluate(robot, path, uset, members, reserve, limits, grid_points, toleranc
     bands = [b.s_range for b in dynamics.bands]
     predictions = predict_members(pn, nominal, path, trajectory, members, tolerance=tolerance, bands=bands)
     ok = all(_accepted(p, tolerance) for p in predictions)
-    worst = max(predictions, key=lambda p: (not _accepted(p, tolerance), p.predicted_deviation))
+    worst = _worst(predictions, tolerance)
     worst_s = float(worst.s[int(np.argmax(worst.deviation))]) if worst.deviation.size else path.s_start
     return ok, trajectory, dynamics, predictions, worst_s
 
@@ -253,9 +263,8 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
                 best = (trajectory, dynamics, predictions, reserve)
                 best_value = max(p.predicted_deviation for p in predictions)
         elif ok is not None:
-            worst = max(predictions, key=lambda p: (not _accepted(p, tolerance), p.predicted_deviation))
-            value = worst.predicted_deviation if (worst.reached_end and worst.saturated_outside_bands
-                                                   <= MAX_SATURATED_OUTSIDE) else UNTRUSTED_FACTOR * tolerance
+            worst = _worst(predictions, tolerance)
+            value = worst.predicted_deviation if _trusted(worst) else UNTRUSTED_FACTOR * tolerance
             bad.append((reserve, value))
             if failed_prediction is None or reserve > failed_prediction[0]:
                 failed_prediction = (reserve, worst)
