@@ -67,17 +67,19 @@ def _generated_robot(study: Study, case: dict):
     from ..model import load_robot
     from ..model.generators.stewart import StewartDesign, generate_urdf
 
-    text = generate_urdf(StewartDesign.from_parameters({k: case[k] for k in study.design_parameters}))
-    digest = hashlib.sha256(text.encode()).hexdigest()[:24]
-    robot = _ROBOTS.get(digest)
-    if robot is None:
+    design = tuple((k, case[k]) for k in study.design_parameters)
+    robot = _ROBOTS.get(("design", design))
+    if robot is None:  # the URDF is generated and written once per design and worker
+        text = generate_urdf(StewartDesign.from_parameters(dict(design)))
+        digest = hashlib.sha256(text.encode()).hexdigest()[:24]
         folder = os.path.join(tempfile.gettempdir(), f"pmsing-designs-{os.getuid()}")
         os.makedirs(folder, mode=0o700, exist_ok=True)
         target = os.path.join(folder, f"{digest}.urdf")
-        with open(target + ".tmp", "w", encoding="utf-8") as stream:
+        temporary = f"{target}.{os.getpid()}.tmp"  # workers on one machine may write the same design
+        with open(temporary, "w", encoding="utf-8") as stream:
             stream.write(text)
-        os.replace(target + ".tmp", target)
-        robot = _ROBOTS[digest] = load_robot(target)
+        os.replace(temporary, target)
+        robot = _ROBOTS[("design", design)] = load_robot(target)
     return robot
 
 
