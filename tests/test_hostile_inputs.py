@@ -260,6 +260,11 @@ def _format_inputs(folder: pathlib.Path, files: dict[str, pathlib.Path]) -> None
     files["study_splines_huge"] = formats / "splines.yaml"
     files["study_splines_huge"].write_text(f"robot: {PLANAR}\npaths: {{family: spline, count: 1000000000, "
                                            "low: [0.4, -0.1], high: [0.6, 0.1]}\n")
+    files["study_path_escape"] = formats / "path_escape.yaml"
+    files["study_path_escape"].write_text(f"robot: {PLANAR}\npaths: {{family: file, files: [../secret.stl]}}\n")
+    (formats / "a_folder").mkdir()
+    files["study_path_directory"] = formats / "path_directory.yaml"
+    files["study_path_directory"].write_text(f"robot: {PLANAR}\npaths: {{family: file, files: [a_folder]}}\n")
 
 
 def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: pathlib.Path,
@@ -382,7 +387,9 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
     for name, fragment in [("study_set_escape", "outside the study's folder"),
                            ("study_generator_code", "robot.generator must be one of"),
                            ("study_generator_range", "must be a number in"),
-                           ("study_splines_huge", "count must be a whole number")]:
+                           ("study_splines_huge", "count must be a whole number"),
+                           ("study_path_escape", "is outside the study's folder"),
+                           ("study_path_directory", "cannot read path file")]:
         out.append(Case(name, ["sweep", str(files[name]), "--out", results], 1, fragment, (results,)))
     for name, fragment in [("set_aliases", "anchors and aliases"), ("set_python", "only plain data"),
                            ("set_huge", "byte limit"), ("set_nan", "must be finite"),
