@@ -235,3 +235,22 @@ def test_switching_points_repeat_with_the_paths_period(planar, spec):
     for p in early:
         twin = min(points, key=lambda other: abs(other.s - (p.s + 2 * np.pi)))
         assert abs(twin.s - (p.s + 2 * np.pi)) <= 1e-6 and abs(twin.sdot - p.sdot) <= 1e-6 * p.sdot, (p, twin)
+
+
+@pytest.mark.parametrize("spec", ["thesis:1", "thesis:2", "thesis:3", "thesis:5"])
+def test_switching_points_take_at_most_nine_exact_evaluations_each(planar, spec, monkeypatch):
+    """The README's cost of locating switching points on the thesis paths: at most 9 exact-model
+    evaluations per point found (kinks by their binding constraints, tangencies by Brent on f)."""
+    import pmsing.analysis.switching_points as sp
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.path_dynamics import PathDynamics
+
+    plane = build_phase_plane(PathDynamics(planar, load_path(spec)), 1000)
+    calls = []
+    original = type(plane.dynamics).rows_at_s
+    monkeypatch.setattr(type(plane.dynamics), "rows_at_s", lambda self, *a: calls.append(a) or original(self, *a))
+    for upper in (True, False):
+        calls.clear()
+        points = sp.find_switching_points(plane, upper=upper)
+        located = [p for p in points if p.kind == "tangency/critical"]
+        assert len(calls) <= 9 * len(located), (upper, len(calls), len(located))
