@@ -12,6 +12,12 @@ import numpy as np
 _IDENTITIES: dict[int, np.ndarray] = {}
 _solve = np.linalg.solve
 _LinAlgError = np.linalg.LinAlgError
+try:  # numpy's LAPACK gufunc behind numpy.linalg.inv (private, present since numpy 1.8)
+    from numpy.linalg import _umath_linalg as _gufuncs
+
+    _raw_inverse = _gufuncs.inv
+except (ImportError, AttributeError):  # pragma: no cover - a numpy without it takes numpy.linalg.inv
+    _raw_inverse = None
 
 
 def identity(n: int) -> np.ndarray:
@@ -39,6 +45,21 @@ def square_solve(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray | None:
         return _solve(matrix, rhs)
     except _LinAlgError:
         return None
+
+
+def inverse_in_errstate(matrix: np.ndarray) -> np.ndarray:
+    """A⁻¹ by LAPACK's gesv without numpy.linalg's Python wrapper (≈ 1 µs instead of 4 µs on a 6 × 6).
+
+    A singular matrix gives NaN entries instead of an exception, and sets the floating-point
+    'invalid' flag: call this inside ``np.errstate(invalid="ignore", divide="ignore", over="ignore")``
+    (the samplers enter it once per path, not per node) and test the entries (:func:`max_abs` is NaN).
+    """
+    if _raw_inverse is None:  # pragma: no cover
+        try:
+            return np.linalg.inv(matrix)
+        except _LinAlgError:
+            return np.full(matrix.shape, np.nan)
+    return _raw_inverse(matrix, signature="d->d")
 
 
 def independent_rows(K: np.ndarray, tolerance: float) -> tuple[int, np.ndarray]:

@@ -137,3 +137,27 @@ def test_dynamics_along_open_chain_equals_one_state_at_a_time():
         for name in ("M", "b_velocity", "b_gravity", "J"):
             expected = getattr(one, name)
             assert np.allclose(getattr(along, name)[k], expected, rtol=0, atol=1e-12 * (1 + np.abs(expected).max()))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_residuals_from_live_views_match_fresh_placements(robot, seed):
+    """Closures and tasks read frame placements through cached live views (FramePlacements): after a
+    pickle round trip and with a second Data in between, each residual equals one computed from
+    freshly read placements (a stale or copied view would keep the old configuration)."""
+    import pickle
+
+    rng = np.random.default_rng(seed)
+    model = robot.model
+    closures, task = pickle.loads(pickle.dumps((robot.closures, robot.task)))
+    datas = [model.createData(), model.createData()]
+    for step in range(4):
+        data = datas[step % 2]
+        q = pin.integrate(model, robot.home_q, 0.2 * rng.standard_normal(model.nv))
+        pin.framesForwardKinematics(model, data, q)
+        for owner in (*closures, *robot.closures):
+            a, b = data.oMf[owner.frame_a], data.oMf[owner.frame_b]
+            assert np.array_equal(owner.residual(data)[:3], a.translation - b.translation)
+        for t in (task, robot.task):
+            # coordinates() reads data.oMf afresh: the residual against them vanishes only if the
+            # views show this configuration.
+            assert np.max(np.abs(t.residual(data, q, t.coordinates(data, q)))) <= 1e-12

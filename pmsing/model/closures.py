@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from .task_space import LWA
+from .task_space import LWA, FramePlacements
 
 
 #: Constraint rows per closure type.
@@ -43,19 +43,25 @@ class LoopClosure:
         self.damping = float(damping)
         self.joints_in_series = int(joints_in_series)
         self._names = (model.frames[frame_a].name, model.frames[frame_b].name)
+        self._placements = None  # live views of both frames (FramePlacements), never pickled
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state["_placements"] = None
+        return state
 
     def __repr__(self) -> str:
         return f"LoopClosure({self.name!r}, {self.type}, {self._names[0]!r} = {self._names[1]!r})"
 
     def residual(self, data: pin.Data) -> np.ndarray:
         """c(q) in world axes (m, rad); frame placements up to date."""
-        a, b = data.oMf[self.frame_a], data.oMf[self.frame_b]
+        (t_a, R_a, _), (t_b, R_b, _) = FramePlacements.of(self, data, (self.frame_a, self.frame_b))
         if self.rows == 3:
-            return a.translation - b.translation
+            return t_a - t_b
         if self.rows == 5:
-            z_b = b.rotation[:, 2]
-            return np.concatenate([a.translation - b.translation, [a.rotation[:, 0] @ z_b, a.rotation[:, 1] @ z_b]])
-        return np.concatenate([a.translation - b.translation, pin.log3(a.rotation @ b.rotation.T)])
+            z_b = R_b[:, 2]
+            return np.concatenate([t_a - t_b, [R_a[:, 0] @ z_b, R_a[:, 1] @ z_b]])
+        return np.concatenate([t_a - t_b, pin.log3(R_a @ R_b.T)])
 
     def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
         """∂c/∂q in the tangent space (rows × nv); joint Jacobians up to date."""

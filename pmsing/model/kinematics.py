@@ -87,6 +87,7 @@ def newton_solve(
     """
     model, data = robot.model, robot.data
     rows = robot.independent_rows
+    index = robot.independent_index
     q = np.array(q0, dtype=float)
     residual_norm = np.inf
     for iteration in range(KINEMATICS_MAX_ITERATIONS + 1):
@@ -105,13 +106,13 @@ def newton_solve(
             return q
         step = None
         if iteration == 0 and step_inverse is not None:
-            step = step_inverse @ -np.concatenate((r_closure[rows], r_extra))
+            step = step_inverse @ -np.concatenate((r_closure[index], r_extra))
         else:
             K = closure_jacobian(robot)
             J_extra = extra_jacobian()
             if rows is not None and rows.size + J_extra.shape[0] == model.nv:
                 # No condition estimate here: a poor step shows in the next residual, checked on all rows.
-                step = square_solve(np.vstack([K[rows], J_extra]), -np.concatenate([r_closure[rows], r_extra]))
+                step = square_solve(np.vstack([K[index], J_extra]), -np.concatenate([r_closure[index], r_extra]))
             if step is None or not np.all(np.isfinite(step)):
                 step = np.linalg.lstsq(np.vstack([K, J_extra]), -np.concatenate([r_closure, r_extra]), rcond=None)[0]
         norm = math.sqrt(float(step @ step))

@@ -97,6 +97,7 @@ class ClosedChainRobot:
         self._limit_triples = list(zip(self._limited_q.tolist(), self._lower_slack.tolist(), self._upper_slack.tolist()))
         #: Rows of the closure Jacobian chosen as independent (set at load; see kinematics).
         self.independent_rows: Optional[np.ndarray] = None
+        self.independent_index: slice | np.ndarray | None = None
 
         seed = pin.neutral(self.model)
         for joint_name, position in declarations.home_seed.items():
@@ -117,7 +118,7 @@ class ClosedChainRobot:
                                            f"{len(robot_file.home_configuration)} numbers, the tree {self.model.nq}")
             seed = np.array(robot_file.home_configuration, dtype=float)
         self._degenerate_seed: Optional[tuple[int, int]] = None
-        self.independent_rows = self._check_degrees_of_freedom(seed, at_seed=True)
+        self._set_independent_rows(self._check_degrees_of_freedom(seed, at_seed=True))
         try:
             if declarations.home_x is not None:
                 self.home_x = self.task.parse(declarations.home_x, "<home> x")
@@ -132,10 +133,11 @@ class ClosedChainRobot:
             rank, generic = self._degenerate_seed
             raise WorkspaceError(f"{exc}; the seed configuration is degenerate (closure rank {rank}, {generic} "
                                  "generically): give <seed> values in <home>") from None
-        self.independent_rows = self._check_degrees_of_freedom(self.home_q)
+        self._set_independent_rows(self._check_degrees_of_freedom(self.home_q))
         all_rows = np.arange(sum(c.rows for c in self.closures))
         #: Closure rows left out of the square solves (checked against Φ at every evaluation).
         self.redundant_rows = np.setdiff1d(all_rows, self.independent_rows)
+        self.redundant_index = _contiguous(self.redundant_rows)
         self.reset_warm_start()
 
     # -- construction -------------------------------------------------------------------------
@@ -359,6 +361,12 @@ class ClosedChainRobot:
                     upper.append(hi)
         return np.array(idx, dtype=int), np.array(lower), np.array(upper)
 
+    def _set_independent_rows(self, rows: Optional[np.ndarray]) -> None:
+        self.independent_rows = rows
+        #: The row sets as indices for K[...] and γ[...]: a slice where the rows are contiguous (basic
+        #: indexing costs a fifth of an index array's, and these run per configuration).
+        self.independent_index = None if rows is None else _contiguous(rows)
+
     def check_joint_limits(self, q: np.ndarray, what: Callable[[], str]) -> None:
         """Raise :class:`WorkspaceError` naming the first one-DOF joint outside its URDF limits."""
         q_list = q.tolist()
@@ -445,6 +453,14 @@ class ClosedChainRobot:
             for constraint in closure.rigid_constraint_models(self.model):
                 models.append(constraint)
         return models
+
+
+def _contiguous(rows: np.ndarray) -> slice | np.ndarray:
+    """slice(a, b) if rows == [a, a + 1, …, b − 1] (or empty), else rows itself."""
+    if rows.size == 0:
+        return slice(0, 0)
+    first, last = int(rows[0]), int(rows[-1])
+    return slice(first, last + 1) if last - first + 1 == rows.size and np.all(np.diff(rows) == 1) else rows
 
 
 def load_robot(path: str | os.PathLike[str], open_chain: bool = False,

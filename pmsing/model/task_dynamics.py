@@ -30,7 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import WorkspaceError
-from ..linalg import identity, max_abs, square_solve
+from ..linalg import identity, inverse_in_errstate, max_abs, square_solve
 from .kinematics import closure_drift, closure_jacobian
 
 if TYPE_CHECKING:
@@ -99,39 +99,30 @@ class VelocityMap:
     inverse kinematics reuses it as the Newton matrix of the next, nearby solve.
     """
 
-    def __init__(self, robot: "ClosedChainRobot") -> None:
+    def __init__(self, robot: "ClosedChainRobot", in_errstate: bool = False) -> None:
         model, data = robot.model, robot.data
-        self.nv = model.nv
-        self.n = robot.task.dim
-        self.J_x = robot.task.jacobian(model, data)
-        self.K = closure_jacobian(robot)
-        self.rows = robot.independent_rows
-        self.square_inverse = self._square_inverse()
-        if self.square_inverse is not None:
-            self.phi = self.square_inverse[:, self.rows.size:]
-            other = robot.redundant_rows
-            # K_sel Φ = 0 by construction; the redundant rows must vanish too, or the selection no
-            # longer spans K's row space (then the SVD path decides).
-            if other.size and not max_abs(self.K[other] @ self.phi) <= NULL_SPACE_TOLERANCE * (
-                    1 + max_abs(self.phi)):
-                self.square_inverse = None
+        self.nv = nv = model.nv
+        self.n = n = robot.task.dim
+        self.J_x = J_x = robot.task.jacobian(model, data)
+        self.K = K = closure_jacobian(robot)
+        self.rows = rows = robot.independent_rows
+        self._row_index = index = robot.independent_index
+        # in_errstate: the caller runs under np.errstate(invalid/divide/over ignored), so the inverse
+        # may come from LAPACK without numpy.linalg's wrapper (a singular A shows as NaN entries).
+        self.square_inverse = None
+        if rows is not None and rows.size + n == nv:
+            A = np.concatenate((K[index], J_x))
+            inverse = inverse_in_errstate(A) if in_errstate else square_solve(A, identity(nv))
+            # An ill-conditioned square system shows as huge entries; the SVD path then decides.
+            if inverse is not None and max_abs(inverse) < MAX_FAST_INVERSE_ENTRY:
+                phi = inverse[:, rows.size:]
+                # K_sel Φ = 0 by construction; the redundant rows must vanish too, or the selection no
+                # longer spans K's row space (then the SVD path decides).
+                if not robot.redundant_rows.size or max_abs(K[robot.redundant_index] @ phi) <= (
+                        NULL_SPACE_TOLERANCE * (1 + max_abs(phi))):
+                    self.square_inverse, self.phi = inverse, phi
         if self.square_inverse is None:
             self._svd_path()
-
-    def _square_inverse(self) -> np.ndarray | None:
-        rows = self.rows
-        if rows is None or rows.size + self.n != self.nv:
-            return None
-        A = np.empty((self.nv, self.nv))
-        A[: rows.size] = self.K[rows]
-        A[rows.size:] = self.J_x
-        inverse = square_solve(A, identity(self.nv))
-        if inverse is None:
-            return None
-        # An ill-conditioned square system shows as huge entries; the SVD path then decides.
-        if not max_abs(inverse) < MAX_FAST_INVERSE_ENTRY:
-            return None
-        return inverse
 
     def _svd_path(self) -> None:
         if self.K.shape[0]:
@@ -161,8 +152,7 @@ class VelocityMap:
     def drift_acceleration(self, gamma_K: np.ndarray, gamma_x: np.ndarray) -> np.ndarray:
         """q̈_d with K q̈_d = −γ_K and J_x q̈_d = −γ_x."""
         if self.square_inverse is not None:
-            r = self.rows.size
-            return -(self.square_inverse[:, :r] @ gamma_K[self.rows] + self.square_inverse[:, r:] @ gamma_x)
+            return -(self.square_inverse @ np.concatenate((gamma_K[self._row_index], gamma_x)))
         qddot_p = -self._K_pinv @ gamma_K
         return qddot_p + self.phi @ (-gamma_x - self.J_x @ qddot_p)
 
@@ -274,30 +264,32 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         Qdd[:] = 0.0
         Qdot = np.zeros((count, nv))
         Qdot[:, task.idx_v] = Xdot
-    for k in range(count):
-        try:
-            if joint_space:
-                q, qdot = Q[k], Qdot[k]
-                robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(X[k], precision=6)}")
-            else:
-                x, xdot = X[k], Xdot[k]
-                q = robot.configuration(x)  # leaves the Jacobians at q in data
-                velocity_map = VelocityMap(robot)
-        except WorkspaceError as exc:
-            exc.node_index = k
-            raise
-        if not joint_space:
-            phi = velocity_map.phi
-            qdot = phi @ xdot
-            qddot_d = velocity_map.drift(robot, q, qdot)
-            Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
-            robot._warm_x, robot._warm_phi, robot._warm_inverse = x, phi, velocity_map.square_inverse
-            robot._warm_xdot, robot._warm_qddot = xdot, qddot_d
-        M_tree[k] = crba(model, data, q)  # upper triangle filled
-        H[k] = nle(model, data, q, qdot)
-        G[k] = gravity(model, data, q)
-        if progress is not None:
-            progress(k + 1, count)
+    # (LAPACK's inverse without numpy.linalg's wrapper: a singular matrix shows as NaN, see VelocityMap.)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        for k in range(count):
+            try:
+                if joint_space:
+                    q, qdot = Q[k], Qdot[k]
+                    robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(X[k], precision=6)}")
+                else:
+                    x, xdot = X[k], Xdot[k]
+                    q = robot.configuration(x)  # leaves the Jacobians at q in data
+                    velocity_map = VelocityMap(robot, in_errstate=True)
+            except WorkspaceError as exc:
+                exc.node_index = k
+                raise
+            if not joint_space:
+                phi = velocity_map.phi
+                qdot = phi @ xdot
+                qddot_d = velocity_map.drift(robot, q, qdot)
+                Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
+                robot._warm_x, robot._warm_phi, robot._warm_inverse = x, phi, velocity_map.square_inverse
+                robot._warm_xdot, robot._warm_qddot = xdot, qddot_d
+            M_tree[k] = crba(model, data, q)  # upper triangle filled
+            H[k] = nle(model, data, q, qdot)
+            G[k] = gravity(model, data, q)
+            if progress is not None:
+                progress(k + 1, count)
     if joint_space and count:
         robot._q_warm, robot.last_closure_residual = Q[-1].copy(), 0.0
     flat = M_tree.reshape(count, -1)

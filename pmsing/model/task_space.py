@@ -33,6 +33,33 @@ QUATERNION_NORM_TOLERANCE = 1e-3
 _AXIS_INDEX = {"x": 0, "y": 1, "z": 2}
 
 
+class FramePlacements:
+    """Live views of frames' world placements in one ``pin.Data``: (translation, rotation) per frame.
+
+    Pinocchio's ``data.oMf[i].translation`` is a numpy view of the Data's own memory, so it shows every
+    later ``updateFramePlacements`` — but looking it up costs ≈ 1 µs per frame, more than the closure
+    or task residual itself. An owner (a closure, a task) keeps one instance per Data and reads the
+    views. The instance holds the Data, so the memory the views point into outlives them; it is not
+    pickled (the views would be copies, frozen): owners drop it from their state.
+    """
+
+    __slots__ = ("data", "views")
+
+    def __init__(self, data: pin.Data, frame_ids: Sequence[int]) -> None:
+        self.data = data
+        placements = [data.oMf[i] for i in frame_ids]
+        # (Keep the SE3 element references too: the views are into their storage inside data.)
+        self.views = [(p.translation, p.rotation, p) for p in placements]
+
+    @staticmethod
+    def of(owner, data: pin.Data, frame_ids: Sequence[int]) -> list:
+        """The views for ``data``, cached on ``owner`` as ``_placements`` (rebuilt for another Data)."""
+        cached = owner._placements
+        if cached is None or cached.data is not data:
+            cached = owner._placements = FramePlacements(data, frame_ids)
+        return cached.views
+
+
 class TaskSpace(abc.ABC):
     """Independent task coordinates of a robot."""
 
@@ -67,6 +94,14 @@ class TaskSpace(abc.ABC):
         if not np.all(np.isfinite(v)):
             raise TaskCoordinateError("task velocity: contains a non-finite number")
         return v
+
+    #: Live frame views of the last Data seen (:class:`FramePlacements`); never pickled.
+    _placements = None
+
+    def __getstate__(self) -> dict:
+        state = dict(self.__dict__)
+        state.pop("_placements", None)
+        return state
 
     #: Components of a tangent vector that are positions (m) and rotations (rad); a task with no
     #: rotation lists every component as position (joint tasks: their own units).
@@ -118,7 +153,7 @@ class TranslationTask(TaskSpace):
         return data.oMf[self.frame_id].translation[self._rows].copy()
 
     def residual(self, data: pin.Data, q: np.ndarray, x: np.ndarray) -> np.ndarray:
-        return data.oMf[self.frame_id].translation[self._rows] - x
+        return FramePlacements.of(self, data, (self.frame_id,))[0][0][self._rows] - x
 
     def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
         return pin.getFrameJacobian(model, data, self.frame_id, LWA)[self._rows]
@@ -181,9 +216,9 @@ class SE3Task(TaskSpace):
         return self.from_pose(placement.translation, placement.rotation)
 
     def residual(self, data: pin.Data, q: np.ndarray, x: np.ndarray) -> np.ndarray:
-        placement = data.oMf[self.frame_id]
-        rotation_error = placement.rotation @ self.rotation(x).T
-        return np.concatenate([placement.translation - x[:3], pin.log3(rotation_error)])
+        translation, rotation, _ = FramePlacements.of(self, data, (self.frame_id,))[0]
+        rotation_error = rotation @ self.rotation(x).T
+        return np.concatenate([translation - x[:3], pin.log3(rotation_error)])
 
     def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
         return pin.getFrameJacobian(model, data, self.frame_id, LWA)
@@ -231,9 +266,8 @@ class SE2Task(TaskSpace):
         return np.array([placement.translation[0], placement.translation[1], self.angle(placement.rotation)])
 
     def residual(self, data: pin.Data, q: np.ndarray, x: np.ndarray) -> np.ndarray:
-        placement = data.oMf[self.frame_id]
-        return np.array([placement.translation[0] - x[0], placement.translation[1] - x[1],
-                         _wrap(self.angle(placement.rotation) - x[2])])
+        translation, rotation, _ = FramePlacements.of(self, data, (self.frame_id,))[0]
+        return np.array([translation[0] - x[0], translation[1] - x[1], _wrap(self.angle(rotation) - x[2])])
 
     def jacobian(self, model: pin.Model, data: pin.Data) -> np.ndarray:
         return pin.getFrameJacobian(model, data, self.frame_id, LWA)[self._ROWS]
