@@ -394,24 +394,29 @@ class ClosedChainRobot:
         if q_seed is not None:
             seed = q_seed
         elif self._warm_phi is not None:
-            # Predictor q ⊕ (Φ Δx + ½ λ² q̈_d) with Δx = x ⊖ x_prev ≈ λ ẋ_prev: second order along
-            # the last velocity (q(λ) on the line x_prev + λ ẋ_prev has q′ = Φ ẋ, q″ = q̈_d), then a
-            # chord step with the last Newton matrix: one step, no factorisation, for a nearby x.
-            dx = self.task.difference(self._warm_x, x)
-            tangent = self._warm_phi @ dx
-            v = self._warm_xdot
-            if self._warm_qddot is not None and v is not None:
-                vv = float(v @ v)
-                if vv > 0.0:
-                    lam = float(dx @ v) / vv
-                    tangent += (0.5 * lam * lam) * self._warm_qddot
-            seed = pin.integrate(self.model, self._q_warm, tangent)
-            step_inverse = self._warm_inverse
+            seed, step_inverse = self.predicted_configuration(x)
         else:
             seed = self._q_warm
         q = kinematics.inverse_kinematics(self, x, seed, step_inverse)
         self._q_warm, self._warm_x, self._warm_phi, self._warm_inverse = q, x, None, None
         return q
+
+    def predicted_configuration(self, x: np.ndarray) -> tuple[np.ndarray, Optional[np.ndarray]]:
+        """(seed, Newton matrix) for x from the last state the dynamics left (``_warm_*``, Φ set).
+
+        Predictor q ⊕ (Φ Δx + ½ λ² q̈_d) with Δx = x ⊖ x_prev ≈ λ ẋ_prev: second order along the last
+        velocity (q(λ) on the line x_prev + λ ẋ_prev has q′ = Φ ẋ, q″ = q̈_d); the last [K_sel; J_x]⁻¹
+        then gives a chord step: one step, no factorisation, for a nearby x.
+        """
+        dx = self.task.difference(self._warm_x, x)
+        tangent = self._warm_phi @ dx
+        v = self._warm_xdot
+        if self._warm_qddot is not None and v is not None:
+            vv = float(v @ v)
+            if vv > 0.0:
+                lam = float(dx @ v) / vv
+                tangent += (0.5 * lam * lam) * self._warm_qddot
+        return pin.integrate(self.model, self._q_warm, tangent), self._warm_inverse
 
     def active_coordinates(self, x: Sequence[float], q_seed: Optional[np.ndarray] = None) -> np.ndarray:
         """q_a(x): the actuated joints' positions (m or rad) at task coordinates x."""

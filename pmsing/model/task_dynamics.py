@@ -266,30 +266,33 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         Qdot[:, task.idx_v] = Xdot
     # (LAPACK's inverse without numpy.linalg's wrapper: a singular matrix shows as NaN, see VelocityMap.)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        for k in range(count):
-            try:
-                if joint_space:
-                    q, qdot = Q[k], Qdot[k]
-                    robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(X[k], precision=6)}")
-                else:
-                    x, xdot = X[k], Xdot[k]
-                    q = robot.configuration(x)  # leaves the Jacobians at q in data
-                    velocity_map = VelocityMap(robot, in_errstate=True)
-            except WorkspaceError as exc:
-                exc.node_index = k
-                raise
-            if not joint_space:
-                phi = velocity_map.phi
-                qdot = phi @ xdot
-                qddot_d = velocity_map.drift(robot, q, qdot)
-                Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
-                robot._warm_x, robot._warm_phi, robot._warm_inverse = x, phi, velocity_map.square_inverse
-                robot._warm_xdot, robot._warm_qddot = xdot, qddot_d
-            M_tree[k] = crba(model, data, q)  # upper triangle filled
-            H[k] = nle(model, data, q, qdot)
-            G[k] = gravity(model, data, q)
-            if progress is not None:
-                progress(k + 1, count)
+        if not joint_space and _square_rows(robot):
+            _square_chain_nodes(robot, X, Xdot, Q, Phi, Qdd, M_tree, H, G, progress)
+        else:
+            for k in range(count):
+                try:
+                    if joint_space:
+                        q, qdot = Q[k], Qdot[k]
+                        robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(X[k], precision=6)}")
+                    else:
+                        x, xdot = X[k], Xdot[k]
+                        q = robot.configuration(x)  # leaves the Jacobians at q in data
+                        velocity_map = VelocityMap(robot, in_errstate=True)
+                except WorkspaceError as exc:
+                    exc.node_index = k
+                    raise
+                if not joint_space:
+                    phi = velocity_map.phi
+                    qdot = phi @ xdot
+                    qddot_d = velocity_map.drift(robot, q, qdot)
+                    Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
+                    robot._warm_x, robot._warm_phi, robot._warm_inverse = x, phi, velocity_map.square_inverse
+                    robot._warm_xdot, robot._warm_qddot = xdot, qddot_d
+                M_tree[k] = crba(model, data, q)  # upper triangle filled
+                H[k] = nle(model, data, q, qdot)
+                G[k] = gravity(model, data, q)
+                if progress is not None:
+                    progress(k + 1, count)
     if joint_space and count:
         robot._q_warm, robot.last_closure_residual = Q[-1].copy(), 0.0
     flat = M_tree.reshape(count, -1)
@@ -300,3 +303,91 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     b_gravity = (Phi_T @ G[:, :, None])[:, :, 0]
     return TaskDynamicsAlong(q=Q, M=M, b_velocity=b - b_gravity, b_gravity=b_gravity,
                              J=Phi[:, robot.active_idx_v, :].transpose(0, 2, 1), phi=Phi, qddot_drift=Qdd)
+
+
+def _square_rows(robot: "ClosedChainRobot") -> bool:
+    """Whether [K_sel; J_x] is square (the fast path of :class:`VelocityMap`)."""
+    rows = robot.independent_rows
+    return rows is not None and rows.size + robot.task.dim == robot.model.nv
+
+
+def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarray, Q: np.ndarray,
+                        Phi: np.ndarray, Qdd: np.ndarray, M_tree: np.ndarray, H: np.ndarray, G: np.ndarray,
+                        progress) -> None:
+    """The per-state loop of :func:`task_dynamics_along` for a closed chain with square [K_sel; J_x]
+    (fills Q, Φ, q̈_d, M_t, h_t, g_t), run under the caller's errstate.
+
+    Per state it does what :meth:`ClosedChainRobot.configuration` and :class:`VelocityMap` do, with
+    fewer Python-level steps: the predicted seed and one chord step with the last inverse, accepted
+    when every closure and task residual is below KINEMATICS_TOLERANCE (else the general Newton
+    solve from the same prediction); A⁻¹ at the solution; Φ, q̈_d from it. The test that the
+    redundant closure rows vanish on Φ runs once for all states afterwards; a state that fails it
+    (or whose A⁻¹ is ill-conditioned) is recomputed by :class:`VelocityMap`, which then takes its SVD
+    path — the same acceptance rules as the state-by-state reference, which the tests compare to.
+    """
+    from .kinematics import KINEMATICS_MAX_STEP, KINEMATICS_TOLERANCE, closure_residual
+
+    model, data, task = robot.model, robot.data, robot.task
+    count, nv = X.shape[0], model.nv
+    index, r = robot.independent_index, robot.independent_rows.size
+    K_all = np.empty((count, sum(c.rows for c in robot.closures), nv))
+    inverses = np.empty((count, nv, nv))
+    crba, nle, gravity = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
+    jacobians, placements, integrate = pin.computeJointJacobians, pin.updateFramePlacements, pin.integrate
+    forward, zero_v, concatenate = pin.forwardKinematics, robot.zero_v, np.concatenate
+    max_step_squared = KINEMATICS_MAX_STEP**2
+    for k in range(count):
+        x, xdot = X[k], Xdot[k]
+        try:
+            q = None
+            if robot._warm_phi is not None and robot._warm_inverse is not None:
+                seed, step_inverse = robot.predicted_configuration(x)
+                jacobians(model, data, seed)
+                placements(model, data)
+                step = step_inverse @ -concatenate((closure_residual(robot)[index], task.residual(data, seed, x)))
+                if float(step @ step) <= max_step_squared:
+                    q = integrate(model, seed, step)
+                    jacobians(model, data, q)
+                    placements(model, data)
+                    r_closure = closure_residual(robot)
+                    closure_norm, task_norm = max_abs(r_closure), max_abs(task.residual(data, q, x))
+                    if closure_norm < KINEMATICS_TOLERANCE and task_norm < KINEMATICS_TOLERANCE:  # (nan fails)
+                        robot.check_joint_limits(q, lambda: f"inverse kinematics at x = {np.array2string(x, precision=6)}")
+                        robot.last_closure_residual = closure_norm
+                        robot._q_warm = q
+                    else:
+                        q = None
+            if q is None:
+                q = robot.configuration(x)  # the general solve (leaves the Jacobians at q in data)
+        except WorkspaceError as exc:
+            exc.node_index = k
+            raise
+        K = closure_jacobian(robot)
+        inverse = inverse_in_errstate(concatenate((K[index], task.jacobian(model, data))))
+        phi = inverse[:, r:]
+        qdot = phi @ xdot
+        forward(model, data, q, qdot, zero_v)
+        qddot_d = -(inverse @ concatenate((closure_drift(robot)[index], task.drift(model, data))))
+        Q[k], Phi[k], Qdd[k], K_all[k], inverses[k] = q, phi, qddot_d, K, inverse
+        # The next prediction's chord step needs a sound inverse (huge or NaN entries: full Newton).
+        robot._warm_x, robot._warm_phi, robot._warm_xdot, robot._warm_qddot = x, phi, xdot, qddot_d
+        robot._warm_inverse = inverse if max_abs(inverse) < MAX_FAST_INVERSE_ENTRY else None
+        M_tree[k] = crba(model, data, q)  # upper triangle filled
+        H[k] = nle(model, data, q, qdot)
+        G[k] = gravity(model, data, q)
+        if progress is not None:
+            progress(k + 1, count)
+    # VelocityMap's acceptance tests, for all states at once.
+    sound = np.abs(inverses).max(axis=(1, 2)) < MAX_FAST_INVERSE_ENTRY  # (nan fails)
+    if robot.redundant_rows.size:
+        off = np.abs(K_all[:, robot.redundant_index] @ Phi).max(axis=(1, 2))
+        sound &= off <= NULL_SPACE_TOLERANCE * (1.0 + np.abs(Phi).max(axis=(1, 2)))
+    for k in np.flatnonzero(~sound).tolist():
+        q = Q[k]
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        velocity_map = VelocityMap(robot, in_errstate=True)
+        Phi[k] = velocity_map.phi
+        qdot = velocity_map.phi @ Xdot[k]
+        Qdd[k] = velocity_map.drift(robot, q, qdot)
+        H[k] = nle(model, data, q, qdot)
