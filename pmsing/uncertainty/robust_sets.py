@@ -199,12 +199,16 @@ class RobustPathDynamics(PathDynamics):
         return _stack(self._set_rows(sets, J, tau_min, tau_max, sdot_upper_bound, w0), J.shape[0])
 
     def _set_rows(self, sets, J, tau_min, tau_max, sdot_upper_bound, w0: np.ndarray) -> list[list[Rows]]:
-        """Each set's rows at every node (one list per set); all sets in one batched call.
+        """Each set's rows at every node (one list per set): :meth:`_exact_rows`, then the damped
+        sets' tangent bound at w₀ (:func:`_tangent_rows`)."""
+        return _tangent_rows(self._exact_rows(sets, J, tau_min, tau_max, sdot_upper_bound), w0)
 
-        A damped set (e not None) is computed twice, with g and with g + e: the rows correspond one to
-        one (the normalisation and the elimination depend on a, c and J only), so γ = q(g) − q(g + e)
-        is each row's coefficient of ṡ, exactly. Its linear rows take γ ṡ ≤ γ (w + w₀)/(2√w₀) for
-        γ > 0 (the tangent bound; 0 for γ ≤ 0), and ``Rows.exact`` keeps α u + β w + γ √w ≤ q."""
+    def _exact_rows(self, sets, J, tau_min, tau_max, sdot_upper_bound) -> list:
+        """Per set, its rows at every node; for a damped set (e not None) the pair (rows with g, rows
+        with g + e). All sets in one batched call; nothing here depends on w₀.
+
+        The rows of a pair correspond one to one (the normalisation and the elimination depend on a,
+        c and J only), so γ = q(g) − q(g + e) is each row's coefficient of ṡ, exactly."""
         count = J.shape[0]
         lo, hi = np.asarray(tau_min, dtype=float), np.asarray(tau_max, dtype=float)
         if lo.ndim == 1:
@@ -219,34 +223,14 @@ class RobustPathDynamics(PathDynamics):
                               np.concatenate([b[3] * lo for b in blocks]), np.concatenate([b[3] * hi for b in blocks]),
                               sdot_upper_bound)
         per_set, i = [], 0
-        root = np.sqrt(np.maximum(w0, 0.0))
-        for a, c, g, e, d in sets:
+        for *_, e, _ in sets:
             base = rows[i * count:(i + 1) * count]
             i += 1
             if e is None:
                 per_set.append(base)
                 continue
-            shifted = rows[i * count:(i + 1) * count]
+            per_set.append((base, rows[i * count:(i + 1) * count]))
             i += 1
-            out: list = [None] * count
-            groups: dict = {}
-            for k, (r0, r1) in enumerate(zip(base, shifted)):
-                groups.setdefault((r0.q.shape, r1.q.shape), []).append(k)
-            # Nodes grouped by the two row structures, each group stacked. Where the structures
-            # differ (a rank change between the two computations) γ is taken as 0: no ṡ term.
-            for (shape0, shape1), members in groups.items():
-                P0 = np.array([base[k].P for k in members])
-                q0 = np.array([base[k].q for k in members])
-                gamma = q0 - np.array([shifted[k].q for k in members]) if shape0 == shape1 else np.zeros_like(q0)
-                up = np.maximum(gamma, 0.0)
-                P = P0.copy()
-                P[:, :, 1] += up / (2.0 * root[members][:, None])
-                q = q0 - 0.5 * up * root[members][:, None]
-                for j, k in enumerate(members):
-                    r0 = base[k]
-                    out[k] = Rows(P=P[j], q=q[j], singular=r0.singular, sigma_ratio=r0.sigma_ratio,
-                                  exact=(r0.P, r0.q, gamma[j]))
-            per_set.append(out)
         return per_set
 
     def rows(self, coefficients, tau_min, tau_max, sdot_upper_bound) -> list[Rows]:
@@ -261,10 +245,12 @@ class RobustPathDynamics(PathDynamics):
         sets = self._member_sets(pn, w0, nominal)
         plain = [x for x in sets if x[3] is None]
         plain_rows = self._set_rows(plain, pn.J, tau_min, tau_max, sdot_upper_bound, w0) if plain else []
+        # Undamped sets do not depend on w₀, nor do the damped sets' exact rows: computed once, and
+        # each round redoes only the tangent bound at the new w₀.
+        damped_exact = self._exact_rows([x for x in sets if x[3] is not None], pn.J, tau_min, tau_max,
+                                        sdot_upper_bound) if damped else []
         for _ in range(DAMPING_ITERATIONS + 1 if damped else 1):
-            # Undamped sets do not depend on w₀: their rows are computed once.
-            damped_rows = self._set_rows([x for x in sets if x[3] is not None], pn.J, tau_min, tau_max,
-                                         sdot_upper_bound, w0) if damped else []
+            damped_rows = _tangent_rows(damped_exact, w0)
             rows = _stack(plain_rows + damped_rows, len(coefficients))
             w = w_intervals(rows)
             w0 = np.where(np.isnan(w[:, 1]), w0, np.maximum(w[:, 1], floor))
@@ -357,6 +343,40 @@ class RobustPathDynamics(PathDynamics):
             else:
                 merged.append(b)
         return merged
+
+
+def _tangent_rows(exact: list, w0: np.ndarray) -> list[list[Rows]]:
+    """Rows per set from :meth:`RobustPathDynamics._exact_rows`: a damped set's linear rows take
+    γ ṡ ≤ γ (w + w₀)/(2√w₀) for γ > 0 (the tangent bound at w₀; 0 for γ ≤ 0), and ``Rows.exact``
+    keeps α u + β w + γ √w ≤ q."""
+    root = np.sqrt(np.maximum(w0, 0.0))
+    per_set = []
+    for entry in exact:
+        if not isinstance(entry, tuple):
+            per_set.append(entry)
+            continue
+        base, shifted = entry
+        count = len(base)
+        out: list = [None] * count
+        groups: dict = {}
+        for k, (r0, r1) in enumerate(zip(base, shifted)):
+            groups.setdefault((r0.q.shape, r1.q.shape), []).append(k)
+        # Nodes grouped by the two row structures, each group stacked. Where the structures differ
+        # (a rank change between the two computations) γ is taken as 0: no ṡ term.
+        for (shape0, shape1), members in groups.items():
+            P0 = np.array([base[k].P for k in members])
+            q0 = np.array([base[k].q for k in members])
+            gamma = q0 - np.array([shifted[k].q for k in members]) if shape0 == shape1 else np.zeros_like(q0)
+            up = np.maximum(gamma, 0.0)
+            P = P0.copy()
+            P[:, :, 1] += up / (2.0 * root[members][:, None])
+            q = q0 - 0.5 * up * root[members][:, None]
+            for j, k in enumerate(members):
+                r0 = base[k]
+                out[k] = Rows(P=P[j], q=q[j], singular=r0.singular, sigma_ratio=r0.sigma_ratio,
+                              exact=(r0.P, r0.q, gamma[j]))
+        per_set.append(out)
+    return per_set
 
 
 def _relaxed_sets(sets, n0: np.ndarray, a0: np.ndarray, c0: np.ndarray, g0: np.ndarray) -> list:
