@@ -15,7 +15,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, SddotTable, w_intervals
+from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, SddotTable
 from ..path_dynamics import PathCoefficients, PathDynamics, node_grid
 from ..validation import check_number
 from .singular_positions import find_singular_positions
@@ -152,5 +152,5 @@ def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, c
     else:
         tau_min, tau_max = dynamics.limits_at(s)
     rows = dynamics.rows(coefficients, tau_min, tau_max, sdot_upper_bound)
-    w = w_intervals(rows)
+    w = dynamics.velocity_limits(rows)
     return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)

@@ -479,39 +479,50 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
                    tau_max: np.ndarray, sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND) -> list[Rows]:
     """:func:`rows_at_nodes` on stacked arrays: a, c, g (N, n), J (N, n, n_a); limits (n_a,) or (N, n_a)."""
     count = J.shape[0]
-    if count == 0:
-        return []
-    per_node = np.ndim(tau_min) == 2  # limits per node (a local reserve along s)
-    n, na = J.shape[1], J.shape[2]
     out: list[Optional[Rows]] = [None] * count
-    if n == na:
-        # One batched LU-based inverse; if any matrix is exactly singular, one inverse per node.
-        try:
-            inverse = np.linalg.inv(J)
-        except np.linalg.LinAlgError:
-            inverse = np.full_like(J, np.nan)
-            for i in range(count):
-                inv, _ = _inverse_and_condition(J[i])
-                if inv is not None:
-                    inverse[i] = inv
-        with np.errstate(invalid="ignore", over="ignore"):
-            conditions = _one_norm_condition(J, inverse)
-        fast = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)  # the fast path's test
-        if fast.any():
-            idx = np.flatnonzero(fast)
-            abc = np.stack([a[idx], c[idx], g[idx]], axis=2)  # (k, n, 3)
-            if per_node:
-                P, q = _slab_rows(inverse[idx] @ abc, tau_min[idx], tau_max[idx], sdot_upper_bound)
-            else:
-                P, q = _slab_rows(inverse[idx] @ abc, tau_min, tau_max, sdot_upper_bound)
-            ratios = (1.0 / conditions[idx]).tolist()
-            for j, i in enumerate(idx.tolist()):
-                out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j])
+    idx, P, q, ratios = slab_rows_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
+    for j, i in enumerate(idx.tolist()):
+        out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j])
+    per_node = np.ndim(tau_min) == 2
     for i in range(count):
         if out[i] is None:
             lo, hi = (tau_min[i], tau_max[i]) if per_node else (tau_min, tau_max)
             out[i] = rows_at(a[i], c[i], g[i], J[i], lo, hi, sdot_upper_bound)
     return out  # type: ignore[return-value]
+
+
+def slab_rows_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min: np.ndarray,
+                     tau_max: np.ndarray, sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[float]]:
+    """The fast path of :func:`rows_at` for stacked nodes, as arrays: (indices of the nodes whose J is
+    square and well conditioned, their rows P (k, 2 n_a + 4, 2) and q (k, 2 n_a + 4), their σ ratios
+    1/cond₁(J)). Which nodes qualify depends on J only. The other nodes need :func:`rows_at`."""
+    count = J.shape[0]
+    n, na = J.shape[1], J.shape[2]
+    empty = (np.zeros(0, dtype=int), np.zeros((0, 2 * na + 4, 2)), np.zeros((0, 2 * na + 4)), [])
+    if count == 0 or n != na:
+        return empty
+    # One batched LU-based inverse; if any matrix is exactly singular, one inverse per node.
+    try:
+        inverse = np.linalg.inv(J)
+    except np.linalg.LinAlgError:
+        inverse = np.full_like(J, np.nan)
+        for i in range(count):
+            inv, _ = _inverse_and_condition(J[i])
+            if inv is not None:
+                inverse[i] = inv
+    with np.errstate(invalid="ignore", over="ignore"):
+        conditions = _one_norm_condition(J, inverse)
+    fast = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)  # the fast path's test
+    if not fast.any():
+        return empty
+    idx = np.flatnonzero(fast)
+    abc = np.stack([a[idx], c[idx], g[idx]], axis=2)  # (k, n, 3)
+    if np.ndim(tau_min) == 2:  # limits per node (a local reserve along s)
+        P, q = _slab_rows(inverse[idx] @ abc, tau_min[idx], tau_max[idx], sdot_upper_bound)
+    else:
+        P, q = _slab_rows(inverse[idx] @ abc, tau_min, tau_max, sdot_upper_bound)
+    return idx, P, q, (1.0 / conditions[idx]).tolist()
 
 
 def binding_constraint(P: np.ndarray, q: np.ndarray, upper: bool) -> Optional[tuple[int, int]]:

@@ -118,6 +118,12 @@ class PathDynamics:
 
         return rows_at_nodes(coefficients, tau_min, tau_max, sdot_upper_bound)
 
+    def velocity_limits(self, rows: list) -> np.ndarray:
+        """[w_min, w_max] of ṡ² per node of ``rows`` (from :meth:`rows`): (N, 2), nan where empty."""
+        from ..feasibility.canonical import w_intervals
+
+        return w_intervals(rows)
+
     def rows_at_s(self, s: float, q_seed: Optional[np.ndarray], sdot_upper_bound: float):
         """The rows at any s from the exact model (switching-point refinement between nodes)."""
         from ..feasibility.canonical import rows_at

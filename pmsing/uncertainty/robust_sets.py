@@ -35,7 +35,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..feasibility.canonical import Rows, rows_at_arrays, w_intervals
+from ..feasibility.canonical import Rows, rows_at, slab_rows_arrays, w_intervals
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..path_dynamics import PathDynamics
@@ -131,6 +131,57 @@ def _stack_uniform(rows_list: Sequence[list[Rows]], count: int) -> list[Rows]:
                  exact=(P_e[k], q_e[k], g_e[k]) if any_exact else None) for k in range(count)]
 
 
+@dataclasses.dataclass
+class _SetRows:
+    """One row set at the nodes of a batch: stacked arrays at the ``fast`` nodes (square, well
+    conditioned J: Algorithm II's slabs, 2 n_a + 4 rows each), :class:`Rows` at the others.
+
+    ``exact``: (P_e, q_e, γ) stacked at the fast nodes for a damped set (rows α u + β w + γ √w ≤ q_e;
+    P, q are then the tangent-bounded linear rows)."""
+
+    fast: np.ndarray
+    P: np.ndarray
+    q: np.ndarray
+    ratios: list
+    others: dict
+    exact: Optional[tuple] = None
+
+
+def _stack_sets(sets: Sequence[_SetRows], count: int) -> list[Rows]:
+    """Per node, the intersection of the sets' rows (:func:`_stack`'s rules): one concatenation per
+    set for all fast nodes, the other nodes one by one."""
+    out: list = [None] * count
+    fast = sets[0].fast
+    if not all(np.array_equal(s.fast, fast) for s in sets):  # (one J for all sets: never expected)
+        return _stack([_as_list(s, count) for s in sets], count)
+    if fast.size:
+        keep = slice(None, -_BOUND_ROWS)
+        P = np.concatenate([sets[0].P] + [s.P[:, keep] for s in sets[1:]], axis=1)
+        q = np.concatenate([sets[0].q] + [s.q[:, keep] for s in sets[1:]], axis=1)
+        exact = None
+        if any(s.exact is not None for s in sets):
+            parts = [s.exact if s.exact is not None else (s.P, s.q, np.zeros(s.q.shape)) for s in sets]
+            exact = tuple(np.concatenate([parts[0][m]] + [part[m][:, keep] for part in parts[1:]], axis=1)
+                          for m in range(3))
+        ratios = sets[0].ratios
+        for j, k in enumerate(fast.tolist()):
+            out[k] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j],
+                          exact=None if exact is None else (exact[0][j], exact[1][j], exact[2][j]))
+    for k in sets[0].others:
+        out[k] = _stack([[s.others[k]] for s in sets], 1)[0]
+    return out
+
+
+def _as_list(s: _SetRows, count: int) -> list[Rows]:
+    out = [None] * count
+    for j, k in enumerate(s.fast.tolist()):
+        out[k] = Rows(P=s.P[j], q=s.q[j], singular=False, sigma_ratio=s.ratios[j],
+                      exact=None if s.exact is None else tuple(x[j] for x in s.exact))
+    for k, r in s.others.items():
+        out[k] = r
+    return out
+
+
 class RobustPathDynamics(PathDynamics):
     """Path dynamics whose rows are the intersection over an uncertainty set's members.
 
@@ -154,6 +205,8 @@ class RobustPathDynamics(PathDynamics):
         self.last_coefficients: list = []
         self._w0: tuple[np.ndarray, np.ndarray] = (np.zeros(1), np.zeros(1))
         self.robust_w_unrelaxed: Optional[np.ndarray] = None
+        #: (rows, their [w_min, w_max]) of the last :meth:`rows` call.
+        self._limits: Optional[tuple[list, np.ndarray]] = None
 
     def __repr__(self) -> str:
         return f"RobustPathDynamics(robot={self.robot.name!r}, path={self.path!r}, members={len(self.members)})"
@@ -196,16 +249,16 @@ class RobustPathDynamics(PathDynamics):
 
     def _rows_for(self, sets, J, tau_min, tau_max, sdot_upper_bound, w0: np.ndarray) -> list[Rows]:
         """Each set's rows at every node, stacked per node (see :meth:`_set_rows`)."""
-        return _stack(self._set_rows(sets, J, tau_min, tau_max, sdot_upper_bound, w0), J.shape[0])
+        return _stack_sets(self._set_rows(sets, J, tau_min, tau_max, sdot_upper_bound, w0), J.shape[0])
 
-    def _set_rows(self, sets, J, tau_min, tau_max, sdot_upper_bound, w0: np.ndarray) -> list[list[Rows]]:
-        """Each set's rows at every node (one list per set): :meth:`_exact_rows`, then the damped
-        sets' tangent bound at w₀ (:func:`_tangent_rows`)."""
+    def _set_rows(self, sets, J, tau_min, tau_max, sdot_upper_bound, w0: np.ndarray) -> list[_SetRows]:
+        """Each set's rows at every node: :meth:`_exact_rows`, then the damped sets' tangent bound at
+        w₀ (:func:`_tangent_rows`)."""
         return _tangent_rows(self._exact_rows(sets, J, tau_min, tau_max, sdot_upper_bound), w0)
 
     def _exact_rows(self, sets, J, tau_min, tau_max, sdot_upper_bound) -> list:
-        """Per set, its rows at every node; for a damped set (e not None) the pair (rows with g, rows
-        with g + e). All sets in one batched call; nothing here depends on w₀.
+        """Per set, its rows at every node (:class:`_SetRows`); for a damped set (e not None) the pair
+        (rows with g, rows with g + e). All sets in one batched call; nothing here depends on w₀.
 
         The rows of a pair correspond one to one (the normalisation and the elimination depend on a,
         c and J only), so γ = q(g) − q(g + e) is each row's coefficient of ṡ, exactly."""
@@ -218,19 +271,29 @@ class RobustPathDynamics(PathDynamics):
             blocks.append((a, c, g, d))
             if e is not None:
                 blocks.append((a, c, g + e, d))
-        rows = rows_at_arrays(np.concatenate([b[0] for b in blocks]), np.concatenate([b[1] for b in blocks]),
-                              np.concatenate([b[2] for b in blocks]), np.tile(J, (len(blocks), 1, 1)),
-                              np.concatenate([b[3] * lo for b in blocks]), np.concatenate([b[3] * hi for b in blocks]),
-                              sdot_upper_bound)
+        A, C, G = (np.concatenate([b[m] for b in blocks]) for m in range(3))
+        LO, HI = np.concatenate([b[3] * lo for b in blocks]), np.concatenate([b[3] * hi for b in blocks])
+        J_all = np.tile(J, (len(blocks), 1, 1))
+        idx, P, q, ratios = slab_rows_arrays(A, C, G, J_all, LO, HI, sdot_upper_bound)
+        # Which nodes are fast depends on J only: the same nodes in every block.
+        fast = idx[idx < count]
+        if idx.size != fast.size * len(blocks):
+            raise AssertionError("the fast path differs between blocks of one J")  # pragma: no cover
+        slow = np.setdiff1d(np.arange(count), fast).tolist()
+        per_block = []
+        for b in range(len(blocks)):
+            part = slice(b * fast.size, (b + 1) * fast.size)
+            others = {k: rows_at(A[b * count + k], C[b * count + k], G[b * count + k], J[k], LO[b * count + k],
+                                 HI[b * count + k], sdot_upper_bound) for k in slow}
+            per_block.append(_SetRows(fast, P[part], q[part], ratios[part], others))
         per_set, i = [], 0
         for *_, e, _ in sets:
-            base = rows[i * count:(i + 1) * count]
-            i += 1
             if e is None:
-                per_set.append(base)
-                continue
-            per_set.append((base, rows[i * count:(i + 1) * count]))
-            i += 1
+                per_set.append(per_block[i])
+                i += 1
+            else:
+                per_set.append((per_block[i], per_block[i + 1]))
+                i += 2
         return per_set
 
     def rows(self, coefficients, tau_min, tau_max, sdot_upper_bound) -> list[Rows]:
@@ -251,7 +314,7 @@ class RobustPathDynamics(PathDynamics):
                                         sdot_upper_bound) if damped else []
         for _ in range(DAMPING_ITERATIONS + 1 if damped else 1):
             damped_rows = _tangent_rows(damped_exact, w0)
-            rows = _stack(plain_rows + damped_rows, len(coefficients))
+            rows = _stack_sets(plain_rows + damped_rows, len(coefficients))
             w = w_intervals(rows)
             w0 = np.where(np.isnan(w[:, 1]), w0, np.maximum(w[:, 1], floor))
         self._w0 = (pn.s.copy(), w0.copy())
@@ -274,7 +337,18 @@ class RobustPathDynamics(PathDynamics):
                 w_lo, w_hi = self.crossing_limits.get(index, (0.0, np.inf))
                 for k in range(band.first, band.last + 1):
                     rows[k] = _with_speed_rows(relaxed[k], w_lo, min(w_hi, band.cap(float(pn.s[k]))))
+            # The plane's velocity limits: the last round's, except on the bands' nodes (node by node
+            # the same bits as one call on all rows: w_intervals treats each node alone).
+            w = w.copy()
+            w[idx] = w_intervals([rows[k] for k in idx.tolist()])
+        self._limits = (rows, w)
         return rows
+
+    def velocity_limits(self, rows: list) -> np.ndarray:
+        """The limits :meth:`rows` computed for these rows (not recomputed), else :func:`w_intervals`."""
+        if self._limits is not None and self._limits[0] is rows:
+            return self._limits[1].copy()
+        return w_intervals(rows)
 
     def rows_at_s(self, s: float, q_seed, sdot_upper_bound: float) -> Rows:
         """The robust rows at any s (w₀ interpolated from the last plane's nodes; band rules by s)."""
@@ -345,10 +419,10 @@ class RobustPathDynamics(PathDynamics):
         return merged
 
 
-def _tangent_rows(exact: list, w0: np.ndarray) -> list[list[Rows]]:
+def _tangent_rows(exact: list, w0: np.ndarray) -> list[_SetRows]:
     """Rows per set from :meth:`RobustPathDynamics._exact_rows`: a damped set's linear rows take
-    γ ṡ ≤ γ (w + w₀)/(2√w₀) for γ > 0 (the tangent bound at w₀; 0 for γ ≤ 0), and ``Rows.exact``
-    keeps α u + β w + γ √w ≤ q."""
+    γ ṡ ≤ γ (w + w₀)/(2√w₀) for γ > 0 (the tangent bound at w₀; 0 for γ ≤ 0), and its ``exact``
+    rows keep α u + β w + γ √w ≤ q."""
     root = np.sqrt(np.maximum(w0, 0.0))
     per_set = []
     for entry in exact:
@@ -356,26 +430,24 @@ def _tangent_rows(exact: list, w0: np.ndarray) -> list[list[Rows]]:
             per_set.append(entry)
             continue
         base, shifted = entry
-        count = len(base)
-        out: list = [None] * count
-        groups: dict = {}
-        for k, (r0, r1) in enumerate(zip(base, shifted)):
-            groups.setdefault((r0.q.shape, r1.q.shape), []).append(k)
-        # Nodes grouped by the two row structures, each group stacked. Where the structures differ
-        # (a rank change between the two computations) γ is taken as 0: no ṡ term.
-        for (shape0, shape1), members in groups.items():
-            P0 = np.array([base[k].P for k in members])
-            q0 = np.array([base[k].q for k in members])
-            gamma = q0 - np.array([shifted[k].q for k in members]) if shape0 == shape1 else np.zeros_like(q0)
-            up = np.maximum(gamma, 0.0)
-            P = P0.copy()
-            P[:, :, 1] += up / (2.0 * root[members][:, None])
-            q = q0 - 0.5 * up * root[members][:, None]
-            for j, k in enumerate(members):
-                r0 = base[k]
-                out[k] = Rows(P=P[j], q=q[j], singular=r0.singular, sigma_ratio=r0.sigma_ratio,
-                              exact=(r0.P, r0.q, gamma[j]))
-        per_set.append(out)
+        r = root[base.fast][:, None]
+        gamma = base.q - shifted.q
+        up = np.maximum(gamma, 0.0)
+        P = base.P.copy()
+        P[:, :, 1] += up / (2.0 * r)
+        others = {}
+        for k, r0 in base.others.items():
+            # Where the two structures differ (a rank change between the two computations) γ is
+            # taken as 0: no ṡ term.
+            r1 = shifted.others[k]
+            g_k = r0.q - r1.q if r0.q.shape == r1.q.shape else np.zeros_like(r0.q)
+            up_k = np.maximum(g_k, 0.0)
+            P_k = r0.P.copy()
+            P_k[:, 1] += up_k / (2.0 * root[k])
+            others[k] = Rows(P=P_k, q=r0.q - 0.5 * up_k * root[k], singular=r0.singular,
+                             sigma_ratio=r0.sigma_ratio, exact=(r0.P, r0.q, g_k))
+        per_set.append(_SetRows(base.fast, P, base.q - 0.5 * up * r, base.ratios, others,
+                                exact=(base.P, base.q, gamma)))
     return per_set
 
 
