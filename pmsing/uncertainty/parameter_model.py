@@ -31,9 +31,10 @@ from .uncertainty_file import Member
 class ParametricNodes:
     """The linear parametrisation at a plane's nodes (N nodes, task dimension n, p = 10 · bodies).
 
-    ``A, C, G``: (N, n, p); ``M_basis``: (N, n, n, p); ``J``: (N, n, n_a); damping bases (N, n) per
-    unit damping: ``E_revolute`` (revolute tree joints and point/hinge closures), ``E_prismatic``,
-    and ``E_joint[name]`` for names an uncertainty set damps individually.
+    ``A, C, G``: (N, n, p); ``M_basis``: (N, n, n, p), computed when first asked for (the deviation
+    predictor needs it, the robust rows do not); ``J``: (N, n, n_a); damping bases (N, n) per unit
+    damping: ``E_revolute`` (revolute tree joints and point/hinge closures), ``E_prismatic``, and
+    ``E_joint[name]`` for names an uncertainty set damps individually.
     """
 
     robot: ClosedChainRobot
@@ -41,7 +42,6 @@ class ParametricNodes:
     A: np.ndarray
     C: np.ndarray
     G: np.ndarray
-    M_basis: np.ndarray
     J: np.ndarray
     E_revolute: np.ndarray
     E_prismatic: np.ndarray
@@ -49,9 +49,31 @@ class ParametricNodes:
     E_joint_revolute: dict
     E_joint_prismatic: dict
     pi_nominal: np.ndarray
+    #: q (N, nq), Φ (N, nv, n) and Y₀ (N, nv, p) at the nodes, for M_basis.
+    q: np.ndarray = dataclasses.field(repr=False, default=None)
+    phi: np.ndarray = dataclasses.field(repr=False, default=None)
+    Y0: np.ndarray = dataclasses.field(repr=False, default=None)
+    _M_basis: Optional[np.ndarray] = dataclasses.field(repr=False, default=None)
 
     def __repr__(self) -> str:
         return f"ParametricNodes(robot={self.robot.name!r}, nodes={self.s.size}, parameters={self.pi_nominal.size})"
+
+    @property
+    def M_basis(self) -> np.ndarray:
+        """M(s) e_i = Φᵀ [Y(q, 0, Φ e_i) − Y₀] π (2.5): (N, n, n, p)."""
+        if self._M_basis is None:
+            model = self.robot.model
+            data = model.createData()
+            count, nv, n = self.phi.shape
+            zero_nv = np.zeros(nv)
+            Y = np.empty((count, n, nv, self.Y0.shape[2]))
+            for k in range(count):
+                for i in range(n):
+                    Y[k, i] = pin.computeJointTorqueRegressor(model, data, self.q[k], zero_nv, self.phi[k, :, i])
+            Y -= self.Y0[:, None]
+            # (N, n_out, n_i, p): Φᵀ applied to each column's regressor.
+            self._M_basis = np.einsum("kvo,kivp->koip", self.phi, Y)
+        return self._M_basis
 
     def member_pi(self, member: Member) -> np.ndarray:
         """π of a member: nominal × mass_scale × body scale, plus the payload at the task frame's joint."""
@@ -86,31 +108,37 @@ class ParametricNodes:
         return self.M_basis @ self.member_pi(member)
 
 
-def _regressor(model, data, q, v, a) -> np.ndarray:
-    return np.array(pin.computeJointTorqueRegressor(model, data, q, v, a), copy=True)
-
-
 def parametric_nodes(robot: ClosedChainRobot, coefficients: Sequence, joint_names: Sequence[str] = (),
                      work: Optional[ClosedChainRobot] = None) -> ParametricNodes:
     """The parametrisation at nodes whose nominal coefficients (q, r, r′, r″) are given (a plane's).
 
     ``work``: a copy of the robot to solve the kinematics on (its warm starts change) for nodes that
-    do not carry the model's Φ and drift; made here only if one is needed."""
+    do not carry the model's Φ and drift; made here only if one is needed. Per node only Pinocchio's
+    regressors and the closures' rotation Jacobians; the projections by Φᵀ are stacked products."""
     model = robot.model
     data = model.createData()
-    count, n = len(coefficients), robot.task.dim
+    count, n, nv = len(coefficients), robot.task.dim, model.nv
     p = 10 * (model.njoints - 1)
-    A, C, G = np.zeros((count, n, p)), np.zeros((count, n, p)), np.zeros((count, n, p))
-    M_basis = np.zeros((count, n, n, p))
     J = np.zeros((count, n, robot.n_actuators))
-    E_rev, E_pri = np.zeros((count, n)), np.zeros((count, n))
-    E_joint = {name: np.zeros((count, n)) for name in joint_names}
-    E_joint_rev = {name: np.zeros((count, n)) for name in joint_names}
-    E_joint_pri = {name: np.zeros((count, n)) for name in joint_names}
+    Q = np.zeros((count, model.nq))
+    PHI = np.zeros((count, nv, n))
+    QDD = np.zeros((count, nv))
+    for k, node in enumerate(coefficients):
+        if node.phi is not None and node.qddot_drift is not None:
+            # The model's own Φ and q̈_d at the node (what solving the kinematics again would give).
+            Q[k], PHI[k], QDD[k], J[k] = node.q, node.phi, node.qddot_drift, node.J
+        else:
+            work = work if work is not None else robot.copy()
+            state = work.dynamics(node.r, node.r1, node.q)
+            Q[k], PHI[k], QDD[k], J[k] = state.q, state.phi, state.qddot_drift, state.J
+    R1 = np.array([c.r1 for c in coefficients]).reshape(count, n)
+    R2 = np.array([c.r2 for c in coefficients]).reshape(count, n)
+    V = (PHI @ R1[:, :, None])[:, :, 0]  # q̇ per unit ṡ
+    ACC = (PHI @ R2[:, :, None])[:, :, 0] + QDD  # q̈ per unit ṡ² at s̈ = 0
     rev_joints = joint_damping_vector(robot, 1.0, 0.0) - joint_damping_vector(robot, 0.0, 0.0)
     pri_joints = joint_damping_vector(robot, 0.0, 1.0) - joint_damping_vector(robot, 0.0, 0.0)
     rev_closures = closure_damping_list(robot, 1.0)
-    zero_nv = np.zeros(model.nv)
+    zero_nv = np.zeros(nv)
     singles = {}
     for name in joint_names:
         vec = joint_damping_vector(robot, 0.0, 0.0, ((name, 1.0),)) - joint_damping_vector(robot, 0.0, 0.0)
@@ -118,29 +146,29 @@ def parametric_nodes(robot: ClosedChainRobot, coefficients: Sequence, joint_name
         in_rev = closures or (vec @ rev_joints > 0)
         in_pri = vec @ pri_joints > 0
         singles[name] = (vec, closures, bool(in_rev), bool(in_pri))
-    for k, node in enumerate(coefficients):
-        if node.phi is not None and node.qddot_drift is not None:
-            # The model's own Φ and q̈_d at the node (what solving the kinematics again would give).
-            q, phi, qddot_drift, J[k] = node.q, node.phi, node.qddot_drift, node.J
-        else:
-            work = work if work is not None else robot.copy()
-            state = work.dynamics(node.r, node.r1, node.q)
-            q, phi, qddot_drift, J[k] = state.q, state.phi, state.qddot_drift, state.J
-        Y0 = _regressor(model, data, q, zero_nv, zero_nv)
-        v = phi @ node.r1
-        Ya = _regressor(model, data, q, zero_nv, v) - Y0
-        Yc = _regressor(model, data, q, v, phi @ node.r2 + qddot_drift) - Y0
-        A[k], C[k], G[k] = phi.T @ Ya, phi.T @ Yc, phi.T @ Y0
-        for i in range(n):
-            M_basis[k, :, i, :] = phi.T @ (_regressor(model, data, q, zero_nv, phi[:, i]) - Y0)
-        E_rev[k] = phi.T @ (damping_matrix(model, data, q, rev_joints, rev_closures) @ v)
-        E_pri[k] = phi.T @ (pri_joints * v)
-        for name, (vec, closures, in_rev, in_pri) in singles.items():
-            E_joint[name][k] = phi.T @ (damping_matrix(model, data, q, vec, closures) @ v)
-            if in_rev:
-                E_joint_rev[name][k] = E_joint[name][k]
-            if in_pri:
-                E_joint_pri[name][k] = E_joint[name][k]
+    Y0, Ya, Yc = np.empty((count, nv, p)), np.empty((count, nv, p)), np.empty((count, nv, p))
+    F_rev = np.empty((count, nv))  # damping force −D q̇ per unit ṡ, without the sign
+    F_joint = {name: np.empty((count, nv)) for name in joint_names}
+    regressor = pin.computeJointTorqueRegressor
+    for k in range(count):
+        q, v = Q[k], V[k]
+        Y0[k] = regressor(model, data, q, zero_nv, zero_nv)  # (copied: Pinocchio returns its buffer)
+        Ya[k] = regressor(model, data, q, zero_nv, v)
+        Yc[k] = regressor(model, data, q, v, ACC[k])
+        F_rev[k] = damping_matrix(model, data, q, rev_joints, rev_closures) @ v
+        for name, (vec, closures, _, _) in singles.items():
+            F_joint[name][k] = damping_matrix(model, data, q, vec, closures) @ v
+    PHI_T = PHI.transpose(0, 2, 1)
+    Ya -= Y0
+    Yc -= Y0
+    A, C, G = PHI_T @ Ya, PHI_T @ Yc, PHI_T @ Y0
+    E_rev = (PHI_T @ F_rev[:, :, None])[:, :, 0]
+    E_pri = (PHI_T @ (pri_joints * V)[:, :, None])[:, :, 0]
+    E_joint, E_joint_rev, E_joint_pri = {}, {}, {}
+    for name, (_, _, in_rev, in_pri) in singles.items():
+        E_joint[name] = (PHI_T @ F_joint[name][:, :, None])[:, :, 0]
+        E_joint_rev[name] = E_joint[name] if in_rev else np.zeros((count, n))
+        E_joint_pri[name] = E_joint[name] if in_pri else np.zeros((count, n))
     pi = np.concatenate([model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)])
-    return ParametricNodes(robot, np.array([c.s for c in coefficients]), A, C, G, M_basis, J, E_rev, E_pri,
-                           E_joint, E_joint_rev, E_joint_pri, pi)
+    return ParametricNodes(robot, np.array([c.s for c in coefficients]), A, C, G, J, E_rev, E_pri,
+                           E_joint, E_joint_rev, E_joint_pri, pi, q=Q, phi=PHI, Y0=Y0)
