@@ -100,17 +100,27 @@ class _ExactCurve:
         self._seed = q_seed
 
     def rows(self, s: float) -> Rows:
+        return self.rows_many([s])[0]
+
+    def rows_many(self, s_values: list[float]) -> list[Rows]:
+        """Exact rows at several s, in this order (one batch where the dynamics can)."""
         seed, self._seed = self._seed, None
-        return self.plane.dynamics.rows_at_s(s, seed, self.plane.sdot_upper_bound)
+        return self.plane.dynamics.rows_at_many(s_values, seed, self.plane.sdot_upper_bound)
+
+    def _value(self, rows: Rows) -> float:
+        lo, hi = w_range(rows.P[:, 0].tolist(), rows.P[:, 1].tolist(), rows.q.tolist())
+        return hi if self.upper else lo
 
     def W(self, s: float) -> tuple[float, Rows]:
         rows = self.rows(s)
-        lo, hi = w_range(rows.P[:, 0].tolist(), rows.P[:, 1].tolist(), rows.q.tolist())
-        return (hi if self.upper else lo), rows
+        return self._value(rows), rows
+
+    def W_many(self, s_values: list[float]) -> list[tuple[float, Rows]]:
+        return [(self._value(rows), rows) for rows in self.rows_many(s_values)]
 
     def f(self, s: float) -> float:
-        w, rows = self.W(s)
-        slope = (self.W(s + SLOPE_STEP)[0] - self.W(s - SLOPE_STEP)[0]) / (2 * SLOPE_STEP)
+        (w, rows), (w_plus, _), (w_minus, _) = self.W_many([s, s + SLOPE_STEP, s - SLOPE_STEP])
+        slope = (w_plus - w_minus) / (2 * SLOPE_STEP)
         return 2.0 * _feasible_sddot(rows, w) - slope
 
 
@@ -206,7 +216,7 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
     # feasible s̈ on the VLC jumps (a's pair binds on the left, b's on the right), so each side's
     # test takes its own one-sided s̈ and slope.
     h = SLOPE_STEP
-    left, right = rows(root - h), rows(root + h)
+    left, right = curve.rows_many([root - h, root + h])
     w_left, w_right = constraint_w(left.P, left.q, a), constraint_w(right.P, right.q, b)
     slope_a = (w_a - w_left) / h
     slope_b = (w_right - w_b) / h
@@ -306,11 +316,8 @@ def _edge_point(curve: "_ExactCurve", s_edge: float, edge: int, sign: float, upp
     right value); on the LVC, down with a sink on the left (c) or up with a source on the right (d).
     """
     h = SLOPE_STEP
-    w_mid, rows_mid = curve.W(s_edge)
-    w_left, rows_left = curve.W(s_edge - h)
-    w_left2, _ = curve.W(s_edge - 2 * h)
-    w_right, rows_right = curve.W(s_edge + h)
-    w_right2, _ = curve.W(s_edge + 2 * h)
+    (w_mid, rows_mid), (w_left, rows_left), (w_left2, _), (w_right, rows_right), (w_right2, _) = curve.W_many(
+        [s_edge, s_edge - h, s_edge - 2 * h, s_edge + h, s_edge + 2 * h])
     if not all(np.isfinite(v) for v in (w_mid, w_left, w_left2, w_right, w_right2)):
         return None
     in_left = rows_mid.P.shape == rows_left.P.shape

@@ -132,6 +132,11 @@ class PathDynamics:
         lo, hi = self.limits_at(s)
         return rows_at(c.a, c.c, c.g, c.J, lo[0], hi[0], sdot_upper_bound)
 
+    def rows_at_many(self, s_values: Sequence[float], q_seed: Optional[np.ndarray], sdot_upper_bound: float) -> list:
+        """:meth:`rows_at_s` at several s in this order, the kinematics warm-started along them (the
+        first from ``q_seed``); a subclass may compute them in one batch."""
+        return [self.rows_at_s(s, q_seed if i == 0 else None, sdot_upper_bound) for i, s in enumerate(s_values)]
+
     def at(self, s: float, side: int = 0, q_seed: Optional[np.ndarray] = None) -> PathCoefficients:
         """Coefficients at s (side −1 / +1: left / right limit of r″ at a breakpoint)."""
         r, r1, r2 = self.path.derivatives(s, side)

@@ -152,7 +152,7 @@ def _stack_sets(sets: Sequence[_SetRows], count: int) -> list[Rows]:
     set for all fast nodes, the other nodes one by one."""
     out: list = [None] * count
     fast = sets[0].fast
-    if not all(np.array_equal(s.fast, fast) for s in sets):  # (one J for all sets: never expected)
+    if not all(s.fast is fast or np.array_equal(s.fast, fast) for s in sets):  # (one J for all: not expected)
         return _stack([_as_list(s, count) for s in sets], count)
     if fast.size:
         keep = slice(None, -_BOUND_ROWS)
@@ -279,7 +279,9 @@ class RobustPathDynamics(PathDynamics):
         fast = idx[idx < count]
         if idx.size != fast.size * len(blocks):
             raise AssertionError("the fast path differs between blocks of one J")  # pragma: no cover
-        slow = np.setdiff1d(np.arange(count), fast).tolist()
+        slow_mask = np.ones(count, dtype=bool)
+        slow_mask[fast] = False
+        slow = np.flatnonzero(slow_mask).tolist()
         per_block = []
         for b in range(len(blocks)):
             part = slice(b * fast.size, (b + 1) * fast.size)
@@ -352,23 +354,39 @@ class RobustPathDynamics(PathDynamics):
 
     def rows_at_s(self, s: float, q_seed, sdot_upper_bound: float) -> Rows:
         """The robust rows at any s (w₀ interpolated from the last plane's nodes; band rules by s)."""
-        c = self.at(s, 0, q_seed)
+        return self.rows_at_many([s], q_seed, sdot_upper_bound)[0]
+
+    def rows_at_many(self, s_values: Sequence[float], q_seed, sdot_upper_bound: float) -> list[Rows]:
+        """:meth:`rows_at_s` at several s: the kinematics one after another (warm-started along them),
+        then one parametrisation and one batched row computation for all of them."""
+        nodes = [self.at(s, 0, q_seed if i == 0 else None) for i, s in enumerate(s_values)]
         names = [name for name, _ in self.uset.joint_damping]
         if self._work is None:
             self._work = self.robot.copy()
-        pn = parametric_nodes(self.robot, [c], names, self._work)
+        pn = parametric_nodes(self.robot, nodes, names, self._work)
+        s_array = np.array([float(s) for s in s_values])
         knots, w0_nodes = self._w0
-        w0 = np.array([np.interp(s, knots, w0_nodes)])
+        w0 = np.interp(s_array, knots, w0_nodes)
         sets = self._member_sets(pn, w0)
-        lo, hi = self.limits_at(s)
-        for index, band in enumerate(self.bands):
-            if band.s_range[0] <= s <= band.s_range[1]:
-                n0 = _weak_direction(pn.J[0])[None, :]
-                relaxed = _relaxed_sets(sets, n0, c.a[None, :], c.c[None, :], c.g[None, :])
-                rows = self._rows_for(relaxed, pn.J, lo[0], hi[0], sdot_upper_bound, w0)[0]
-                w_lo, w_hi = self.crossing_limits.get(index, (0.0, np.inf))
-                return _with_speed_rows(rows, w_lo, min(w_hi, band.cap(s)))
-        return self._rows_for(sets, pn.J, lo[0], hi[0], sdot_upper_bound, w0)[0]
+        lo, hi = self.limits_at(s_array)
+        band_of = [next((i for i, b in enumerate(self.bands) if b.s_range[0] <= s <= b.s_range[1]), None)
+                   for s in s_array.tolist()]
+        out: list = [None] * len(nodes)
+        plain = [k for k, b in enumerate(band_of) if b is None]
+        if plain:
+            rows = self._rows_for(_subset(sets, plain), pn.J[plain], lo[plain], hi[plain], sdot_upper_bound, w0[plain])
+            for j, k in enumerate(plain):
+                out[k] = rows[j]
+        for k, index in enumerate(band_of):
+            if index is None:
+                continue
+            band, c = self.bands[index], nodes[k]
+            n0 = _weak_direction(pn.J[k])[None, :]
+            relaxed = _relaxed_sets(_subset(sets, [k]), n0, c.a[None, :], c.c[None, :], c.g[None, :])
+            rows = self._rows_for(relaxed, pn.J[[k]], lo[[k]], hi[[k]], sdot_upper_bound, w0[[k]])[0]
+            w_lo, w_hi = self.crossing_limits.get(index, (0.0, np.inf))
+            out[k] = _with_speed_rows(rows, w_lo, min(w_hi, band.cap(float(s_array[k]))))
+        return out
 
     def _bands(self, pn, w, w_nom) -> list[CrossingBand]:
         """Empty robust stretches around singular positions, widened to where the robust UVC is back
@@ -449,6 +467,11 @@ def _tangent_rows(exact: list, w0: np.ndarray) -> list[_SetRows]:
         per_set.append(_SetRows(base.fast, P, base.q - 0.5 * up * r, base.ratios, others,
                                 exact=(base.P, base.q, gamma)))
     return per_set
+
+
+def _subset(sets, nodes: list[int]) -> list:
+    """The row sets (a, c, g, e, derating) at some of their nodes."""
+    return [(a[nodes], c[nodes], g[nodes], None if e is None else e[nodes], d) for a, c, g, e, d in sets]
 
 
 def _relaxed_sets(sets, n0: np.ndarray, a0: np.ndarray, c0: np.ndarray, g0: np.ndarray) -> list:
