@@ -118,3 +118,32 @@ def test_max_abs_matches_numpy_and_keeps_every_nan(seed):
             poisoned[k] = np.nan
             assert np.isnan(max_abs(poisoned.reshape(shape)))
     assert max_abs(np.zeros(0)) == 0.0
+
+
+def test_gc_paused_restores_the_collectors_state():
+    """verify/plan pause the cyclic collector for the call only: on again after a return and after an
+    exception, and left off if the caller had it off."""
+    import gc
+
+    from pmsing.gc_pause import gc_paused
+
+    seen = []
+
+    @gc_paused
+    def work(fail: bool):
+        seen.append(gc.isenabled())
+        if fail:
+            raise RuntimeError("boom")
+        return 1
+
+    assert gc.isenabled()
+    assert work(False) == 1 and gc.isenabled()
+    with pytest.raises(RuntimeError):
+        work(True)
+    assert gc.isenabled() and seen == [False, False]
+    gc.disable()
+    try:
+        work(False)
+        assert not gc.isenabled()
+    finally:
+        gc.enable()

@@ -25,6 +25,7 @@ from .boundary_curves import BoundaryCurve, integrate_curve
 from .phase_plane import DEFAULT_GRID_POINTS, PhasePlane, build_phase_plane
 from .reachability import ReachabilityVerdict, reachability_verdict
 from .switching_points import SwitchingPoint, find_switching_points
+from ..gc_pause import gc_paused
 
 FAILING_ENDS = ("lvc", "s-axis", "untrackable")
 
@@ -231,6 +232,7 @@ MAX_REFINEMENT_FACTOR = 64
 MAX_REFINED_GRID = 64000
 
 
+@gc_paused
 def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_GRID_POINTS,
                 sdot_upper_bound: Optional[float] = None,
                 progress: Optional[Callable[[int, int], None]] = None,
@@ -255,6 +257,7 @@ def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_
     return result
 
 
+@gc_paused
 def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POINTS,
                     sdot_upper_bound: Optional[float] = None,
                     progress: Optional[Callable[[int, int], None]] = None,

@@ -28,6 +28,7 @@ from ..validation import check_number
 from .check import CoefficientCache, interpolated_excess, interval_peaks
 from .exceptions import TrajectoryError
 from .profile import HermiteCurve, PhaseTrajectory, from_samples
+from ..gc_pause import gc_paused
 
 #: Fraction of each actuator's range kept in reserve against interpolation error between nodes.
 INTERPOLATION_MARGIN = 0.002
@@ -238,6 +239,7 @@ GLOBAL_REPAIR_ROUND = 6
 REPAIR_FACTOR = 1.5
 
 
+@gc_paused
 def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 1000, margin: float = 0.0,
                       interpolation_margin: float = INTERPOLATION_MARGIN,
                       progress: Optional[Callable[[int, int], None]] = None, repair: bool = True,
