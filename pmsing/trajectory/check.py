@@ -140,16 +140,16 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
     """
     n = f.shape[0]
     if n and J.shape[1] == J.shape[2]:
+        constant = bool((J == J[0]).all())  # one J for every sample (an open chain in joint coordinates)
         try:
-            if (J == J[0]).all():  # one J for every sample (an open chain in joint coordinates)
-                inverse = np.broadcast_to(np.linalg.inv(J[0]), J.shape)
-            else:
-                inverse = np.linalg.inv(J)
+            inverse = np.linalg.inv(J[0] if constant else J)
         except np.linalg.LinAlgError:
             inverse = None
         if inverse is not None:
             with np.errstate(invalid="ignore", over="ignore"):
-                conditions = _one_norm_condition(J, inverse)
+                conditions = _one_norm_condition(J[0] if constant else J, inverse)
+            if constant:  # (the condition of one matrix, not of n copies)
+                inverse, conditions = np.broadcast_to(inverse, J.shape), np.broadcast_to(conditions, (n,))
             regular = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)
             if regular.all():
                 tau = (inverse @ f[:, :, None])[:, :, 0]
