@@ -231,9 +231,10 @@ class TaskDynamicsAlong:
 
 
 def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarray,
-                        progress=None) -> TaskDynamicsAlong:
+                        progress=None, q_seed: Optional[np.ndarray] = None) -> TaskDynamicsAlong:
     """:meth:`ClosedChainRobot.dynamics` at the states (X[k], Xdot[k]) in order, warm-starting each
-    configuration from the previous one (the robot's predictor and chord step).
+    configuration from the previous one (the robot's predictor and chord step), the first from
+    ``q_seed`` (default: the home configuration).
 
     The per-state loop keeps only what needs Pinocchio at that configuration — the kinematics, Φ,
     the drift q̈_d and the tree's M_t, h_t, g_t; the projections M = Φᵀ M_t Φ,
@@ -253,6 +254,8 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     Qdd = np.empty((count, nv))
     crba, nle, gravity = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
     robot.reset_warm_start()
+    if q_seed is not None:
+        robot._q_warm = np.array(q_seed, dtype=float)
     joint_space = _in_joint_space(robot)
     if joint_space:
         # Open chain in joint coordinates: q = x up to the joints' order, Φ the constant selection,

@@ -161,8 +161,9 @@ class PathDynamics:
                                 qddot_drift=qddot_drift)
 
     def sample(self, s: Sequence[float], side: Optional[Sequence[int]] = None,
-               progress=None) -> list[PathCoefficients]:
-        """Coefficients at nodes in increasing s, warm-starting each from the previous one.
+               progress=None, q_seed: Optional[np.ndarray] = None) -> list[PathCoefficients]:
+        """Coefficients at nodes in increasing s, warm-starting each from the previous one (the first
+        from ``q_seed``, else from the robot's home configuration).
 
         r, r′, r″ come from one vectorised path evaluation (left limits of r″ where side = −1).
         """
@@ -173,7 +174,7 @@ class PathDynamics:
         for k in np.flatnonzero(side < 0):
             r2[k] = self.path.second(float(s[k]), -1)
         try:
-            along = task_dynamics_along(self.robot, r, r1, progress)
+            along = task_dynamics_along(self.robot, r, r1, progress, q_seed)
         except WorkspaceError as exc:
             k = getattr(exc, "node_index", 0)
             raise PathWorkspaceError(f"{self.path.name} at s = {s[k]:.6g}: {exc}", float(s[k])) from None

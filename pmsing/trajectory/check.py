@@ -21,7 +21,7 @@ from __future__ import annotations
 import bisect
 import dataclasses
 import os
-from typing import Callable, Optional
+from typing import Callable, Optional, Sequence
 
 import numpy as np
 from ..analysis.singular_positions import find_singular_positions
@@ -270,6 +270,35 @@ class CoefficientCache:
                 if i >= len(self._keys) or self._keys[i] != c.s:
                     self._keys.insert(i, float(c.s))
 
+    def get_many(self, s_values: Sequence[float], sides: Sequence[int], max_step: float) -> list[PathCoefficients]:
+        """:meth:`get` at many samples: the missing ones sorted by s and split where consecutive ones
+        are more than ``max_step`` apart; each run is one batched sampling (the model's
+        :meth:`~pmsing.path_dynamics.PathDynamics.sample`, warm-started along s), its first sample
+        seeded from the nearest cached one below (or above) as :meth:`get` does."""
+        keys = [(float(s), int(d)) for s, d in zip(s_values, sides)]
+        missing = sorted({k for k in keys if k not in self._store})
+        runs: list[list[tuple[float, int]]] = []
+        for key in missing:
+            if runs and key[0] - runs[-1][-1][0] <= max_step:
+                runs[-1].append(key)
+            else:
+                runs.append([key])
+        for run in runs:
+            seed = None
+            if self._keys:
+                i = bisect.bisect_left(self._keys, run[0][0])
+                near = self._keys[i - 1] if i > 0 else self._keys[0]
+                seed = next(self._store[(near, d)] for d in (0, -1, 1) if (near, d) in self._store).q
+            found = self.dynamics.sample(np.array([s for s, _ in run]), np.array([d for _, d in run], dtype=int),
+                                         q_seed=seed)
+            for key, c in zip(run, found):
+                self._store[key] = c
+                i = bisect.bisect_left(self._keys, key[0])
+                if i >= len(self._keys) or self._keys[i] != key[0]:
+                    self._keys.insert(i, key[0])
+            self._last = run[-1][0]
+        return [self._store[k] for k in keys]
+
     def get(self, s: float, side: int) -> PathCoefficients:
         key = (s, side)
         found = self._store.get(key)
@@ -369,6 +398,12 @@ def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, sampl
     return samples, excess, unproducible, tau, singular
 
 
+def _warm_step(trajectory: PhaseTrajectory) -> float:
+    """Samples closer than this (two of the trajectory's longest intervals) are sampled in one run,
+    each warm-started from the previous; farther apart, a run is seeded from a cached sample."""
+    return 2.0 * float(np.max(np.diff(trajectory.s))) if trajectory.s.size > 1 else 0.0
+
+
 def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,
                         interpolant, cache: CoefficientCache):
     """The check's samples, with coefficients interpolated between phase-plane nodes where that is
@@ -384,9 +419,13 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
     a, c, g, J, reliable = interpolant.evaluate(points, sides)
     exact = ~reliable
     exact[regular:] = True
-    for i in np.flatnonzero(exact).tolist():
-        coefficients = cache.get(float(points[i]), int(sides[i]))
-        a[i], c[i], g[i], J[i] = coefficients.a, coefficients.c, coefficients.g, coefficients.J
+    where = np.flatnonzero(exact)
+    if where.size:
+        found = cache.get_many(points[where], sides[where], _warm_step(trajectory))
+        a[where] = [x.a for x in found]
+        c[where] = [x.c for x in found]
+        g[where] = [x.g for x in found]
+        J[where] = [x.J for x in found]
     excess, unproducible, tau = forces_from_arrays(a, c, g, J, w, u, dynamics.tau_min, dynamics.tau_max)
     return samples, excess, unproducible, tau
 
