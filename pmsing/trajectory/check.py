@@ -270,11 +270,13 @@ class CoefficientCache:
                 if i >= len(self._keys) or self._keys[i] != c.s:
                     self._keys.insert(i, float(c.s))
 
-    def get_many(self, s_values: Sequence[float], sides: Sequence[int], max_step: float) -> list[PathCoefficients]:
+    def get_many(self, s_values: Sequence[float], sides: Sequence[int], max_step: float,
+                 progress: Optional[Callable[[int, int], None]] = None) -> list[PathCoefficients]:
         """:meth:`get` at many samples: the missing ones sorted by s and split where consecutive ones
         are more than ``max_step`` apart; each run is one batched sampling (the model's
         :meth:`~pmsing.path_dynamics.PathDynamics.sample`, warm-started along s), its first sample
-        seeded from the nearest cached one below (or above) as :meth:`get` does."""
+        seeded from the nearest cached one below (or above) as :meth:`get` does. ``progress(done,
+        total)`` counts the missing samples."""
         keys = [(float(s), int(d)) for s, d in zip(s_values, sides)]
         missing = sorted({k for k in keys if k not in self._store})
         runs: list[list[tuple[float, int]]] = []
@@ -283,14 +285,17 @@ class CoefficientCache:
                 runs[-1].append(key)
             else:
                 runs.append([key])
+        done, total = 0, len(missing)
         for run in runs:
             seed = None
             if self._keys:
                 i = bisect.bisect_left(self._keys, run[0][0])
                 near = self._keys[i - 1] if i > 0 else self._keys[0]
                 seed = next(self._store[(near, d)] for d in (0, -1, 1) if (near, d) in self._store).q
+            step = None if progress is None else (lambda k, _, base=done: progress(base + k, total))
             found = self.dynamics.sample(np.array([s for s, _ in run]), np.array([d for _, d in run], dtype=int),
-                                         q_seed=seed)
+                                         progress=step, q_seed=seed)
+            done += len(run)
             for key, c in zip(run, found):
                 self._store[key] = c
                 i = bisect.bisect_left(self._keys, key[0])
@@ -378,11 +383,8 @@ def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, sampl
     if len(samples) > MAX_TOTAL_SAMPLES:
         raise TrajectoryError(f"{len(samples)} check samples exceed the limit of {MAX_TOTAL_SAMPLES}; "
                               "ask for fewer samples per interval")
-    coefficients = []
-    for i, (_, s, side) in enumerate(samples):
-        coefficients.append(cache.get(s, side))
-        if progress is not None and i % 500 == 0:
-            progress(i, len(samples))
+    coefficients = cache.get_many([s for _, s, _ in samples], [side for _, _, side in samples], _warm_step(trajectory),
+                                  progress=progress)
     unique: dict[float, PathCoefficients] = {}
     for c, (_, s, side) in zip(coefficients, samples):
         if side >= 0:
