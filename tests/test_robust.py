@@ -384,3 +384,27 @@ def test_a_crossing_bands_end_is_a_discontinuity_point(planar):
     w_right, w_left = w_interval(just_past.P, just_past.q)[1], w_interval(inside.P, inside.q)[1]
     assert w_left > w_right * (1 + 1e-3)  # a jump down
     assert p.sdot ** 2 == pytest.approx(w_right, rel=1e-6)
+
+
+@pytest.mark.parametrize("reserve", [0.1, 0.15])
+def test_trust_in_a_prediction_does_not_depend_on_rounding(planar, reserve):
+    """The reduced loop's count of steps at a force limit (the trust test's input) is the same when
+    the limits move by 1e-12 of their range: where the modified law clips s̈ it puts the force on the
+    limit up to rounding, and those steps count whichever side of the limit rounding lands on. (An
+    exact comparison of clipped and commanded forces counted a varying subset of them, and Example
+    16's plan on path 2 changed its reserve with the model's last bits.)"""
+    from pmsing.uncertainty import robust_analysis
+
+    uset = load_uncertainty(ROBOTS / "uncertainty" / "example16.yaml")
+    path = load_path("thesis:2")
+    members = uset.vertices()
+    trajectory, dynamics, pn = robust_analysis._plan(planar, path, uset, members, reserve, {}, 400, None, {})
+    nominal, bands = dynamics.last_coefficients, [b.s_range for b in dynamics.bands]
+    span = planar.force_max - planar.force_min
+    counts = []
+    for shift in (0.0, 1e-12, -1e-12):
+        lo, hi = planar.force_min + shift * span, planar.force_max + shift * span
+        counts.append([round(predict_member(pn, nominal, path, trajectory, m, lo, hi, bands=bands).saturated_fraction
+                             * 1e9) for m in members[:4]])
+    assert counts[0] == counts[1] == counts[2]
+    assert any(counts[0]), "no step at a limit: the test would not see the difference"

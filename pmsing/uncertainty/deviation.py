@@ -39,6 +39,12 @@ from .uncertainty_file import Member
 #: Reported prediction = PREDICTION_FACTOR × reduced maximum + PREDICTION_FLOOR (m).
 PREDICTION_FACTOR = 1.2
 PREDICTION_FLOOR = 5e-5
+#: A step counts as saturated when a commanded force is at one of the member's limits or beyond, to
+#: within this fraction of the actuator's range: where the modified law clips s̈ it puts the force
+#: on the limit up to rounding, and the reduced loop has no authority left in that direction. (An
+#: exact test of the clipped force against the command counted a rounding-dependent subset of
+#: those steps: the trust test below then changed with the model's last bits.)
+SATURATION_TOLERANCE = 1e-9
 
 
 @dataclasses.dataclass
@@ -123,6 +129,7 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
     bvm = c_m - np.einsum("kij,kj->ki", M_m, r2)
     table = _NodeTable(pn.s, [M0, bv0, g0, M_m, bvm, g_m, e_m, pn.J])
     lo_m, hi_m = member.derating * tau_min, member.derating * tau_max
+    saturation_slack = SATURATION_TOLERANCE * (hi_m - lo_m)
     reference = HermiteCurve(trajectory.s, trajectory.sdot**2, trajectory.sddot,
                              np.arange(trajectory.s.size, dtype=float), "reference")
     alpha = gains.alpha_for(path)
@@ -152,7 +159,7 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
         tau, sddot_c, _ = modified_law(gains, alpha, reference, s, sdot_c, r1, r2s, e, edot, integral, M0s,
                                        bv0s * sdot_p**2 + g0s, J, tau_min, tau_max)
         applied = np.clip(tau, lo_m, hi_m)
-        if np.any(applied != tau):
+        if np.any(tau >= hi_m - saturation_slack) or np.any(tau <= lo_m + saturation_slack):
             saturated += 1
             if not any(lo_b <= sigma <= hi_b for lo_b, hi_b in bands):
                 saturated_outside += 1
