@@ -245,3 +245,36 @@ def test_coefficient_interpolation_matches_the_model(planar, number):
             assert np.abs(mine - theirs).max() <= 1e-9 * (1.0 + np.abs(theirs).max())
     for s_singular in plane.singular_s:
         assert not interpolant.reliable(np.array([s_singular + 1e-4]))[0]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_batched_check_samples_equal_the_state_by_state_model(planar, seed):
+    """CoefficientCache.get_many (runs of nearby samples, each one batched sampling seeded from the
+    nearest cached sample) against PathDynamics.at one state at a time from the same seeds: the same
+    a, c, g, J and q, on random sample sets with two far-apart clusters, repeated samples and both
+    sides of path 5's breakpoints."""
+    from pmsing.trajectory.check import CoefficientCache
+
+    rng = np.random.default_rng(seed)
+    path = load_path("thesis:5")
+    dynamics = PathDynamics(planar, path)
+    span = path.s_end - path.s_start
+    cache = CoefficientCache(dynamics)
+    cache.add(dynamics.sample(np.linspace(path.s_start, path.s_end, 60)))
+    centres = rng.uniform(path.s_start + 0.1 * span, path.s_end - 0.1 * span, 2)
+    s = np.concatenate([c + 0.01 * span * rng.random(25) for c in centres] + [np.asarray(path.breakpoints[:2])] * 2)
+    side = np.zeros(s.size, dtype=int)
+    side[-4:] = [-1, -1, 1, 1]
+    s = np.concatenate([s, s[:3]])  # repeated samples
+    side = np.concatenate([side, side[:3]])
+    found = cache.get_many(s, side, max_step=0.02 * span)
+    assert len(found) == s.size
+    for value, d, c in zip(s.tolist(), side.tolist(), found):
+        near = min(cache._keys, key=lambda k: abs(k - value) if k != value else np.inf)
+        seed_q = next(cache._store[(near, e)] for e in (0, -1, 1) if (near, e) in cache._store).q
+        reference = dynamics.at(value, d, seed_q)
+        assert c.s == value and c.side == d
+        assert np.allclose(c.q, reference.q, rtol=0, atol=1e-10)
+        for name in ("a", "c", "g", "J"):
+            expected = getattr(reference, name)
+            assert np.allclose(getattr(c, name), expected, rtol=0, atol=1e-9 * (1 + np.abs(expected).max())), name

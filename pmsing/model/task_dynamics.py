@@ -328,7 +328,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     (or whose A⁻¹ is ill-conditioned) is recomputed by :class:`VelocityMap`, which then takes its SVD
     path — the same acceptance rules as the state-by-state reference, which the tests compare to.
     """
-    from .kinematics import KINEMATICS_MAX_STEP, KINEMATICS_TOLERANCE, closure_residual
+    from .kinematics import KINEMATICS_MAX_STEP, KINEMATICS_TOLERANCE, _describe, closure_residual
 
     model, data, task = robot.model, robot.data, robot.task
     count, nv = X.shape[0], model.nv
@@ -355,7 +355,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
                     r_closure = closure_residual(robot)
                     closure_norm, task_norm = max_abs(r_closure), max_abs(task.residual(data, q, x))
                     if closure_norm < KINEMATICS_TOLERANCE and task_norm < KINEMATICS_TOLERANCE:  # (nan fails)
-                        robot.check_joint_limits(q, lambda: f"inverse kinematics at x = {np.array2string(x, precision=6)}")
+                        robot.check_joint_limits(q, _describe("inverse kinematics at x", x))
                         robot.last_closure_residual = closure_norm
                         robot._q_warm = q
                     else:
