@@ -408,3 +408,46 @@ def test_trust_in_a_prediction_does_not_depend_on_rounding(planar, reserve):
                              * 1e9) for m in members[:4]])
     assert counts[0] == counts[1] == counts[2]
     assert any(counts[0]), "no step at a limit: the test would not see the difference"
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_array_native_intersection_equals_the_per_node_one(seed):
+    """robust_sets._stack_sets (each set's rows stacked at the regular nodes, Rows objects elsewhere)
+    against the per-node reference on the same rows: random sets with and without exact rows, some
+    nodes off the fast path with other row counts."""
+    from pmsing.feasibility.canonical import Rows
+    from pmsing.uncertainty.robust_sets import _SetRows, _stack_sets
+
+    rng = np.random.default_rng(seed)
+    count, m = 40, 8
+    slow = sorted(rng.choice(count, size=5, replace=False).tolist())
+    fast = np.array([k for k in range(count) if k not in slow])
+    sets, per_node = [], []
+    for i in range(3):
+        damped = bool(i and rng.random() < 0.7)
+        P, q = rng.normal(size=(fast.size, m, 2)), rng.normal(size=(fast.size, m))
+        exact = None
+        if damped:
+            exact = (rng.normal(size=(fast.size, m, 2)), rng.normal(size=(fast.size, m)), rng.normal(size=(fast.size, m)))
+        ratios = rng.random(fast.size).tolist()
+        others = {}
+        for k in slow:
+            size = int(rng.choice([6, 10]))
+            extra = (rng.normal(size=(size, 2)), rng.normal(size=size), rng.normal(size=size)) if damped else None
+            others[k] = Rows(P=rng.normal(size=(size, 2)), q=rng.normal(size=size), singular=bool(rng.random() < 0.5),
+                             sigma_ratio=float(rng.random()), exact=extra)
+        sets.append(_SetRows(fast, P, q, ratios, others, exact))
+        rows = [None] * count
+        for j, k in enumerate(fast.tolist()):
+            rows[k] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j],
+                           exact=None if exact is None else (exact[0][j], exact[1][j], exact[2][j]))
+        for k, r in others.items():
+            rows[k] = r
+        per_node.append(rows)
+    mine, reference = _stack_sets(sets, count), _stack_per_node(per_node, count)
+    for a, b in zip(mine, reference):
+        assert np.array_equal(a.P, b.P) and np.array_equal(a.q, b.q)
+        assert a.singular == b.singular and a.sigma_ratio == b.sigma_ratio
+        assert (a.exact is None) == (b.exact is None)
+        if a.exact is not None:
+            assert all(np.array_equal(x, y) for x, y in zip(a.exact, b.exact))

@@ -198,8 +198,9 @@ def corridor_gap(plane: PhasePlane, curves: list[BoundaryCurve]) -> Optional[tup
 def _axis_regions(plane: PhasePlane) -> tuple[list[int], list[int]]:
     """Left-most nodes of s-axis regions with s̈ > 0 strictly, right-most of regions with s̈ < 0."""
     positive, negative = np.zeros(len(plane), bool), np.zeros(len(plane), bool)
+    at_axis = (plane.admissible & (plane.w_min <= 0.0)).tolist()  # (the property is an array per call)
     for k in range(len(plane)):
-        if plane.admissible[k] and plane.w_min[k] <= 0.0:
+        if at_axis[k]:
             lo, hi = plane.sddot(k, 0.0)
             positive[k] = lo > 0
             negative[k] = hi < 0

@@ -323,10 +323,11 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     Per state it does what :meth:`ClosedChainRobot.configuration` and :class:`VelocityMap` do, with
     fewer Python-level steps: the predicted seed and one chord step with the last inverse, accepted
     when every closure and task residual is below KINEMATICS_TOLERANCE (else the general Newton
-    solve from the same prediction); A⁻¹ at the solution; Φ, q̈_d from it. The test that the
-    redundant closure rows vanish on Φ runs once for all states afterwards; a state that fails it
-    (or whose A⁻¹ is ill-conditioned) is recomputed by :class:`VelocityMap`, which then takes its SVD
-    path — the same acceptance rules as the state-by-state reference, which the tests compare to.
+    solve from the same prediction); A⁻¹ at the solution; Φ, q̈_d from it, or :class:`VelocityMap`'s
+    SVD path at once where A⁻¹ is singular or ill-conditioned. The test that the redundant closure
+    rows vanish on Φ runs once for all states afterwards; a state that fails it is recomputed by
+    :class:`VelocityMap` — the same acceptance rules as the state-by-state reference, which the tests
+    compare to.
     """
     from .kinematics import KINEMATICS_MAX_STEP, KINEMATICS_TOLERANCE, _describe, closure_residual
 
@@ -334,7 +335,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     count, nv = X.shape[0], model.nv
     index, r = robot.independent_index, robot.independent_rows.size
     K_all = np.empty((count, sum(c.rows for c in robot.closures), nv))
-    inverses = np.empty((count, nv, nv))
+    decided = np.zeros(count, dtype=bool)  # states VelocityMap already took (its SVD path)
     crba, nle, gravity = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
     jacobians, placements, integrate = pin.computeJointJacobians, pin.updateFramePlacements, pin.integrate
     forward, zero_v, concatenate = pin.forwardKinematics, robot.zero_v, np.concatenate
@@ -367,24 +368,32 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
             raise
         K = closure_jacobian(robot)
         inverse = inverse_in_errstate(concatenate((K[index], task.jacobian(model, data))))
-        phi = inverse[:, r:]
-        qdot = phi @ xdot
-        forward(model, data, q, qdot, zero_v)
-        qddot_d = -(inverse @ concatenate((closure_drift(robot)[index], task.drift(model, data))))
-        Q[k], Phi[k], Qdd[k], K_all[k], inverses[k] = q, phi, qddot_d, K, inverse
-        # The next prediction's chord step needs a sound inverse (huge or NaN entries: full Newton).
+        if max_abs(inverse) < MAX_FAST_INVERSE_ENTRY:  # (nan fails)
+            phi = inverse[:, r:]
+            qdot = phi @ xdot
+            forward(model, data, q, qdot, zero_v)
+            qddot_d = -(inverse @ concatenate((closure_drift(robot)[index], task.drift(model, data))))
+        else:  # singular or ill-conditioned A: VelocityMap's SVD path now (the next prediction needs Φ)
+            velocity_map = VelocityMap(robot, in_errstate=True)
+            phi = velocity_map.phi
+            qdot = phi @ xdot
+            qddot_d = velocity_map.drift(robot, q, qdot)
+            inverse = velocity_map.square_inverse
+            decided[k] = True
+        Q[k], Phi[k], Qdd[k], K_all[k] = q, phi, qddot_d, K
         robot._warm_x, robot._warm_phi, robot._warm_xdot, robot._warm_qddot = x, phi, xdot, qddot_d
-        robot._warm_inverse = inverse if max_abs(inverse) < MAX_FAST_INVERSE_ENTRY else None
+        robot._warm_inverse = inverse  # the next chord step's matrix (None: full Newton)
         M_tree[k] = crba(model, data, q)  # upper triangle filled
         H[k] = nle(model, data, q, qdot)
         G[k] = gravity(model, data, q)
         if progress is not None:
             progress(k + 1, count)
-    # VelocityMap's acceptance tests, for all states at once.
-    sound = np.abs(inverses).max(axis=(1, 2)) < MAX_FAST_INVERSE_ENTRY  # (nan fails)
-    if robot.redundant_rows.size:
-        off = np.abs(K_all[:, robot.redundant_index] @ Phi).max(axis=(1, 2))
-        sound &= off <= NULL_SPACE_TOLERANCE * (1.0 + np.abs(Phi).max(axis=(1, 2)))
+    # VelocityMap's remaining acceptance test, for all states at once: the redundant closure rows
+    # must vanish on Φ (else the selected rows no longer span K's row space).
+    if not robot.redundant_rows.size:
+        return
+    off = np.abs(K_all[:, robot.redundant_index] @ Phi).max(axis=(1, 2))
+    sound = decided | (off <= NULL_SPACE_TOLERANCE * (1.0 + np.abs(Phi).max(axis=(1, 2))))
     for k in np.flatnonzero(~sound).tolist():
         q = Q[k]
         pin.computeJointJacobians(model, data, q)
