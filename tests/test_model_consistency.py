@@ -101,16 +101,15 @@ def test_dynamics_along_equals_one_state_at_a_time(robot, seed, force_svd, monke
     robot.dynamics state by state, on a short random walk of task states: the same q, M, b_velocity,
     b_gravity, J and q̈_d up to rounding. ``force_svd`` makes every fast inverse fail one of
     VelocityMap's tests, so both take the SVD path: "inverse" (the sampler's in-loop fallback) or
-    "null space" (its recomputation after the loop; robots with redundant closure rows)."""
+    "null space" (its recomputation after the loop, on robots with redundant closure rows)."""
     from pmsing.model import task_dynamics
     from pmsing.model.task_dynamics import task_dynamics_along
 
     if force_svd == "inverse":
         monkeypatch.setattr(task_dynamics, "MAX_FAST_INVERSE_ENTRY", 0.0)
-    if force_svd == "null space":
-        if not robot.redundant_rows.size:
-            pytest.skip("no redundant closure rows")
+    if force_svd == "null space":  # (a robot without redundant closure rows never consults it)
         monkeypatch.setattr(task_dynamics, "NULL_SPACE_TOLERANCE", -1.0)
+    svd_path = force_svd == "inverse" or (force_svd == "null space" and robot.redundant_rows.size > 0)
     rng = np.random.default_rng(seed)
     states = [robot.home_x]
     for _ in range(11):
@@ -129,7 +128,7 @@ def test_dynamics_along_equals_one_state_at_a_time(robot, seed, force_svd, monke
         assert np.allclose(along.J[k], one.J, rtol=0, atol=1e-11)
         assert np.allclose(along.qddot_drift[k], one.qddot_drift, rtol=0,
                            atol=1e-10 * (1 + np.abs(one.qddot_drift).max()))
-        assert (one.square_inverse is None) == bool(force_svd)
+        assert (one.square_inverse is None) == svd_path
 
 
 def test_dynamics_along_open_chain_equals_one_state_at_a_time():
