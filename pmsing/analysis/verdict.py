@@ -19,13 +19,13 @@ from typing import Callable, Optional
 import numpy as np
 
 from ..model import ClosedChainRobot
+from ..gc_pause import gc_paused
 from ..path.base import Path
 from ..path_dynamics import PathDynamics
 from .boundary_curves import BoundaryCurve, integrate_curve
 from .phase_plane import DEFAULT_GRID_POINTS, PhasePlane, build_phase_plane
 from .reachability import ReachabilityVerdict, reachability_verdict
 from .switching_points import SwitchingPoint, find_switching_points
-from ..gc_pause import gc_paused
 
 FAILING_ENDS = ("lvc", "s-axis", "untrackable")
 

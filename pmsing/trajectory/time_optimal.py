@@ -20,6 +20,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from ..analysis.verdict import verify_dynamics
+from ..gc_pause import gc_paused
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..path_dynamics import PathDynamics
@@ -28,7 +29,6 @@ from ..validation import check_number
 from .check import CoefficientCache, interpolated_excess, interval_peaks
 from .exceptions import TrajectoryError
 from .profile import HermiteCurve, PhaseTrajectory, from_samples
-from ..gc_pause import gc_paused
 
 #: Fraction of each actuator's range kept in reserve against interpolation error between nodes.
 INTERPOLATION_MARGIN = 0.002

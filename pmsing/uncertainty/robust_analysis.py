@@ -28,6 +28,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from ..analysis.verdict import Verification, verify_dynamics, verify_path
+from ..gc_pause import gc_paused
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..trajectory.exceptions import TrajectoryError
@@ -211,6 +212,7 @@ def _evaluate(robot, path, uset, members, reserve, limits, grid_points, toleranc
     return ok, trajectory, dynamics, predictions, worst_s
 
 
+@gc_paused
 def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
                 grid_points: int = 1000, members: Optional[list[Member]] = None,
                 progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
@@ -351,6 +353,7 @@ def _band_at(dynamics: Optional[RobustPathDynamics], s: float) -> Optional[tuple
     return None
 
 
+@gc_paused
 def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
                   grid_points: int = 1000, progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
     """Robustly trackable within ``tolerance``: the robust plane's 13-step verdict, then a robust plan."""
