@@ -92,7 +92,8 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
     """
     s_nodes, w_lo, w_hi = plane.node_lists()  # plain floats: this loop runs per node
     n = len(s_nodes)
-    sddot = plane.sddot
+    sddot = plane.sddot_table()
+    side = {"max": 1, "min": 0}.get(extreme) if isinstance(extreme, str) else None  # else η (2.26)
     points_s: list[float] = [] if prepend is None else [float(prepend[0])]
     points_w: list[float] = [] if prepend is None else [float(prepend[1])]
     points_u: list[float] = []
@@ -134,7 +135,7 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
         points_s.append(float(s_nodes[k]))
         points_w.append(w)
         points_key.append(float(k))
-        u = _pick(interval, extreme)
+        u = interval[side] if side is not None else _pick(interval, extreme)
         points_u.append(u)
         k_next = k + direction
         if k_next < 0 or k_next >= n:
@@ -145,7 +146,7 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
         if w_pred >= 0 and w_hi[k_next] == w_hi[k_next]:  # (x == x: not nan)
             corrector = sddot(k_next, w_pred)
             if corrector[0] == corrector[0]:
-                w_new = w + h * (u + _pick(corrector, extreme))
+                w_new = w + h * (u + (corrector[side] if side is not None else _pick(corrector, extreme)))
         steps += 1
         soft = GRACE_TOLERANCE * (1.0 + w) if grace and steps <= START_GRACE_NODES else 0.0
         if w_new < 0.0:

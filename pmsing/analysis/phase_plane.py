@@ -74,9 +74,14 @@ class PhasePlane:
 
     def sddot(self, k: int, w: float) -> tuple[float, float]:
         """[s̈_min, s̈_max] at node k and ṡ² = w (nan, nan when none)."""
+        return self.sddot_table()(k, w)
+
+    def sddot_table(self) -> SddotTable:
+        """The nodes' :class:`SddotTable` (built on first use): ``table(k, w)`` is :meth:`sddot` without
+        the extra call, for per-step loops."""
         if self._table is None:
             self._table = SddotTable(self.rows)
-        return self._table(k, w)
+        return self._table
 
     def untrackable_intervals(self) -> list[tuple[float, float]]:
         """Runs of nodes with no admissible velocity, as [s_first, s_last]."""

@@ -234,8 +234,13 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     valid = plane.admissible & (~plane.capped() if upper else (plane.w_min > 0))
     slope = _node_slopes(plane, W)
     f = np.full(s.size, np.nan)
+    table, W_list, slope_list = plane.sddot_table(), W.tolist(), slope.tolist()
     for k in np.flatnonzero(valid).tolist():
-        f[k] = 2.0 * _middle_sddot(lambda v: plane.sddot(k, v), W[k]) - slope[k]
+        w = W_list[k]
+        lo, hi = table(k, w)
+        if lo != lo:  # on the VLC rounding may leave the interval empty: just below it (_middle_sddot)
+            lo, hi = table(k, w * (1 - 1e-9))
+        f[k] = 2.0 * (0.5 * (lo + hi)) - slope_list[k]
     # Upper: sink f > 0 then source f < 0.  Lower: sink f < 0 then source f > 0.
     sign = 1.0 if upper else -1.0
     curve = _ExactCurve(plane, upper)
