@@ -381,9 +381,11 @@ class SddotTable:
         slack = FEASIBILITY_SLACK * (1.0 + abs(w))
         for q, b, _ in zero:
             if q - b * w < -slack:
-                return np.nan, np.nan
-        upper = min([(q - b * w) / a for q, b, a in pos]) if pos else np.inf
-        lower = max([(q - b * w) / a for q, b, a in neg]) if neg else -np.inf
+                return math.nan, math.nan
+        upper = min([(q - b * w) / a for q, b, a in pos]) if pos else math.inf
+        lower = max([(q - b * w) / a for q, b, a in neg]) if neg else -math.inf
+        if lower <= upper:  # (the usual case, without _interval's call)
+            return lower, upper
         return _interval(lower, upper, slack)
 
     def _exact_query(self, k: int, w: float) -> tuple[float, float]:
