@@ -328,6 +328,17 @@ def _stack_per_node(rows_list, count):
     return out
 
 
+def _assert_same_rows(mine, reference):
+    """The same rows bit for bit, node by node (P, q, flags and exact rows)."""
+    assert len(mine) == len(reference)
+    for a, b in zip(mine, reference):
+        assert np.array_equal(a.P, b.P) and np.array_equal(a.q, b.q)
+        assert a.singular == b.singular and a.sigma_ratio == b.sigma_ratio
+        assert (a.exact is None) == (b.exact is None)
+        if a.exact is not None:
+            assert all(np.array_equal(x, y) for x, y in zip(a.exact, b.exact))
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_stacked_intersection_equals_the_per_node_one(seed):
     """robust_sets._stack (nodes grouped by row structure, one concatenation per set and group)
@@ -345,13 +356,7 @@ def test_stacked_intersection_equals_the_per_node_one(seed):
 
     rows_list = [[rows(int(rng.choice([8, 10])), bool(i and rng.random() < 0.5)) for _ in range(count)]
                  for i in range(sets)]
-    fast, reference = _stack(rows_list, count), _stack_per_node(rows_list, count)
-    for a, b in zip(fast, reference):
-        assert np.array_equal(a.P, b.P) and np.array_equal(a.q, b.q)
-        assert a.singular == b.singular and a.sigma_ratio == b.sigma_ratio
-        assert (a.exact is None) == (b.exact is None)
-        if a.exact is not None:
-            assert all(np.array_equal(x, y) for x, y in zip(a.exact, b.exact))
+    _assert_same_rows(_stack(rows_list, count), _stack_per_node(rows_list, count))
 
 
 def test_robust_switching_points_match_a_dense_exact_scan(planar):
@@ -444,10 +449,4 @@ def test_array_native_intersection_equals_the_per_node_one(seed):
         for k, r in others.items():
             rows[k] = r
         per_node.append(rows)
-    mine, reference = _stack_sets(sets, count), _stack_per_node(per_node, count)
-    for a, b in zip(mine, reference):
-        assert np.array_equal(a.P, b.P) and np.array_equal(a.q, b.q)
-        assert a.singular == b.singular and a.sigma_ratio == b.sigma_ratio
-        assert (a.exact is None) == (b.exact is None)
-        if a.exact is not None:
-            assert all(np.array_equal(x, y) for x, y in zip(a.exact, b.exact))
+    _assert_same_rows(_stack_sets(sets, count), _stack_per_node(per_node, count))
