@@ -12,12 +12,12 @@ import numpy as np
 _IDENTITIES: dict[int, np.ndarray] = {}
 _solve = np.linalg.solve
 _LinAlgError = np.linalg.LinAlgError
-try:  # numpy's LAPACK gufunc behind numpy.linalg.inv (private, present since numpy 1.8)
+try:  # numpy's LAPACK gufuncs behind numpy.linalg.inv and .solve (private, present since numpy 1.8)
     from numpy.linalg import _umath_linalg as _gufuncs
 
-    _raw_inverse = _gufuncs.inv
-except (ImportError, AttributeError):  # pragma: no cover - a numpy without it takes numpy.linalg.inv
-    _raw_inverse = None
+    _raw_inverse, _raw_solve_vector = _gufuncs.inv, _gufuncs.solve1
+except (ImportError, AttributeError):  # pragma: no cover - a numpy without them takes numpy.linalg's
+    _raw_inverse = _raw_solve_vector = None
 
 
 def identity(n: int) -> np.ndarray:
@@ -60,6 +60,15 @@ def inverse_in_errstate(matrix: np.ndarray) -> np.ndarray:
         except _LinAlgError:
             return np.full(matrix.shape, np.nan)
     return _raw_inverse(matrix, signature="d->d")
+
+
+def solve_vector(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """x with matrix x = rhs (rhs a vector): numpy.linalg.solve's own LAPACK gufunc without its Python
+    wrapper, so the same bits; for matrices that cannot be singular (a mass matrix). Were one
+    singular, the result is NaN with a floating-point 'invalid' warning instead of an exception."""
+    if _raw_solve_vector is None:  # pragma: no cover
+        return np.linalg.solve(matrix, rhs)
+    return _raw_solve_vector(matrix, rhs, signature="dd->d")
 
 
 def independent_rows(K: np.ndarray, tolerance: float) -> tuple[int, np.ndarray]:

@@ -23,6 +23,7 @@ states how that factor was chosen and how it is checked against the full plant.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses
 from typing import Optional, Sequence
 
@@ -30,6 +31,7 @@ import numpy as np
 
 from ..control import ControllerGains
 from ..control.controllers import modified_law
+from ..linalg import solve_vector
 from ..path.base import Path
 from ..simulation.closed_loop import CONTROL_RATE, END_S_TOLERANCE, LOST_DEVIATION, TIME_ALLOWANCE
 from ..trajectory.profile import HermiteCurve, PhaseTrajectory
@@ -89,14 +91,15 @@ class _NodeTable:
     def __init__(self, s: np.ndarray, blocks: Sequence[np.ndarray]) -> None:
         order = np.argsort(s, kind="stable")
         self.s = s[order]
+        self._grid = self.s.tolist()  # (bisect on floats: the per-step lookup without numpy's call)
         self.shapes = [b.shape[1:] for b in blocks]
         self.sizes = [int(np.prod(sh)) for sh in self.shapes]
         self.table = np.concatenate([b.reshape(b.shape[0], -1) for b in blocks], axis=1)[order]
 
     def at(self, s: float) -> list[np.ndarray]:
-        grid = self.s
-        i = int(np.searchsorted(grid, s)) - 1
-        i = min(max(i, 0), grid.size - 2)
+        grid = self._grid
+        i = bisect.bisect_left(grid, s) - 1  # = np.searchsorted(grid, s) − 1
+        i = min(max(i, 0), len(grid) - 2)
         h = grid[i + 1] - grid[i]
         t = 0.0 if h <= 0 else min(max((s - grid[i]) / h, 0.0), 1.0)
         row = self.table[i] * (1.0 - t) + self.table[i + 1] * t
@@ -130,6 +133,8 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
     table = _NodeTable(pn.s, [M0, bv0, g0, M_m, bvm, g_m, e_m, pn.J])
     lo_m, hi_m = member.derating * tau_min, member.derating * tau_max
     saturation_slack = SATURATION_TOLERANCE * (hi_m - lo_m)
+    # The "at a limit" bounds as Python floats (the test runs per step on a handful of actuators).
+    at_hi, at_lo = (hi_m - saturation_slack).tolist(), (lo_m + saturation_slack).tolist()
     reference = HermiteCurve(trajectory.s, trajectory.sdot**2, trajectory.sddot,
                              np.arange(trajectory.s.size, dtype=float), "reference")
     alpha = gains.alpha_for(path)
@@ -159,12 +164,13 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
         tau, sddot_c, _ = modified_law(gains, alpha, reference, s, sdot_c, r1, r2s, e, edot, integral, M0s,
                                        bv0s * sdot_p**2 + g0s, J, tau_min, tau_max)
         applied = np.clip(tau, lo_m, hi_m)
-        if np.any(tau >= hi_m - saturation_slack) or np.any(tau <= lo_m + saturation_slack):
+        tau_list = tau.tolist()
+        if any(v >= h for v, h in zip(tau_list, at_hi)) or any(v <= lo for v, lo in zip(tau_list, at_lo)):
             saturated += 1
             if not any(lo_b <= sigma <= hi_b for lo_b, hi_b in bands):
                 saturated_outside += 1
         # The member over one period: constant acceleration, the reference moving with s̈_c.
-        xddot = np.linalg.solve(Mms, J @ applied - bvms * sdot_p**2 - gms - ems * sdot_p)
+        xddot = solve_vector(Mms, J @ applied - bvms * sdot_p**2 - gms - ems * sdot_p)
         eddot = xddot - (r1 * sddot_c + r2s * sdot_c**2)
         e = e + edot * dt + 0.5 * eddot * dt * dt
         edot = edot + eddot * dt
