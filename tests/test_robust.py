@@ -450,3 +450,21 @@ def test_array_native_intersection_equals_the_per_node_one(seed):
             rows[k] = r
         per_node.append(rows)
     _assert_same_rows(_stack_sets(sets, count), _stack_per_node(per_node, count))
+
+
+def test_robust_rows_in_one_batch_equal_one_call_each(planar):
+    """RobustPathDynamics.rows_at_many (one parametrisation and one row computation for several s, as
+    a switching-point refinement step asks) against rows_at_s one s at a time from the same seeds,
+    inside and outside the crossing bands of Example 17's set on path 2: the same rows, bit for bit."""
+    dynamics = RobustPathDynamics(planar, load_path("thesis:2"), load_uncertainty(EX17))
+    plane = build_phase_plane(dynamics, 400)
+    band = dynamics.bands[0]
+    inside = 0.5 * (band.s_range[0] + band.s_range[1])
+    for centre in (inside, 1.7, 3.9):
+        k = int(np.searchsorted(plane.s, centre))
+        values = [centre, centre + 1e-6, centre - 1e-6, centre + 2e-3]
+        seed = plane.coefficients[k].q
+        batch = dynamics.rows_at_many(values, seed, plane.sdot_upper_bound)
+        single = [dynamics.rows_at_s(values[0], seed, plane.sdot_upper_bound)]
+        single += [dynamics.rows_at_s(v, None, plane.sdot_upper_bound) for v in values[1:]]
+        _assert_same_rows(batch, single)
