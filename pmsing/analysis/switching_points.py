@@ -49,16 +49,17 @@ class SwitchingPoint:
         return {"s": self.s, "sdot": self.sdot, "kind": self.kind, "curve": self.curve}
 
 
-def _middle_sddot(interval: Callable[[float], tuple[float, float]], w: float) -> float:
-    """Middle of the s̈ interval at ṡ² = w; on a VLC, where rounding may leave it empty, just below."""
-    lo, hi = interval(w)
+def _middle_sddot(interval: Callable[..., tuple[float, float]], w: float, *where) -> float:
+    """Middle of the s̈ interval ``interval(*where, w)`` at ṡ² = w; on a VLC, where rounding may leave
+    it empty, just below."""
+    lo, hi = interval(*where, w)
     if lo != lo:
-        lo, hi = interval(w * (1 - 1e-9))
+        lo, hi = interval(*where, w * (1 - 1e-9))
     return 0.5 * (lo + hi)
 
 
 def _feasible_sddot(rows: Rows, w: float) -> float:
-    return _middle_sddot(lambda v: sddot_interval(rows.P, rows.q, v), w)
+    return _middle_sddot(sddot_interval, w, rows.P, rows.q)
 
 
 def _node_slopes(plane: PhasePlane, W: np.ndarray) -> np.ndarray:
@@ -236,11 +237,7 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     f = np.full(s.size, np.nan)
     table, W_list, slope_list = plane.sddot_table(), W.tolist(), slope.tolist()
     for k in np.flatnonzero(valid).tolist():
-        w = W_list[k]
-        lo, hi = table(k, w)
-        if lo != lo:  # on the VLC rounding may leave the interval empty: just below it (_middle_sddot)
-            lo, hi = table(k, w * (1 - 1e-9))
-        f[k] = 2.0 * (0.5 * (lo + hi)) - slope_list[k]
+        f[k] = 2.0 * _middle_sddot(table, W_list[k], k) - slope_list[k]
     # Upper: sink f > 0 then source f < 0.  Lower: sink f < 0 then source f > 0.
     sign = 1.0 if upper else -1.0
     curve = _ExactCurve(plane, upper)

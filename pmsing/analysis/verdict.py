@@ -233,7 +233,6 @@ MAX_REFINEMENT_FACTOR = 64
 MAX_REFINED_GRID = 64000
 
 
-@gc_paused
 def verify_path(robot: ClosedChainRobot, path: Path, grid_points: int = DEFAULT_GRID_POINTS,
                 sdot_upper_bound: Optional[float] = None,
                 progress: Optional[Callable[[int, int], None]] = None,

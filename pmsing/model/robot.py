@@ -447,9 +447,15 @@ class ClosedChainRobot:
         xdot = np.zeros(self.dim) if xdot is None else np.asarray(xdot, dtype=float)
         q = self.configuration(x, q_seed)  # leaves the Jacobians at q in self.data
         state = task_dynamics(self, x, xdot, q)
-        self._warm_x, self._warm_phi, self._warm_inverse = state.x, state.phi, state.square_inverse
-        self._warm_xdot, self._warm_qddot = state.xdot, state.qddot_drift
+        self.remember_state(state.x, state.xdot, state.phi, state.square_inverse, state.qddot_drift)
         return state
+
+    def remember_state(self, x: np.ndarray, xdot: np.ndarray, phi: np.ndarray, inverse: Optional[np.ndarray],
+                       qddot_drift: np.ndarray) -> None:
+        """The state the next :meth:`predicted_configuration` starts from (after the kinematics at x
+        set the configuration): Φ, [K_sel; J_x]⁻¹ (None: no chord step) and q̈_d there."""
+        self._warm_x, self._warm_xdot, self._warm_phi = x, xdot, phi
+        self._warm_inverse, self._warm_qddot = inverse, qddot_drift
 
     def rigid_constraint_models(self) -> "pin.StdVec_RigidConstraintModel":
         """The closures as Pinocchio constraint models, ready for ``initConstraintDynamics``."""

@@ -102,7 +102,7 @@ class VelocityMap:
     def __init__(self, robot: "ClosedChainRobot", in_errstate: bool = False) -> None:
         model, data = robot.model, robot.data
         self.nv = nv = model.nv
-        self.n = n = robot.task.dim
+        self.n = robot.task.dim
         self.J_x = J_x = robot.task.jacobian(model, data)
         self.K = K = closure_jacobian(robot)
         self.rows = rows = robot.independent_rows
@@ -110,7 +110,7 @@ class VelocityMap:
         # in_errstate: the caller runs under np.errstate(invalid/divide/over ignored), so the inverse
         # may come from LAPACK without numpy.linalg's wrapper (a singular A shows as NaN entries).
         self.square_inverse = None
-        if rows is not None and rows.size + n == nv:
+        if _square_rows(robot):
             A = np.concatenate((K[index], J_x))
             inverse = inverse_in_errstate(A) if in_errstate else square_solve(A, identity(nv))
             # An ill-conditioned square system shows as huge entries; the SVD path then decides.
@@ -289,8 +289,7 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
                     qdot = phi @ xdot
                     qddot_d = velocity_map.drift(robot, q, qdot)
                     Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
-                    robot._warm_x, robot._warm_phi, robot._warm_inverse = x, phi, velocity_map.square_inverse
-                    robot._warm_xdot, robot._warm_qddot = xdot, qddot_d
+                    robot.remember_state(x, xdot, phi, velocity_map.square_inverse, qddot_d)
                 M_tree[k] = crba(model, data, q)  # upper triangle filled
                 H[k] = nle(model, data, q, qdot)
                 G[k] = gravity(model, data, q)
@@ -381,8 +380,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
             inverse = velocity_map.square_inverse
             decided[k] = True
         Q[k], Phi[k], Qdd[k], K_all[k] = q, phi, qddot_d, K
-        robot._warm_x, robot._warm_phi, robot._warm_xdot, robot._warm_qddot = x, phi, xdot, qddot_d
-        robot._warm_inverse = inverse  # the next chord step's matrix (None: full Newton)
+        robot.remember_state(x, xdot, phi, inverse, qddot_d)  # (inverse None: the next step is full Newton)
         M_tree[k] = crba(model, data, q)  # upper triangle filled
         H[k] = nle(model, data, q, qdot)
         G[k] = gravity(model, data, q)

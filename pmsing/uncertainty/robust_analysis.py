@@ -353,7 +353,6 @@ def _band_at(dynamics: Optional[RobustPathDynamics], s: float) -> Optional[tuple
     return None
 
 
-@gc_paused
 def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
                   grid_points: int = 1000, progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
     """Robustly trackable within ``tolerance``: the robust plane's 13-step verdict, then a robust plan."""

@@ -152,8 +152,8 @@ def _stack_sets(sets: Sequence[_SetRows], count: int) -> list[Rows]:
     set for all fast nodes, the other nodes one by one."""
     out: list = [None] * count
     fast = sets[0].fast
-    if not all(s.fast is fast or np.array_equal(s.fast, fast) for s in sets):  # (one J for all: not expected)
-        return _stack([_as_list(s, count) for s in sets], count)
+    if not all(s.fast is fast or np.array_equal(s.fast, fast) for s in sets):
+        raise AssertionError("row sets of one batch on different fast nodes")  # pragma: no cover (one J)
     if fast.size:
         keep = slice(None, -_BOUND_ROWS)
         P = np.concatenate([sets[0].P] + [s.P[:, keep] for s in sets[1:]], axis=1)
@@ -167,18 +167,10 @@ def _stack_sets(sets: Sequence[_SetRows], count: int) -> list[Rows]:
         for j, k in enumerate(fast.tolist()):
             out[k] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j],
                           exact=None if exact is None else (exact[0][j], exact[1][j], exact[2][j]))
-    for k in sets[0].others:
-        out[k] = _stack([[s.others[k]] for s in sets], 1)[0]
-    return out
-
-
-def _as_list(s: _SetRows, count: int) -> list[Rows]:
-    out = [None] * count
-    for j, k in enumerate(s.fast.tolist()):
-        out[k] = Rows(P=s.P[j], q=s.q[j], singular=False, sigma_ratio=s.ratios[j],
-                      exact=None if s.exact is None else tuple(x[j] for x in s.exact))
-    for k, r in s.others.items():
-        out[k] = r
+    slow = list(sets[0].others)
+    if slow:  # the other nodes' rows, stacked by :func:`_stack` (grouped by row structure)
+        for k, rows in zip(slow, _stack([[s.others[k] for k in slow] for s in sets], len(slow))):
+            out[k] = rows
     return out
 
 
@@ -327,7 +319,7 @@ class RobustPathDynamics(PathDynamics):
             idx = np.concatenate([np.arange(b.first, b.last + 1) for b in self.bands])
             a0, c0, g0 = (x[idx] for x in nominal)
             n0 = np.linalg.svd(pn.J[idx])[0][:, :, -1]  # each node's weak direction, one stacked SVD
-            local = [(a[idx], c[idx], g[idx], None if e is None else e[idx], d) for a, c, g, e, d in sets]
+            local = _subset(sets, idx)
             lo, hi = (np.asarray(t)[idx] if np.ndim(t) == 2 else t for t in (tau_min, tau_max))
             relaxed_band = self._rows_for(_relaxed_sets(local, n0, a0, c0, g0), pn.J[idx], lo, hi, sdot_upper_bound,
                                           w0[idx])
@@ -469,7 +461,7 @@ def _tangent_rows(exact: list, w0: np.ndarray) -> list[_SetRows]:
     return per_set
 
 
-def _subset(sets, nodes: list[int]) -> list:
+def _subset(sets, nodes) -> list:
     """The row sets (a, c, g, e, derating) at some of their nodes."""
     return [(a[nodes], c[nodes], g[nodes], None if e is None else e[nodes], d) for a, c, g, e, d in sets]
 
