@@ -10,6 +10,8 @@ reads these nodes, so the two verdicts see the same model.
 
 from __future__ import annotations
 
+import bisect
+
 import dataclasses
 from typing import Callable, Optional
 
@@ -135,19 +137,39 @@ def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_PO
             for value in singular:
                 extra += list(value - offsets) + list(value + offsets)
         s_all, side_all = node_grid(path, grid_points, extra)
-        extra = {float(v) for v in singular}
         by_key = {(c.s, c.side): c for c in coefficients}
-        merged = []
-        for value, sd in zip(s_all, side_all):
-            key = (float(value), int(sd))
-            if key in by_key:
-                merged.append(by_key[key])
+        s_sampled = [c.s for c in coefficients]  # sorted (node_grid's order)
+        keys = [(float(value), int(sd)) for value, sd in zip(s_all, side_all)]
+        missing = [i for i, key in enumerate(keys) if key not in by_key]
+        # The added nodes in runs (gaps of at most two grid steps), each run sampled in one batch
+        # warm-started along it from the sampled node nearest to its first point.
+        step = (path.s_end - path.s_start) / (grid_points - 1)
+        runs: list[list[int]] = []
+        for i in missing:
+            if runs and keys[i][0] - keys[runs[-1][-1]][0] <= 2.0 * step:
+                runs[-1].append(i)
             else:
-                near = min(coefficients, key=lambda c: abs(c.s - value))
-                merged.append(dynamics.at(float(value), int(sd), near.q))
-                extra.discard(float(value))
+                runs.append([i])
+        for run in runs:
+            seed = _nearest(s_sampled, coefficients, keys[run[0]][0]).q
+            batch = dynamics.sample([keys[i][0] for i in run], [keys[i][1] for i in run], q_seed=seed)
+            for i, c in zip(run, batch):
+                by_key[keys[i]] = c
+        merged = [by_key[key] for key in keys]
         s, side, coefficients = s_all, side_all, merged
     return _plane_from_nodes(dynamics, s, side, coefficients, singular, sdot_upper_bound)
+
+
+def _nearest(s_list: list[float], coefficients: list, value: float):
+    """The first of the samples (at ``s_list``, sorted) nearest to ``value`` — ``min`` by
+    |s − value| — by bisection instead of a scan."""
+    i = bisect.bisect_left(s_list, value)
+    if i == len(s_list):
+        return coefficients[bisect.bisect_left(s_list, s_list[-1])]
+    if i == 0:
+        return coefficients[0]
+    left = bisect.bisect_left(s_list, s_list[i - 1])  # the first of equal s (a breakpoint's two sides)
+    return coefficients[left] if abs(s_list[left] - value) <= abs(s_list[i] - value) else coefficients[i]
 
 
 def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, coefficients: list,

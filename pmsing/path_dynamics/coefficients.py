@@ -9,6 +9,8 @@ so b_c = c ṡ² + g. At breakpoints r″ jumps and c(s) has a left and a right 
 
 from __future__ import annotations
 
+import bisect
+
 import dataclasses
 from typing import Iterable, Optional, Sequence
 
@@ -66,10 +68,18 @@ def node_grid(path: Path, count: int, extra: Iterable[float] = ()) -> tuple[np.n
         s, side = [s[k] for k in keep], [side[k] for k in keep]
         s += [b, b]
         side += [-1, 1]
+    # An extra point is kept if it is farther than the tolerance from every node so far. Rounded
+    # subtraction is monotone, so the nearest nodes in sorted order decide (O(log n) per point
+    # instead of a scan over all nodes).
+    taken = sorted(s)
     for e in extra:
-        if path.s_start < e < path.s_end and all(abs(e - v) > tolerance for v in s):
+        if not path.s_start < e < path.s_end:
+            continue
+        i = bisect.bisect_left(taken, e)
+        if (i == 0 or abs(e - taken[i - 1]) > tolerance) and (i == len(taken) or abs(e - taken[i]) > tolerance):
             s.append(float(e))
             side.append(0)
+            taken.insert(i, float(e))
     order = np.lexsort((np.array(side), np.array(s)))
     return np.array(s)[order], np.array(side)[order]
 
