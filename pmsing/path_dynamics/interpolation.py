@@ -83,10 +83,11 @@ class CoefficientInterpolant:
                     safe = np.where(denominator == 0.0, 1.0, denominator)
                     weights[:, j] *= np.where(denominator == 0.0, 1.0, (points - x[:, m]) / safe)
         # Pieces with fewer than four nodes repeat a node; keep one copy of its weight.
-        duplicate = np.zeros_like(weights, dtype=bool)
-        for j in range(1, 4):
-            duplicate[:, j] = np.any(nodes[:, j:j + 1] == nodes[:, :j], axis=1)
-        weights[duplicate] = 0.0
+        if (last - first < 3).any():
+            duplicate = np.zeros_like(weights, dtype=bool)
+            for j in range(1, 4):
+                duplicate[:, j] = np.any(nodes[:, j:j + 1] == nodes[:, :j], axis=1)
+            weights[duplicate] = 0.0
         return nodes, weights
 
     def at(self, points, sides=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -94,7 +95,8 @@ class CoefficientInterpolant:
         return self.evaluate(points, sides)[:4]
 
     def evaluate(self, points, sides=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """(a, c, g, J, reliable) at many s: :meth:`at` and :meth:`reliable` from one set of stencils."""
+        """(a, c, g, J, reliable) at many s: :meth:`at` and :meth:`reliable` from one set of stencils.
+        With one J at every node, J is a read-only broadcast of it."""
         points = np.asarray(points, dtype=float)
         sides = np.zeros(points.size, dtype=int) if sides is None else np.asarray(sides, dtype=int)
         nodes, weights = self._stencils(points, sides)
@@ -102,8 +104,8 @@ class CoefficientInterpolant:
         a = np.einsum("kj,kjd->kd", weights, self.a[nodes])
         c = np.einsum("kj,kjd->kd", weights, self.c[nodes])
         g = np.einsum("kj,kjd->kd", weights, self.g[nodes])
-        if self._constant_J:
-            J = np.broadcast_to(self.J[0], (points.size,) + self.J.shape[1:]).copy()
+        if self._constant_J:  # a read-only view (stride 0 over the samples); copy it to write into it
+            J = np.broadcast_to(self.J[0], (points.size,) + self.J.shape[1:])
         else:
             J = np.einsum("kj,kjdm->kdm", weights, self.J[nodes])
         return a, c, g, J, reliable

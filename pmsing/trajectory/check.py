@@ -140,7 +140,8 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
     """
     n = f.shape[0]
     if n and J.shape[1] == J.shape[2]:
-        constant = bool((J == J[0]).all())  # one J for every sample (an open chain in joint coordinates)
+        # One J for every sample (an open chain in joint coordinates; a broadcast has stride 0).
+        constant = J.strides[0] == 0 or bool((J == J[0]).all())
         try:
             inverse = np.linalg.inv(J[0] if constant else J)
         except np.linalg.LinAlgError:
@@ -202,22 +203,25 @@ def signed_violation(tau: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray) 
     return np.maximum((tau - tau_max).max(axis=1), (tau_min - tau).max(axis=1))
 
 
-def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples, samples_per_interval: int,
+def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: CheckSamples,
+                   samples_per_interval: int,
                    tau: np.ndarray, unproducible: np.ndarray, band: float, cache: "CoefficientCache"
                    ) -> list[tuple[float, float]]:
     """(s, excess) at the local maxima of the force violation inside every interval whose samples come
     within ``band`` of a limit: a bounded scalar search between the worst sample's neighbours. A
     bang-bang switch that falls inside an interval makes a peak narrower than the sample spacing."""
     signed = signed_violation(tau, dynamics.tau_min, dynamics.tau_max) + unproducible
-    best: dict[int, int] = {}
-    for i, (k, _, side) in enumerate(samples):
-        if side == 0 and signed[i] > -band and (k not in best or signed[i] > signed[best[k]]):
-            best[k] = i
+    near = np.flatnonzero((samples.side == 0) & (signed > -band))
+    intervals, points = samples.interval[near].tolist(), samples.s[near].tolist()
+    best: dict[int, int] = {}  # interval → its first sample of the largest signed violation
+    for j, (k, i) in enumerate(zip(intervals, near.tolist())):
+        if k not in best or signed[i] > signed[near[best[k]]]:
+            best[k] = j
     out = []
-    for k, i in best.items():
+    for k, j in best.items():
         s0, s1 = float(trajectory.s[k]), float(trajectory.s[k + 1])
         step = (s1 - s0) / samples_per_interval
-        lo, hi = max(s0, samples[i][1] - step), min(s1, samples[i][1] + step)
+        lo, hi = max(s0, points[j] - step), min(s1, points[j] + step)
         if hi <= lo:
             continue
 
@@ -322,12 +326,42 @@ class CoefficientCache:
         return found
 
 
+@dataclasses.dataclass
+class CheckSamples:
+    """The check's samples as arrays: trajectory interval, s and side (−1 / +1: left / right limit
+    of r″ at a breakpoint) of each (the planner's self-check works on these without per-sample
+    tuples)."""
+
+    interval: np.ndarray
+    s: np.ndarray
+    side: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.s.size)
+
+    def __repr__(self) -> str:
+        return f"CheckSamples({len(self)} samples)"
+
+    def extended(self, interval: Sequence[int], s: Sequence[float], side: Sequence[int]) -> "CheckSamples":
+        return CheckSamples(np.concatenate([self.interval, np.asarray(interval, dtype=int)]),
+                            np.concatenate([self.s, np.asarray(s, dtype=float)]),
+                            np.concatenate([self.side, np.asarray(side, dtype=int)]))
+
+    def as_list(self) -> list[tuple[int, float, int]]:
+        return list(zip(self.interval.tolist(), self.s.tolist(), self.side.tolist()))
+
+
 def _sample_points(trajectory: PhaseTrajectory, path, samples_per_interval: int
                    ) -> list[tuple[int, float, int]]:
-    """(interval, s, side) of the check's samples: both ends of every interval, K − 1 points inside,
-    and both sides of every breakpoint of the path that falls inside an interval."""
+    """(interval, s, side) of the check's samples (:func:`_sample_arrays` as tuples)."""
+    return _sample_arrays(trajectory, path, samples_per_interval).as_list()
+
+
+def _sample_arrays(trajectory: PhaseTrajectory, path, samples_per_interval: int) -> CheckSamples:
+    """The check's samples: both ends of every interval, K − 1 points inside, and both sides of
+    every breakpoint of the path that falls inside an interval (after all the others)."""
     tolerance = 1e-12 * max(1.0, path.s_end - path.s_start)
-    k = np.array(trajectory.intervals, dtype=int)
+    k = np.asarray(trajectory.intervals, dtype=int)
     s0, s1 = trajectory.s[k], trajectory.s[k + 1]
     fractions = np.linspace(0.0, 1.0, samples_per_interval + 1)
     points = s0[:, None] + (s1 - s0)[:, None] * fractions[None, :]
@@ -339,12 +373,15 @@ def _sample_points(trajectory: PhaseTrajectory, path, samples_per_interval: int
         at_break = nearest <= tolerance
         sides[at_break] = 1
         sides[:, -1][at_break[:, -1]] = -1
-    out = list(zip(np.repeat(k, fractions.size).tolist(), points.reshape(-1).tolist(), sides.reshape(-1).tolist()))
+    out = CheckSamples(np.repeat(k, fractions.size), points.reshape(-1), sides.reshape(-1))
+    extra_k, extra_s, extra_side = [], [], []
     for b in breakpoints.tolist():  # a breakpoint inside an interval: r″'s left and right limits there
         inside = np.flatnonzero((s0 + tolerance < b) & (b < s1 - tolerance))
         for j in inside.tolist():
-            out += [(int(k[j]), b, -1), (int(k[j]), b, 1)]
-    return out
+            extra_k += [int(k[j]), int(k[j])]
+            extra_s += [b, b]
+            extra_side += [-1, 1]
+    return out.extended(extra_k, extra_s, extra_side) if extra_k else out
 
 
 def _singular_samples(trajectory: PhaseTrajectory, values) -> list[tuple[int, float, int]]:
@@ -358,12 +395,16 @@ def _singular_samples(trajectory: PhaseTrajectory, values) -> list[tuple[int, fl
     return out
 
 
-def _states(trajectory: PhaseTrajectory, samples: list[tuple[int, float, int]]) -> tuple[np.ndarray, np.ndarray]:
-    """(ṡ², s̈) of the trajectory at every sample (its interval's Hermite cubic), at once."""
+def _states(trajectory: PhaseTrajectory, samples) -> tuple[np.ndarray, np.ndarray]:
+    """(ṡ², s̈) of the trajectory at every sample (its interval's Hermite cubic), at once;
+    ``samples``: :class:`CheckSamples` or (interval, s, side) tuples."""
     from .profile import NEGATIVE_W_TOLERANCE, hermite_w
 
-    k = np.array([i for i, _, _ in samples], dtype=int)
-    points = np.array([s for _, s, _ in samples])
+    if isinstance(samples, CheckSamples):
+        k, points = samples.interval, samples.s
+    else:
+        k = np.array([i for i, _, _ in samples], dtype=int)
+        points = np.array([s for _, s, _ in samples])
     v0, v1 = trajectory.sdot[k], trajectory.sdot[k + 1]
     w, u = hermite_w(trajectory.s[k], trajectory.s[k + 1], v0**2, v1**2, trajectory.sddot[k], trajectory.sddot[k + 1],
                      points)
@@ -411,12 +452,14 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
     """The check's samples, with coefficients interpolated between phase-plane nodes where that is
     reliable (:class:`~pmsing.path_dynamics.interpolation.CoefficientInterpolant`) and from the exact
     model elsewhere (near force singularities) and at the singular positions. The planner's fast
-    self-check; ``check_trajectory`` always evaluates the exact model."""
-    samples = _sample_points(trajectory, dynamics.path, samples_per_interval)
+    self-check; ``check_trajectory`` always evaluates the exact model. Returns (:class:`CheckSamples`,
+    excess, unproducible, τ)."""
+    samples = _sample_arrays(trajectory, dynamics.path, samples_per_interval)
     regular = len(samples)
-    samples += _singular_samples(trajectory, interpolant.singular_s)
-    points = np.array([s for _, s, _ in samples])
-    sides = np.array([side for _, _, side in samples])
+    singular = _singular_samples(trajectory, interpolant.singular_s)
+    if singular:
+        samples = samples.extended(*zip(*singular))
+    points, sides = samples.s, samples.side
     w, u = _states(trajectory, samples)
     a, c, g, J, reliable = interpolant.evaluate(points, sides)
     exact = ~reliable
@@ -424,6 +467,7 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
     where = np.flatnonzero(exact)
     if where.size:
         found = cache.get_many(points[where], sides[where], _warm_step(trajectory))
+        J = np.array(J)  # (the interpolant's J may be a read-only broadcast)
         a[where] = [x.a for x in found]
         c[where] = [x.c for x in found]
         g[where] = [x.g for x in found]

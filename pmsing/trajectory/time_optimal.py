@@ -26,7 +26,7 @@ from ..path.base import Path
 from ..path_dynamics import PathDynamics
 from ..path_dynamics.interpolation import from_plane
 from ..validation import check_number
-from .check import CoefficientCache, interpolated_excess, interval_peaks
+from .check import CheckSamples, CoefficientCache, interpolated_excess, interval_peaks
 from .exceptions import TrajectoryError
 from .profile import HermiteCurve, PhaseTrajectory, from_samples
 
@@ -283,7 +283,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
                                                                  from_plane(plane), cache)
         # Between samples: the maximum of each interval that comes near a limit, located exactly.
         peaks = interval_peaks(target, trajectory, samples, REPAIR_SAMPLES, tau, unproducible, PEAK_BAND * span, cache)
-        samples = samples + [(-1, s_peak, 0) for s_peak, _ in peaks]
+        samples = samples.extended([-1] * len(peaks), [s_peak for s_peak, _ in peaks], [0] * len(peaks))
         excess = np.concatenate([excess, [e for _, e in peaks]])
         worst = int(np.argmax(excess))
         if excess[worst] <= tolerance:
@@ -302,7 +302,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
             reserve *= REPAIR_FACTOR
     raise TrajectoryError(
         f"{path.name}: the time-optimal trajectory still exceeds the force limits by {excess[worst]:.3g} at "
-        f"s = {samples[worst][1]:.6g} after {round_} repair rounds; try a finer --grid")
+        f"s = {samples.s[worst]:.6g} after {round_} repair rounds; try a finer --grid")
 
 
 def _hat_profile(bumps: list[list[float]], width: float) -> tuple[np.ndarray, np.ndarray]:
@@ -314,14 +314,14 @@ def _hat_profile(bumps: list[list[float]], width: float) -> tuple[np.ndarray, np
     return knots, values
 
 
-def _violations(samples, excess: np.ndarray, tolerance: float, width: float) -> list[tuple[float, float]]:
+def _violations(samples: CheckSamples, excess: np.ndarray, tolerance: float, width: float) -> list[tuple[float, float]]:
     """(s, excess) of the worst sample in each cluster of violating samples (clusters: gaps < width)."""
     bad = np.flatnonzero(excess > tolerance)
-    order = bad[np.argsort([samples[i][1] for i in bad], kind="stable")]
+    order = bad[np.argsort(samples.s[bad], kind="stable")]
     out: list[tuple[float, float]] = []
     last = None
     for i in order.tolist():
-        s = float(samples[i][1])
+        s = float(samples.s[i])
         if last is None or s - last > width:
             out.append((s, float(excess[i])))
         elif excess[i] > out[-1][1]:
