@@ -254,3 +254,32 @@ def test_switching_points_take_at_most_nine_exact_evaluations_each(planar, spec,
         points = sp.find_switching_points(plane, upper=upper)
         located = [p for p in points if p.kind == "tangency/critical"]
         assert len(calls) <= 9 * len(located), (upper, len(calls), len(located))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_sddot_table_batch_equals_scalar_queries(planar, seed):
+    """SddotTable.many (the switching-point grid and the s-axis regions) against sddot_interval on
+    each node's rows, bit for bit (nan where empty): the nodes of thesis path 5 (singular positions,
+    whose equality rows meet within the slack, and breakpoints) and random rows with α ≈ 0 and
+    mixed row counts, at ṡ² = 0, on the VLCs and at random values beyond them."""
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.feasibility.canonical import COEFFICIENT_TOLERANCE, Rows, SddotTable
+
+    rng = np.random.default_rng(seed)
+    plane = build_phase_plane(PathDynamics(planar, load_path("thesis:5")), 300)
+    rows = list(plane.rows)
+    for _ in range(60):  # synthetic rows: some α within the tolerance of 0, row counts 3 and 4
+        m = int(rng.integers(3, 5))
+        P = rng.standard_normal((m, 2))
+        P[rng.random(m) < 0.3, 0] = 0.5 * COEFFICIENT_TOLERANCE * rng.standard_normal()
+        rows.append(Rows(P, rng.uniform(-1.0, 3.0, m), False, 1.0))
+    table = SddotTable(rows)
+    w_max = np.concatenate([np.nan_to_num(plane.w_max, nan=1.0), rng.uniform(0, 5, 60)])
+    for w in (np.zeros(len(rows)), w_max, w_max * (1 + 1e-9), rng.uniform(0.0, 2.0, len(rows)) * w_max):
+        nodes = rng.permutation(len(rows))
+        lo, hi = table.many(nodes, w[nodes])
+        for j, k in enumerate(nodes.tolist()):
+            ref = sddot_interval(rows[k].P, rows[k].q, float(w[k]))
+            assert np.array_equal([lo[j], hi[j]], ref, equal_nan=True), (k, float(w[k]), (lo[j], hi[j]), ref)
+            assert np.array_equal([lo[j], hi[j]], table(k, float(w[k])), equal_nan=True)
+    assert np.isnan(table.many(np.arange(len(rows)), 1e9 * np.ones(len(rows)))[0]).any()

@@ -58,6 +58,15 @@ def _middle_sddot(interval: Callable[..., tuple[float, float]], w: float, *where
     return 0.5 * (lo + hi)
 
 
+def _middle_sddot_many(table, nodes: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """:func:`_middle_sddot` of a :class:`SddotTable` at many nodes at once (the same values)."""
+    lo, hi = table.many(nodes, w)
+    again = np.flatnonzero(lo != lo)
+    if again.size:
+        lo[again], hi[again] = table.many(nodes[again], w[again] * (1 - 1e-9))
+    return 0.5 * (lo + hi)
+
+
 def _feasible_sddot(rows: Rows, w: float) -> float:
     return _middle_sddot(sddot_interval, w, rows.P, rows.q)
 
@@ -235,9 +244,7 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     valid = plane.admissible & (~plane.capped() if upper else (plane.w_min > 0))
     slope = _node_slopes(plane, W)
     f = np.full(s.size, np.nan)
-    table, W_list, slope_list = plane.sddot_table(), W.tolist(), slope.tolist()
-    for k in np.flatnonzero(valid).tolist():
-        f[k] = 2.0 * _middle_sddot(table, W_list[k], k) - slope_list[k]
+    f[valid] = 2.0 * _middle_sddot_many(plane.sddot_table(), np.flatnonzero(valid), W[valid]) - slope[valid]
     # Upper: sink f > 0 then source f < 0.  Lower: sink f < 0 then source f > 0.
     sign = 1.0 if upper else -1.0
     curve = _ExactCurve(plane, upper)

@@ -198,12 +198,10 @@ def corridor_gap(plane: PhasePlane, curves: list[BoundaryCurve]) -> Optional[tup
 def _axis_regions(plane: PhasePlane) -> tuple[list[int], list[int]]:
     """Left-most nodes of s-axis regions with s̈ > 0 strictly, right-most of regions with s̈ < 0."""
     positive, negative = np.zeros(len(plane), bool), np.zeros(len(plane), bool)
-    at_axis = (plane.admissible & (plane.w_min <= 0.0)).tolist()  # (the property is an array per call)
-    for k in range(len(plane)):
-        if at_axis[k]:
-            lo, hi = plane.sddot(k, 0.0)
-            positive[k] = lo > 0
-            negative[k] = hi < 0
+    at_axis = np.flatnonzero(plane.admissible & (plane.w_min <= 0.0))
+    lo, hi = plane.sddot_table().many(at_axis, np.zeros(at_axis.size))
+    positive[at_axis] = lo > 0  # (nan: neither)
+    negative[at_axis] = hi < 0
     starts = [k for k in range(len(plane)) if positive[k] and (k == 0 or not positive[k - 1])]
     ends = [k for k in range(len(plane)) if negative[k] and (k == len(plane) - 1 or not negative[k + 1])]
     return starts, ends

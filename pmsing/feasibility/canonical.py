@@ -339,11 +339,18 @@ class SddotTable:
         for k, r in enumerate(rows):
             if r.exact is None:
                 by_size.setdefault(r.P.shape[0], []).append(k)
+        #: Per row count: (node indices, q, β, α, class code) stacked, for :meth:`many`.
+        self._groups: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+        self._group_of = np.full(len(rows), -1, dtype=int)
+        self._position = np.zeros(len(rows), dtype=int)
         for size, members in by_size.items():
             P = np.array([rows[k].P for k in members]).reshape(len(members), size, 2)
             q = np.array([rows[k].q for k in members]).reshape(len(members), size)
             alpha = P[:, :, 0]
             code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
+            self._group_of[members] = len(self._groups)
+            self._position[members] = np.arange(len(members))
+            self._groups.append((np.array(members), q, P[:, :, 1], alpha, code))
             order = np.argsort(code, axis=1, kind="stable")
             triples = np.stack([q, P[:, :, 1], alpha], axis=2)
             triples = np.take_along_axis(triples, order[:, :, None], axis=1).tolist()
@@ -387,6 +394,43 @@ class SddotTable:
         if lower <= upper:  # (the usual case, without _interval's call)
             return lower, upper
         return _interval(lower, upper, slack)
+
+    def many(self, nodes: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`__call__` at many (node, w) pairs at once: arrays (s̈_min, s̈_max), nan where no s̈ is
+        feasible. The same elementwise arithmetic as the scalar query, so the same values; nodes with
+        √w rows, and any whose bounds are not all finite, go through the scalar query."""
+        nodes = np.asarray(nodes, dtype=int)
+        w = np.asarray(w, dtype=float)
+        lower, upper = np.full(nodes.size, np.nan), np.full(nodes.size, np.nan)
+        scalar = np.zeros(nodes.size, dtype=bool)
+        group = self._group_of[nodes] if nodes.size else np.zeros(0, dtype=int)
+        scalar[group < 0] = True
+        for g, (_, q, beta, alpha, code) in enumerate(self._groups):
+            at = np.flatnonzero(group == g)
+            if at.size == 0:
+                continue
+            i = self._position[nodes[at]]
+            q_g, b_g, a_g, c_g, w_g = q[i], beta[i], alpha[i], code[i], w[at][:, None]
+            slack = FEASIBILITY_SLACK * (1.0 + np.abs(w[at]))
+            pos, neg, zero = c_g == 0, c_g == 1, c_g == 2
+            with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # (±inf: no such rows)
+                rhs = q_g - b_g * w_g
+                bound = rhs / a_g
+                lo = np.max(np.where(neg, bound, -np.inf), axis=1)
+                hi = np.min(np.where(pos, bound, np.inf), axis=1)
+                crossed = lo > hi
+                gap_ok = crossed & (lo - hi <= slack * (1.0 + np.abs(hi)))
+                middle = 0.5 * (lo + hi)
+            blocked = np.any(zero & (rhs < -slack[:, None]), axis=1)
+            finite = np.all(np.where(pos | neg, np.isfinite(bound), np.isfinite(rhs)), axis=1)
+            lo_out = np.where(gap_ok, middle, np.where(crossed, np.nan, lo))
+            hi_out = np.where(gap_ok, middle, np.where(crossed, np.nan, hi))
+            lo_out[blocked], hi_out[blocked] = np.nan, np.nan
+            lower[at], upper[at] = lo_out, hi_out
+            scalar[at[~finite]] = True
+        for j in np.flatnonzero(scalar).tolist():
+            lower[j], upper[j] = self(int(nodes[j]), float(w[j]))
+        return lower, upper
 
     def _exact_query(self, k: int, w: float) -> tuple[float, float]:
         """:meth:`__call__` for rows α u + β w + γ √w ≤ q (the same arithmetic as sddot_interval on
