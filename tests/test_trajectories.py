@@ -278,3 +278,64 @@ def test_batched_check_samples_equal_the_state_by_state_model(planar, seed):
         for name in ("a", "c", "g", "J"):
             expected = getattr(reference, name)
             assert np.allclose(getattr(c, name), expected, rtol=0, atol=1e-9 * (1 + np.abs(expected).max())), name
+
+
+@pytest.mark.parametrize("spec, grid", [("thesis:2", 1000), ("thesis:5", 300),
+                                        ("robots/paths/planar_away_from_singularity.yaml", 150)])
+def test_repair_rounds_take_over_exactly_what_is_unchanged(planar, monkeypatch, spec, grid):
+    """A repair round takes over the previous round's rows, s̈ table entries, boundary curves and
+    switching-point brackets off the local reserves' supports (pmsing.analysis.plane_reuse). The plan
+    must be the one computed afresh every round, bit for bit — and the reuse must really happen
+    (most nodes unchanged, some curves taken over)."""
+    import pmsing.analysis.phase_plane as phase_plane
+    from pmsing.trajectory.time_optimal import plan_time_optimal
+
+    path = load_path(str(pathlib.Path(__file__).resolve().parent.parent / spec) if spec.endswith(".yaml") else spec)
+    records = []
+    original = phase_plane.plane_reuse
+
+    def recording(previous, dynamics, s):
+        reuse = original(previous, dynamics, s)
+        records.append(reuse)
+        return reuse
+
+    monkeypatch.setattr(phase_plane, "plane_reuse", recording)
+    reused = plan_time_optimal(planar, path, grid)
+    assert reused.meta["check"]["repair_rounds"] >= 1 and records and all(r is not None for r in records)
+    assert all(r.changed.sum() < 0.25 * r.changed.size for r in records)
+    taken = [c for r in records for c in r.previous.memo.get("curves", {}).values()]
+    assert taken
+    monkeypatch.setattr(phase_plane, "plane_reuse", lambda previous, dynamics, s: None)
+    fresh = plan_time_optimal(planar, path, grid)
+    for name in ("s", "sdot", "sddot", "t"):
+        assert np.array_equal(getattr(reused, name), getattr(fresh, name)), name
+    assert reused.meta["check"] == fresh.meta["check"]
+
+
+def test_repair_round_reuse_needs_the_same_model(planar):
+    """limits_change: the supports of the local reserves (exact zeros at a hat's feet), and None
+    for other global limits, another path, or another kind of path dynamics."""
+    from pmsing.path_dynamics import PathDynamics
+    from pmsing.trajectory.time_optimal import _hat_profile
+
+    path = load_path("thesis:2")
+    base, bumped = PathDynamics(planar, path), PathDynamics(planar, path)
+    bumped.local_reserve = _hat_profile([[-0.3, 0.05], [1.7, 0.02], [1.75, 0.04]], 0.1)
+    stretches = bumped.limits_change(base)
+    assert stretches == [(-0.4, -0.2), (1.6, 1.85)] or np.allclose(stretches, [(-0.4, -0.2), (1.6, 1.85)], atol=1e-15)
+    s = np.linspace(-1.0, 3.0, 4001)
+    lo, _ = bumped.limits_at(s)
+    outside = np.ones(s.size, bool)
+    for a, b in stretches:
+        outside &= (s < a) | (s > b)
+    assert np.array_equal(lo[outside], np.broadcast_to(base.tau_min, lo[outside].shape))  # bit for bit
+    assert base.limits_change(base) == []
+    other = PathDynamics(planar, path)
+    other.tau_min = other.tau_min * 0.9
+    assert other.limits_change(base) is None
+    assert PathDynamics(planar, load_path("thesis:3")).limits_change(base) is None
+
+    class Other(PathDynamics):
+        pass
+
+    assert Other(planar, path).limits_change(base) is None

@@ -81,6 +81,10 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
                     slide: bool = False) -> BoundaryCurve:
     """Integrate from node ``start_node`` at w = ṡ² = w0 towards the next nodes in ``direction``.
 
+    On a repair round's plane (``plane.reuse``) the previous round's curve from the same start is
+    taken over when none of the nodes it reads (those it passed, ±1) changed; each plane records
+    its curves in ``plane.memo`` for the next round.
+
     With ``prepend`` = (s*, w*) the curve starts at that point between nodes (a refined switching
     point): the first, partial step to ``start_node`` uses the extremal s̈ of ``start_node``'s
     feasible set at w* — the side the curve moves into — and ``w0`` is ignored. ``grace`` is for
@@ -90,6 +94,30 @@ def integrate_curve(plane: PhasePlane, kind: str, direction: int, extreme: str, 
     at both ends of the step just below the UVC — and ends only where it is forced out (trajectory
     planning; the verdict's boundary curves do not slide).
     """
+    key = (kind, direction, extreme, int(start_node), float(w0),
+           None if prepend is None else (float(prepend[0]), float(prepend[1])), bool(grace), bool(slide))
+    curve = _reused_curve(plane, key)
+    if curve is None:
+        curve = _integrate(plane, kind, direction, extreme, start_node, w0, prepend, grace, slide)
+    plane.memo.setdefault("curves", {})[key] = curve
+    return curve
+
+
+def _reused_curve(plane: PhasePlane, key: tuple) -> Optional[BoundaryCurve]:
+    """The previous round's curve with these arguments if every node it read is unchanged."""
+    reuse = plane.reuse
+    if reuse is None:
+        return None
+    curve = reuse.previous.memo.get("curves", {}).get(key)
+    if curve is None or curve.order.size == 0:
+        return None
+    first, last = int(np.floor(curve.order.min())) - 1, int(np.ceil(curve.order.max())) + 1
+    return curve if reuse.nodes_unchanged(first, last) else None
+
+
+def _integrate(plane: PhasePlane, kind: str, direction: int, extreme: str, start_node: int, w0: float,
+               prepend: Optional[tuple[float, float]], grace: bool, slide: bool) -> BoundaryCurve:
+    """:func:`integrate_curve`'s integration."""
     s_nodes, w_lo, w_hi = plane.node_lists()  # plain floats: this loop runs per node
     n = len(s_nodes)
     sddot = plane.sddot_table()

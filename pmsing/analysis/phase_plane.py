@@ -20,6 +20,7 @@ import numpy as np
 from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, SddotTable
 from ..path_dynamics import PathCoefficients, PathDynamics, node_grid
 from ..validation import check_number
+from .plane_reuse import PlaneReuse, plane_reuse
 from .singular_positions import find_singular_positions
 
 #: Default number of uniform grid points.
@@ -44,6 +45,11 @@ class PhasePlane:
     w_max: np.ndarray
     singular_s: list[float]
     sdot_upper_bound: float
+    #: What this plane took over from a repair round's previous plane (:mod:`.plane_reuse`).
+    reuse: Optional[PlaneReuse] = dataclasses.field(default=None, repr=False)
+    #: Results of the analysis on this plane, for the next round's reuse: "curves" (by the
+    #: integration's arguments) and "brackets" (switching-point brackets).
+    memo: dict = dataclasses.field(default_factory=dict, init=False, repr=False)
     _table: Optional[SddotTable] = dataclasses.field(default=None, init=False, repr=False)
     _lists: Optional[tuple[list, list, list]] = dataclasses.field(default=None, init=False, repr=False)
 
@@ -82,7 +88,11 @@ class PhasePlane:
         """The nodes' :class:`SddotTable` (built on first use): ``table(k, w)`` is :meth:`sddot` without
         the extra call, for per-step loops."""
         if self._table is None:
-            self._table = SddotTable(self.rows)
+            previous = self.reuse.previous._table if self.reuse is not None else None
+            if previous is not None:
+                self._table = previous.updated(self.rows, np.flatnonzero(self.reuse.changed))
+            else:
+                self._table = SddotTable(self.rows)
         return self._table
 
     def untrackable_intervals(self) -> list[tuple[float, float]]:
@@ -121,7 +131,8 @@ def build_phase_plane(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_PO
         if nodes_from.dynamics.path is not dynamics.path or nodes_from.dynamics.robot is not dynamics.robot:
             raise ValueError("nodes_from must come from the same robot and path")
         return _plane_from_nodes(dynamics, nodes_from.s, nodes_from.side, nodes_from.coefficients,
-                                 nodes_from.singular_s, nodes_from.sdot_upper_bound)
+                                 nodes_from.singular_s, nodes_from.sdot_upper_bound,
+                                 plane_reuse(nodes_from, dynamics, nodes_from.s))
     grid_points = int(check_number(grid_points, "grid", MIN_GRID_POINTS, MAX_GRID_POINTS, integer=True))
     sdot_upper_bound = check_number(sdot_upper_bound, "sdot-max", 0.0, MAX_SDOT_UPPER_BOUND, low_open=True,
                                     hint="a path velocity bound in 1/s")
@@ -173,11 +184,28 @@ def _nearest(s_list: list[float], coefficients: list, value: float):
 
 
 def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, coefficients: list,
-                      singular: list[float], sdot_upper_bound: float) -> PhasePlane:
+                      singular: list[float], sdot_upper_bound: float,
+                      reuse: Optional[PlaneReuse] = None) -> PhasePlane:
+    if reuse is not None and reuse.previous.sdot_upper_bound != sdot_upper_bound:
+        reuse = None
     if dynamics.local_reserve is None:
         tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
     else:
         tau_min, tau_max = dynamics.limits_at(s)
-    rows = dynamics.rows(coefficients, tau_min, tau_max, sdot_upper_bound)
-    w = dynamics.velocity_limits(rows)
-    return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)
+    if reuse is None:
+        rows = dynamics.rows(coefficients, tau_min, tau_max, sdot_upper_bound)
+        w = dynamics.velocity_limits(rows)
+        return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)
+    # A repair round: only the changed nodes' rows and ṡ² limits are computed again.
+    previous = reuse.previous
+    rows, w_min, w_max = list(previous.rows), previous.w_min.copy(), previous.w_max.copy()
+    changed = np.flatnonzero(reuse.changed)
+    if changed.size:
+        lo = np.broadcast_to(tau_min, (s.size, np.size(tau_min) if np.ndim(tau_min) == 1 else tau_min.shape[1]))
+        hi = np.broadcast_to(tau_max, lo.shape)
+        fresh = dynamics.rows([coefficients[k] for k in changed.tolist()], lo[changed], hi[changed], sdot_upper_bound)
+        w = dynamics.velocity_limits(fresh)
+        for j, k in enumerate(changed.tolist()):
+            rows[k] = fresh[j]
+        w_min[changed], w_max[changed] = w[:, 0], w[:, 1]
+    return PhasePlane(dynamics, s, side, coefficients, rows, w_min, w_max, singular, sdot_upper_bound, reuse)

@@ -250,6 +250,9 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     curve = _ExactCurve(plane, upper)
     found: list[SwitchingPoint] = []
     lo_s, hi_s = s_range if s_range is not None else (s[0], s[-1])
+    reuse = plane.reuse
+    previous = reuse.previous.memo.get("brackets", {}) if reuse is not None else {}
+    brackets = plane.memo.setdefault("brackets", {})
     for k in range(s.size - 1):
         j = k + 1
         if not (valid[k] and valid[j]) or s[j] <= s[k] or np.isnan(f[k]) or np.isnan(f[j]):
@@ -257,44 +260,71 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
         if not (lo_s <= s[k] <= hi_s):
             continue
         if sign * f[k] > 0 and sign * f[j] < 0:
-            seed = plane.coefficients[k].q
-            curve.start(seed)
-            root = _critical_point(curve, plane, k, j, sign)
-            # The nodes' f uses central differences over two grid steps: a kink in the interval
-            # before k or after j can flip the sign here. Then the constraint binding one node
-            # further out meets the other end's: the kink is located as above.
-            for left, right in ((k - 1, j), (k, j + 1)):
-                if root is not None or left < 0 or right >= s.size or not (valid[left] and valid[right]):
-                    continue
-                if s[left] < s[k] or s[right] > s[j]:
-                    curve.start(seed)
-                    root = _critical_point(curve, plane, left, right, sign)
-            if root is not None and any(abs(root - p.s) <= BISECTION_TOLERANCE for p in found):
-                continue  # the same kink, already found from the neighbouring bracket
-            if root is None:
-                curve.start(seed)
-                root = _refine(curve, s[k], s[j], f[k])
-                if root is None:
-                    # No switch inside [s_k, s_j] by the exact f: the nodes' sign change came from a
-                    # node nearby where the rows change structure (a robust crossing band's end),
-                    # whose kink or jump the central differences straddle. Test that node's sides.
-                    edge = _structure_edge(plane, k, j, valid)
-                    if edge is None:
-                        continue
-                    curve.start(seed)
-                    point = _edge_point(curve, float(s[edge]), edge, sign, upper)
-                    if point is not None and not any(abs(point.s - p.s) <= BISECTION_TOLERANCE for p in found):
-                        found.append(point)
-                    continue
-            curve.start(seed)
-            w_root, rows = curve.W(root)
-            if not np.isfinite(w_root):
-                continue  # no admissible velocity at the refined root: the VLC breaks off between nodes
-            found.append(SwitchingPoint(root, float(np.sqrt(max(w_root, 0.0))), "tangency/critical",
-                                        "uvc" if upper else "lvc", j, rows))
+            key = (upper, k, float(f[k]), float(f[j]))
+            outcome = previous.get(key)
+            if outcome is None or not _bracket_unchanged(plane, k, j):
+                outcome = _bracket(curve, plane, k, j, f, valid, sign, upper)
+            brackets[key] = outcome
+            kind, point = outcome
+            if point is None:
+                continue
+            if kind != "refined" and any(abs(point.s - p.s) <= BISECTION_TOLERANCE for p in found):
+                continue  # the same kink (or band end), already found from the neighbouring bracket
+            found.append(point)
     found += _discontinuity_points(plane, upper, f, W, lo_s, hi_s)
     found.sort(key=lambda p: p.s)
     return found
+
+
+def _bracket_unchanged(plane: PhasePlane, k: int, j: int) -> bool:
+    """Whether a repair round's bracket [k, j] reads only what did not change: nodes k − 2 … j + 2
+    (slopes, binding constraints, structure edges) and the exact rows within [s_{k−2}, s_{j+2}]
+    (every evaluation lies within 2·SLOPE_STEP of [s_{k−1}, s_{j+1}])."""
+    reuse, n = plane.reuse, len(plane)
+    lo, hi = max(k - 2, 0), min(j + 2, n - 1)
+    return reuse.nodes_unchanged(lo, hi) and reuse.span_unchanged(float(plane.s[lo]) - 4 * SLOPE_STEP,
+                                                                  float(plane.s[hi]) + 4 * SLOPE_STEP)
+
+
+def _bracket(curve: "_ExactCurve", plane: PhasePlane, k: int, j: int, f: np.ndarray, valid: np.ndarray,
+             sign: float, upper: bool) -> tuple[str, Optional[SwitchingPoint]]:
+    """The switching point in the bracket [k, j] where f changes from sink to source, with how it
+    was found: ("critical" | "refined" | "edge", point) or ("none", None). Every exact evaluation
+    starts from node k's configuration, so the outcome depends on this bracket alone (a repair round
+    takes it over when that is unchanged)."""
+    s = plane.s
+    seed = plane.coefficients[k].q
+    curve.start(seed)
+    root = _critical_point(curve, plane, k, j, sign)
+    kind = "critical"
+    # The nodes' f uses central differences over two grid steps: a kink in the interval before k or
+    # after j can flip the sign here. Then the constraint binding one node further out meets the
+    # other end's: the kink is located as above.
+    for left, right in ((k - 1, j), (k, j + 1)):
+        if root is not None or left < 0 or right >= s.size or not (valid[left] and valid[right]):
+            continue
+        if s[left] < s[k] or s[right] > s[j]:
+            curve.start(seed)
+            root = _critical_point(curve, plane, left, right, sign)
+    if root is None:
+        curve.start(seed)
+        root, kind = _refine(curve, s[k], s[j], f[k]), "refined"
+        if root is None:
+            # No switch inside [s_k, s_j] by the exact f: the nodes' sign change came from a node
+            # nearby where the rows change structure (a robust crossing band's end), whose kink or
+            # jump the central differences straddle. Test that node's sides.
+            edge = _structure_edge(plane, k, j, valid)
+            if edge is None:
+                return "none", None
+            curve.start(seed)
+            point = _edge_point(curve, float(s[edge]), edge, sign, upper)
+            return ("edge", point) if point is not None else ("none", None)
+    curve.start(seed)
+    w_root, rows = curve.W(root)
+    if not np.isfinite(w_root):
+        return "none", None  # no admissible velocity at the refined root: the VLC breaks off between nodes
+    return kind, SwitchingPoint(root, float(np.sqrt(max(w_root, 0.0))), "tangency/critical",
+                                   "uvc" if upper else "lvc", j, rows)
 
 
 def _structure_edge(plane: PhasePlane, k: int, j: int, valid: np.ndarray) -> Optional[int]:

@@ -374,6 +374,32 @@ class SddotTable:
             self._exact[k] = True
             self._nodes[k] = (pos, neg, zero)
 
+    def updated(self, rows: list[Rows], changed: Sequence[int]) -> "SddotTable":
+        """The table of ``rows``, which equal this table's rows except at the nodes ``changed``: those
+        are prepared again, the others copied (the same table as ``SddotTable(rows)``)."""
+        changed = [int(k) for k in changed]
+        sub = SddotTable([rows[k] for k in changed])
+        out = SddotTable.__new__(SddotTable)
+        out._nodes, out._exact = list(self._nodes), list(self._exact)
+        out._group_of, out._position = self._group_of.copy(), self._position.copy()
+        groups = [list(g) for g in self._groups]
+        copied: set[int] = set()
+        for j, k in enumerate(changed):
+            g, g_sub = int(self._group_of[k]), int(sub._group_of[j])
+            if (g < 0) != (g_sub < 0) or (g >= 0 and groups[g][1].shape[1] != sub._groups[g_sub][1].shape[1]):
+                return SddotTable(rows)  # another row structure: prepared afresh
+            out._nodes[k], out._exact[k] = sub._nodes[j], sub._exact[j]
+            if g < 0:
+                continue
+            if g not in copied:
+                groups[g][1:] = [array.copy() for array in groups[g][1:]]
+                copied.add(g)
+            p, p_sub = int(self._position[k]), int(sub._position[j])
+            for field in range(1, 5):
+                groups[g][field][p] = sub._groups[g_sub][field][p_sub]
+        out._groups = [tuple(g) for g in groups]
+        return out
+
     def __len__(self) -> int:
         return len(self._nodes)
 

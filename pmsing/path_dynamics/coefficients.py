@@ -118,6 +118,39 @@ class PathDynamics:
     def __repr__(self) -> str:
         return f"PathDynamics(robot={self.robot.name!r}, path={self.path!r})"
 
+    def limits_change(self, other: "PathDynamics") -> Optional[list[tuple[float, float]]]:
+        """The stretches of s (closed, sorted, disjoint) where this model's limits may differ from
+        ``other``'s, when everything else the rows depend on is the same; None when that cannot be
+        said (another class — a robust model's rows depend on more —, robot, path or global limits).
+
+        Only the local reserves can differ: their supports (where either profile is non-zero) are
+        the stretches. A repair round's plane takes over everything else
+        (:mod:`pmsing.analysis.plane_reuse`)."""
+        if type(self) is not PathDynamics or type(other) is not PathDynamics:
+            return None
+        if self.robot is not other.robot or self.path is not other.path:
+            return None
+        if not (np.array_equal(self.tau_min, other.tau_min) and np.array_equal(self.tau_max, other.tau_max)):
+            return None
+        pieces = []
+        for profile in (self.local_reserve, other.local_reserve):
+            if profile is None:
+                continue
+            knots, fractions = (np.asarray(v, dtype=float) for v in profile)
+            # np.interp is 0 outside the knots; between two knots it is non-zero iff one end is.
+            for i in np.flatnonzero((fractions[:-1] != 0.0) | (fractions[1:] != 0.0)).tolist():
+                pieces.append((float(knots[i]), float(knots[i + 1])))
+            for i in np.flatnonzero(fractions != 0.0).tolist():  # (a lone knot with a value)
+                pieces.append((float(knots[i]), float(knots[i])))
+        pieces.sort()
+        merged: list[tuple[float, float]] = []
+        for a, b in pieces:
+            if merged and a <= merged[-1][1]:
+                merged[-1] = (merged[-1][0], max(merged[-1][1], b))
+            else:
+                merged.append((a, b))
+        return merged
+
     def rows(self, coefficients: Sequence[PathCoefficients], tau_min: np.ndarray, tau_max: np.ndarray,
              sdot_upper_bound: float) -> list:
         """The feasible set's half-plane rows at the nodes (the phase plane's one model query).

@@ -310,7 +310,9 @@ def _hat_profile(bumps: list[list[float]], width: float) -> tuple[np.ndarray, np
     knots = np.unique(np.concatenate([[a - width, a, a + width] for a, _ in bumps]))
     values = np.zeros(knots.size)
     for a, h in bumps:
-        values = np.maximum(values, h * np.clip(1.0 - np.abs(knots - a) / width, 0.0, None))
+        hat = h * np.clip(1.0 - np.abs(knots - a) / width, 0.0, None)
+        hat[(knots == a - width) | (knots == a + width)] = 0.0  # its feet exactly (not a rounding's 1e-17)
+        values = np.maximum(values, hat)
     return knots, values
 
 
