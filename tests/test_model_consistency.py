@@ -131,25 +131,42 @@ def test_dynamics_along_equals_one_state_at_a_time(robot, seed, force_svd, monke
         assert (one.square_inverse is None) == svd_path
 
 
-def test_dynamics_along_open_chain_equals_one_state_at_a_time():
-    """The open-chain shortcut of the batched sampler (q = x, Φ constant, no kinematics) against the
-    general per-state path on the UR5 in joint coordinates."""
-    from pmsing.model import load_robot
+@pytest.mark.parametrize("seed", [7, 8, 9])
+def test_dynamics_along_open_chain_equals_one_state_at_a_time(seed):
+    """The open-chain shortcuts (q = x, Φ constant, no kinematics) — the batched sampler's and
+    ClosedChainRobot.dynamics' — against the general per-state path (inverse kinematics and the
+    velocity map) on the UR5 in joint coordinates, and M ẍ + b against Pinocchio's RNEA."""
+    import pinocchio as pin
+
+    from pmsing.model import WorkspaceError, load_robot
     from pmsing.model.example_robots import example_robot_path
     from pmsing.model.task_dynamics import _in_joint_space, task_dynamics_along
 
     ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
-    assert _in_joint_space(ur5)
-    rng = np.random.default_rng(7)
+    general = load_robot(example_robot_path("ur5"), open_chain=True)
+    general._joint_phi = None  # the general path: kinematics, velocity map, drift
+    assert _in_joint_space(ur5) and ur5._joint_phi is not None
+    rng = np.random.default_rng(seed)
     X = ur5.home_x + 0.3 * rng.standard_normal((9, ur5.dim))
     Xdot = rng.standard_normal((9, ur5.dim))
     along = task_dynamics_along(ur5, X, Xdot)
     for k in range(X.shape[0]):
-        one = ur5.dynamics(X[k], Xdot[k])
-        assert np.allclose(along.q[k], one.q, rtol=0, atol=1e-12)
+        one, reference = ur5.dynamics(X[k], Xdot[k]), general.dynamics(X[k], Xdot[k])
+        assert reference.square_inverse is not None  # (the general path really ran)
+        assert np.allclose(along.q[k], reference.q, rtol=0, atol=1e-12)
+        assert np.allclose(one.q, reference.q, rtol=0, atol=1e-12) and np.allclose(one.qdot, reference.qdot, atol=1e-12)
         for name in ("M", "b_velocity", "b_gravity", "J"):
-            expected = getattr(one, name)
-            assert np.allclose(getattr(along, name)[k], expected, rtol=0, atol=1e-12 * (1 + np.abs(expected).max()))
+            expected = getattr(reference, name)
+            scale = 1e-12 * (1 + np.abs(expected).max())
+            assert np.allclose(getattr(along, name)[k], expected, rtol=0, atol=scale), name
+            assert np.allclose(getattr(one, name), expected, rtol=0, atol=scale), name
+        xddot = rng.standard_normal(ur5.dim)
+        tau = pin.rnea(ur5.model, ur5.model.createData(), one.q, one.qdot, one.phi @ xddot)
+        assert np.allclose(one.M @ xddot + one.b, one.phi.T @ tau, rtol=0, atol=1e-10 * (1 + np.abs(tau).max()))
+    with pytest.raises(WorkspaceError, match="outside its limits"):
+        ur5.dynamics(np.full(ur5.dim, 10.0))
+    with pytest.raises(WorkspaceError, match="not finite"):
+        ur5.dynamics(np.full(ur5.dim, np.nan))
 
 
 @pytest.mark.parametrize("seed", range(3))

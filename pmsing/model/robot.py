@@ -21,7 +21,7 @@ from .exceptions import (
 from .kinematics import JOINT_LIMIT_SLACK
 from .robot_file import ClosureDeclaration, RobotFile, load_open_chain_file, load_robot_file
 from .urdf_checks import DEFAULT_LIMITS, ResourceLimits, captured_stderr
-from .task_dynamics import RANK_TOLERANCE, TaskDynamics, task_dynamics
+from .task_dynamics import RANK_TOLERANCE, TaskDynamics, joint_space_dynamics, joint_space_selection, task_dynamics
 from .task_space import JointTask, SE2Task, SE3Task, TaskSpace, TranslationTask
 
 #: Random configurations sampled for the closures' generic rank, and the sampler's fixed seed.
@@ -138,6 +138,8 @@ class ClosedChainRobot:
         #: Closure rows left out of the square solves (checked against Φ at every evaluation).
         self.redundant_rows = np.setdiff1d(all_rows, self.independent_rows)
         self.redundant_index = _contiguous(self.redundant_rows)
+        #: Φ of an open chain in joint coordinates (its dynamics need no kinematics), else None.
+        self._joint_phi = joint_space_selection(self)
         self.reset_warm_start()
 
     # -- construction -------------------------------------------------------------------------
@@ -445,6 +447,10 @@ class ClosedChainRobot:
         """Task-space dynamics M(x) ẍ + b(x, ẋ) = J(x) τ at (x, ẋ); ẋ defaults to zero."""
         x = np.asarray(x, dtype=float)
         xdot = np.zeros(self.dim) if xdot is None else np.asarray(xdot, dtype=float)
+        if self._joint_phi is not None:  # an open chain in joint coordinates: q = x
+            state = joint_space_dynamics(self, x, xdot, self._joint_phi)
+            self.remember_state(state.x, state.xdot, None, None, state.qddot_drift)
+            return state
         q = self.configuration(x, q_seed)  # leaves the Jacobians at q in self.data
         state = task_dynamics(self, x, xdot, q)
         self.remember_state(state.x, state.xdot, state.phi, state.square_inverse, state.qddot_drift)

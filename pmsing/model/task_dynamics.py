@@ -199,6 +199,46 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
 
 
 
+def joint_space_selection(robot: "ClosedChainRobot") -> Optional[np.ndarray]:
+    """Φ of an open chain in joint coordinates (the constant selection q̇ = Φ ẋ), else None."""
+    if not _in_joint_space(robot):
+        return None
+    task = robot.task
+    phi = np.zeros((robot.model.nv, task.dim))
+    phi[task.idx_v, np.arange(task.dim)] = 1.0
+    return phi
+
+
+def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, phi: np.ndarray) -> TaskDynamics:
+    """:func:`task_dynamics` of an open chain in joint coordinates, without kinematics to solve:
+    q = x (up to the joints' order), Φ the constant selection, q̈_d = 0 — what
+    :func:`task_dynamics_along` computes per node there. Joint limits are checked as the inverse
+    kinematics does; a non-finite x is outside the workspace."""
+    model, data, task = robot.model, robot.data, robot.task
+    if not np.all(np.isfinite(x)):
+        raise WorkspaceError(f"joint configuration {np.array2string(x, precision=6)} is not finite")
+    q = np.empty(model.nq)
+    q[task.idx_q] = x
+    robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(x, precision=6)}")
+    qdot = np.zeros(model.nv)
+    qdot[task.idx_v] = xdot
+    M_tree = pin.crba(model, data, q)  # upper triangle filled
+    flat = M_tree.reshape(-1)
+    flat[robot.lower_flat] = flat[robot.upper_flat]
+    h_tree = pin.nonLinearEffects(model, data, q, qdot)
+    g_tree = pin.computeGeneralizedGravity(model, data, q)
+    qddot_d = np.zeros(model.nv)
+    phi_T = phi.T
+    M = phi_T @ (M_tree @ phi)
+    b = phi_T @ (M_tree @ qddot_d + h_tree)
+    b_gravity = phi_T @ g_tree
+    robot._q_warm, robot.last_closure_residual = q, 0.0
+    return TaskDynamics(x=x, xdot=xdot, q=q, qdot=qdot, M=M, b=b, b_velocity=b - b_gravity, b_gravity=b_gravity,
+                        J=phi[robot.active_idx_v].T, phi=phi, q_active=q[robot.active_idx_q],
+                        qdot_active=qdot[robot.active_idx_v], closure_residual=0.0, square_inverse=None,
+                        qddot_drift=qddot_d)
+
+
 def _in_joint_space(robot: "ClosedChainRobot") -> bool:
     """An open chain whose task is all its one-DOF joints (nq = nv = task dim, q and v indices alike)."""
     from .task_space import JointTask
