@@ -197,3 +197,32 @@ def test_batched_w_intervals_equal_the_scalar_one_on_random_sets(seed):
     expected = np.array([w_interval(r.P, r.q) for r in sets])
     assert np.isnan(expected[:, 0]).sum() > 50 and np.isfinite(expected[:, 0]).sum() > 50
     assert np.array_equal(w_intervals(sets), expected, equal_nan=True)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_inverse_and_condition_against_numpy(seed):
+    """The per-step inverse and 1-norm condition (the controllers' and rows_at's fast-path test),
+    against numpy.linalg.inv and numpy.linalg.norm(·, 1) on random 1 × 1 … 6 × 6 matrices across
+    six decades of scale; an exactly singular matrix has no inverse and an infinite condition."""
+    from pmsing.feasibility.canonical import FAST_PATH_CONDITION, _inverse_and_condition, regular_inverse
+
+    rng = np.random.default_rng(seed)
+    for _ in range(300):
+        n = int(rng.integers(1, 7))
+        J = rng.standard_normal((n, n)) * 10.0 ** rng.uniform(-3, 3)
+        inverse, condition = _inverse_and_condition(J)
+        reference = np.linalg.inv(J)
+        assert np.array_equal(inverse, reference)  # the same LAPACK routine
+        expected = np.linalg.norm(J, 1) * np.linalg.norm(reference, 1)
+        assert condition == pytest.approx(expected, rel=1e-14)
+        if abs(expected / FAST_PATH_CONDITION - 1.0) > 1e-12:
+            assert (regular_inverse(J) is not None) == (expected <= FAST_PATH_CONDITION)
+    ill = np.diag([1.0, 1e-7])  # condition 1e7: inverted, but not regular
+    assert _inverse_and_condition(ill)[1] == pytest.approx(1e7) and regular_inverse(ill) is None
+    for n in (2, 3, 5):
+        J = rng.standard_normal((n, n))
+        J[-1] = 2.0 * J[0]
+        J[-1, 0] = 2.0 * J[0, 0]  # exactly dependent rows
+        J[:, -1] = 0.0
+        assert _inverse_and_condition(J) == (None, np.inf) and regular_inverse(J) is None
+    assert _inverse_and_condition(np.ones((2, 3))) == (None, np.inf)

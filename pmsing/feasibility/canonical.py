@@ -24,7 +24,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from ..linalg import identity, square_solve
+from ..linalg import identity, inverse_in_errstate, square_solve
 from .exceptions import FeasibilityError
 
 #: Relative singular-value threshold σ_tol/σ_max below which J is treated as rank deficient.
@@ -132,20 +132,41 @@ def _one_norm_condition(J: np.ndarray, inverse: np.ndarray) -> np.ndarray:
     return np.abs(J).sum(axis=-2).max(axis=-1) * np.abs(inverse).sum(axis=-2).max(axis=-1)
 
 
-def _inverse_and_condition(J: np.ndarray) -> tuple[Optional[np.ndarray], float]:
-    """(J⁻¹, ‖J‖₁‖J⁻¹‖₁) for square J, or (None, inf) when it is not square or exactly singular.
+def _small_one_norm_condition(J: np.ndarray, inverse: np.ndarray) -> float:
+    """:func:`_one_norm_condition` of one small matrix on Python floats: the same column sums, in the
+    same order (numpy adds the rows one after the other along axis −2), without numpy's per-call
+    overhead; nan if any entry is nan."""
+    out = 1.0
+    for rows in (J.tolist(), inverse.tolist()):
+        largest = 0.0
+        for column in zip(*rows):
+            total = 0.0
+            for v in column:
+                total += abs(v)
+            if total != total:
+                return math.nan
+            largest = max(largest, total)
+        out *= largest
+    return out
 
-    LAPACK's dgesv on the identity: the same inverse as numpy.linalg.inv with a fraction of its call
-    overhead on these small matrices (controllers call this per step).
+
+def _inverse_and_condition(J: np.ndarray) -> tuple[Optional[np.ndarray], float]:
+    """(J⁻¹, ‖J‖₁‖J⁻¹‖₁) for square J, or (None, inf) when it is not square or exactly singular; a
+    condition that is not finite is inf (callers then leave J⁻¹ alone).
+
+    LAPACK's dgesv on the identity (numpy.linalg.inv's own gufunc without its Python wrapper: the
+    same bits), the condition on Python floats up to 3 × 3 — controllers call this per step.
     """
     n = J.shape[0]
     if n != J.shape[1]:
         return None, np.inf
-    inverse = square_solve(J, identity(n))
-    if inverse is None:
-        return None, np.inf
-    condition = float(_one_norm_condition(J, inverse))
-    return inverse, (condition if condition == condition and condition != np.inf else np.inf)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # a singular J gives nan entries
+        inverse = inverse_in_errstate(J)
+        condition = (_small_one_norm_condition(J, inverse) if n <= 3
+                     else float(_one_norm_condition(J, inverse)))
+    if condition != condition:  # nan: exactly singular (or non-finite entries)
+        return (None, np.inf) if np.isnan(inverse).all() else (inverse, np.inf)
+    return inverse, (condition if condition != np.inf else np.inf)
 
 
 def regular_inverse(J: np.ndarray, max_condition: float = FAST_PATH_CONDITION) -> Optional[np.ndarray]:

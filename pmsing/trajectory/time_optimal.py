@@ -244,12 +244,15 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
                       interpolation_margin: float = INTERPOLATION_MARGIN,
                       progress: Optional[Callable[[int, int], None]] = None, repair: bool = True,
                       make_dynamics: Optional[Callable[[float], PathDynamics]] = None,
-                      nodes_from=None) -> PhaseTrajectory:
+                      nodes_from=None, coefficient_cache: Optional[CoefficientCache] = None) -> PhaseTrajectory:
     """The fastest trajectory the boundary curves allow, with ``margin`` of the range in reserve.
 
     ``make_dynamics(fraction)`` builds the path dynamics planned with (default: this robot's, with
     ``fraction`` of each range reserved; the robust planner passes its set of plants). ``nodes_from``:
     a phase plane of an earlier plan of this robot and path whose nodes and coefficients to reuse.
+    ``coefficient_cache``: the self-check's exact samples of an earlier plan of this robot and path
+    (they depend on neither limits nor margins), extended here — the robust planner's designs share
+    one.
 
     The curves are planned with ``margin + interpolation_margin`` reserved. With ``repair`` the
     trajectory is then checked densely (``REPAIR_SAMPLES`` per interval, singular positions and left
@@ -265,7 +268,10 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     margin = float(margin)
     span = float(np.min(target.tau_max - target.tau_min))
     tolerance = REPAIR_TOLERANCE * span
-    cache = CoefficientCache(target)
+    if coefficient_cache is not None and (coefficient_cache.dynamics.robot is not robot
+                                          or coefficient_cache.dynamics.path is not path):
+        raise ValueError("coefficient_cache must come from the same robot and path")
+    cache = coefficient_cache if coefficient_cache is not None else CoefficientCache(target)
     width = REPAIR_WIDTH * (path.s_end - path.s_start) / max(int(grid_points) - 1, 1)
     reserve = interpolation_margin
     bumps: list[list[float]] = []  # [s*, height] of each local reserve

@@ -149,8 +149,9 @@ def _worst(predictions: list[PredictedRun], tolerance: float) -> PredictedRun:
 
 
 def _plan(robot, path, uset, members, reserve, limits, grid_points, progress, shared):
-    """One design's time-optimal plan; ``shared`` (one per robust plan) keeps the parametrisation and
-    the first plan's nodes, so later designs sample neither again."""
+    """One design's time-optimal plan; ``shared`` (one per robust plan) keeps the parametrisation,
+    the first plan's nodes and the self-check's exact samples, so later designs sample none of them
+    again."""
     if uset.is_nominal:  # the verifier's own model: today's planner with the reserve as its margin
         trajectory = plan_time_optimal(robot, path, grid_points, reserve, progress=progress)
         if "nominal" not in shared:
@@ -171,8 +172,13 @@ def _plan(robot, path, uset, members, reserve, limits, grid_points, progress, sh
         return d
 
     nodes = shared.get("plane")
+    if "check_samples" not in shared:  # the self-check's exact samples, shared by the designs
+        from ..path_dynamics import PathDynamics
+        from ..trajectory.check import CoefficientCache
+
+        shared["check_samples"] = CoefficientCache(PathDynamics(robot, path))
     trajectory = plan_time_optimal(robot, path, grid_points, 0.0, progress=progress, make_dynamics=make,
-                                   nodes_from=nodes)
+                                   nodes_from=nodes, coefficient_cache=shared["check_samples"])
     dynamics = holder["dynamics"]
     if nodes is None:
         shared["plane"] = _first_plane(dynamics, trajectory.meta.get("singular_s", []))
