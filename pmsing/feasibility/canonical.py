@@ -24,7 +24,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from ..linalg import identity, inverse_in_errstate, square_solve
+from ..linalg import inverse_in_errstate
 from .exceptions import FeasibilityError
 
 #: Relative singular-value threshold σ_tol/σ_max below which J is treated as rank deficient.
