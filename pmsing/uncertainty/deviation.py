@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
+import math
 from typing import Optional, Sequence
 
 import numpy as np
@@ -110,6 +111,18 @@ class _NodeTable:
         return out
 
 
+class _NominalArrays(tuple):
+    """(M, b's velocity part c − M r″ per unit ṡ², g, r″) of the nominal coefficients, stacked once
+    for all members."""
+
+
+def _nominal_arrays(nominal: Sequence) -> _NominalArrays:
+    M0 = np.array([c.M for c in nominal])
+    r2 = np.array([c.r2 for c in nominal])
+    bv0 = np.array([c.c for c in nominal]) - np.einsum("kij,kj->ki", M0, r2)  # (2.5)
+    return _NominalArrays((M0, bv0, np.array([c.g for c in nominal]), r2))
+
+
 def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
                    member: Member, tau_min: np.ndarray, tau_max: np.ndarray,
                    gains: ControllerGains = ControllerGains(), lost_deviation: float = LOST_DEVIATION,
@@ -123,12 +136,8 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
     task = robot.task
     a_m, c_m, g_m, e_m = pn.coefficients(member)
     M_m = pn.mass_matrix(member)
-    M0 = np.array([c.M for c in nominal])
-    c0 = np.array([c.c for c in nominal])
-    g0 = np.array([c.g for c in nominal])
-    r2 = np.array([c.r2 for c in nominal])
-    # b's velocity part per unit ṡ²: c − M r″ (2.5), for the model and the member.
-    bv0 = c0 - np.einsum("kij,kj->ki", M0, r2)
+    M0, bv0, g0, r2 = nominal if isinstance(nominal, _NominalArrays) else _nominal_arrays(nominal)
+    # b's velocity part per unit ṡ²: c − M r″ (2.5), for the member (the model's: _nominal_arrays).
     bvm = c_m - np.einsum("kij,kj->ki", M_m, r2)
     table = _NodeTable(pn.s, [M0, bv0, g0, M_m, bvm, g_m, e_m, pn.J])
     lo_m, hi_m = member.derating * tau_min, member.derating * tau_max
@@ -163,7 +172,7 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
         integral += e * dt
         tau, sddot_c, _ = modified_law(gains, alpha, reference, s, sdot_c, r1, r2s, e, edot, integral, M0s,
                                        bv0s * sdot_p**2 + g0s, J, tau_min, tau_max)
-        applied = np.clip(tau, lo_m, hi_m)
+        applied = np.minimum(np.maximum(tau, lo_m), hi_m)  # (np.clip, without its dispatch)
         tau_list = tau.tolist()
         if any(v >= h for v, h in zip(tau_list, at_hi)) or any(v <= lo for v, lo in zip(tau_list, at_lo)):
             saturated += 1
@@ -180,7 +189,8 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
         edot = edot - r1 * (sdot_next - (sdot_c + sddot_c * dt))
         sdot_c = sdot_next
         s_c = s_c + sdot_c * dt
-        deviation = float(np.linalg.norm(e[position_rows]))
+        offset = e[position_rows]
+        deviation = math.sqrt(float(offset @ offset))  # (numpy.linalg.norm's own formula for a vector)
         times.append((k + 1) * dt)
         s_log.append(s_c)
         dev_log.append(deviation)
@@ -204,5 +214,6 @@ def predict_members(pn: ParametricNodes, nominal: Sequence, path: Path, trajecto
     """:func:`predict_member` for every member (the robot's full limits are the controller's)."""
     robot = pn.robot
     lost = LOST_DEVIATION if tolerance is None else max(LOST_DEVIATION, 4.0 * tolerance)
-    return [predict_member(pn, nominal, path, trajectory, m, robot.force_min, robot.force_max, gains, lost,
+    stacked = _nominal_arrays(nominal)
+    return [predict_member(pn, stacked, path, trajectory, m, robot.force_min, robot.force_max, gains, lost,
                            bands=bands) for m in members]
