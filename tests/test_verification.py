@@ -260,26 +260,50 @@ def test_switching_points_take_at_most_nine_exact_evaluations_each(planar, spec,
 def test_sddot_table_batch_equals_scalar_queries(planar, seed):
     """SddotTable.many (the switching-point grid and the s-axis regions) against sddot_interval on
     each node's rows, bit for bit (nan where empty): the nodes of thesis path 5 (singular positions,
-    whose equality rows meet within the slack, and breakpoints) and random rows with α ≈ 0 and
-    mixed row counts, at ṡ² = 0, on the VLCs and at random values beyond them."""
+    whose equality rows meet within the slack, and breakpoints) and random rows with α ≈ 0, mixed
+    row counts and √w terms, at ṡ² = 0, on the VLCs and at random values beyond them; and a table
+    updated at some nodes (a repair round's) against one prepared afresh."""
     from pmsing.analysis.phase_plane import build_phase_plane
     from pmsing.feasibility.canonical import COEFFICIENT_TOLERANCE, Rows, SddotTable
 
     rng = np.random.default_rng(seed)
     plane = build_phase_plane(PathDynamics(planar, load_path("thesis:5")), 300)
     rows = list(plane.rows)
-    for _ in range(60):  # synthetic rows: some α within the tolerance of 0, row counts 3 and 4
-        m = int(rng.integers(3, 5))
+    for j in range(60):  # synthetic rows: some α within the tolerance of 0, row counts 3 and 4,
+        m = int(rng.integers(3, 5))  # every third with √w rows (a damped set's exact rows)
         P = rng.standard_normal((m, 2))
         P[rng.random(m) < 0.3, 0] = 0.5 * COEFFICIENT_TOLERANCE * rng.standard_normal()
-        rows.append(Rows(P, rng.uniform(-1.0, 3.0, m), False, 1.0))
+        exact = None
+        if j % 3 == 0:
+            P_e = P + 0.1 * rng.standard_normal((m, 2))
+            P_e[:, 0] = P[:, 0]
+            exact = (P_e, rng.uniform(-1.0, 3.0, m), rng.uniform(-0.5, 0.5, m))
+        rows.append(Rows(P, rng.uniform(-1.0, 3.0, m), False, 1.0, exact))
     table = SddotTable(rows)
+    # A table updated at some nodes equals one prepared afresh.
+    changed = np.sort(rng.choice(len(rows), 25, replace=False))
+    moved = list(rows)
+    for k in changed.tolist():
+        r = rows[k]
+        moved[k] = Rows(r.P, r.q - 0.01, r.singular, r.sigma_ratio,
+                        None if r.exact is None else (r.exact[0], r.exact[1] - 0.01, r.exact[2]))
+    fresh, updated = SddotTable(moved), table.updated(moved, changed)
+    assert fresh._nodes == updated._nodes and fresh._exact == updated._exact
+    for k in range(len(moved)):
+        for w in (0.0, 0.7):
+            assert np.array_equal(fresh(k, w), updated(k, w), equal_nan=True)
+    ks = np.arange(len(moved))
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(fresh.many(ks, ks * 0.01), updated.many(ks, ks * 0.01)))
     w_max = np.concatenate([np.nan_to_num(plane.w_max, nan=1.0), rng.uniform(0, 5, 60)])
     for w in (np.zeros(len(rows)), w_max, w_max * (1 + 1e-9), rng.uniform(0.0, 2.0, len(rows)) * w_max):
         nodes = rng.permutation(len(rows))
         lo, hi = table.many(nodes, w[nodes])
         for j, k in enumerate(nodes.tolist()):
-            ref = sddot_interval(rows[k].P, rows[k].q, float(w[k]))
+            if rows[k].exact is None:
+                ref = sddot_interval(rows[k].P, rows[k].q, float(w[k]))
+            else:  # rows with γ √w: sddot_interval on q − γ √w
+                P_e, q_e, gamma = rows[k].exact
+                ref = sddot_interval(P_e, q_e - gamma * np.sqrt(max(float(w[k]), 0.0)), float(w[k]))
             assert np.array_equal([lo[j], hi[j]], ref, equal_nan=True), (k, float(w[k]), (lo[j], hi[j]), ref)
             assert np.array_equal([lo[j], hi[j]], table(k, float(w[k])), equal_nan=True)
     assert np.isnan(table.many(np.arange(len(rows)), 1e9 * np.ones(len(rows)))[0]).any()

@@ -360,8 +360,8 @@ class SddotTable:
         for k, r in enumerate(rows):
             if r.exact is None:
                 by_size.setdefault(r.P.shape[0], []).append(k)
-        #: Per row count: (node indices, q, β, α, class code) stacked, for :meth:`many`.
-        self._groups: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
+        #: Per row count: (node indices, q, β, α, class code, γ or None) stacked, for :meth:`many`.
+        self._groups: list[tuple] = []
         self._group_of = np.full(len(rows), -1, dtype=int)
         self._position = np.zeros(len(rows), dtype=int)
         for size, members in by_size.items():
@@ -371,7 +371,7 @@ class SddotTable:
             code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
             self._group_of[members] = len(self._groups)
             self._position[members] = np.arange(len(members))
-            self._groups.append((np.array(members), q, P[:, :, 1], alpha, code))
+            self._groups.append((np.array(members), q, P[:, :, 1], alpha, code, None))
             order = np.argsort(code, axis=1, kind="stable")
             triples = np.stack([q, P[:, :, 1], alpha], axis=2)
             triples = np.take_along_axis(triples, order[:, :, None], axis=1).tolist()
@@ -380,6 +380,7 @@ class SddotTable:
             for j, k in enumerate(members):
                 node, n_pos, n_neg = triples[j], counts_pos[j], counts_neg[j]
                 self._nodes[k] = (node[:n_pos], node[n_pos:n_pos + n_neg], node[n_pos + n_neg:])
+        by_size_exact: dict[int, list[int]] = {}
         for k, r in enumerate(rows):
             if r.exact is None:
                 continue
@@ -394,6 +395,17 @@ class SddotTable:
                     zero.append((q, b, g))
             self._exact[k] = True
             self._nodes[k] = (pos, neg, zero)
+            by_size_exact.setdefault(P_e.shape[0], []).append(k)
+        # Rows with a √w term, stacked the same way (γ in a sixth field) for :meth:`many`.
+        for size, members in by_size_exact.items():
+            P = np.array([rows[k].exact[0] for k in members]).reshape(len(members), size, 2)
+            q = np.array([rows[k].exact[1] for k in members]).reshape(len(members), size)
+            gamma = np.array([rows[k].exact[2] for k in members]).reshape(len(members), size)
+            alpha = P[:, :, 0]
+            code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
+            self._group_of[members] = len(self._groups)
+            self._position[members] = np.arange(len(members))
+            self._groups.append((np.array(members), q, P[:, :, 1], alpha, code, gamma))
 
     def updated(self, rows: list[Rows], changed: Sequence[int]) -> "SddotTable":
         """The table of ``rows``, which equal this table's rows except at the nodes ``changed``: those
@@ -407,17 +419,16 @@ class SddotTable:
         copied: set[int] = set()
         for j, k in enumerate(changed):
             g, g_sub = int(self._group_of[k]), int(sub._group_of[j])
-            if (g < 0) != (g_sub < 0) or (g >= 0 and groups[g][1].shape[1] != sub._groups[g_sub][1].shape[1]):
+            mine, theirs = groups[g], sub._groups[g_sub]
+            if mine[1].shape[1] != theirs[1].shape[1] or (mine[5] is None) != (theirs[5] is None):
                 return SddotTable(rows)  # another row structure: prepared afresh
             out._nodes[k], out._exact[k] = sub._nodes[j], sub._exact[j]
-            if g < 0:
-                continue
             if g not in copied:
-                groups[g][1:] = [array.copy() for array in groups[g][1:]]
+                mine[1:] = [None if array is None else array.copy() for array in mine[1:]]
                 copied.add(g)
             p, p_sub = int(self._position[k]), int(sub._position[j])
-            for field in range(1, 5):
-                groups[g][field][p] = sub._groups[g_sub][field][p_sub]
+            for field in range(1, 6 if mine[5] is not None else 5):
+                mine[field][p] = theirs[field][p_sub]
         out._groups = [tuple(g) for g in groups]
         return out
 
@@ -444,15 +455,15 @@ class SddotTable:
 
     def many(self, nodes: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`__call__` at many (node, w) pairs at once: arrays (s̈_min, s̈_max), nan where no s̈ is
-        feasible. The same elementwise arithmetic as the scalar query, so the same values; nodes with
-        √w rows, and any whose bounds are not all finite, go through the scalar query."""
+        feasible. The same elementwise arithmetic as the scalar query (with √w rows, (q − γ√w) − βw),
+        so the same values; nodes whose bounds are not all finite go through the scalar query."""
         nodes = np.asarray(nodes, dtype=int)
         w = np.asarray(w, dtype=float)
         lower, upper = np.full(nodes.size, np.nan), np.full(nodes.size, np.nan)
         scalar = np.zeros(nodes.size, dtype=bool)
         group = self._group_of[nodes] if nodes.size else np.zeros(0, dtype=int)
         scalar[group < 0] = True
-        for g, (_, q, beta, alpha, code) in enumerate(self._groups):
+        for g, (_, q, beta, alpha, code, gamma) in enumerate(self._groups):
             at = np.flatnonzero(group == g)
             if at.size == 0:
                 continue
@@ -461,7 +472,10 @@ class SddotTable:
             slack = FEASIBILITY_SLACK * (1.0 + np.abs(w[at]))
             pos, neg, zero = c_g == 0, c_g == 1, c_g == 2
             with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # (±inf: no such rows)
-                rhs = q_g - b_g * w_g
+                if gamma is None:
+                    rhs = q_g - b_g * w_g
+                else:
+                    rhs = (q_g - gamma[i] * np.sqrt(np.maximum(w_g, 0.0))) - b_g * w_g
                 bound = rhs / a_g
                 lo = np.max(np.where(neg, bound, -np.inf), axis=1)
                 hi = np.min(np.where(pos, bound, np.inf), axis=1)
