@@ -191,3 +191,38 @@ def test_residuals_from_live_views_match_fresh_placements(robot, seed):
             # coordinates() reads data.oMf afresh: the residual against them vanishes only if the
             # views show this configuration.
             assert np.max(np.abs(t.residual(data, q, t.coordinates(data, q)))) <= 1e-12
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_sampler_fails_where_the_state_by_state_model_fails(planar, seed):
+    """Lines that leave the leg pair's workspace (a leg beyond its stroke): the batched sampler
+    (joint limits tested for all states after its loop) raises at the same s with the same message
+    as the model evaluated state by state along the line, warm-started from the previous state."""
+    from pmsing.model import WorkspaceError
+    from pmsing.path import PiecewiseExpressionPath
+    from pmsing.path.exceptions import PathWorkspaceError
+    from pmsing.path_dynamics import PathDynamics
+
+    rng = np.random.default_rng(seed)
+    start = planar.home_x
+    angle = rng.uniform(0.0, 2.0 * np.pi)
+    reach = rng.uniform(0.6, 1.2)
+    x0, y0 = (float(v) for v in start)
+    dx, dy = float(reach * np.cos(angle)), float(reach * np.sin(angle))
+    path = PiecewiseExpressionPath([0.0, 1.0], [[f"{x0!r} + {dx!r}*s", f"{y0!r} + {dy!r}*s"]], name=f"leaving-{seed}")
+    s_nodes = np.linspace(0.0, 1.0, 1000)  # (fine enough for the sampler's chord steps to hold)
+    dynamics = PathDynamics(planar, path)
+    with pytest.raises(PathWorkspaceError) as batched:
+        dynamics.sample(s_nodes)
+    planar.reset_warm_start()
+    expected = None
+    for s in s_nodes:
+        r, r1, _ = path.derivatives(float(s))
+        try:
+            planar.dynamics(r, r1)
+        except WorkspaceError as exc:
+            expected = (float(s), str(exc))
+            break
+    assert expected is not None
+    assert batched.value.s == expected[0]
+    assert str(batched.value).endswith(expected[1])

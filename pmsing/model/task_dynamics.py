@@ -347,6 +347,25 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
                              J=Phi[:, robot.active_idx_v, :].transpose(0, 2, 1), phi=Phi, qddot_drift=Qdd)
 
 
+def _check_joint_limits(robot: "ClosedChainRobot", X: np.ndarray, Q: np.ndarray, count: int) -> None:
+    """The joint-limit test of the inverse kinematics for the states 0 … count − 1 at once: the first
+    one outside its limits raises what ``robot.check_joint_limits`` raises there, with its
+    ``node_index`` (a nan passes, as there: the residual tests reject it)."""
+    from .kinematics import _describe
+
+    if count == 0 or robot._limited_q.size == 0:
+        return
+    values = Q[:count, robot._limited_q]
+    outside = ((values < robot._lower_slack) | (values > robot._upper_slack)).any(axis=1)
+    if outside.any():
+        k = int(np.argmax(outside))
+        try:
+            robot.check_joint_limits(Q[k], _describe("inverse kinematics at x", X[k]))
+        except WorkspaceError as exc:
+            exc.node_index = k
+            raise
+
+
 def _square_rows(robot: "ClosedChainRobot") -> bool:
     """Whether [K_sel; J_x] is square (the fast path of :class:`VelocityMap`)."""
     rows = robot.independent_rows
@@ -363,10 +382,12 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     fewer Python-level steps: the predicted seed and one chord step with the last inverse, accepted
     when every closure and task residual is below KINEMATICS_TOLERANCE (else the general Newton
     solve from the same prediction); A⁻¹ at the solution; Φ, q̈_d from it, or :class:`VelocityMap`'s
-    SVD path at once where A⁻¹ is singular or ill-conditioned. The test that the redundant closure
-    rows vanish on Φ runs once for all states afterwards; a state that fails it is recomputed by
-    :class:`VelocityMap` — the same acceptance rules as the state-by-state reference, which the tests
-    compare to.
+    SVD path at once where A⁻¹ is singular or ill-conditioned. The joint-limit test of the accepted
+    chord steps and the test that the redundant closure rows vanish on Φ run once for all states
+    afterwards (on an error inside the loop the limits of the states before it are tested first, so
+    the first state that fails is reported, as state by state); a state that fails the second is
+    recomputed by :class:`VelocityMap` — the same acceptance rules as the state-by-state reference,
+    which the tests compare to.
     """
     from .kinematics import KINEMATICS_MAX_STEP, KINEMATICS_TOLERANCE, _describe, closure_residual
 
@@ -395,14 +416,15 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
                     r_closure = closure_residual(robot)
                     closure_norm, task_norm = max_abs(r_closure), max_abs(task.residual(data, q, x))
                     if closure_norm < KINEMATICS_TOLERANCE and task_norm < KINEMATICS_TOLERANCE:  # (nan fails)
-                        robot.check_joint_limits(q, _describe("inverse kinematics at x", x))
+                        # (its joint limits are checked for all states after the loop)
                         robot.last_closure_residual = closure_norm
                         robot._q_warm = q
                     else:
                         q = None
             if q is None:
-                q = robot.configuration(x)  # the general solve (leaves the Jacobians at q in data)
+                q = robot.configuration(x)  # the general solve (checks the joint limits itself)
         except WorkspaceError as exc:
+            _check_joint_limits(robot, X, Q, k)  # an earlier state outside its limits fails first
             exc.node_index = k
             raise
         K = closure_jacobian(robot)
@@ -413,7 +435,12 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
             forward(model, data, q, qdot, zero_v)
             qddot_d = -(inverse @ concatenate((closure_drift(robot)[index], task.drift(model, data))))
         else:  # singular or ill-conditioned A: VelocityMap's SVD path now (the next prediction needs Φ)
-            velocity_map = VelocityMap(robot, in_errstate=True)
+            try:
+                velocity_map = VelocityMap(robot, in_errstate=True)
+            except WorkspaceError as exc:  # (a state outside its joint limits, this one included, fails first)
+                _check_joint_limits(robot, X, np.concatenate([Q[:k], q[None]]), k + 1)
+                exc.node_index = k
+                raise
             phi = velocity_map.phi
             qdot = phi @ xdot
             qddot_d = velocity_map.drift(robot, q, qdot)
@@ -426,6 +453,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         G[k] = gravity(model, data, q)
         if progress is not None:
             progress(k + 1, count)
+    _check_joint_limits(robot, X, Q, count)
     # VelocityMap's remaining acceptance test, for all states at once: the redundant closure rows
     # must vanish on Φ (else the selected rows no longer span K's row space).
     if not robot.redundant_rows.size:

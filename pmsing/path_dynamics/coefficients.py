@@ -200,8 +200,12 @@ class PathDynamics:
                            q: np.ndarray, phi: Optional[np.ndarray] = None,
                            qddot_drift: Optional[np.ndarray] = None) -> PathCoefficients:
         """Every coefficient (:meth:`at` and :meth:`sample`) is made here."""
-        return PathCoefficients(s=s, side=side, a=a, c=c, g=g, J=J, M=M, r=r, r1=r1, r2=r2, q=q, phi=phi,
-                                qddot_drift=qddot_drift)
+        # The frozen dataclass's __init__ sets each field through object.__setattr__ (3 µs a node);
+        # filling the instance's dict directly makes the same object.
+        out = object.__new__(PathCoefficients)
+        out.__dict__.update(s=s, side=side, a=a, c=c, g=g, J=J, M=M, r=r, r1=r1, r2=r2, q=q, phi=phi,
+                            qddot_drift=qddot_drift)
+        return out
 
     def sample(self, s: Sequence[float], side: Optional[Sequence[int]] = None,
                progress=None, q_seed: Optional[np.ndarray] = None) -> list[PathCoefficients]:
