@@ -389,7 +389,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     recomputed by :class:`VelocityMap` — the same acceptance rules as the state-by-state reference,
     which the tests compare to.
     """
-    from .kinematics import KINEMATICS_MAX_STEP, KINEMATICS_TOLERANCE, _describe, closure_residual
+    from .kinematics import KINEMATICS_MAX_STEP, KINEMATICS_TOLERANCE, closure_residual
 
     model, data, task = robot.model, robot.data, robot.task
     count, nv = X.shape[0], model.nv
