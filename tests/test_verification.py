@@ -294,6 +294,12 @@ def test_sddot_table_batch_equals_scalar_queries(planar, seed):
             assert np.array_equal(fresh(k, w), updated(k, w), equal_nan=True)
     ks = np.arange(len(moved))
     assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(fresh.many(ks, ks * 0.01), updated.many(ks, ks * 0.01)))
+    # A changed node with another row structure (one row fewer): the table is prepared afresh.
+    k = int(changed[0])
+    moved[k] = Rows(moved[k].P[:-1], moved[k].q[:-1], False, 1.0)
+    fresh, updated = SddotTable(moved), table.updated(moved, changed)
+    assert fresh._nodes == updated._nodes and fresh._exact == updated._exact
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(fresh.many(ks, ks * 0.01), updated.many(ks, ks * 0.01)))
     w_max = np.concatenate([np.nan_to_num(plane.w_max, nan=1.0), rng.uniform(0, 5, 60)])
     for w in (np.zeros(len(rows)), w_max, w_max * (1 + 1e-9), rng.uniform(0.0, 2.0, len(rows)) * w_max):
         nodes = rng.permutation(len(rows))
