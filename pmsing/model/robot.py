@@ -411,12 +411,12 @@ class ClosedChainRobot:
         then gives a chord step: one step, no factorisation, for a nearby x.
         """
         dx = self.task.difference(self._warm_x, x)
-        tangent = self._warm_phi @ dx
+        tangent = self._warm_phi.dot(dx)  # (ndarray.dot: the same BLAS call as @, less dispatch)
         v = self._warm_xdot
         if self._warm_qddot is not None and v is not None:
-            vv = float(v @ v)
+            vv = float(v.dot(v))
             if vv > 0.0:
-                lam = float(dx @ v) / vv
+                lam = float(dx.dot(v)) / vv
                 tangent += (0.5 * lam * lam) * self._warm_qddot
         return pin.integrate(self.model, self._q_warm, tangent), self._warm_inverse
 

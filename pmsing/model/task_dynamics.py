@@ -408,8 +408,9 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
                 seed, step_inverse = robot.predicted_configuration(x)
                 jacobians(model, data, seed)
                 placements(model, data)
-                step = step_inverse @ -concatenate((closure_residual(robot)[index], task.residual(data, seed, x)))
-                if float(step @ step) <= max_step_squared:
+                # (ndarray.dot: the same BLAS call as @, with less dispatch on these small arrays)
+                step = step_inverse.dot(-concatenate((closure_residual(robot)[index], task.residual(data, seed, x))))
+                if float(step.dot(step)) <= max_step_squared:
                     q = integrate(model, seed, step)
                     jacobians(model, data, q)
                     placements(model, data)
@@ -431,9 +432,9 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         inverse = inverse_in_errstate(concatenate((K[index], task.jacobian(model, data))))
         if max_abs(inverse) < MAX_FAST_INVERSE_ENTRY:  # (nan fails)
             phi = inverse[:, r:]
-            qdot = phi @ xdot
+            qdot = phi.dot(xdot)
             forward(model, data, q, qdot, zero_v)
-            qddot_d = -(inverse @ concatenate((closure_drift(robot)[index], task.drift(model, data))))
+            qddot_d = -(inverse.dot(concatenate((closure_drift(robot)[index], task.drift(model, data)))))
         else:  # singular or ill-conditioned A: VelocityMap's SVD path now (the next prediction needs Φ)
             try:
                 velocity_map = VelocityMap(robot, in_errstate=True)
