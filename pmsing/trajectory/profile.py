@@ -39,9 +39,10 @@ def hermite_w(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, 
     h = s1 - s0
     x = (np.asarray(s, dtype=float) - s0) / h
     m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
-    h00, h10, h01, h11 = 2 * x**3 - 3 * x**2 + 1, x**3 - 2 * x**2 + x, -2 * x**3 + 3 * x**2, x**3 - x**2
+    x2, x3 = x**2, x**3  # (once each: the same values as spelling them out in every term)
+    h00, h10, h01, h11 = 2 * x3 - 3 * x2 + 1, x3 - 2 * x2 + x, -2 * x3 + 3 * x2, x3 - x2
     w = h00 * w0 + h10 * m0 + h01 * w1 + h11 * m1
-    d00, d10, d01, d11 = 6 * x**2 - 6 * x, 3 * x**2 - 4 * x + 1, -6 * x**2 + 6 * x, 3 * x**2 - 2 * x
+    d00, d10, d01, d11 = 6 * x2 - 6 * x, 3 * x2 - 4 * x + 1, -6 * x2 + 6 * x, 3 * x2 - 2 * x
     dw = (d00 * w0 + d10 * m0 + d01 * w1 + d11 * m1) / h
     return w, 0.5 * dw
 
