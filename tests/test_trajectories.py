@@ -339,3 +339,32 @@ def test_repair_round_reuse_needs_the_same_model(planar):
         pass
 
     assert Other(planar, path).limits_change(base) is None
+
+
+def test_coefficient_interpolation_on_pieces_with_few_nodes():
+    """Stencils on pieces of one, two or three nodes repeat a node: the interpolant must still
+    reproduce a polynomial of the degree the piece can carry, exactly at the nodes (a cubic on a
+    four-node piece, a line on two nodes, a constant on one), and never divide by zero."""
+    from pmsing.path_dynamics.interpolation import CoefficientInterpolant
+
+    class Node:
+        def __init__(self, s, value):
+            self.a = self.c = self.g = np.array([value])
+            self.J = np.array([[1.0 + 0.1 * value]])
+
+    s = np.array([0.0, 0.3, 0.7, 1.0, 1.0, 1.4, 2.0, 2.0, 3.0])
+    side = np.array([0, 0, 0, -1, 1, 0, -1, 1, 0])
+    # Pieces: [0, 1] (four nodes), [1, 2] (three), [2, 3] (two) — breakpoints at 1 and 2.
+    f = {0: lambda v: v**3 - v, 1: lambda v: 2.0 * v - 1.0, 2: lambda v: 4.0 - v}
+    values = [f[0](0.0), f[0](0.3), f[0](0.7), f[0](1.0), f[1](1.0), f[1](1.4), f[1](2.0), f[2](2.0), f[2](3.0)]
+    interp = CoefficientInterpolant(s, side, [Node(v, y) for v, y in zip(s, values)], [1.0, 2.0], np.ones(s.size))
+    with np.errstate(all="raise"):
+        for points, sides, piece in ((np.array([0.1, 0.5, 0.95]), np.zeros(3, int), 0),
+                                     (np.array([1.0, 1.2, 2.0]), np.array([1, 0, -1]), 1),
+                                     (np.array([2.0, 2.5, 2.9]), np.array([1, 0, 0]), 2)):
+            a, c, g, J = interp.at(points, sides)
+            assert np.allclose(a[:, 0], f[piece](points), rtol=0, atol=1e-12)
+    one = CoefficientInterpolant(np.array([0.0, 1.0, 1.0]), np.array([0, -1, 1]),
+                                 [Node(0, 1.0), Node(1, 3.0), Node(1, 5.0)], [1.0], np.ones(3))
+    a, *_ = one.at(np.array([1.0]), np.array([1]))  # a one-node piece: its value
+    assert a[0, 0] == 5.0

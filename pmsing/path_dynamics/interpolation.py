@@ -54,6 +54,8 @@ class CoefficientInterpolant:
         for p in np.unique(piece).tolist():
             nodes = np.flatnonzero(piece == p)
             self._first_of[p], self._last_of[p] = nodes[0], nodes[-1]
+        #: Every piece's nodes have distinct s (then no stencil of four nodes has a zero denominator).
+        self._distinct = bool(np.all((np.diff(self.s) > 0) | (np.diff(piece) != 0)))
 
     def __repr__(self) -> str:
         return f"CoefficientInterpolant(nodes={self.s.size}, pieces={int((self._first_of >= 0).sum())})"
@@ -76,18 +78,25 @@ class CoefficientInterpolant:
         nodes = np.minimum(nodes, last[:, None])
         x = self.s[nodes]
         weights = np.ones((points.size, 4))
+        # Pieces with fewer than four nodes repeat a node in the stencil: the repeats are left out
+        # (Lagrange weights over the distinct nodes: a line on two, a parabola on three).
+        short = bool((last - first < 3).any())
+        duplicate = np.zeros((points.size, 4), dtype=bool)
+        if short:
+            for j in range(1, 4):
+                duplicate[:, j] = np.any(nodes[:, j:j + 1] == nodes[:, :j], axis=1)
+        offsets = [points - x[:, m] for m in range(4)]
         for j in range(4):
             for m in range(4):
                 if m != j:
                     denominator = x[:, j] - x[:, m]
-                    safe = np.where(denominator == 0.0, 1.0, denominator)
-                    weights[:, j] *= np.where(denominator == 0.0, 1.0, (points - x[:, m]) / safe)
-        # Pieces with fewer than four nodes repeat a node; keep one copy of its weight.
-        if (last - first < 3).any():
-            duplicate = np.zeros_like(weights, dtype=bool)
-            for j in range(1, 4):
-                duplicate[:, j] = np.any(nodes[:, j:j + 1] == nodes[:, :j], axis=1)
-            weights[duplicate] = 0.0
+                    if short or not self._distinct:
+                        skip = (denominator == 0.0) | duplicate[:, m]
+                        safe = np.where(skip, 1.0, denominator)
+                        weights[:, j] *= np.where(skip, 1.0, offsets[m] / safe)
+                    else:
+                        weights[:, j] *= offsets[m] / denominator
+        weights[duplicate] = 0.0
         return nodes, weights
 
     def at(self, points, sides=None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
