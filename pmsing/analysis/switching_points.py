@@ -253,24 +253,23 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     reuse = plane.reuse
     previous = reuse.previous.memo.get("brackets", {}) if reuse is not None else {}
     brackets = plane.memo.setdefault("brackets", {})
-    for k in range(s.size - 1):
+    # The brackets: adjacent valid nodes on one smooth piece, k within s_range, f from sink to source.
+    with np.errstate(invalid="ignore"):
+        sink_to_source = (valid[:-1] & valid[1:] & (s[1:] > s[:-1]) & ~np.isnan(f[:-1]) & ~np.isnan(f[1:])
+                          & (lo_s <= s[:-1]) & (s[:-1] <= hi_s) & (sign * f[:-1] > 0) & (sign * f[1:] < 0))
+    for k in np.flatnonzero(sink_to_source).tolist():
         j = k + 1
-        if not (valid[k] and valid[j]) or s[j] <= s[k] or np.isnan(f[k]) or np.isnan(f[j]):
+        key = (upper, k, float(f[k]), float(f[j]))
+        outcome = previous.get(key)
+        if outcome is None or not _bracket_unchanged(plane, k, j):
+            outcome = _bracket(curve, plane, k, j, f, valid, sign, upper)
+        brackets[key] = outcome
+        kind, point = outcome
+        if point is None:
             continue
-        if not (lo_s <= s[k] <= hi_s):
-            continue
-        if sign * f[k] > 0 and sign * f[j] < 0:
-            key = (upper, k, float(f[k]), float(f[j]))
-            outcome = previous.get(key)
-            if outcome is None or not _bracket_unchanged(plane, k, j):
-                outcome = _bracket(curve, plane, k, j, f, valid, sign, upper)
-            brackets[key] = outcome
-            kind, point = outcome
-            if point is None:
-                continue
-            if kind != "refined" and any(abs(point.s - p.s) <= BISECTION_TOLERANCE for p in found):
-                continue  # the same kink (or band end), already found from the neighbouring bracket
-            found.append(point)
+        if kind != "refined" and any(abs(point.s - p.s) <= BISECTION_TOLERANCE for p in found):
+            continue  # the same kink (or band end), already found from the neighbouring bracket
+        found.append(point)
     found += _discontinuity_points(plane, upper, f, W, lo_s, hi_s)
     found.sort(key=lambda p: p.s)
     return found
@@ -383,10 +382,9 @@ def _discontinuity_points(plane: PhasePlane, upper: bool, f: np.ndarray, W: np.n
                           hi_s: float) -> list[SwitchingPoint]:
     out = []
     s, side = plane.s, plane.side
-    for k in range(s.size - 1):
+    at_breaks = (side[:-1] == -1) & (side[1:] == 1) & (s[:-1] == s[1:]) & (lo_s <= s[:-1]) & (s[:-1] <= hi_s)
+    for k in np.flatnonzero(at_breaks).tolist():  # a breakpoint's left and right nodes
         left, right = k, k + 1
-        if not (side[left] == -1 and side[right] == 1 and s[left] == s[right]) or not lo_s <= s[k] <= hi_s:
-            continue
         if not (plane.admissible[left] and plane.admissible[right]):
             continue
         wl, wr = W[left], W[right]
