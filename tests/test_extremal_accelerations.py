@@ -226,3 +226,27 @@ def test_inverse_and_condition_against_numpy(seed):
         J[:, -1] = 0.0
         assert _inverse_and_condition(J) == (None, np.inf) and regular_inverse(J) is None
     assert _inverse_and_condition(np.ones((2, 3))) == (None, np.inf)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_stacked_one_norm_condition_equals_numpy_reductions(seed):
+    """The stacked 1-norm condition (the batched fast-path test of rows and of the planner's
+    self-check), added row by row, against numpy's reductions over axis −2 bit for bit — stacks of
+    1 × 1 … 7 × 7 matrices over sixteen decades, with nan and ±inf entries — and against
+    numpy.linalg.norm(·, 1) on finite ones."""
+    from pmsing.feasibility.canonical import _one_norm_condition
+
+    rng = np.random.default_rng(seed)
+    for m in range(1, 8):
+        n = int(rng.integers(1, 500))
+        J = rng.standard_normal((n, m, m)) * 10.0 ** rng.uniform(-8, 8, (n, 1, 1))
+        inverse = rng.standard_normal((n, m, m)) * 10.0 ** rng.uniform(-8, 8, (n, 1, 1))
+        finite = _one_norm_condition(J, inverse)
+        for i in rng.choice(n, min(n, 5), replace=False):
+            assert finite[i] == pytest.approx(np.linalg.norm(J[i], 1) * np.linalg.norm(inverse[i], 1), rel=1e-15)
+        J[rng.random(n) < 0.05, 0, -1] = np.nan
+        J[rng.random(n) < 0.05, -1, 0] = np.inf
+        inverse[rng.random(n) < 0.05, 0, 0] = -np.inf
+        with np.errstate(invalid="ignore"):
+            reference = np.abs(J).sum(axis=-2).max(axis=-1) * np.abs(inverse).sum(axis=-2).max(axis=-1)
+            assert np.array_equal(_one_norm_condition(J, inverse), reference, equal_nan=True)
