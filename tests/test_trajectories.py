@@ -368,3 +368,20 @@ def test_coefficient_interpolation_on_pieces_with_few_nodes():
                                  [Node(0, 1.0), Node(1, 3.0), Node(1, 5.0)], [1.0], np.ones(3))
     a, *_ = one.at(np.array([1.0]), np.array([1]))  # a one-node piece: its value
     assert a[0, 0] == 5.0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_signed_violation_equals_the_row_reduction(seed):
+    """signed_violation (column by column up to eight actuators) against max over each row of
+    (τ − τ_max, τ_min − τ), bit for bit with nan entries, for 1 … 10 actuators; negative inside."""
+    from pmsing.trajectory.check import signed_violation
+
+    rng = np.random.default_rng(seed)
+    for actuators in range(1, 11):
+        n = int(rng.integers(1, 1000))
+        tau = 100.0 * rng.standard_normal((n, actuators))
+        lo, hi = -rng.uniform(1, 200, actuators), rng.uniform(1, 200, actuators)
+        tau[rng.random((n, actuators)) < 0.01] = np.nan
+        reference = np.maximum((tau - hi).max(axis=1), (lo - tau).max(axis=1))
+        assert np.array_equal(signed_violation(tau, lo, hi), reference, equal_nan=True)
+    assert signed_violation(np.zeros((1, 3)), -np.ones(3), np.ones(3))[0] == -1.0

@@ -199,8 +199,17 @@ def _forces_by_svd(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: n
 
 
 def signed_violation(tau: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray) -> np.ndarray:
-    """max over actuators of (τ − τ_max, τ_min − τ) per sample: negative inside the box (the slack)."""
-    return np.maximum((tau - tau_max).max(axis=1), (tau_min - tau).max(axis=1))
+    """max over actuators of (τ − τ_max, τ_min − τ) per sample: negative inside the box (the slack).
+
+    Up to eight actuators the maximum runs column by column (np.maximum; the same values as the
+    row-wise reduction, which numpy makes slow on such short rows)."""
+    above, below = tau - tau_max, tau_min - tau
+    if tau.ndim != 2 or not 0 < tau.shape[1] <= 8:
+        return np.maximum(above.max(axis=1), below.max(axis=1))
+    out = np.maximum(above[:, 0], below[:, 0])
+    for j in range(1, tau.shape[1]):
+        out = np.maximum(out, np.maximum(above[:, j], below[:, j]))
+    return out
 
 
 def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: CheckSamples,
