@@ -275,13 +275,14 @@ class CoefficientCache:
 
     def add(self, coefficients) -> None:
         """Adopt already computed coefficients (a phase plane's nodes: they do not depend on limits)."""
+        store, added = self._store, []
         for c in coefficients:
             key = (float(c.s), int(c.side))
-            if key not in self._store:
-                self._store[key] = c
-                i = bisect.bisect_left(self._keys, c.s)
-                if i >= len(self._keys) or self._keys[i] != c.s:
-                    self._keys.insert(i, float(c.s))
+            if key not in store:
+                store[key] = c
+                added.append(key[0])
+        if added:  # the sorted, distinct s of all samples (one merge instead of an insert each)
+            self._keys = sorted(set(self._keys).union(added))
 
     def get_many(self, s_values: Sequence[float], sides: Sequence[int], max_step: float,
                  progress: Optional[Callable[[int, int], None]] = None) -> list[PathCoefficients]:
