@@ -56,7 +56,9 @@ class Rows:
 
 
 def _normalise(P: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    norms = np.linalg.norm(P, axis=-1)
+    # ‖(α, β)‖ as numpy.linalg.norm computes it (√(α·α + β·β)), without its slow reduction over a
+    # last axis of two.
+    norms = np.sqrt(P[..., 0] * P[..., 0] + P[..., 1] * P[..., 1])
     keep = norms > COEFFICIENT_TOLERANCE
     scale = np.where(keep, norms, 1.0)
     return P / scale[..., None], q / scale
@@ -600,8 +602,10 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
     count = J.shape[0]
     out: list[Optional[Rows]] = [None] * count
     idx, P, q, ratios = slab_rows_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
+    make = object.__new__  # (the frozen dataclass's __init__ sets each field by object.__setattr__)
     for j, i in enumerate(idx.tolist()):
-        out[i] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j])
+        rows = out[i] = make(Rows)
+        rows.__dict__.update(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j], exact=None)
     per_node = np.ndim(tau_min) == 2
     for i in range(count):
         if out[i] is None:
