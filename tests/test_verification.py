@@ -313,3 +313,31 @@ def test_sddot_table_batch_equals_scalar_queries(planar, seed):
             assert np.array_equal([lo[j], hi[j]], ref, equal_nan=True), (k, float(w[k]), (lo[j], hi[j]), ref)
             assert np.array_equal([lo[j], hi[j]], table(k, float(w[k])), equal_nan=True)
     assert np.isnan(table.many(np.arange(len(rows)), 1e9 * np.ones(len(rows)))[0]).any()
+
+
+def test_sampled_coefficients_carry_their_stacked_arrays(planar):
+    """PathDynamics.sample's list carries a, c, g, J stacked; the rows and the planner's interpolant
+    made from it equal those made from a plain list of the same coefficients, bit for bit, and any
+    change of the list drops the stacked arrays."""
+    from pmsing.feasibility.canonical import rows_at_nodes
+    from pmsing.path_dynamics.coefficients import node_grid
+    from pmsing.path_dynamics.interpolation import CoefficientInterpolant
+
+    dynamics = PathDynamics(planar, load_path("thesis:5"))
+    s, side = node_grid(dynamics.path, 200)
+    sampled = dynamics.sample(s, side)
+    plain = list(sampled)
+    assert sampled.stacked is not None and not hasattr(plain, "stacked")
+    for name in ("a", "c", "g", "J"):
+        assert np.array_equal(sampled.stacked[name], np.array([getattr(c, name) for c in plain]))
+    for mine, theirs in zip(rows_at_nodes(sampled, dynamics.tau_min, dynamics.tau_max),
+                            rows_at_nodes(plain, dynamics.tau_min, dynamics.tau_max)):
+        assert np.array_equal(mine.P, theirs.P) and np.array_equal(mine.q, theirs.q)
+        assert mine.sigma_ratio == theirs.sigma_ratio and mine.singular == theirs.singular
+    points = np.linspace(dynamics.path.s_start, dynamics.path.s_end, 777)
+    ratios = np.array([c.sigma_ratio for c in plain])
+    one = CoefficientInterpolant(s, side, sampled, dynamics.path.breakpoints, ratios).at(points)
+    two = CoefficientInterpolant(s, side, plain, dynamics.path.breakpoints, ratios).at(points)
+    assert all(np.array_equal(x, y) for x, y in zip(one, two))
+    sampled[0] = sampled[1]
+    assert sampled.stacked is None

@@ -591,9 +591,12 @@ def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.
     """
     if len(coefficients) == 0:
         return []
-    return rows_at_arrays(np.array([c.a for c in coefficients]), np.array([c.c for c in coefficients]),
-                          np.array([c.g for c in coefficients]), np.array([c.J for c in coefficients]),
-                          tau_min, tau_max, sdot_upper_bound)
+    stacked = getattr(coefficients, "stacked", None)  # (pmsing.path_dynamics.SampledCoefficients)
+    if stacked is not None and stacked["J"].shape[0] == len(coefficients):
+        a, c, g, J = stacked["a"], stacked["c"], stacked["g"], stacked["J"]
+    else:
+        a, c, g, J = (np.array([getattr(x, name) for x in coefficients]) for name in ("a", "c", "g", "J"))
+    return rows_at_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
 
 
 def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min: np.ndarray,

@@ -56,6 +56,41 @@ class PathCoefficients:
         return f"PathCoefficients(s={self.s:.6g}, side={self.side}, sigma_ratio={self.sigma_ratio:.3g})"
 
 
+class SampledCoefficients(list):
+    """The coefficients :meth:`PathDynamics.sample` returns, with ``stacked``: their a, c, g, J as the
+    arrays (nodes first) each coefficient's arrays are rows of — so the batched consumers (rows, the
+    planner's interpolant) need not stack them again. A plain list of coefficients works as well;
+    any change of the list drops ``stacked`` (it would no longer match)."""
+
+    stacked: Optional[dict] = None
+
+
+def _dropping_stacked(name: str):
+    method = getattr(list, name)
+
+    def changed(self, *args, **kwargs):
+        self.stacked = None
+        return method(self, *args, **kwargs)
+
+    changed.__name__ = name
+    return changed
+
+
+for _name in ("__setitem__", "__delitem__", "__iadd__", "__imul__", "append", "extend", "insert", "pop", "remove",
+              "clear", "sort", "reverse"):
+    setattr(SampledCoefficients, _name, _dropping_stacked(_name))
+del _name
+
+
+def stacked_coefficients(coefficients: Sequence[PathCoefficients], names: Sequence[str]) -> list[np.ndarray]:
+    """The coefficients' ``names`` (of a, c, g, J) stacked over the nodes (taken from
+    :class:`SampledCoefficients` when it carries them)."""
+    stacked = getattr(coefficients, "stacked", None)
+    if stacked is not None and all(stacked[name].shape[0] == len(coefficients) for name in names):
+        return [stacked[name] for name in names]
+    return [np.array([getattr(c, name) for c in coefficients]) for name in names]
+
+
 def node_grid(path: Path, count: int, extra: Iterable[float] = ()) -> tuple[np.ndarray, np.ndarray]:
     """Nodes in s: ``count`` uniform points, extra points, and each breakpoint twice (sides −1, +1)."""
     if count < 2:
@@ -231,5 +266,8 @@ class PathDynamics:
         g, J, q, phi, qddot = along.b_gravity, along.J, along.q, along.phi, along.qddot_drift
         s_list, side_list = s.tolist(), side.tolist()
         make = self._make_coefficients
-        return [make(s_list[k], side_list[k], a[k], c[k], g[k], J[k], M[k], r[k], r1[k], r2[k], q[k], phi[k], qddot[k])
-                for k in range(s.size)]
+        out = SampledCoefficients(make(s_list[k], side_list[k], a[k], c[k], g[k], J[k], M[k], r[k], r1[k], r2[k], q[k],
+                                       phi[k], qddot[k]) for k in range(s.size))
+        if type(self)._make_coefficients is PathDynamics._make_coefficients:  # (else they may differ)
+            out.stacked = {"a": a, "c": c, "g": g, "J": J}
+        return out

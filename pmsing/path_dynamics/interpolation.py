@@ -16,6 +16,8 @@ from typing import Sequence
 
 import numpy as np
 
+from .coefficients import stacked_coefficients
+
 #: Intervals whose end nodes have σ_min/σ_max below this are left to the exact model.
 RELIABLE_SIGMA_RATIO = 1e-2
 
@@ -35,10 +37,7 @@ class CoefficientInterpolant:
         self.singular_s = list(singular_s)
         self.s = np.asarray(s, dtype=float)
         self.side = np.asarray(side, dtype=int)
-        self.a = np.array([c.a for c in coefficients])
-        self.c = np.array([c.c for c in coefficients])
-        self.g = np.array([c.g for c in coefficients])
-        self.J = np.array([c.J for c in coefficients])
+        self.a, self.c, self.g, self.J = stacked_coefficients(coefficients, ("a", "c", "g", "J"))
         #: J the same at every node (an open chain in joint coordinates): interpolated J is that J.
         self._constant_J = bool(self.J.shape[0]) and bool((self.J == self.J[0]).all())
         self.sigma_ratio = np.asarray(sigma_ratio, dtype=float)
