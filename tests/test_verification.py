@@ -316,9 +316,9 @@ def test_sddot_table_batch_equals_scalar_queries(planar, seed):
 
 
 def test_sampled_coefficients_carry_their_stacked_arrays(planar):
-    """PathDynamics.sample's list carries a, c, g, J stacked; the rows and the planner's interpolant
-    made from it equal those made from a plain list of the same coefficients, bit for bit, and any
-    change of the list drops the stacked arrays."""
+    """PathDynamics.sample's list carries a, c, g, J stacked, and the rows made from it their P, q;
+    rows, velocity limits, the s̈ table and the planner's interpolant made from them equal those made
+    from plain lists of the same objects, bit for bit, and any change of a list drops its arrays."""
     from pmsing.feasibility.canonical import rows_at_nodes
     from pmsing.path_dynamics.coefficients import node_grid
     from pmsing.path_dynamics.interpolation import CoefficientInterpolant
@@ -330,14 +330,24 @@ def test_sampled_coefficients_carry_their_stacked_arrays(planar):
     assert sampled.stacked is not None and not hasattr(plain, "stacked")
     for name in ("a", "c", "g", "J"):
         assert np.array_equal(sampled.stacked[name], np.array([getattr(c, name) for c in plain]))
-    for mine, theirs in zip(rows_at_nodes(sampled, dynamics.tau_min, dynamics.tau_max),
-                            rows_at_nodes(plain, dynamics.tau_min, dynamics.tau_max)):
+    rows, plain_rows = (rows_at_nodes(x, dynamics.tau_min, dynamics.tau_max) for x in (sampled, plain))
+    for mine, theirs in zip(rows, plain_rows):
         assert np.array_equal(mine.P, theirs.P) and np.array_equal(mine.q, theirs.q)
         assert mine.sigma_ratio == theirs.sigma_ratio and mine.singular == theirs.singular
+    # Rows on the fast path everywhere carry their P, q; velocity limits and the s̈ table agree.
+    from pmsing.feasibility.canonical import SddotTable, w_intervals
+
+    assert rows.stacked is not None and np.array_equal(rows.stacked["P"], np.array([r.P for r in plain_rows]))
+    assert np.array_equal(w_intervals(rows), w_intervals(list(plain_rows)), equal_nan=True)
+    one_table, two_table = SddotTable(rows), SddotTable(list(plain_rows))
+    assert one_table._nodes == two_table._nodes
+    ks = np.arange(len(rows))
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(one_table.many(ks, ks * 1.0), two_table.many(ks, ks * 1.0)))
     points = np.linspace(dynamics.path.s_start, dynamics.path.s_end, 777)
     ratios = np.array([c.sigma_ratio for c in plain])
     one = CoefficientInterpolant(s, side, sampled, dynamics.path.breakpoints, ratios).at(points)
     two = CoefficientInterpolant(s, side, plain, dynamics.path.breakpoints, ratios).at(points)
     assert all(np.array_equal(x, y) for x, y in zip(one, two))
     sampled[0] = sampled[1]
-    assert sampled.stacked is None
+    rows.append(rows[0])
+    assert sampled.stacked is None and rows.stacked is None

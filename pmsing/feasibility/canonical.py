@@ -25,6 +25,7 @@ from typing import Any, Optional, Sequence
 import numpy as np
 
 from ..linalg import inverse_in_errstate
+from ..stacked_list import StackedList, stacked_field
 from .exceptions import FeasibilityError
 
 #: Relative singular-value threshold σ_tol/σ_max below which J is treated as rank deficient.
@@ -379,8 +380,12 @@ class SddotTable:
         self._group_of = np.full(len(rows), -1, dtype=int)
         self._position = np.zeros(len(rows), dtype=int)
         for size, members in by_size.items():
-            P = np.array([rows[k].P for k in members]).reshape(len(members), size, 2)
-            q = np.array([rows[k].q for k in members]).reshape(len(members), size)
+            if len(members) == len(rows):  # every node: the arrays the rows may carry
+                P = stacked_field(rows, "P", lambda: np.array([r.P for r in rows])).reshape(len(members), size, 2)
+                q = stacked_field(rows, "q", lambda: np.array([r.q for r in rows])).reshape(len(members), size)
+            else:
+                P = np.array([rows[k].P for k in members]).reshape(len(members), size, 2)
+                q = np.array([rows[k].q for k in members]).reshape(len(members), size)
             alpha = P[:, :, 0]
             code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
             self._group_of[members] = len(self._groups)
@@ -530,8 +535,9 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     count = len(rows)
     sizes = [r.P.shape[0] for r in rows]
     m = max(sizes)
-    if min(sizes) == m:  # the usual case: one stacking call
-        P_all, q = np.array([r.P for r in rows]), np.array([r.q for r in rows])
+    if min(sizes) == m:  # the usual case: one stacking call (none when the rows carry their arrays)
+        P_all = stacked_field(rows, "P", lambda: np.array([r.P for r in rows]))
+        q = stacked_field(rows, "q", lambda: np.array([r.q for r in rows]))
         alpha, beta = P_all[:, :, 0], P_all[:, :, 1]
         valid = np.ones((count, m), dtype=bool)
     else:
@@ -591,11 +597,8 @@ def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.
     """
     if len(coefficients) == 0:
         return []
-    stacked = getattr(coefficients, "stacked", None)  # (pmsing.path_dynamics.SampledCoefficients)
-    if stacked is not None and stacked["J"].shape[0] == len(coefficients):
-        a, c, g, J = stacked["a"], stacked["c"], stacked["g"], stacked["J"]
-    else:
-        a, c, g, J = (np.array([getattr(x, name) for x in coefficients]) for name in ("a", "c", "g", "J"))
+    a, c, g, J = (stacked_field(coefficients, name, lambda name=name: np.array([getattr(x, name) for x in coefficients]))
+                  for name in ("a", "c", "g", "J"))  # (carried by pmsing.path_dynamics.SampledCoefficients)
     return rows_at_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
 
 
@@ -605,6 +608,8 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
     count = J.shape[0]
     out: list[Optional[Rows]] = [None] * count
     idx, P, q, ratios = slab_rows_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
+    if idx.size == count:  # every node on the fast path: the rows' P, q are rows of these arrays
+        out = StackedList(out)
     make = object.__new__  # (the frozen dataclass's __init__ sets each field by object.__setattr__)
     for j, i in enumerate(idx.tolist()):
         rows = out[i] = make(Rows)
@@ -614,6 +619,8 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
         if out[i] is None:
             lo, hi = (tau_min[i], tau_max[i]) if per_node else (tau_min, tau_max)
             out[i] = rows_at(a[i], c[i], g[i], J[i], lo, hi, sdot_upper_bound)
+    if isinstance(out, StackedList):
+        out.stacked = {"P": P, "q": q}
     return out  # type: ignore[return-value]
 
 

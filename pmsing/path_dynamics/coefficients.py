@@ -20,6 +20,7 @@ from ..model import ClosedChainRobot, WorkspaceError
 from ..model.task_dynamics import task_dynamics_along
 from ..path.base import Path
 from ..path.exceptions import PathSpecError, PathWorkspaceError
+from ..stacked_list import StackedList, stacked_field
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,39 +57,17 @@ class PathCoefficients:
         return f"PathCoefficients(s={self.s:.6g}, side={self.side}, sigma_ratio={self.sigma_ratio:.3g})"
 
 
-class SampledCoefficients(list):
+class SampledCoefficients(StackedList):
     """The coefficients :meth:`PathDynamics.sample` returns, with ``stacked``: their a, c, g, J as the
     arrays (nodes first) each coefficient's arrays are rows of — so the batched consumers (rows, the
-    planner's interpolant) need not stack them again. A plain list of coefficients works as well;
-    any change of the list drops ``stacked`` (it would no longer match)."""
-
-    stacked: Optional[dict] = None
-
-
-def _dropping_stacked(name: str):
-    method = getattr(list, name)
-
-    def changed(self, *args, **kwargs):
-        self.stacked = None
-        return method(self, *args, **kwargs)
-
-    changed.__name__ = name
-    return changed
-
-
-for _name in ("__setitem__", "__delitem__", "__iadd__", "__imul__", "append", "extend", "insert", "pop", "remove",
-              "clear", "sort", "reverse"):
-    setattr(SampledCoefficients, _name, _dropping_stacked(_name))
-del _name
+    planner's interpolant) need not stack them again (:mod:`pmsing.stacked_list`)."""
 
 
 def stacked_coefficients(coefficients: Sequence[PathCoefficients], names: Sequence[str]) -> list[np.ndarray]:
     """The coefficients' ``names`` (of a, c, g, J) stacked over the nodes (taken from
     :class:`SampledCoefficients` when it carries them)."""
-    stacked = getattr(coefficients, "stacked", None)
-    if stacked is not None and all(stacked[name].shape[0] == len(coefficients) for name in names):
-        return [stacked[name] for name in names]
-    return [np.array([getattr(c, name) for c in coefficients]) for name in names]
+    return [stacked_field(coefficients, name, lambda name=name: np.array([getattr(c, name) for c in coefficients]))
+            for name in names]
 
 
 def node_grid(path: Path, count: int, extra: Iterable[float] = ()) -> tuple[np.ndarray, np.ndarray]:
