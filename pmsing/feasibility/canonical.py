@@ -401,21 +401,10 @@ class SddotTable:
                 self._nodes[k] = (node[:n_pos], node[n_pos:n_pos + n_neg], node[n_pos + n_neg:])
         by_size_exact: dict[int, list[int]] = {}
         for k, r in enumerate(rows):
-            if r.exact is None:
-                continue
-            pos, neg, zero = [], [], []
-            P_e, q_e, gamma = r.exact
-            for (a, b), q, g in zip(P_e.tolist(), q_e.tolist(), gamma.tolist()):
-                if a > COEFFICIENT_TOLERANCE:
-                    pos.append((q, b, a, g))
-                elif a < -COEFFICIENT_TOLERANCE:
-                    neg.append((q, b, a, g))
-                else:
-                    zero.append((q, b, g))
-            self._exact[k] = True
-            self._nodes[k] = (pos, neg, zero)
-            by_size_exact.setdefault(P_e.shape[0], []).append(k)
-        # Rows with a √w term, stacked the same way (γ in a sixth field) for :meth:`many`.
+            if r.exact is not None:
+                by_size_exact.setdefault(r.exact[0].shape[0], []).append(k)
+        # Rows with a √w term, stacked the same way (γ in a sixth field) for :meth:`many`, and split
+        # into the per-node (q, β, α, γ) lists of the scalar query the same way as the plain rows.
         for size, members in by_size_exact.items():
             P = np.array([rows[k].exact[0] for k in members]).reshape(len(members), size, 2)
             q = np.array([rows[k].exact[1] for k in members]).reshape(len(members), size)
@@ -425,6 +414,15 @@ class SddotTable:
             self._group_of[members] = len(self._groups)
             self._position[members] = np.arange(len(members))
             self._groups.append((np.array(members), q, P[:, :, 1], alpha, code, gamma))
+            order = np.argsort(code, axis=1, kind="stable")
+            quads = np.stack([q, P[:, :, 1], alpha, gamma], axis=2)
+            quads = np.take_along_axis(quads, order[:, :, None], axis=1).tolist()
+            counts_pos = (code == 0).sum(axis=1).tolist()
+            counts_neg = (code == 1).sum(axis=1).tolist()
+            for j, k in enumerate(members):
+                node, n_pos, n_neg = quads[j], counts_pos[j], counts_neg[j]
+                self._exact[k] = True
+                self._nodes[k] = (node[:n_pos], node[n_pos:n_pos + n_neg], node[n_pos + n_neg:])
 
     def updated(self, rows: list[Rows], changed: Sequence[int]) -> "SddotTable":
         """The table of ``rows``, which equal this table's rows except at the nodes ``changed``: those
@@ -518,7 +516,7 @@ class SddotTable:
         pos, neg, zero = self._nodes[k]
         root = math.sqrt(max(w, 0.0))
         slack = FEASIBILITY_SLACK * (1.0 + abs(w))
-        for q, b, g in zero:
+        for q, b, _, g in zero:
             if q - g * root - b * w < -slack:
                 return np.nan, np.nan
         upper = min([(q - g * root - b * w) / a for q, b, a, g in pos]) if pos else np.inf

@@ -17,6 +17,7 @@ depend on the parameters. With π the model's own parameters these reproduce pms
 from __future__ import annotations
 
 import dataclasses
+import weakref
 from typing import Optional, Sequence
 
 import numpy as np
@@ -76,7 +77,17 @@ class ParametricNodes:
         return self._M_basis
 
     def member_pi(self, member: Member) -> np.ndarray:
-        """π of a member: nominal × mass_scale × body scale, plus the payload at the task frame's joint."""
+        """π of a member: nominal × mass_scale × body scale, plus the payload at the task frame's joint
+        (read-only: kept per robot and member, since neither changes)."""
+        cache = _ROBOT_CONSTANTS.setdefault(self.robot, {})
+        key = ("pi", member, self.pi_nominal.tobytes())
+        if key not in cache:
+            pi = self._member_pi(member)
+            pi.setflags(write=False)
+            cache[key] = pi
+        return cache[key]
+
+    def _member_pi(self, member: Member) -> np.ndarray:
         robot = self.robot
         scale = np.full(robot.model.njoints - 1, float(member.mass_scale))
         for name, value in member.body_scales:
@@ -108,6 +119,38 @@ class ParametricNodes:
         return self.M_basis @ self.member_pi(member)
 
 
+#: Per robot (held weakly): what the parametrisation needs of it that depends on no node — the damping
+#: selections and the nominal π — and each member's π. The switching-point refinement parametrises a
+#: few nodes at a time, dozens of times per verification.
+_ROBOT_CONSTANTS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _node_independent(robot: ClosedChainRobot, joint_names: tuple):
+    """(revolute and prismatic joint selections, the closures' damping list, per named joint (its
+    selection, closures, whether it is revolute / prismatic), the nominal π); arrays read-only."""
+    cache = _ROBOT_CONSTANTS.setdefault(robot, {})
+    key = ("nodes", joint_names)
+    if key not in cache:
+        model = robot.model
+        base = joint_damping_vector(robot, 0.0, 0.0)
+        rev_joints = joint_damping_vector(robot, 1.0, 0.0) - base
+        pri_joints = joint_damping_vector(robot, 0.0, 1.0) - base
+        rev_closures = closure_damping_list(robot, 1.0)
+        singles = {}
+        for name in joint_names:
+            vec = joint_damping_vector(robot, 0.0, 0.0, ((name, 1.0),)) - base
+            closures = [(c, 1.0 / c.joints_in_series) for c in robot.closures if c.name == name and c.rows in (3, 5)]
+            in_rev = closures or (vec @ rev_joints > 0)
+            in_pri = vec @ pri_joints > 0
+            vec.setflags(write=False)
+            singles[name] = (vec, closures, bool(in_rev), bool(in_pri))
+        pi = np.concatenate([model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)])
+        for array in (rev_joints, pri_joints, pi):
+            array.setflags(write=False)
+        cache[key] = (rev_joints, pri_joints, rev_closures, singles, pi)
+    return cache[key]
+
+
 def parametric_nodes(robot: ClosedChainRobot, coefficients: Sequence, joint_names: Sequence[str] = (),
                      work: Optional[ClosedChainRobot] = None) -> ParametricNodes:
     """The parametrisation at nodes whose nominal coefficients (q, r, r′, r″) are given (a plane's).
@@ -135,17 +178,8 @@ def parametric_nodes(robot: ClosedChainRobot, coefficients: Sequence, joint_name
     R2 = np.array([c.r2 for c in coefficients]).reshape(count, n)
     V = (PHI @ R1[:, :, None])[:, :, 0]  # q̇ per unit ṡ
     ACC = (PHI @ R2[:, :, None])[:, :, 0] + QDD  # q̈ per unit ṡ² at s̈ = 0
-    rev_joints = joint_damping_vector(robot, 1.0, 0.0) - joint_damping_vector(robot, 0.0, 0.0)
-    pri_joints = joint_damping_vector(robot, 0.0, 1.0) - joint_damping_vector(robot, 0.0, 0.0)
-    rev_closures = closure_damping_list(robot, 1.0)
+    rev_joints, pri_joints, rev_closures, singles, pi = _node_independent(robot, tuple(joint_names))
     zero_nv = np.zeros(nv)
-    singles = {}
-    for name in joint_names:
-        vec = joint_damping_vector(robot, 0.0, 0.0, ((name, 1.0),)) - joint_damping_vector(robot, 0.0, 0.0)
-        closures = [(c, 1.0 / c.joints_in_series) for c in robot.closures if c.name == name and c.rows in (3, 5)]
-        in_rev = closures or (vec @ rev_joints > 0)
-        in_pri = vec @ pri_joints > 0
-        singles[name] = (vec, closures, bool(in_rev), bool(in_pri))
     Y0, Ya, Yc = np.empty((count, nv, p)), np.empty((count, nv, p)), np.empty((count, nv, p))
     F_rev = np.empty((count, nv))  # damping force −D q̇ per unit ṡ, without the sign
     F_joint = {name: np.empty((count, nv)) for name in joint_names}
@@ -169,6 +203,5 @@ def parametric_nodes(robot: ClosedChainRobot, coefficients: Sequence, joint_name
         E_joint[name] = (PHI_T @ F_joint[name][:, :, None])[:, :, 0]
         E_joint_rev[name] = E_joint[name] if in_rev else np.zeros((count, n))
         E_joint_pri[name] = E_joint[name] if in_pri else np.zeros((count, n))
-    pi = np.concatenate([model.inertias[i].toDynamicParameters() for i in range(1, model.njoints)])
     return ParametricNodes(robot, np.array([c.s for c in coefficients]), A, C, G, J, E_rev, E_pri,
                            E_joint, E_joint_rev, E_joint_pri, pi, q=Q, phi=PHI, Y0=Y0)

@@ -36,6 +36,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..feasibility.canonical import Rows, rows_at, slab_rows_arrays, w_intervals
+from ..stacked_list import stacked_field
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..path_dynamics import PathDynamics
@@ -298,7 +299,8 @@ class RobustPathDynamics(PathDynamics):
         floor = DAMPING_W0_FLOOR * np.nanmax(np.where(np.isfinite(w_nom[:, 1]), w_nom[:, 1], 0.0), initial=1.0)
         w0 = np.where(np.isnan(w_nom[:, 1]), floor, np.maximum(w_nom[:, 1], floor))
         damped = any(m.has_damping for m in self.members)
-        nominal = tuple(np.array([getattr(c, k) for c in coefficients]) for k in "acg")
+        nominal = tuple(stacked_field(coefficients, k, lambda k=k: np.array([getattr(c, k) for c in coefficients]))
+                        for k in "acg")
         sets = self._member_sets(pn, w0, nominal)
         plain = [x for x in sets if x[3] is None]
         plain_rows = self._set_rows(plain, pn.J, tau_min, tau_max, sdot_upper_bound, w0) if plain else []
