@@ -386,43 +386,37 @@ class SddotTable:
             else:
                 P = np.array([rows[k].P for k in members]).reshape(len(members), size, 2)
                 q = np.array([rows[k].q for k in members]).reshape(len(members), size)
-            alpha = P[:, :, 0]
-            code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
-            self._group_of[members] = len(self._groups)
-            self._position[members] = np.arange(len(members))
-            self._groups.append((np.array(members), q, P[:, :, 1], alpha, code, None))
-            order = np.argsort(code, axis=1, kind="stable")
-            triples = np.stack([q, P[:, :, 1], alpha], axis=2)
-            triples = np.take_along_axis(triples, order[:, :, None], axis=1).tolist()
-            counts_pos = (code == 0).sum(axis=1).tolist()
-            counts_neg = (code == 1).sum(axis=1).tolist()
-            for j, k in enumerate(members):
-                node, n_pos, n_neg = triples[j], counts_pos[j], counts_neg[j]
-                self._nodes[k] = (node[:n_pos], node[n_pos:n_pos + n_neg], node[n_pos + n_neg:])
+            self._add_group(members, P, q, None)
+        # Rows with a √w term, stacked the same way (γ in a sixth field), their per-node lists of
+        # (q, β, α, γ).
         by_size_exact: dict[int, list[int]] = {}
         for k, r in enumerate(rows):
             if r.exact is not None:
                 by_size_exact.setdefault(r.exact[0].shape[0], []).append(k)
-        # Rows with a √w term, stacked the same way (γ in a sixth field) for :meth:`many`, and split
-        # into the per-node (q, β, α, γ) lists of the scalar query the same way as the plain rows.
         for size, members in by_size_exact.items():
             P = np.array([rows[k].exact[0] for k in members]).reshape(len(members), size, 2)
             q = np.array([rows[k].exact[1] for k in members]).reshape(len(members), size)
             gamma = np.array([rows[k].exact[2] for k in members]).reshape(len(members), size)
-            alpha = P[:, :, 0]
-            code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
-            self._group_of[members] = len(self._groups)
-            self._position[members] = np.arange(len(members))
-            self._groups.append((np.array(members), q, P[:, :, 1], alpha, code, gamma))
-            order = np.argsort(code, axis=1, kind="stable")
-            quads = np.stack([q, P[:, :, 1], alpha, gamma], axis=2)
-            quads = np.take_along_axis(quads, order[:, :, None], axis=1).tolist()
-            counts_pos = (code == 0).sum(axis=1).tolist()
-            counts_neg = (code == 1).sum(axis=1).tolist()
-            for j, k in enumerate(members):
-                node, n_pos, n_neg = quads[j], counts_pos[j], counts_neg[j]
+            self._add_group(members, P, q, gamma)
+            for k in members:
                 self._exact[k] = True
-                self._nodes[k] = (node[:n_pos], node[n_pos:n_pos + n_neg], node[n_pos + n_neg:])
+
+    def _add_group(self, members: list[int], P: np.ndarray, q: np.ndarray, gamma: Optional[np.ndarray]) -> None:
+        """One row count's nodes: stacked for :meth:`many`, and split into each node's α > 0, α < 0 and
+        α = 0 lists of (q, β, α[, γ]) by one vectorised test and a stable sort (row order kept)."""
+        alpha = P[:, :, 0]
+        code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
+        self._group_of[members] = len(self._groups)
+        self._position[members] = np.arange(len(members))
+        self._groups.append((np.array(members), q, P[:, :, 1], alpha, code, gamma))
+        order = np.argsort(code, axis=1, kind="stable")
+        fields = [q, P[:, :, 1], alpha] + ([] if gamma is None else [gamma])
+        entries = np.take_along_axis(np.stack(fields, axis=2), order[:, :, None], axis=1).tolist()
+        counts_pos = (code == 0).sum(axis=1).tolist()
+        counts_neg = (code == 1).sum(axis=1).tolist()
+        for j, k in enumerate(members):
+            node, n_pos, n_neg = entries[j], counts_pos[j], counts_neg[j]
+            self._nodes[k] = (node[:n_pos], node[n_pos:n_pos + n_neg], node[n_pos + n_neg:])
 
     def updated(self, rows: list[Rows], changed: Sequence[int]) -> "SddotTable":
         """The table of ``rows``, which equal this table's rows except at the nodes ``changed``: those
