@@ -212,10 +212,10 @@ def test_check_exit_status_and_breakpoint_left_limits(tmp_path, planar):
     result = subprocess.run([sys.executable, "-m", "pmsing", "check", str(PLANAR), "--path", "thesis:5", "--trajectory",
                              str(out), "--samples", "2"], capture_output=True, text=True, timeout=300)
     assert result.returncode == 4 and result.stdout.startswith("NOT FEASIBLE"), result.stdout + result.stderr
-    from pmsing.trajectory.check import _sample_points
+    from pmsing.trajectory.check import _sample_arrays
 
     path, trajectory = load_path("thesis:5"), PhaseTrajectory.load(out)
-    points = _sample_points(trajectory, path, 2)
+    points = _sample_arrays(trajectory, path, 2).as_list()
     assert len(points) == 3 * len(trajectory.intervals) + 2 * len(path.breakpoints)
     for b in path.breakpoints:
         sides = {side for _, s, side in points if abs(s - b) < 1e-12}

@@ -11,7 +11,6 @@ reads these nodes, so the two verdicts see the same model.
 from __future__ import annotations
 
 import bisect
-
 import dataclasses
 from typing import Callable, Optional
 
@@ -186,8 +185,8 @@ def _nearest(s_list: list[float], coefficients: list, value: float):
 def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, coefficients: list,
                       singular: list[float], sdot_upper_bound: float,
                       reuse: Optional[PlaneReuse] = None) -> PhasePlane:
-    if reuse is not None and reuse.previous.sdot_upper_bound != sdot_upper_bound:
-        reuse = None
+    """The plane on these nodes; with ``reuse`` (the same nodes and ṡ bound as ``reuse.previous``)
+    only the changed nodes' rows and ṡ² limits are computed."""
     if dynamics.local_reserve is None:
         tau_min, tau_max = dynamics.tau_min, dynamics.tau_max
     else:
@@ -201,8 +200,7 @@ def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, c
     rows, w_min, w_max = list(previous.rows), previous.w_min.copy(), previous.w_max.copy()
     changed = np.flatnonzero(reuse.changed)
     if changed.size:
-        lo = np.broadcast_to(tau_min, (s.size, np.size(tau_min) if np.ndim(tau_min) == 1 else tau_min.shape[1]))
-        hi = np.broadcast_to(tau_max, lo.shape)
+        lo, hi = (np.broadcast_to(t, (s.size, dynamics.tau_min.size)) for t in (tau_min, tau_max))
         fresh = dynamics.rows([coefficients[k] for k in changed.tolist()], lo[changed], hi[changed], sdot_upper_bound)
         w = dynamics.velocity_limits(fresh)
         for j, k in enumerate(changed.tolist()):

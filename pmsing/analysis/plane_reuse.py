@@ -59,7 +59,7 @@ def plane_reuse(previous, dynamics, s: np.ndarray) -> Optional[PlaneReuse]:
     """The reuse record for a new plane on ``previous``' nodes ``s`` with ``dynamics``, or None when
     the dynamics cannot say what changed."""
     stretches = dynamics.limits_change(previous.dynamics)
-    if stretches is None or previous.sdot_upper_bound is None:
+    if stretches is None:
         return None
     changed = np.zeros(s.size, dtype=bool)
     for a, b in stretches:

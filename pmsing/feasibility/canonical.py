@@ -181,7 +181,7 @@ def _inverse_and_condition(J: np.ndarray) -> tuple[Optional[np.ndarray], float]:
                      else float(_one_norm_condition(J, inverse)))
     if condition != condition:  # nan: exactly singular (or non-finite entries)
         return (None, np.inf) if np.isnan(inverse).all() else (inverse, np.inf)
-    return inverse, (condition if condition != np.inf else np.inf)
+    return inverse, condition
 
 
 def regular_inverse(J: np.ndarray, max_condition: float = FAST_PATH_CONDITION) -> Optional[np.ndarray]:
@@ -600,8 +600,6 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
     count = J.shape[0]
     out: list[Optional[Rows]] = [None] * count
     idx, P, q, ratios = slab_rows_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
-    if idx.size == count:  # every node on the fast path: the rows' P, q are rows of these arrays
-        out = StackedList(out)
     make = object.__new__  # (the frozen dataclass's __init__ sets each field by object.__setattr__)
     for j, i in enumerate(idx.tolist()):
         rows = out[i] = make(Rows)
@@ -611,7 +609,8 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
         if out[i] is None:
             lo, hi = (tau_min[i], tau_max[i]) if per_node else (tau_min, tau_max)
             out[i] = rows_at(a[i], c[i], g[i], J[i], lo, hi, sdot_upper_bound)
-    if isinstance(out, StackedList):
+    if idx.size == count:  # every node on the fast path: the rows' P, q are rows of these arrays
+        out = StackedList(out)
         out.stacked = {"P": P, "q": q}
     return out  # type: ignore[return-value]
 

@@ -296,12 +296,11 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     robot.reset_warm_start()
     if q_seed is not None:
         robot._q_warm = np.array(q_seed, dtype=float)
-    joint_space = _in_joint_space(robot)
+    joint_space = robot._joint_phi is not None  # (joint_space_selection)
     if joint_space:
         # Open chain in joint coordinates: q = x up to the joints' order, Φ the constant selection,
         # q̈_d = 0 — no kinematics to solve (the same quantities the general loop computes).
-        phi = np.zeros((nv, n))
-        phi[task.idx_v, np.arange(n)] = 1.0
+        phi = robot._joint_phi
         Q[:, task.idx_q] = X
         Phi[:] = phi
         Qdd[:] = 0.0

@@ -10,7 +10,6 @@ so b_c = c ṡ² + g. At breakpoints r″ jumps and c(s) has a left and a right 
 from __future__ import annotations
 
 import bisect
-
 import dataclasses
 from typing import Iterable, Optional, Sequence
 

@@ -361,12 +361,6 @@ class CheckSamples:
         return list(zip(self.interval.tolist(), self.s.tolist(), self.side.tolist()))
 
 
-def _sample_points(trajectory: PhaseTrajectory, path, samples_per_interval: int
-                   ) -> list[tuple[int, float, int]]:
-    """(interval, s, side) of the check's samples (:func:`_sample_arrays` as tuples)."""
-    return _sample_arrays(trajectory, path, samples_per_interval).as_list()
-
-
 def _sample_arrays(trajectory: PhaseTrajectory, path, samples_per_interval: int) -> CheckSamples:
     """The check's samples: both ends of every interval, K − 1 points inside, and both sides of
     every breakpoint of the path that falls inside an interval (after all the others)."""
@@ -405,16 +399,11 @@ def _singular_samples(trajectory: PhaseTrajectory, values) -> list[tuple[int, fl
     return out
 
 
-def _states(trajectory: PhaseTrajectory, samples) -> tuple[np.ndarray, np.ndarray]:
-    """(ṡ², s̈) of the trajectory at every sample (its interval's Hermite cubic), at once;
-    ``samples``: :class:`CheckSamples` or (interval, s, side) tuples."""
+def _states(trajectory: PhaseTrajectory, samples: CheckSamples) -> tuple[np.ndarray, np.ndarray]:
+    """(ṡ², s̈) of the trajectory at every sample (its interval's Hermite cubic), at once."""
     from .profile import NEGATIVE_W_TOLERANCE, hermite_w
 
-    if isinstance(samples, CheckSamples):
-        k, points = samples.interval, samples.s
-    else:
-        k = np.array([i for i, _, _ in samples], dtype=int)
-        points = np.array([s for _, s, _ in samples])
+    k, points = samples.interval, samples.s
     v0, v1 = trajectory.sdot[k], trajectory.sdot[k + 1]
     w, u = hermite_w(trajectory.s[k], trajectory.s[k + 1], v0**2, v1**2, trajectory.sddot[k], trajectory.sddot[k + 1],
                      points)
@@ -428,27 +417,26 @@ def _states(trajectory: PhaseTrajectory, samples) -> tuple[np.ndarray, np.ndarra
 def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,
                       progress: Optional[Callable[[int, int], None]] = None):
     """(samples, excess, unproducible, τ, singular s) at the check's samples (see the module doc)."""
-    path = dynamics.path
     cache = CoefficientCache(dynamics)
-    samples = _sample_points(trajectory, path, samples_per_interval)
+    samples = _sample_arrays(trajectory, dynamics.path, samples_per_interval)
     if len(samples) > MAX_TOTAL_SAMPLES:
         raise TrajectoryError(f"{len(samples)} check samples exceed the limit of {MAX_TOTAL_SAMPLES}; "
                               "ask for fewer samples per interval")
-    coefficients = cache.get_many([s for _, s, _ in samples], [side for _, _, side in samples], _warm_step(trajectory),
-                                  progress=progress)
+    coefficients = cache.get_many(samples.s, samples.side, _warm_step(trajectory), progress=progress)
     unique: dict[float, PathCoefficients] = {}
-    for c, (_, s, side) in zip(coefficients, samples):
+    for c, s, side in zip(coefficients, samples.s.tolist(), samples.side.tolist()):
         if side >= 0:
             unique.setdefault(s, c)
     singular = find_singular_positions(dynamics, [unique[s] for s in sorted(unique)])
-    for sample in _singular_samples(trajectory, singular):
-        samples.append(sample)
-        coefficients.append(cache.get(sample[1], 0))
+    extra = _singular_samples(trajectory, singular)
+    if extra:
+        samples = samples.extended(*zip(*extra))
+        coefficients += [cache.get(s, 0) for _, s, _ in extra]
     if progress is not None:
         progress(len(samples), len(samples))
     w, u = _states(trajectory, samples)
     excess, unproducible, tau = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
-    return samples, excess, unproducible, tau, singular
+    return samples.as_list(), excess, unproducible, tau, singular
 
 
 def _warm_step(trajectory: PhaseTrajectory) -> float:

@@ -36,10 +36,10 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..feasibility.canonical import Rows, rows_at, slab_rows_arrays, w_intervals
-from ..stacked_list import stacked_field
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..path_dynamics import PathDynamics
+from ..stacked_list import stacked_field
 from .parameter_model import ParametricNodes, parametric_nodes
 from .uncertainty_file import Member, UncertaintySet, check_names, combine
 
