@@ -293,6 +293,8 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
     out += [
         Case("erd_dotdot", ["inspect", "example-robot-data:../../../../etc/passwd"], 1, "a short name"),
         Case("erd_slash", ["inspect", "example-robot-data:ur_description/urdf/ur5_robot"], 1, "a short name"),
+        # An open chain in joint coordinates evaluates q = x without kinematics: its joint limits still hold.
+        Case("erd_beyond_limits", ["inspect", "example-robot-data:ur5", "--x=1e308,0,0,0,0,0"], 1, "outside its limits"),
     ]
     paths = folder / "paths"
     for name, fragment in [("alias_bomb", "anchors and aliases are not accepted"),
