@@ -119,11 +119,11 @@ def test_cli_simulate(tmp_path):
     subprocess.run([sys.executable, "-m", "pmsing", "plan", str(PLANAR), "--path", "thesis:5", "--method", "eta",
                     "--grid", "400", "--out", str(out)], check=True, capture_output=True, timeout=300)
     result = subprocess.run([sys.executable, "-m", "pmsing", "simulate", str(PLANAR), "--path", "thesis:5",
-                             "--trajectory", str(out), "--controller", "modified", "--mass-scale", "1.1",
+                             "--trajectory", str(out), "--mass-scale", "1.1",  # the default: modified
                              "--damping", "1,3", "--json"], check=True, capture_output=True, text=True, timeout=300)
     report = json.loads(result.stdout)
     assert {"reached_end", "final_s", "max_deviation", "rms_deviation", "saturated_fraction", "elapsed_s"} <= report.keys()
-    assert report["reached_end"] and report["max_deviation"] < 2e-3
+    assert report["reached_end"] and report["max_deviation"] < 2e-3 and report["controller"] == "modified"
     bad = subprocess.run([sys.executable, "-m", "pmsing", "simulate", str(PLANAR), "--path", "thesis:5",
                           "--trajectory", str(out), "--controller", "modified", "--damping", "1"],
                          capture_output=True, text=True, timeout=120)

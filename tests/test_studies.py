@@ -113,6 +113,42 @@ def test_a_killed_worker_loses_no_case(study_file, tmp_path):
     assert run_study(study, str(out), workers=1)["computed"] == 0
 
 
+def test_ctrl_c_keeps_the_rows_written_without_a_traceback(tmp_path):
+    """Ctrl-C as a terminal sends it: SIGINT to the whole process group, the two local workers
+    included. pmsing exits 130 with its one-line summary and no traceback (from the workers either),
+    leaves no process behind, and a rerun computes exactly the cases that were missing."""
+    import subprocess
+    import sys
+
+    study_path = tmp_path / "larger.yaml"
+    study_path.write_text(STUDY.format(robot=PLANAR).replace("[50, 130, 5]", "[40, 140, 20]"))  # 60 cases
+    out = tmp_path / "interrupted.parquet"
+    process = subprocess.Popen([sys.executable, "-m", "pmsing", "sweep", str(study_path), "--out", str(out),
+                                "--workers", "2"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        deadline = time.monotonic() + 120
+        while not (out.is_dir() and done_ids(str(out))) and time.monotonic() < deadline and process.poll() is None:
+            time.sleep(0.05)
+        os.killpg(process.pid, signal.SIGINT)
+        stdout, stderr = process.communicate(timeout=120)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+    assert process.returncode == 130, (stdout, stderr)
+    assert "Traceback" not in stderr and "KeyboardInterrupt" not in stderr, stderr
+    assert "interrupted" in stdout
+    with pytest.raises(ProcessLookupError):  # the process group (workers, resource tracker) is gone
+        for _ in range(100):
+            os.killpg(process.pid, 0)
+            time.sleep(0.05)
+    written = len(read_results(str(out)))
+    assert 0 < written < 60
+    summary = run_study(load_study(study_path), str(out), workers=1)
+    assert summary["cached"] == written and summary["computed"] == 60 - written
+    assert len(read_results(str(out))) == 60
+
+
 def test_sweep_and_plot_study_command_line(study_file, tmp_path):
     import json
     import subprocess

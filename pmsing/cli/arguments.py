@@ -130,17 +130,15 @@ def resolve_robot(spec: str, open_chain: bool, args: Optional[argparse.Namespace
     return robot if mode is None else robot.with_mode(int(mode))
 
 
-def add_plant_arguments(parser: argparse.ArgumentParser, controller_required: bool = False) -> None:
+def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
     """The simulated plant and controller: ``--controller``, ``--mass-scale``, ``--damping``,
     ``--lost-deviation`` (shared by ``simulate``, ``animate --simulate`` and ``plot``)."""
     from ..simulation.closed_loop import LOST_DEVIATION
     from ..simulation.plant import MAX_DAMPING, MAX_MASS_SCALE
 
-    parser.add_argument("--controller", choices=("modified", "conventional"), required=controller_required,
-                        default=None if controller_required else "modified",
+    parser.add_argument("--controller", choices=("modified", "conventional"), default="modified",
                         help="modified: path-velocity control with online time scaling (3.1-3.7); conventional: "
-                             "computed-torque tracking of the time-indexed reference (2.29, 2.30)"
-                             + ("" if controller_required else " (default: modified)"))
+                             "computed-torque tracking of the time-indexed reference (2.29, 2.30) (default: modified)")
     parser.add_argument("--mass-scale", type=number("mass-scale", 0, MAX_MASS_SCALE, low_open=True), default=1.0,
                         metavar="K", help=f"plant masses and inertias ×K, in (0, {MAX_MASS_SCALE:g}] (default 1: "
                                           "the controller's model)")

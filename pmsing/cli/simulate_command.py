@@ -28,7 +28,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     add_limit_arguments(p)
     p.add_argument("--path", required=True, metavar="SPEC", help="thesis:N (1-6) or a YAML path file (the trajectory's path)")
     p.add_argument("--trajectory", required=True, metavar="TRAJ.json", help="trajectory file written by 'pmsing plan'")
-    add_plant_arguments(p, controller_required=True)
+    add_plant_arguments(p)  # --controller defaults to modified, the law robust plans are designed for
     p.add_argument("--out", metavar="RUN.csv|RUN.parquet", type=output_file("--out"),
                    help="write the run, one row per control step (t, s, sdot, s_ref, sdot_ref, x, x_ref, deviation, "
                         "q, qdot, tau and a saturation flag per actuator, closure drift); Parquet needs pandas, pyarrow")
@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         write_table(run_columns(result, robot), args.out)
     if args.json:
-        print_json(result.as_dict() | ({"out": args.out} if args.out else {}))
+        print_json({"controller": args.controller} | result.as_dict() | ({"out": args.out} if args.out else {}))
     else:
         print(f"{args.controller} controller on {path.name}: {result.reason}; max deviation "
               f"{result.max_deviation * 1e3:.3g} mm, RMS {result.rms_deviation * 1e3:.3g} mm, saturated "

@@ -11,7 +11,8 @@
   the output directory, one row per case: the inputs, the verdict, the reason, timings, the error if
   the case raised (an error row — a case never aborts the study). A rerun reads the case ids already
   there and computes only the missing ones (content addresses: see ``Study.case_id``). A worker that
-  dies has its batches rescheduled by Dask. Ctrl-C cancels the rest and leaves every part written.
+  dies has its batches rescheduled by Dask. Ctrl-C cancels the rest and leaves every part written; the
+  local cluster's workers ignore it (no traceback from each), the study process stops them.
 """
 
 from __future__ import annotations
@@ -204,8 +205,10 @@ def run_study(study: Study, out: str, workers: Optional[int] = None, scheduler: 
                 # Without a dashboard the scheduler still serves /health on 127.0.0.1:8787; a second
                 # concurrent study moves to a free port, which Dask announces as a warning.
                 warnings.filterwarnings("ignore", message="Port 8787 is already in use")
+                from .worker_setup import IgnoreInterrupt
+
                 cluster = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, host="127.0.0.1",
-                                       dashboard_address=None, silence_logs=50)
+                                       dashboard_address=None, silence_logs=50, plugins={IgnoreInterrupt()})
         client = Client(cluster)
     else:  # the user's cluster, with the user's settings
         client = Client(scheduler)
