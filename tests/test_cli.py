@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import pytest
 
-from conftest import PLANAR, STEWART, STEWART_SINGULAR_X, path2
+from conftest import PLANAR, ROBOTS, STEWART, STEWART_SINGULAR_X, path2
 
 KEYS = {"x", "xdot", "M", "b", "J", "q_active", "sigma_min_J", "closure_residual"}
 
@@ -41,6 +41,24 @@ def test_negative_values_both_forms(form):
     report = inspect_json(str(PLANAR), *args, "--xdot", "-0.1,-0.2")
     assert report["x"] == [0.45, -0.1]
     assert report["xdot"] == [-0.1, -0.2]
+
+
+@pytest.mark.parametrize("option,value,message", [
+    ("--tolerance", "-1mm", "tolerance '-1mm' must be a length"),
+    ("--margin", "-0.1", "margin -0.1 must be a number in [0, 1)"),
+    ("--grid", "-5", "grid"),
+])
+def test_a_negative_value_gets_the_options_own_message(option, value, message):
+    """A negative value after an option (space form) reaches the option's range check: one line, exit
+    2 — not argparse's "expected one argument" with the usage."""
+    args = ["plan", str(PLANAR), "--path", "thesis:2", "--method", "time-optimal", "--out", "never.json",
+            option, value]
+    if option == "--tolerance":
+        args += ["--uncertainty", str(ROBOTS / "uncertainty" / "example17.yaml")]
+    result = subprocess.run([sys.executable, "-m", "pmsing", *args], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and message in lines[0] and "expected one argument" not in lines[0], result.stderr
 
 
 def test_default_is_home_pose_at_rest():

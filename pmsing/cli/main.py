@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import sys
 import warnings
 from typing import NoReturn, Optional, Sequence
@@ -23,16 +24,21 @@ from .commands import COMMANDS
 DESCRIPTION = "pmsing: path tracking of parallel manipulators through force singularities."
 
 #: Options whose values are comma-separated numbers and may start with a minus sign.
-NUMERIC_LIST_OPTIONS = ("--x", "--xdot")
+#: A value that argparse would take for an option: a minus sign, then a digit or ".digit" ("-0.1,0.2",
+#: "-1mm", "-3e-2"). No pmsing option looks like that, so such a token after an option is its value.
+_NEGATIVE_VALUE = re.compile(r"-\.?\d")
 
 
 def join_negative_values(argv: Sequence[str]) -> list[str]:
-    """Rewrite ``--x -0.1,0.2`` as ``--x=-0.1,0.2``: argparse would read ``-0.1,0.2`` as an option."""
+    """Rewrite ``--x -0.1,0.2`` as ``--x=-0.1,0.2`` (and ``--tolerance -1mm``, ``--margin -0.1``):
+    argparse reads such a value as an option and reports "expected one argument" instead of the
+    option's own range check."""
     out: list[str] = []
     i = 0
     while i < len(argv):
         token = argv[i]
-        if token in NUMERIC_LIST_OPTIONS and i + 1 < len(argv) and argv[i + 1].startswith("-"):
+        if (token.startswith("--") and "=" not in token and i + 1 < len(argv)
+                and _NEGATIVE_VALUE.match(argv[i + 1])):
             out.append(f"{token}={argv[i + 1]}")
             i += 2
             continue
