@@ -525,19 +525,22 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     padded to a common count (padding is masked out of every test and of the scale).
     """
     count = len(rows)
-    sizes = [r.P.shape[0] for r in rows]
-    m = max(sizes)
-    if min(sizes) == m:  # the usual case: one stacking call (none when the rows carry their arrays)
+    sizes = np.array([r.P.shape[0] for r in rows])
+    m = int(sizes.max())
+    if int(sizes.min()) == m:  # the usual case: one stacking call (none when the rows carry their arrays)
         P_all = stacked_field(rows, "P", lambda: np.array([r.P for r in rows]))
         q = stacked_field(rows, "q", lambda: np.array([r.q for r in rows]))
         alpha, beta = P_all[:, :, 0], P_all[:, :, 1]
         valid = np.ones((count, m), dtype=bool)
-    else:
+    else:  # padded by one scatter: node i's rows go to columns 0 … size_i − 1 of row i
+        P_cat = np.concatenate([r.P for r in rows])
+        q_cat = np.concatenate([r.q for r in rows])
+        node = np.repeat(np.arange(count), sizes)
+        column = np.arange(node.size) - np.repeat(np.cumsum(sizes) - sizes, sizes)
         alpha, beta, q = np.zeros((count, m)), np.zeros((count, m)), np.zeros((count, m))
         valid = np.zeros((count, m), dtype=bool)
-        for i, r in enumerate(rows):
-            size = sizes[i]
-            alpha[i, :size], beta[i, :size], q[i, :size], valid[i, :size] = r.P[:, 0], r.P[:, 1], r.q, True
+        alpha[node, column], beta[node, column], q[node, column] = P_cat[:, 0], P_cat[:, 1], q_cat
+        valid[node, column] = True
     pos = valid & (alpha > COEFFICIENT_TOLERANCE)
     neg = valid & (alpha < -COEFFICIENT_TOLERANCE)
     zero = valid & ~(pos | neg)
@@ -559,18 +562,22 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     else:
         pair = np.zeros((count, 0), dtype=bool)
         gamma_pair = delta_pair = np.zeros((count, 0))
-    gamma = np.concatenate([np.where(zero, beta, 0.0), np.where(pair, gamma_pair, 0.0)], axis=1)
-    delta = np.concatenate([np.where(zero, q, 0.0), np.where(pair, delta_pair, 0.0)], axis=1)
-    used = np.concatenate([zero, pair], axis=1)
-    scale = 1.0 + np.where(used, np.abs(delta), 0.0).max(axis=1, initial=0.0)
-    up = used & (gamma > COEFFICIENT_TOLERANCE)
-    down = used & (gamma < -COEFFICIENT_TOLERANCE)
-    flat = used & ~(up | down)
+    # The α = 0 rows (γ = β, δ = q) and the pairs, each reduced alone and then combined: min and max
+    # are exact, so this is the same as reducing them side by side (without padding them into one).
+    parts = ((zero, beta, q), (pair, gamma_pair, delta_pair))
+    scale = 1.0 + np.maximum(*(np.max(np.abs(d), axis=1, where=used, initial=0.0) for used, _, d in parts))
+    limit = -FEASIBILITY_SLACK * scale[:, None]
+    w_max, w_min = np.full(count, np.inf), np.full(count, -np.inf)
+    bad = np.zeros(count, dtype=bool)
     with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = delta / gamma
-    w_max = np.where(up, ratio, np.inf).min(axis=1, initial=np.inf)
-    w_min = np.where(down, ratio, -np.inf).max(axis=1, initial=-np.inf)
-    bad = (flat & (delta < -FEASIBILITY_SLACK * scale[:, None])).any(axis=1)
+        for used, gamma, delta in parts:
+            up = used & (gamma > COEFFICIENT_TOLERANCE)
+            down = used & (gamma < -COEFFICIENT_TOLERANCE)
+            flat = used & ~(up | down)
+            ratio = delta / gamma
+            w_max = np.minimum(w_max, np.min(ratio, axis=1, where=up, initial=np.inf))
+            w_min = np.maximum(w_min, np.max(ratio, axis=1, where=down, initial=-np.inf))
+            bad |= (flat & (delta < limit)).any(axis=1)
     with np.errstate(invalid="ignore"):
         bad |= w_min > w_max + FEASIBILITY_SLACK * (1.0 + np.abs(w_max))
         bad |= w_max < -FEASIBILITY_SLACK * (1.0 + np.abs(w_max))  # entirely below w = 0: empty
