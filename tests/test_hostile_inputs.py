@@ -262,6 +262,13 @@ def _format_inputs(folder: pathlib.Path, files: dict[str, pathlib.Path]) -> None
                                            "low: [0.4, -0.1], high: [0.6, 0.1]}\n")
     files["study_path_escape"] = formats / "path_escape.yaml"
     files["study_path_escape"].write_text(f"robot: {PLANAR}\npaths: {{family: file, files: [../secret.stl]}}\n")
+    (formats / "sim_set.yaml").write_text("mass_scale: [1.0, 1.1]\n")
+    files["study_simulate_members"] = formats / "simulate_members.yaml"
+    files["study_simulate_members"].write_text(f"robot: {PLANAR}\ncompute: simulate\nuncertainty: sim_set.yaml\n"
+                                               "members: 1000000\npaths: {family: file, files: [thesis:2]}\n")
+    files["study_simulate_python_set"] = formats / "simulate_python.yaml"
+    files["study_simulate_python_set"].write_text(f"robot: {PLANAR}\ncompute: simulate\nuncertainty: set_python.yaml\n"
+                                                  "paths: {family: file, files: [thesis:2]}\n")
     (formats / "a_folder").mkdir()
     files["study_path_directory"] = formats / "path_directory.yaml"
     files["study_path_directory"].write_text(f"robot: {PLANAR}\npaths: {{family: file, files: [a_folder]}}\n")
@@ -391,7 +398,9 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
                            ("study_generator_range", "must be a number in"),
                            ("study_splines_huge", "count must be a whole number"),
                            ("study_path_escape", "is outside the study's folder"),
-                           ("study_path_directory", "cannot read path file")]:
+                           ("study_path_directory", "cannot read path file"),
+                           ("study_simulate_members", "a count N in [1, 2000]"),
+                           ("study_simulate_python_set", "only plain data")]:
         out.append(Case(name, ["sweep", str(files[name]), "--out", results], 1, fragment, (results,)))
     for name, fragment in [("set_aliases", "anchors and aliases"), ("set_python", "only plain data"),
                            ("set_huge", "byte limit"), ("set_nan", "must be finite"),

@@ -278,3 +278,84 @@ def test_file_family_cases_do_not_depend_on_the_folder_and_follow_the_files(tmp_
     edited = load_study(tmp_path / "b" / "s.yaml")
     assert edited.case_id(edited.cases[0]) != first.case_id(first.cases[0])
     assert edited.case_id(edited.cases[1]) == first.case_id(first.cases[1])  # thesis:2 is unchanged
+
+
+SIMULATE_STUDY = """name: tracking
+robot: {robot}
+compute: simulate
+uncertainty: set.yaml
+members: vertices+2
+seed: 4
+grid_points: 400
+paths:
+  family: file
+  files: [thesis:5]
+"""
+
+
+def test_simulate_study_rows_equal_the_command_lines_member_runs(tmp_path):
+    """compute: simulate on two workers: every row equals, bit for bit, what `pmsing plan --uncertainty`
+    followed by `pmsing simulate --uncertainty --members vertices+2 --seed 4` reports for that member
+    (a second computation path: the member runs of the command line); a case computed alone in a fresh
+    process state gives the same row; plot-study draws the members' runs."""
+    import json
+    import subprocess
+    import sys
+
+    import pmsing.studies.engine as engine
+
+    (tmp_path / "set.yaml").write_text((ROOT_DIR / "robots" / "uncertainty" / "example16.yaml").read_text())
+    study_path = tmp_path / "tracking.yaml"
+    study_path.write_text(SIMULATE_STUDY.format(robot=PLANAR))
+    study = load_study(study_path)
+    assert len(study.cases) == 10 and [c["member"] for c in study.cases] == list(range(10))
+    out = tmp_path / "tracking.parquet"
+    summary = run_study(study, str(out), workers=2)
+    assert summary["computed"] == 10 and summary["errors"] == 0
+    frame = read_results(str(out))
+
+    trajectory = tmp_path / "t5.json"
+    cli = [sys.executable, "-m", "pmsing"]
+    subprocess.run(cli + ["plan", str(PLANAR), "--path", "thesis:5", "--method", "time-optimal", "--uncertainty",
+                          str(tmp_path / "set.yaml"), "--grid", "400", "--out", str(trajectory)],
+                   check=True, capture_output=True, timeout=300)
+    ran = subprocess.run(cli + ["simulate", str(PLANAR), "--path", "thesis:5", "--trajectory", str(trajectory),
+                                "--uncertainty", str(tmp_path / "set.yaml"), "--members", "vertices+2", "--seed", "4",
+                                "--workers", "1", "--json"], check=True, capture_output=True, text=True, timeout=300)
+    runs = json.loads(ran.stdout)["runs"]
+    assert frame["max_deviation"].tolist() == [r["max_deviation"] for r in runs]
+    assert frame["reached_end"].tolist() == [r["reached_end"] for r in runs]
+    assert frame["member_kind"].tolist() == [r["kind"] for r in runs] == ["vertex"] * 8 + ["random"] * 2
+    assert frame["mass_scale"].tolist() == [r["member"]["mass_scale"] for r in runs]
+    assert frame["duration"].iloc[0] == json.loads(trajectory.read_text())["duration"]
+    tracked = [r["reached_end"] and r["max_deviation"] <= 2e-3 for r in runs]
+    assert frame["trackable"].tolist() == tracked and all(tracked)
+    assert (frame["predicted_deviation"] >= frame["max_deviation"]).all()
+
+    engine._TRACKED.clear(), engine._ROBOTS.clear(), engine._SETS.clear()
+    alone = engine.run_case(study, 7, study.cases[7])
+    assert alone["max_deviation"] == frame["max_deviation"].iloc[7] and alone["case_id"] == frame["case_id"].iloc[7]
+
+    figure = tmp_path / "tracking.png"
+    drawn = subprocess.run(cli + ["plot-study", str(out), "--out", str(figure), "--json"], capture_output=True,
+                           text=True, timeout=120)
+    assert drawn.returncode == 0, drawn.stderr
+    assert json.loads(drawn.stdout)["trackable"] == 10 and figure.stat().st_size > 10_000
+
+
+def test_simulate_study_file_errors(tmp_path):
+    (tmp_path / "set.yaml").write_text((ROOT_DIR / "robots" / "uncertainty" / "example16.yaml").read_text())
+    base = SIMULATE_STUDY.format(robot=PLANAR)
+    texts = {
+        "needs the set": (base.replace("uncertainty: set.yaml\n", ""), "compute simulate needs uncertainty"),
+        "bad trajectory": (base + "trajectory: fast\n", "simulate takes trajectory"),
+        "bad controller": (base + "controller: pid\n", "simulate takes trajectory"),
+        "no members": (base.replace("members: vertices+2", "members: 0"), "--members '0'"),
+        "members elsewhere": (STUDY.format(robot=PLANAR) + "members: vertices\n", "need compute: simulate"),
+        "set outside": (base.replace("uncertainty: set.yaml", "uncertainty: ../set.yaml"), "outside the study's folder"),
+    }
+    for name, (text, message) in texts.items():
+        path = tmp_path / f"{name.replace(' ', '_')}.yaml"
+        path.write_text(text)
+        with pytest.raises(StudyError, match=message):
+            load_study(path)

@@ -62,23 +62,26 @@ def run_plot(args: argparse.Namespace) -> int:
     from ..studies.engine import read_results
     from ..studies.study_file import StudyError
     from ..model.generators.stewart import StewartDesign
-    from ..views.study_plots import plot_design_study, plot_line_study
+    from ..views.study_plots import plot_design_study, plot_line_study, plot_member_study
 
     frame = read_results(args.results)
     design = [c for c in frame.columns if c in StewartDesign.RANGES and frame[c].nunique() > 1]
-    if "angle_deg" in frame.columns:
+    if "member" in frame.columns:  # a simulate study: the members' runs per case
+        plot_member_study(frame, args.out)
+    elif "angle_deg" in frame.columns:
         plot_line_study(frame, args.out, title="")
     elif len(design) == 2:
         plot_design_study(frame, design[0], design[1], args.out)
     else:
-        raise StudyError(f"{args.results}: maps are drawn for line studies (point_x × angle_deg) and for design "
-                         "studies with two design parameters")
+        raise StudyError(f"{args.results}: maps are drawn for line studies (point_x × angle_deg), for design "
+                         "studies with two design parameters and for simulate studies")
     counts = {"cases": int(len(frame)), "trackable": int((frame["trackable"] == True).sum()),  # noqa: E712
               "untrackable": int((frame["trackable"] == False).sum()),  # noqa: E712
               "errors": int((frame["error"] != "").sum())}
     if args.json:
         print_json(counts | {"figure": os.path.abspath(args.out)})
     else:
-        print(f"map of {counts['cases']} cases written to {args.out}: {counts['trackable']} trackable, "
-              f"{counts['untrackable']} untrackable, {counts['errors']} outside the workspace or failed")
+        tracked, not_tracked = ("tracked", "not tracked") if "member" in frame.columns else ("trackable", "untrackable")
+        print(f"map of {counts['cases']} cases written to {args.out}: {counts['trackable']} {tracked}, "
+              f"{counts['untrackable']} {not_tracked}, {counts['errors']} outside the workspace or failed")
     return 0

@@ -18,6 +18,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import os
 import time
@@ -25,7 +26,7 @@ import uuid
 import warnings
 from typing import Callable, Optional
 
-from .study_file import Study, StudyError, case_path
+from .study_file import Study, StudyError, case_path, case_set
 
 #: Cases per batch at most, and batches per worker aimed at (small batches balance, large ones amortise).
 MAX_BATCH = 25
@@ -47,6 +48,7 @@ QUIET_CLUSTER = {
 
 _SETS: dict = {}  # a robust study's uncertainty set, per worker process
 _ROBOTS: dict = {}
+_TRACKED: dict = {}  # a simulate study's trajectories and members, per worker process (see _simulate_case)
 
 
 def _robot(study_robot: str, digest: str, task, actuators):
@@ -92,8 +94,12 @@ def run_case(study: Study, index: int, case: dict) -> dict:
     row = {"index": index, "case_id": study.case_id(case), **case, "compute": study.compute,
            "trackable": None, "reason": "", "singular_count": None, "duration": None, "error": "",
            "elapsed_s": 0.0, "verdicts_agree": None, "grid_used": None}
-    if study.compute == "robust":
+    if study.compute in ("robust", "simulate"):
         row |= {"reserve": None, "predicted_deviation": None}
+    if study.compute == "simulate":
+        row |= {"tolerance": study.tolerance, "member_kind": "", "member_description": "", "mass_scale": None, "payload_mass": None,
+                "damping_revolute": None, "damping_prismatic": None, "reached_end": None, "max_deviation": None,
+                "saturated_fraction": None}
     try:
         from ..analysis import verify_path
 
@@ -101,8 +107,8 @@ def run_case(study: Study, index: int, case: dict) -> dict:
                  else _robot(study.robot, study.robot_digest, study.task, study.actuators))
         robot.reset_warm_start()
         path = case_path(study, case, f"{study.name}[{row['case_id'][:8]}]")
-        if study.compute == "robust":
-            _robust_case(study, robot, path, case, row)
+        if study.compute in ("robust", "simulate"):
+            (_robust_case if study.compute == "robust" else _simulate_case)(study, robot, path, case, row)
             row["elapsed_s"] = time.perf_counter() - start
             return row
         result = verify_path(robot, path, grid_points=study.grid_points)
@@ -121,23 +127,76 @@ def run_case(study: Study, index: int, case: dict) -> dict:
     return row
 
 
-def _robust_case(study: Study, robot, path, case: dict, row: dict) -> None:
-    """A robust case: the verdict within the study's tolerance, its plan's duration and reserve."""
+def _study_set(study: Study, case: dict):
+    """The case's uncertainty set (the study's file read once per worker, like the robot)."""
     from ..uncertainty import load_uncertainty
-    from ..uncertainty.robust_analysis import robust_verify
 
     key = (study.uncertainty, study.uncertainty_digest)
-    if key not in _SETS:  # read once per worker, like the robot
+    if key not in _SETS:
         _SETS[key] = load_uncertainty(study.uncertainty)
-    uset = _SETS[key]
-    if "payload" in case:
-        uset = uset.scaled("payload", max(case["payload"], uset.payload_mass[0]))
-    result = robust_verify(robot, path, uset, study.tolerance, study.grid_points)
+    return case_set(_SETS[key], case)
+
+
+def _robust_case(study: Study, robot, path, case: dict, row: dict) -> None:
+    """A robust case: the verdict within the study's tolerance, its plan's duration and reserve."""
+    from ..uncertainty.robust_analysis import robust_verify
+
+    result = robust_verify(robot, path, _study_set(study, case), study.tolerance, study.grid_points)
     worst = result.worst
     row.update(trackable=bool(result.robust_trackable), reason=result.reason,
                singular_count=len(result.crossings),
                duration=None if result.trajectory is None else float(result.trajectory.duration),
                reserve=float(result.reserve), predicted_deviation=None if worst is None else float(worst.predicted_deviation))
+
+
+def _simulate_case(study: Study, robot, path, case: dict, row: dict) -> None:
+    """A simulate case: the path's trajectory (planned once per worker, path and payload, from the
+    robot at rest, so every worker plans the same one) tracked on the case's member of the set.
+    ``trackable`` is "tracked": the end reached with a maximum deviation within the tolerance."""
+    from ..simulation.closed_loop import simulate
+    from ..simulation.plant import PlantParameters
+    from ..uncertainty.member_runs import choose_members
+    from ..uncertainty.uncertainty_file import check_names
+
+    uset = _study_set(study, case)
+    check_names(uset, robot)
+    path_key = json.dumps({k: v for k, v in case.items() if k != "member"}, sort_keys=True)
+    key = (study.robot, study.robot_digest, study.uncertainty_digest, path_key, study.trajectory, study.margin,
+           study.tolerance, study.grid_points, study.members, study.seed)
+    if key not in _TRACKED:
+        _TRACKED.clear()  # one path at a time: the batches hold consecutive cases
+        robot.reset_warm_start()
+        if study.trajectory == "robust":
+            from ..uncertainty.robust_analysis import robust_plan
+
+            planned = robust_plan(robot, path, uset, study.tolerance, study.grid_points)
+            plan_row = {"reserve": float(planned.reserve), "predicted_deviation": float(planned.predicted_deviation)}
+            trajectory = planned.trajectory if planned.robust_trackable else None
+            why = None if trajectory is not None else f"no robust plan: {planned.reason}"
+        else:
+            from ..trajectory import plan
+
+            trajectory = plan(robot, path, "time-optimal", margin=study.margin, grid_points=study.grid_points)
+            plan_row, why = {"reserve": study.margin, "predicted_deviation": None}, None
+        _TRACKED[key] = (trajectory, plan_row, why, choose_members(uset, study.members, study.seed))
+    trajectory, plan_row, why, members = _TRACKED[key]
+    member, kind = members[int(case["member"])]
+    row.update(plan_row, member_kind=kind, member_description=member.describe(), mass_scale=member.mass_scale,
+               payload_mass=member.payload_mass, damping_revolute=member.damping_revolute,
+               damping_prismatic=member.damping_prismatic)
+    if trajectory is None:
+        row.update(trackable=False, reason=why)
+        return
+    result = simulate(robot, path, trajectory, study.controller, PlantParameters.from_member(member))
+    tracked = bool(result.reached_end and result.max_deviation <= study.tolerance)
+    if not result.reached_end:
+        reason = result.reason
+    else:
+        reason = (f"{'tracked within' if tracked else 'reached the end beyond'} {study.tolerance * 1e3:g} mm "
+                  f"(max deviation {result.max_deviation * 1e3:.3g} mm)")
+    row.update(trackable=tracked, reason=reason, duration=float(trajectory.duration),
+               reached_end=bool(result.reached_end), max_deviation=float(result.max_deviation),
+               saturated_fraction=float(result.saturated_fraction))
 
 
 def run_batch(study: Study, cases: list[tuple[int, dict]]) -> list[dict]:

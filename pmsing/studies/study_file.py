@@ -7,6 +7,7 @@ robot: ../robots/planar_2rpr.urdf      # relative to this file (any ROBOT pmsing
                                        # a design axis per parameter (pmsing.model.generators.stewart)
 compute: verify                        # verify | plan (plan: the time-optimal trajectory and its duration)
                                        # | robust (robust verdict and plan for an uncertainty set)
+                                       # | simulate (plan, then track it on plants drawn from a set)
 grid_points: 300
 margin: 0.0                            # plan only: the force margin
 paths:
@@ -20,6 +21,15 @@ paths:
 ``compute: robust`` needs ``uncertainty: SET.yaml`` (relative to the study, confined to its folder;
 docs/robustness.md) and takes ``tolerance`` (m, default 0.002) and ``payloads: [kg, ...]`` (an axis:
 each case's payload-mass interval is [set's low, value]).
+
+``compute: simulate`` answers "how often does tracking succeed over plants drawn from the set?": per
+path (and payload) it plans a trajectory — ``trajectory: robust`` (default: the robust plan for the set
+within ``tolerance``) or ``time-optimal`` (the nominal plan with ``margin``) — and simulates
+``controller`` (``modified``, default, or ``conventional``) on the full plant of every member
+``members`` names: ``vertices`` (default), a count N of random members (drawn with ``seed``), or
+``vertices+N``. Each (path, payload, member) is a case: its row has the member, whether the end was
+reached, the maximum deviation, the saturated fraction, and ``trackable`` = tracked (end reached
+within the tolerance). It needs ``uncertainty`` and takes ``tolerance`` and ``payloads`` as above.
 
 A parameter is a number, a list of numbers, ``{linspace: [start, stop, count]}`` or
 ``{random: [low, high]}`` (drawn with ``seed``, ``samples`` draws of every random parameter together).
@@ -55,12 +65,15 @@ from ..yaml_input import load_yaml
 #: Largest study (cases) and study file (bytes) accepted.
 MAX_CASES = 1_000_000
 MAX_STUDY_BYTES = 1 << 18
-COMPUTE = ("verify", "plan", "robust")
+COMPUTE = ("verify", "plan", "robust", "simulate")
+#: What a simulate study tracks, and with which controller.
+TRAJECTORIES = ("robust", "time-optimal")
+CONTROLLERS = ("modified", "conventional")
 FAMILIES = ("line", "file", "spline")
 #: Random splines: at most this many waypoints each.
 MAX_SPLINE_WAYPOINTS = 32
 STUDY_KEYS = ("name", "robot", "task", "actuators", "compute", "grid_points", "margin", "paths", "seed", "samples",
-              "uncertainty", "tolerance", "payloads")
+              "uncertainty", "tolerance", "payloads", "members", "trajectory", "controller")
 #: Most payload values one robust study sweeps.
 MAX_PAYLOADS = 1000
 
@@ -88,6 +101,10 @@ class Study:
     design_parameters: tuple = ()  # generator studies: the case keys that are design parameters
     uncertainty_digest: str = ""
     tolerance: float = 2e-3
+    members: str = "vertices"  # simulate: which members of the set (see choose_members)
+    seed: int = 0  # simulate: the random members' seed
+    trajectory: str = "robust"  # simulate: what is tracked
+    controller: str = "modified"  # simulate
 
     def __repr__(self) -> str:
         return f"Study({self.name!r}, {len(self.cases)} {self.compute} cases of {self.family} paths on {self.robot!r})"
@@ -100,8 +117,11 @@ class Study:
         key = {"case": case, "compute": self.compute, "grid_points": self.grid_points, "margin": self.margin,
                "robot": self.robot_digest, "task": self.task, "actuators": list(self.actuators),
                "family": self.family, "version": __version__}
-        if self.compute == "robust":
+        if self.compute in ("robust", "simulate"):
             key |= {"uncertainty": self.uncertainty_digest, "tolerance": self.tolerance}
+        if self.compute == "simulate":
+            key |= {"members": self.members, "seed": self.seed, "trajectory": self.trajectory,
+                    "controller": self.controller}
         return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:24]
 
 
@@ -282,10 +302,11 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
             raise StudyError(f"{where}: {len(designs) * len(cases)} cases exceed the limit of {MAX_CASES}")
         cases = [design | case for design in designs for case in cases]
     uncertainty, uncertainty_digest, tolerance = None, "", 2e-3
-    if compute == "robust":
+    members, trajectory, controller = "vertices", "robust", "modified"
+    if compute in ("robust", "simulate"):
         name = document.get("uncertainty")
         if not isinstance(name, str) or not name:
-            raise StudyError(f"{where}: compute robust needs uncertainty: an uncertainty file")
+            raise StudyError(f"{where}: compute {compute} needs uncertainty: an uncertainty file")
         uncertainty = os.path.realpath(os.path.join(folder, name))
         if os.path.commonpath([uncertainty, os.path.realpath(folder)]) != os.path.realpath(folder):
             raise StudyError(f"{where}: uncertainty file {name!r} is outside the study's folder")
@@ -307,7 +328,19 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
             if len(cases) > MAX_CASES:
                 raise StudyError(f"{where}: {len(cases)} cases exceed the limit of {MAX_CASES}")
     elif any(k in document for k in ("uncertainty", "tolerance", "payloads")):
-        raise StudyError(f"{where}: uncertainty, tolerance and payloads need compute: robust")
+        raise StudyError(f"{where}: uncertainty, tolerance and payloads need compute: robust or simulate")
+    if compute == "simulate":
+        members, trajectory, controller = (document.get(k, default) for k, default in
+                                           (("members", "vertices"), ("trajectory", "robust"),
+                                            ("controller", "modified")))
+        if isinstance(members, int) and not isinstance(members, bool):
+            members = str(members)
+        if trajectory not in TRAJECTORIES or controller not in CONTROLLERS or not isinstance(members, str):
+            raise StudyError(f"{where}: simulate takes trajectory: {' | '.join(TRAJECTORIES)}, controller: "
+                             f"{' | '.join(CONTROLLERS)} and members: vertices | N | vertices+N")
+        cases = _member_cases(cases, uncertainty, members, seed, where)
+    elif any(k in document for k in ("members", "trajectory", "controller")):
+        raise StudyError(f"{where}: members, trajectory and controller need compute: simulate")
     task = document.get("task")
     actuators = document.get("actuators", [])
     if task is not None and not isinstance(task, str) or not isinstance(actuators, list):
@@ -316,7 +349,39 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
                  robot_digest=digest, task=task, actuators=tuple(str(a) for a in actuators), compute=compute,
                  grid_points=grid, margin=float(margin), family=family, cases=tuple(cases), folder=folder,
                  uncertainty=uncertainty, uncertainty_digest=uncertainty_digest, tolerance=float(tolerance),
-                 design_parameters=tuple(design_axes))
+                 design_parameters=tuple(design_axes), members=members, seed=int(seed), trajectory=trajectory,
+                 controller=controller)
+
+
+def case_set(uset, case: dict):
+    """A robust or simulate case's uncertainty set: the study's, its payload interval widened to
+    [low, the case's payload] when the study sweeps payloads."""
+    if "payload" not in case:
+        return uset
+    return uset.scaled("payload", max(case["payload"], uset.payload_mass[0]))
+
+
+def _member_cases(cases: list, uncertainty: str, members: str, seed: int, where: str) -> list:
+    """Each case once per member of its set (the members' count can differ between payloads: a
+    zero-width payload interval has half the vertices)."""
+    from ..uncertainty import load_uncertainty
+    from ..uncertainty.exceptions import UncertaintyError
+    from ..uncertainty.member_runs import choose_members
+
+    try:
+        base = load_uncertainty(uncertainty)
+        counts: dict = {}
+        out = []
+        for case in cases:
+            payload = case.get("payload")
+            if payload not in counts:
+                counts[payload] = len(choose_members(case_set(base, case), members, seed))
+            out += [case | {"member": k} for k in range(counts[payload])]
+    except UncertaintyError as exc:
+        raise StudyError(f"{where}: {exc}") from None
+    if len(out) > MAX_CASES:
+        raise StudyError(f"{where}: {len(out)} cases exceed the limit of {MAX_CASES}")
+    return out
 
 
 def spline_path(case: dict, name: str):

@@ -100,3 +100,89 @@ def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | 
     fig.tight_layout()
     save_figure(fig, filename)
     return fig
+
+
+#: A simulate study's figure shows each group's members as points up to this many groups, else the
+#: distribution of the groups' tracked fractions.
+MAX_STRIP_GROUPS = 30
+
+
+def member_groups(frame) -> list[tuple[str, object]]:
+    """A simulate study's rows grouped by case without the member (path, payload, design): (label, rows)
+    in the study's order. The case's inputs are the columns between ``case_id`` and ``compute``."""
+    columns = list(frame.columns)
+    inputs = [c for c in columns[columns.index("case_id") + 1:columns.index("compute")]
+              if c not in ("member", "path_digest", "spline_seed", "low", "high", "waypoints")]
+    groups: dict = {}
+    for position, (_, row) in enumerate(frame.iterrows()):
+        key = tuple(row[c] for c in inputs)
+        groups.setdefault(key, []).append(position)
+    out = []
+    for key, positions in groups.items():
+        parts = []
+        for name, value in zip(inputs, key):
+            if isinstance(value, float):
+                parts.append(f"{name.replace('_deg', '')} {value:.4g}{' kg' if name == 'payload' else ''}")
+            else:
+                parts.append(str(value) if name == "path" else f"{name} {value}")
+        out.append((", ".join(parts), frame.iloc[positions]))
+    return out
+
+
+def plot_member_study(frame, filename: Optional[str | os.PathLike[str]] = None, title: str = ""):
+    """A simulate study: per path (and payload, design) the maximum deviation of every member's run
+    (green: tracked — end reached within the tolerance; red: not; vertices as squares, random members
+    as dots; failed runs at the top), the tolerance as a line and each group's tracked count. With more
+    than MAX_STRIP_GROUPS groups: the histogram of the groups' tracked fractions."""
+    groups = member_groups(frame)
+    tolerance = float(frame["tolerance"].dropna().iloc[0]) if frame["tolerance"].notna().any() else float("nan")
+    tracked_all = int((frame["trackable"] == True).sum())  # noqa: E712
+    fig = new_figure(filename, (max(7.0, min(16.0, 1.2 + 0.75 * len(groups))), 5.5))
+    ax = fig.add_subplot()
+    if len(groups) <= MAX_STRIP_GROUPS:
+        finite = np.concatenate([frame[c].dropna().to_numpy(dtype=float) for c in ("max_deviation", "predicted_deviation")])
+        finite = finite[np.isfinite(finite)]
+        top = max(float(finite.max()) * 1e3 if finite.size else 0.0, tolerance * 1e3 if np.isfinite(tolerance) else 0.0)
+        ceiling = 1.12 * top if top > 0 else 1.0
+        rng = np.random.default_rng(0)  # the points' horizontal jitter only
+        for x, (_, rows) in enumerate(groups):
+            deviation = rows["max_deviation"].to_numpy(dtype=float) * 1e3
+            failed = (rows["error"] != "").to_numpy() | ~np.isfinite(deviation)
+            deviation = np.where(failed, ceiling, deviation)
+            tracked = (rows["trackable"] == True).to_numpy()  # noqa: E712
+            vertex = (rows["member_kind"] == "vertex").to_numpy()
+            jitter = x + rng.uniform(-0.25, 0.25, len(rows))
+            for mask, marker in ((vertex, "s"), (~vertex, "o")):
+                for ok, colour in ((True, "#2ca02c"), (False, "#d62728")):
+                    chosen = mask & (tracked == ok)
+                    ax.plot(jitter[chosen], deviation[chosen], marker, color=colour, ms=4 if marker == "o" else 5,
+                            alpha=0.8, ls="none")
+            ax.text(x, 1.04 * ceiling, f"{int(tracked.sum())}/{len(rows)}", ha="center", va="bottom", fontsize=8)
+            predicted = rows["predicted_deviation"].dropna().to_numpy(dtype=float)
+            if predicted.size and np.isfinite(predicted[0]):  # the robust plan's worst predicted deviation
+                ax.plot([x - 0.32, x + 0.32], [predicted[0] * 1e3] * 2, color="#1f77b4", lw=2)
+        if np.isfinite(tolerance):
+            ax.axhline(tolerance * 1e3, color="k", ls="--", lw=1)
+            ax.text(-0.55, tolerance * 1e3, f"tolerance {tolerance * 1e3:g} mm", va="bottom", ha="left", fontsize=8)
+        ax.set_xticks(range(len(groups)), [label for label, _ in groups], rotation=20 if len(groups) > 4 else 0,
+                      ha="right" if len(groups) > 4 else "center", fontsize=8)
+        ax.set_xlim(-0.6, len(groups) - 0.4)
+        ax.set_ylim(0.0, 1.12 * ceiling)
+        ax.set_ylabel("maximum deviation (mm)")
+        for label, colour, marker in (("tracked", "#2ca02c", "o"), ("not tracked", "#d62728", "o"),
+                                      ("vertex", "0.4", "s"), ("random member", "0.4", "o")):
+            ax.plot([], [], marker, color=colour, ms=6, label=label, ls="none")
+        if frame["predicted_deviation"].notna().any():
+            ax.plot([], [], color="#1f77b4", lw=2, label="predicted (robust plan, worst vertex)")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16 if len(groups) > 4 else -0.08), ncol=3,
+                  fontsize=8, frameon=False)
+    else:
+        fractions = [float((rows["trackable"] == True).sum()) / len(rows) for _, rows in groups]  # noqa: E712
+        ax.hist(fractions, bins=np.linspace(0.0, 1.0, 21), color="#1f77b4", edgecolor="white")
+        ax.set_xlabel("fraction of the members tracked")
+        ax.set_ylabel(f"cases (of {len(groups)})")
+    ax.set_title(title or f"tracking over the set's members — {tracked_all} of {len(frame)} runs tracked"
+                          + (f" within {tolerance * 1e3:g} mm" if np.isfinite(tolerance) else ""), fontsize=10)
+    fig.tight_layout()
+    save_figure(fig, filename)
+    return fig
