@@ -250,3 +250,24 @@ def test_stacked_one_norm_condition_equals_numpy_reductions(seed):
         with np.errstate(invalid="ignore"):
             reference = np.abs(J).sum(axis=-2).max(axis=-1) * np.abs(inverse).sum(axis=-2).max(axis=-1)
             assert np.array_equal(_one_norm_condition(J, inverse), reference, equal_nan=True)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_slab_rows_of_repeated_blocks_equal_those_of_the_repeated_jacobians(seed):
+    """slab_rows_arrays(..., repeats=k) inverts J once for k blocks of (a, c, g, limits): the same
+    indices, rows and ratios as passing J repeated k times — with exactly singular and ill-conditioned
+    J among the nodes (the per-node fallback and the condition test)."""
+    from pmsing.feasibility.canonical import slab_rows_arrays
+
+    rng = np.random.default_rng(seed)
+    count, n, blocks = 40, 2, 3
+    J = rng.normal(size=(count, n, n))
+    J[3] = [[1.0, 2.0], [2.0, 4.0]]  # exactly singular: numpy's batched inverse raises
+    J[7, 1] = J[7, 0] * (1 + 1e-13)  # ill-conditioned: off the fast path
+    A, C, G = (rng.normal(size=(blocks * count, n)) for _ in range(3))
+    lo = rng.uniform(-3.0, -1.0, size=(blocks * count, n))
+    hi = rng.uniform(1.0, 3.0, size=(blocks * count, n))
+    once = slab_rows_arrays(A, C, G, J, lo, hi, 50.0, repeats=blocks)
+    tiled = slab_rows_arrays(A, C, G, np.tile(J, (blocks, 1, 1)), lo, hi, 50.0)
+    assert np.array_equal(once[0], tiled[0]) and 3 not in once[0] % count and 7 not in once[0] % count
+    assert np.array_equal(once[1], tiled[1]) and np.array_equal(once[2], tiled[2]) and once[3] == tiled[3]

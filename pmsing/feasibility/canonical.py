@@ -623,11 +623,14 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
 
 
 def slab_rows_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, tau_min: np.ndarray,
-                     tau_max: np.ndarray, sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND
-                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[float]]:
+                     tau_max: np.ndarray, sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND,
+                     repeats: int = 1) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[float]]:
     """The fast path of :func:`rows_at` for stacked nodes, as arrays: (indices of the nodes whose J is
     square and well conditioned, their rows P (k, 2 n_a + 4, 2) and q (k, 2 n_a + 4), their σ ratios
-    1/cond₁(J)). Which nodes qualify depends on J only. The other nodes need :func:`rows_at`."""
+    1/cond₁(J)). Which nodes qualify depends on J only. The other nodes need :func:`rows_at`.
+
+    ``repeats``: a, c, g and the limits hold ``repeats`` blocks of nodes that share J (one block's
+    worth): J is inverted once and its inverse repeated, the same values as inverting J repeated."""
     count = J.shape[0]
     n, na = J.shape[1], J.shape[2]
     empty = (np.zeros(0, dtype=int), np.zeros((0, 2 * na + 4, 2)), np.zeros((0, 2 * na + 4)), [])
@@ -644,6 +647,8 @@ def slab_rows_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray,
                 inverse[i] = inv
     with np.errstate(invalid="ignore", over="ignore"):
         conditions = _one_norm_condition(J, inverse)
+    if repeats > 1:  # (LAPACK inverts each matrix alone: repeating the inverse is inverting the repeats)
+        inverse, conditions = np.tile(inverse, (repeats, 1, 1)), np.tile(conditions, repeats)
     fast = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)  # the fast path's test
     if not fast.any():
         return empty

@@ -266,8 +266,7 @@ class RobustPathDynamics(PathDynamics):
                 blocks.append((a, c, g + e, d))
         A, C, G = (np.concatenate([b[m] for b in blocks]) for m in range(3))
         LO, HI = np.concatenate([b[3] * lo for b in blocks]), np.concatenate([b[3] * hi for b in blocks])
-        J_all = np.tile(J, (len(blocks), 1, 1))
-        idx, P, q, ratios = slab_rows_arrays(A, C, G, J_all, LO, HI, sdot_upper_bound)
+        idx, P, q, ratios = slab_rows_arrays(A, C, G, J, LO, HI, sdot_upper_bound, repeats=len(blocks))
         # Which nodes are fast depends on J only: the same nodes in every block.
         fast = idx[idx < count]
         if idx.size != fast.size * len(blocks):
