@@ -56,6 +56,14 @@ class Rows:
     exact: Optional[tuple] = None
 
 
+def fast_rows(P: np.ndarray, q: np.ndarray, singular: bool, sigma_ratio: float, exact: Optional[tuple] = None) -> Rows:
+    """``Rows(P, q, singular, sigma_ratio, exact)`` without the frozen dataclass's __init__ (it sets
+    each field by object.__setattr__; the batched row builders make thousands)."""
+    rows = object.__new__(Rows)
+    rows.__dict__.update(P=P, q=q, singular=singular, sigma_ratio=sigma_ratio, exact=exact)
+    return rows
+
+
 def _normalise(P: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # ‖(α, β)‖ as numpy.linalg.norm computes it (√(α·α + β·β)), without its slow reduction over a
     # last axis of two.
@@ -607,10 +615,8 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
     count = J.shape[0]
     out: list[Optional[Rows]] = [None] * count
     idx, P, q, ratios = slab_rows_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
-    make = object.__new__  # (the frozen dataclass's __init__ sets each field by object.__setattr__)
     for j, i in enumerate(idx.tolist()):
-        rows = out[i] = make(Rows)
-        rows.__dict__.update(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j], exact=None)
+        out[i] = fast_rows(P[j], q[j], False, ratios[j])
     per_node = np.ndim(tau_min) == 2
     for i in range(count):
         if out[i] is None:

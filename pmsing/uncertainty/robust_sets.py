@@ -35,11 +35,11 @@ from typing import Optional, Sequence
 
 import numpy as np
 
-from ..feasibility.canonical import Rows, rows_at, slab_rows_arrays, w_intervals
+from ..feasibility.canonical import Rows, fast_rows, rows_at, slab_rows_arrays, w_intervals
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..path_dynamics import PathDynamics
-from ..stacked_list import stacked_field
+from ..stacked_list import StackedList, stacked_field
 from .parameter_model import ParametricNodes, parametric_nodes
 from .uncertainty_file import Member, UncertaintySet, check_names, combine
 
@@ -165,13 +165,19 @@ def _stack_sets(sets: Sequence[_SetRows], count: int) -> list[Rows]:
             exact = tuple(np.concatenate([parts[0][m]] + [part[m][:, keep] for part in parts[1:]], axis=1)
                           for m in range(3))
         ratios = sets[0].ratios
-        for j, k in enumerate(fast.tolist()):
-            out[k] = Rows(P=P[j], q=q[j], singular=False, sigma_ratio=ratios[j],
-                          exact=None if exact is None else (exact[0][j], exact[1][j], exact[2][j]))
+        if exact is None:
+            for j, k in enumerate(fast.tolist()):
+                out[k] = fast_rows(P[j], q[j], False, ratios[j])
+        else:
+            for j, k in enumerate(fast.tolist()):
+                out[k] = fast_rows(P[j], q[j], False, ratios[j], (exact[0][j], exact[1][j], exact[2][j]))
     slow = list(sets[0].others)
     if slow:  # the other nodes' rows, stacked by :func:`_stack` (grouped by row structure)
         for k, rows in zip(slow, _stack([[s.others[k] for k in slow] for s in sets], len(slow))):
             out[k] = rows
+    elif fast.size == count:  # every node fast: the rows' P, q are rows of these arrays (for w_intervals)
+        out = StackedList(out)
+        out.stacked = {"P": P, "q": q}
     return out
 
 
