@@ -269,6 +269,9 @@ def _format_inputs(folder: pathlib.Path, files: dict[str, pathlib.Path]) -> None
     files["study_simulate_python_set"] = formats / "simulate_python.yaml"
     files["study_simulate_python_set"].write_text(f"robot: {PLANAR}\ncompute: simulate\nuncertainty: set_python.yaml\n"
                                                   "paths: {family: file, files: [thesis:2]}\n")
+    files["study_random_infinite"] = formats / "random_infinite.yaml"
+    files["study_random_infinite"].write_text(f"robot: {PLANAR}\npaths: {{family: arc, point_x: 0.5, point_y: 0.0, "
+                                              "angle_deg: 90, length: 0.1, curvature: {random: [0, .inf]}}\n")
     (formats / "a_folder").mkdir()
     files["study_path_directory"] = formats / "path_directory.yaml"
     files["study_path_directory"].write_text(f"robot: {PLANAR}\npaths: {{family: file, files: [a_folder]}}\n")
@@ -400,7 +403,8 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
                            ("study_path_escape", "is outside the study's folder"),
                            ("study_path_directory", "cannot read path file"),
                            ("study_simulate_members", "a count N in [1, 2000]"),
-                           ("study_simulate_python_set", "only plain data")]:
+                           ("study_simulate_python_set", "only plain data"),
+                           ("study_random_infinite", "finite numbers with low")]:
         out.append(Case(name, ["sweep", str(files[name]), "--out", results], 1, fragment, (results,)))
     for name, fragment in [("set_aliases", "anchors and aliases"), ("set_python", "only plain data"),
                            ("set_huge", "byte limit"), ("set_nan", "must be finite"),

@@ -359,3 +359,61 @@ def test_simulate_study_file_errors(tmp_path):
         path.write_text(text)
         with pytest.raises(StudyError, match=message):
             load_study(path)
+
+
+@pytest.mark.parametrize("kappa", [-12.0, -0.5, 3.0, 40.0])
+def test_arc_family_paths_are_the_arcs_they_name(kappa):
+    """An arc case against the circle's analytic geometry: unit speed (s is arc length), signed
+    curvature κ (r′ × r″ = κ), r(L/2) = the point with its tangent at angle_deg, and the points on the
+    circle of radius 1/|κ| about p + n/κ (n the tangent's left normal)."""
+    import math
+
+    from pmsing.studies.study_file import arc_path
+
+    case = {"point_x": 0.47, "point_y": -0.02, "angle_deg": 65.0, "length": 0.15, "curvature": kappa}
+    path = arc_path(case, "arc")
+    s = np.linspace(0.0, 0.15, 31)
+    r, r1, r2 = (np.array(v, dtype=float) for v in path.sample(s))
+    assert np.allclose(np.linalg.norm(r1, axis=1), 1.0, atol=1e-12)
+    assert np.allclose(r1[:, 0] * r2[:, 1] - r1[:, 1] * r2[:, 0], kappa, rtol=1e-10)
+    theta = math.radians(65.0)
+    assert np.allclose(r[15], [0.47, -0.02], atol=1e-14)
+    assert np.allclose(r1[15], [math.cos(theta), math.sin(theta)], atol=1e-12)
+    centre = np.array([0.47, -0.02]) + np.array([-math.sin(theta), math.cos(theta)]) / kappa
+    assert np.allclose(np.linalg.norm(r - centre, axis=1), 1.0 / abs(kappa), rtol=1e-10)
+
+
+def test_arc_studies_expand_refuse_and_map(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    from pmsing.studies.study_file import arc_path, line_path
+
+    # Curvature 0 is the line through the point, exactly.
+    flat = {"point_x": 0.5, "point_y": 0.0, "angle_deg": 70.0, "length": 0.12, "curvature": 0.0}
+    s = np.linspace(0.0, 0.12, 7)
+    assert all(np.array_equal(a, b) for a, b in zip(arc_path(flat, "a").sample(s), line_path(flat, "b").sample(s)))
+    body = (f"name: arcs\nrobot: {PLANAR}\ncompute: verify\ngrid_points: 150\npaths:\n  family: arc\n"
+            "  point_x: 0.5\n  point_y: 0.0\n  angle_deg: {linspace: [60, 120, 3]}\n  length: 0.12\n")
+    good = tmp_path / "arcs.yaml"
+    good.write_text(body + "  curvature: [-8, 0, 8]\n")
+    study = load_study(good)
+    assert len(study.cases) == 9 and {c["curvature"] for c in study.cases} == {-8.0, 0.0, 8.0}
+    for text, message in [(body, "arc paths need curvature"),
+                          (body + "  curvature: 100\n", "at most 2π"),
+                          (body + "  curvature: .inf\n", "non-finite"),
+                          (body + "  curvature: {random: [0, .inf]}\n", "finite numbers with low"),
+                          (body + "  curvature: {random: [5, -5]}\n", "finite numbers with low"),
+                          (body + "  radius: 2\n  curvature: 1\n", "arc paths take")]:
+        bad = tmp_path / "bad.yaml"
+        bad.write_text(text)
+        with pytest.raises(StudyError, match=message):
+            load_study(bad)
+    out = tmp_path / "arcs.parquet"
+    assert run_study(study, str(out), workers=1)["computed"] == 9
+    figure = tmp_path / "arcs.png"
+    drawn = subprocess.run([sys.executable, "-m", "pmsing", "plot-study", str(out), "--out", str(figure), "--json"],
+                           capture_output=True, text=True, timeout=120)
+    assert drawn.returncode == 0, drawn.stderr
+    assert json.loads(drawn.stdout)["cases"] == 9 and figure.stat().st_size > 10_000

@@ -66,10 +66,17 @@ def run_plot(args: argparse.Namespace) -> int:
 
     frame = read_results(args.results)
     design = [c for c in frame.columns if c in StewartDesign.RANGES and frame[c].nunique() > 1]
+    from ..views.study_plots import PATH_PARAMETER_LABELS
+
+    varying = [c for c in PATH_PARAMETER_LABELS if c in frame.columns and frame[c].nunique() > 1]
     if "member" in frame.columns:  # a simulate study: the members' runs per case
         plot_member_study(frame, args.out)
-    elif "angle_deg" in frame.columns:
-        plot_line_study(frame, args.out, title="")
+    elif "angle_deg" in frame.columns:  # line and arc families: a map over two varying parameters
+        axes = varying if len(varying) == 2 else ["point_x", "angle_deg"]
+        if len(varying) > 2 or frame.duplicated(axes).any():
+            raise StudyError(f"{args.results}: a map has one case per cell; {', '.join(varying)} all vary "
+                             "(keep all but two fixed)")
+        plot_line_study(frame, args.out, title="", x_name=axes[0], y_name=axes[1])
     elif len(design) == 2:
         plot_design_study(frame, design[0], design[1], args.out)
     else:

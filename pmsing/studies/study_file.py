@@ -37,6 +37,9 @@ The cases are the product of the list-valued parameters. Families:
 
 * ``line`` — r(s) = p + (s − L/2) u(angle), s ∈ [0, L]: point (``point_x``, ``point_y``), ``angle_deg``
   from the x axis, ``length`` L (m); for the leg pair, lines through y = 0 cross its singular line;
+* ``arc`` — the circular arc of signed ``curvature`` κ (1/m; positive turns left, 0 is the line) whose
+  midpoint is the point and whose tangent there is at ``angle_deg``: r(s) = p + (sin θ(s) − sin θ₀,
+  cos θ₀ − cos θ(s))/κ with θ(s) = θ₀ + κ (s − L/2), s ∈ [0, L]; |κ| L ≤ 2π;
 * ``file`` — ``files: [a.yaml, thesis:2, ...]`` (path files relative to the study, or built-ins);
 * ``spline`` — ``count`` random cubic splines through ``waypoints`` points drawn uniformly in the box
   ``low``–``high`` (task coordinates); spline k's points come from numpy's generator seeded with
@@ -69,7 +72,9 @@ COMPUTE = ("verify", "plan", "robust", "simulate")
 #: What a simulate study tracks, and with which controller.
 TRAJECTORIES = ("robust", "time-optimal")
 CONTROLLERS = ("modified", "conventional")
-FAMILIES = ("line", "file", "spline")
+FAMILIES = ("line", "arc", "file", "spline")
+#: An arc turns by at most one full circle (|curvature| × length, rad).
+MAX_ARC_TURN = 2.0 * math.pi
 #: Random splines: at most this many waypoints each.
 MAX_SPLINE_WAYPOINTS = 32
 STUDY_KEYS = ("name", "robot", "task", "actuators", "compute", "grid_points", "margin", "paths", "seed", "samples",
@@ -147,8 +152,9 @@ def _values(value: Any, name: str, rng: np.random.Generator, samples: int) -> li
         return np.linspace(float(spec[0]), float(spec[1]), count).tolist()
     if isinstance(value, dict) and set(value) == {"random"}:
         spec = value["random"]
-        if not (isinstance(spec, list) and len(spec) == 2 and all(isinstance(v, (int, float)) for v in spec)):
-            raise StudyError(f"{name}: random takes [low, high]")
+        if not (isinstance(spec, list) and len(spec) == 2 and all(isinstance(v, (int, float)) for v in spec)
+                and all(math.isfinite(v) for v in spec) and spec[0] <= spec[1]):
+            raise StudyError(f"{name}: random takes [low, high], finite numbers with low ≤ high")
         return {"random": rng.uniform(float(spec[0]), float(spec[1]), samples).tolist()}  # type: ignore[return-value]
     raise StudyError(f"{name}: expected a number, a list, {{linspace: [a, b, n]}} or {{random: [low, high]}}")
 
@@ -214,23 +220,24 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
         raise StudyError(f"{where}: paths must be a mapping with family: {' | '.join(FAMILIES)}")
     family = paths["family"]
     rng = np.random.default_rng(seed)
-    if family == "line":
-        names = ("point_x", "point_y", "angle_deg", "length")
+    if family in ("line", "arc"):
+        names = ("point_x", "point_y", "angle_deg", "length") + (("curvature",) if family == "arc" else ())
         extra = sorted(set(paths) - {"family", *names})
         if extra:
-            raise StudyError(f"{where}: line paths take {', '.join(names)}, not {extra[0]!r}")
+            raise StudyError(f"{where}: {family} paths take {', '.join(names)}, not {extra[0]!r}")
         grids, randoms = {}, {}
         for name in names:
             if name not in paths:
-                raise StudyError(f"{where}: line paths need {name}")
+                raise StudyError(f"{where}: {family} paths need {name}")
             values = _values(paths[name], f"{where} paths.{name}", rng, samples)
             if isinstance(values, dict):
                 randoms[name] = values["random"]
+                _finite(randoms[name], f"{where} paths.{name}")
             else:
                 _finite(values, f"{where} paths.{name}")
                 grids[name] = values
         if any(isinstance(v, str) for values in grids.values() for v in values):
-            raise StudyError(f"{where}: line parameters must be numbers")
+            raise StudyError(f"{where}: {family} parameters must be numbers")
         grid_names = [n for n in names if n in grids]
         count = math.prod(len(grids[n]) for n in grid_names) * (samples if randoms else 1)
         if count > MAX_CASES:
@@ -245,7 +252,10 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
                 cases.append(base)
         for case in cases:
             if not case["length"] > 0:
-                raise StudyError(f"{where}: line length must be positive")
+                raise StudyError(f"{where}: {family} length must be positive")
+            if family == "arc" and not abs(case["curvature"]) * case["length"] <= MAX_ARC_TURN:
+                raise StudyError(f"{where}: an arc turns by |curvature| × length = "
+                                 f"{abs(case['curvature']) * case['length']:.4g} rad; at most 2π (one full turn)")
     elif family == "spline":
         names = ("count", "waypoints", "low", "high")
         extra = sorted(set(paths) - {"family", *names})
@@ -410,6 +420,8 @@ def case_path(study: "Study", case: dict, name: str):
 
     if study.family == "line":
         return line_path(case, name)
+    if study.family == "arc":
+        return arc_path(case, name)
     if study.family == "spline":
         return spline_path(case, name)
     spec = case["path"]
@@ -428,4 +440,23 @@ def line_path(case: dict, name: str):
     ux, uy = math.cos(angle), math.sin(angle)
     doc = {"type": "expressions", "pieces": [{"s": [0.0, length], "x": [
         f"{x0!r} + ({ux!r})*(s - {half!r})", f"{y0!r} + ({uy!r})*(s - {half!r})"]}]}
+    return path_from_document(doc, name)
+
+
+def arc_path(case: dict, name: str):
+    """The circular arc of an ``arc`` case (an expression path: exact derivatives); curvature 0 is the
+    line through the point. Arc length is the parameter: |r′| = 1, the tangent at s = L/2 is at
+    ``angle_deg`` and r(L/2) is the point."""
+    from ..path import path_from_document
+
+    kappa = float(case["curvature"])
+    if kappa == 0.0:
+        return line_path(case, name)
+    x0, y0, length = float(case["point_x"]), float(case["point_y"]), float(case["length"])
+    theta = math.radians(float(case["angle_deg"]))
+    half = length / 2
+    heading = f"({theta!r} + ({kappa!r})*(s - {half!r}))"  # θ(s)
+    doc = {"type": "expressions", "pieces": [{"s": [0.0, length], "x": [
+        f"{x0!r} + (sin{heading} - ({math.sin(theta)!r}))/({kappa!r})",
+        f"{y0!r} + (({math.cos(theta)!r}) - cos{heading})/({kappa!r})"]}]}
     return path_from_document(doc, name)

@@ -10,18 +10,26 @@ import numpy as np
 from .figure_file import new_figure, save_figure
 
 
-def plot_line_study(frame, filename: Optional[str | os.PathLike[str]] = None, title: str = ""):
-    """Crossing point × crossing angle of a ``line`` study: red untrackable, grey outside the workspace
-    or failed, and trackable cases coloured by their time-optimal duration (or green without plans)."""
+#: Axis labels of the line and arc families' parameters.
+PATH_PARAMETER_LABELS = {"point_x": "crossing point x (m)", "point_y": "point y (m)",
+                         "angle_deg": "crossing angle (degrees from the x axis)", "length": "length (m)",
+                         "curvature": "curvature (1/m, positive: turning left)"}
+
+
+def plot_line_study(frame, filename: Optional[str | os.PathLike[str]] = None, title: str = "",
+                    x_name: str = "point_x", y_name: str = "angle_deg"):
+    """Two path parameters of a ``line`` or ``arc`` study (default crossing point × crossing angle): red
+    untrackable, grey outside the workspace or failed, and trackable cases coloured by their
+    time-optimal duration (or green without plans). One case per cell: the other parameters fixed."""
     import matplotlib.colors as colors
 
-    xs, angles = np.unique(frame["point_x"]), np.unique(frame["angle_deg"])
+    xs, angles = np.unique(frame[x_name]), np.unique(frame[y_name])
     index_x = {v: k for k, v in enumerate(xs)}
     index_a = {v: k for k, v in enumerate(angles)}
     status = np.full((angles.size, xs.size), np.nan)
     duration = np.full((angles.size, xs.size), np.nan)
     for _, row in frame.iterrows():
-        i, j = index_a[row["angle_deg"]], index_x[row["point_x"]]
+        i, j = index_a[row[y_name]], index_x[row[x_name]]
         if row["error"]:
             status[i, j] = 0
         elif row["trackable"]:
@@ -46,11 +54,12 @@ def plot_line_study(frame, filename: Optional[str | os.PathLike[str]] = None, ti
     for label, colour in legend:
         ax.plot([], [], "s", color=colour, ms=9, label=label)
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=3, fontsize=8, frameon=False)
-    ax.set_xlabel("crossing point x (m)")
-    ax.set_ylabel("crossing angle (degrees from the x axis)")
+    ax.set_xlabel(PATH_PARAMETER_LABELS.get(x_name, x_name))
+    ax.set_ylabel(PATH_PARAMETER_LABELS.get(y_name, y_name))
     counts = {"trackable": int(np.sum(status == 2)), "untrackable": int(np.sum(status == 1)),
               "outside/failed": int(np.sum(status == 0))}
-    ax.set_title(title or ("trackability of straight crossings — " + ", ".join(f"{k} {v}" for k, v in counts.items())),
+    kind = "circular arcs" if "curvature" in frame.columns else "straight crossings"
+    ax.set_title(title or (f"trackability of {kind} — " + ", ".join(f"{k} {v}" for k, v in counts.items())),
                  fontsize=10)
     fig.tight_layout()
     save_figure(fig, filename)
