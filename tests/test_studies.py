@@ -417,3 +417,33 @@ def test_arc_studies_expand_refuse_and_map(tmp_path):
                            capture_output=True, text=True, timeout=120)
     assert drawn.returncode == 0, drawn.stderr
     assert json.loads(drawn.stdout)["cases"] == 9 and figure.stat().st_size > 10_000
+
+
+def test_design_payload_limit_is_the_largest_payload_every_path_passes(tmp_path):
+    """design_payload_limits on a constructed frame. A case's set holds every payload up to the case's,
+    so a pass at 60 kg after a refusal at 40 kg gives the limit 60 (marked as a gap); every payload
+    passing gives the axis's largest; none passing gives nan; a design of error rows is failed; a
+    payload where one path of two fails does not count. The figure is drawn."""
+    import pandas as pd
+
+    from pmsing.views.study_plots import design_payload_limits, plot_design_payload_limits
+
+    payloads = [5.0, 20.0, 40.0, 60.0]
+    passes = {(0.4, 0.22): [True, True, False, True], (0.5, 0.22): [True, True, True, True],
+              (0.4, 0.28): [False, False, False, False], (0.5, 0.28): None, (0.6, 0.22): [True, True, True, False]}
+    rows = []
+    for (base, platform), ok in passes.items():
+        for k, p in enumerate(payloads):
+            for path in ("a", "b"):
+                good = ok is not None and (ok[k] or path == "a")
+                rows.append({"base_radius": base, "platform_radius": platform, "payload": p, "path": path,
+                             "trackable": good if ok is not None else None,
+                             "error": "" if ok is not None else "outside the workspace"})
+    frame = pd.DataFrame(rows)
+    xs, ys, limit, failed, gap = design_payload_limits(frame, "base_radius", "platform_radius")
+    assert list(xs) == [0.4, 0.5, 0.6] and list(ys) == [0.22, 0.28]
+    assert limit[0, 0] == 60.0 and gap[0, 0] and limit[0, 1] == 60.0 and not gap[0, 1]
+    assert limit[0, 2] == 40.0 and not gap[0, 2] and np.isnan(limit[1, 0]) and failed[1, 1]
+    figure = tmp_path / "limits.png"
+    plot_design_payload_limits(frame, "base_radius", "platform_radius", figure)
+    assert figure.stat().st_size > 10_000

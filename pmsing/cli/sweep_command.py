@@ -62,7 +62,8 @@ def run_plot(args: argparse.Namespace) -> int:
     from ..studies.engine import read_results
     from ..studies.study_file import StudyError
     from ..model.generators.stewart import StewartDesign
-    from ..views.study_plots import plot_design_study, plot_line_study, plot_member_study
+    from ..views.study_plots import (plot_design_payload_limits, plot_design_study, plot_line_study,
+                                     plot_member_study)
 
     frame = read_results(args.results)
     design = [c for c in frame.columns if c in StewartDesign.RANGES and frame[c].nunique() > 1]
@@ -77,6 +78,8 @@ def run_plot(args: argparse.Namespace) -> int:
             raise StudyError(f"{args.results}: a map has one case per cell; {', '.join(varying)} all vary "
                              "(keep all but two fixed)")
         plot_line_study(frame, args.out, title="", x_name=axes[0], y_name=axes[1])
+    elif len(design) == 2 and "payload" in frame.columns and frame["payload"].nunique() > 1:
+        plot_design_payload_limits(frame, design[0], design[1], args.out)
     elif len(design) == 2:
         plot_design_study(frame, design[0], design[1], args.out)
     else:

@@ -66,6 +66,15 @@ def plot_line_study(frame, filename: Optional[str | os.PathLike[str]] = None, ti
     return fig
 
 
+def design_label(name: str) -> str:
+    """An axis label for a Stewart design parameter, with its unit."""
+    unit = ("m" if name.endswith(("radius", "height")) or name.startswith("stroke") else
+            "kg" if name.endswith("mass") else "N" if name.startswith("force") else
+            "degrees" if name.endswith("_deg") else "")
+    text = name.removesuffix("_deg").replace("_", " ")
+    return f"{text} ({unit})" if unit else text
+
+
 def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | os.PathLike[str]] = None,
                       title: str = ""):
     """Design parameter × design parameter: colour = the fraction of the path library trackable (robust
@@ -102,8 +111,8 @@ def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | 
             ax.text(j, i, text, ha="center", va="center", fontsize=8)
     ax.set_xticks(range(xs.size), [f"{v:.3g}" for v in xs])
     ax.set_yticks(range(ys.size), [f"{v:.3g}" for v in ys])
-    ax.set_xlabel(x_name.replace("_", " ") + (" (m)" if x_name.endswith("radius") else ""))
-    ax.set_ylabel(y_name.replace("_", " ") + (" (m)" if y_name.endswith("radius") else ""))
+    ax.set_xlabel(design_label(x_name))
+    ax.set_ylabel(design_label(y_name))
     ax.set_title(title or f"trackability by design — {int(np.nansum(fraction == 1))} of {fraction.size} designs track "
                           f"every path ({int(failed.sum())} failed)", fontsize=10)
     fig.tight_layout()
@@ -193,5 +202,73 @@ def plot_member_study(frame, filename: Optional[str | os.PathLike[str]] = None, 
     ax.set_title(title or f"tracking over the set's members — {tracked_all} of {len(frame)} runs tracked"
                           + (f" within {tolerance * 1e3:g} mm" if np.isfinite(tolerance) else ""), fontsize=10)
     fig.tight_layout()
+    save_figure(fig, filename)
+    return fig
+
+
+def design_payload_limits(frame, x_name: str, y_name: str
+                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(xs, ys, limit, failed, gap) of a design study with a payload axis. A case's set holds every
+    payload from the set's low end up to the case's, so a robust verdict at payload p covers all
+    smaller ones: a design's limit is the largest payload of the axis at which every path of the
+    library is robustly trackable (nan where none is). ``gap`` marks designs where a smaller payload
+    was refused all the same (the reserve search is not monotone in the set: docs/robustness.md §6);
+    ``failed`` where every row of the design is an error."""
+    xs, ys = np.unique(frame[x_name]), np.unique(frame[y_name])
+    payloads = np.unique(frame["payload"])
+    limit = np.full((ys.size, xs.size), np.nan)
+    failed = np.zeros((ys.size, xs.size), dtype=bool)
+    gap = np.zeros((ys.size, xs.size), dtype=bool)
+    for i, y in enumerate(ys):
+        for j, x in enumerate(xs):
+            cell = frame[(frame[x_name] == x) & (frame[y_name] == y)]
+            if len(cell) and (cell["error"] != "").all():
+                failed[i, j] = True
+                continue
+            passing = [p for p in payloads if len(cell[cell["payload"] == p])
+                       and (cell[cell["payload"] == p]["trackable"] == True).all()]  # noqa: E712
+            if passing:
+                limit[i, j] = max(passing)
+                gap[i, j] = len(passing) < int(np.sum(payloads <= max(passing)))
+    return xs, ys, limit, failed, gap
+
+
+def plot_design_payload_limits(frame, x_name: str, y_name: str, filename: Optional[str | os.PathLike[str]] = None,
+                               title: str = ""):
+    """Design parameter × design parameter coloured by the payload limit on the study's payload axis
+    (:func:`design_payload_limits`); a design that carries the axis's largest payload is marked "≥", one
+    where a smaller payload was refused all the same "*"."""
+    xs, ys, limit, failed, gap = design_payload_limits(frame, x_name, y_name)
+    payloads = np.unique(frame["payload"])
+    fig = new_figure(filename, (8.0, 6.0))
+    ax = fig.add_subplot()
+    image = ax.imshow(limit, origin="lower", aspect="auto", cmap="viridis", vmin=float(payloads[0]),
+                      vmax=float(payloads[-1]), interpolation="nearest")
+    fig.colorbar(image, ax=ax, label="payload limit on the study's axis (kg)")
+    none = np.where(np.isnan(limit) & ~failed, 1.0, np.nan)
+    ax.imshow(none, origin="lower", aspect="auto", cmap="Reds", vmin=0.0, vmax=1.5, interpolation="nearest")
+    ax.imshow(np.where(failed, 1.0, np.nan), origin="lower", aspect="auto", cmap="Greys", vmin=0.0, vmax=4.0,
+              interpolation="nearest")
+    for i in range(ys.size):
+        for j in range(xs.size):
+            if failed[i, j]:
+                text = "failed:\noutside the\nworkspace"
+            elif np.isnan(limit[i, j]):
+                text = f"< {payloads[0]:g} kg"
+            else:
+                text = ("≥ " if limit[i, j] == payloads[-1] else "") + f"{limit[i, j]:g} kg" + ("*" if gap[i, j] else "")
+            ax.text(j, i, text, ha="center", va="center", fontsize=8,
+                    color="white" if np.isfinite(limit[i, j]) and limit[i, j] < 0.5 * (payloads[0] + payloads[-1])
+                    else "black")
+    ax.set_xticks(range(xs.size), [f"{v:.3g}" for v in xs])
+    ax.set_yticks(range(ys.size), [f"{v:.3g}" for v in ys])
+    ax.set_xlabel(design_label(x_name))
+    ax.set_ylabel(design_label(y_name))
+    ax.set_title(title or "payload limit by design (payloads " + ", ".join(f"{p:g}" for p in payloads)
+                 + " kg; every path robustly trackable)", fontsize=10)
+    if gap.any():
+        fig.text(0.01, 0.01, "* a smaller payload was refused: the reserve search is not monotone in the set; the "
+                 "larger set's plan covers the smaller payloads", fontsize=7)
+    fig.tight_layout(rect=(0, 0.03 if gap.any() else 0, 1, 1))
     save_figure(fig, filename)
     return fig
