@@ -447,3 +447,20 @@ def test_design_payload_limit_is_the_largest_payload_every_path_passes(tmp_path)
     figure = tmp_path / "limits.png"
     plot_design_payload_limits(frame, "base_radius", "platform_radius", figure)
     assert figure.stat().st_size > 10_000
+
+
+def test_results_have_the_same_column_types_whatever_the_batches(tmp_path):
+    """A part whose rows all lack a duration (a batch of untrackable cases) stores a null column; the
+    results frame still has a float duration column, as when the same rows come in one part."""
+    from pmsing.studies.engine import _write_part
+
+    rows = [{"index": k, "case_id": f"c{k}", "trackable": k % 2 == 0, "duration": 0.2 + k if k % 2 == 0 else None,
+             "error": ""} for k in range(4)]
+    split, whole = tmp_path / "split", tmp_path / "whole"
+    split.mkdir(), whole.mkdir()
+    _write_part([rows[1], rows[3]], str(split))  # durations all None: a null column in this part
+    _write_part([rows[0], rows[2]], str(split))
+    _write_part(rows, str(whole))
+    a, b = read_results(str(split)), read_results(str(whole))
+    assert a["duration"].dtype == b["duration"].dtype == np.float64
+    assert a.dtypes.to_dict() == b.dtypes.to_dict() and a.equals(b)

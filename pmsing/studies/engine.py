@@ -305,4 +305,8 @@ def read_results(out: str):
     if not parts:
         raise StudyError(f"{out}: holds no results")
     frame = pd.concat([pd.read_parquet(p) for p in parts], ignore_index=True)
+    # A part whose rows all lack a value (no plan in a batch of untrackable cases) has a null column,
+    # and the concatenation makes it an object column; infer the common type again, so that the
+    # frame does not depend on how the cases fell into batches.
+    frame = frame.infer_objects()
     return frame.drop_duplicates("case_id", keep="last").sort_values("index").reset_index(drop=True)
