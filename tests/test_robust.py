@@ -27,7 +27,7 @@ from pmsing.uncertainty.parameter_model import parametric_nodes
 from pmsing.uncertainty.robust_analysis import robust_plan
 from pmsing.uncertainty.robust_sets import RobustPathDynamics
 
-from conftest import ROBOTS
+from conftest import ROBOTS, ROOT
 
 EX17 = ROBOTS / "uncertainty" / "example17.yaml"
 
@@ -468,3 +468,47 @@ def test_robust_rows_in_one_batch_equal_one_call_each(planar):
         single = [dynamics.rows_at_s(values[0], seed, plane.sdot_upper_bound)]
         single += [dynamics.rows_at_s(v, None, plane.sdot_upper_bound) for v in values[1:]]
         _assert_same_rows(batch, single)
+
+
+def test_widened_sets_contain_the_set_and_stay_in_range():
+    """widened(f): every interval of non-zero width f times as wide about its centre, clipped to the
+    accepted ranges (payload and damping ≥ 0, derating ≤ 1); zero-width intervals unchanged."""
+    uset = parse_uncertainty({"mass_scale": [1.0, 1.2], "payload": {"mass": [0.0, 4.0], "com": [[-0.1, 0.1], 0, 0]},
+                              "damping": {"revolute": [0.5, 1.5]}, "derating": [0.9, 1.0]})
+    wide = uset.widened(1.5)
+    assert wide.mass_scale == pytest.approx((0.95, 1.25)) and wide.payload_mass == pytest.approx((0.0, 5.0))
+    assert wide.payload_com[0] == pytest.approx((-0.15, 0.15)) and wide.payload_com[1] == (0.0, 0.0)
+    assert wide.damping_revolute == pytest.approx((0.25, 1.75)) and wide.damping_prismatic == (0.0, 0.0)
+    assert wide.derating == pytest.approx((0.875, 1.0))
+    for (_, (lo, hi)), (_, (wlo, whi)) in zip(uset._parameters(), wide._parameters()):
+        assert wlo <= lo and hi <= whi
+
+
+def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_members():
+    """The non-monotone case of docs/robustness.md §6: a generated Stewart design (35 kg platform,
+    5000 N) with 0-40 kg, masses ±10 %. Its own reserve search finds no trusted plan; the plan for the
+    set widened ×1.5 is slower, feasible for every member, and its predictions for this set's own
+    vertices are within 2 mm. The full plant at those vertices (an independent check) tracks it within
+    the prediction."""
+    import os
+    import tempfile
+
+    from pmsing.model import load_robot
+    from pmsing.model.generators.stewart import StewartDesign, generate_urdf
+
+    text = generate_urdf(StewartDesign.from_parameters({"platform_mass": 35.0, "force_max": 5000.0}))
+    with tempfile.TemporaryDirectory() as folder:
+        urdf = os.path.join(folder, "design.urdf")
+        with open(urdf, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        robot = load_robot(urdf)
+    path = load_path(str(ROOT / "studies" / "stewart_library" / "rotation_through_singularity.yaml"))
+    uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml").scaled("payload", 40.0)
+    result = robust_plan(robot, path, uset, 2e-3, 400)
+    assert result.robust_trackable and "planned for the set widened ×1.5" in result.reason, result.reason
+    assert result.trajectory.meta["planned_for"] == uset.widened(1.5).describe()
+    assert [p.member for p in result.predictions] == uset.vertices()
+    assert result.predicted_deviation <= 2e-3
+    runs = simulate_members(robot, path, result.trajectory, "modified", [(m, "vertex") for m in uset.vertices()])
+    assert all(r.reached_end for r in runs)
+    assert max(r.max_deviation for r in runs) <= result.predicted_deviation

@@ -48,6 +48,9 @@ MAX_DESIGNS = 6
 RESERVE_RESOLUTION = 0.025
 MAX_RESERVE = 0.9
 UNTRUSTED_FACTOR = 10.0
+#: When no reserve works although plans exist, the search is repeated on plans for the set widened
+#: by this factor about its centre (still checked on the set's own members).
+PLANNING_WIDENING = 1.5
 #: A crossing whose band holds the worst predicted deviation is slowed by this factor in ṡ per round.
 CROSSING_SLOWDOWN = 0.75
 MAX_CROSSING_ROUNDS = 3
@@ -206,32 +209,40 @@ def _first_plane(dynamics, singular_s):
     return PhasePlane(dynamics, s, side, coefficients, [], empty, empty, list(singular_s), DEFAULT_SDOT_UPPER_BOUND)
 
 
-def _evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared):
-    """(ok, trajectory, dynamics, predictions, worst_s) for one design, or raises TrajectoryError."""
+def _evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared, check=None):
+    """(ok, trajectory, dynamics, predictions, worst_s) for one design, or raises TrajectoryError.
+
+    Planned in the robust set of ``members``; the deviations are predicted for ``check`` (default the
+    same members; a widened planning set is checked on the members of the set asked about)."""
     trajectory, dynamics, pn = _plan(robot, path, uset, members, reserve, limits, grid_points, progress, shared)
     nominal = dynamics.last_coefficients
     bands = [b.s_range for b in dynamics.bands]
-    predictions = predict_members(pn, nominal, path, trajectory, members, tolerance=tolerance, bands=bands)
+    predictions = predict_members(pn, nominal, path, trajectory, members if check is None else check,
+                                  tolerance=tolerance, bands=bands)
     ok = all(_accepted(p, tolerance) for p in predictions)
     worst = _worst(predictions, tolerance)
     worst_s = float(worst.s[int(np.argmax(worst.deviation))]) if worst.deviation.size else path.s_start
     return ok, trajectory, dynamics, predictions, worst_s
 
 
-@gc_paused
-def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
-                grid_points: int = 1000, members: Optional[list[Member]] = None,
-                progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
-    """The fastest robust trajectory whose predicted deviation is ≤ ``tolerance`` at every vertex."""
-    if not (tolerance > 0 and np.isfinite(tolerance)):
-        raise UncertaintyError(f"tolerance {tolerance!r} must be a positive length in m")
-    start = time.perf_counter()
-    members = list(members) if members is not None else uset.vertices()
+@dataclasses.dataclass
+class _Search:
+    """What one reserve search found (see :func:`_reserve_search`)."""
+
+    best: Optional[tuple]  # (trajectory, dynamics, predictions, reserve) of the smallest reserve that works
+    failed_plan: Optional[tuple[float, str]]  # (smallest reserve with no plan, why)
+    failed_prediction: Optional[tuple[float, PredictedRun]]  # (largest reserve too small, its worst)
+    limits: dict  # the crossing-speed caps in force at the end
+
+
+def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Member], check: list[Member],
+                    tolerance: float, grid_points: int, progress, shared: dict) -> _Search:
+    """The smallest feedback reserve whose plan in ``plan_members``' robust set has every trusted
+    predicted deviation of ``check`` within the tolerance (secant search, :func:`_next_reserve`)."""
     limits: dict[int, tuple[float, float]] = {}
-    shared: dict = {}
-    best = None  # (trajectory, dynamics, predictions, reserve) of the smallest reserve that works
-    failed_plan: Optional[tuple[float, str]] = None  # (smallest reserve with no plan, why)
-    failed_prediction: Optional[tuple[float, PredictedRun]] = None  # (largest reserve too small, its worst)
+    best = None
+    failed_plan: Optional[tuple[float, str]] = None
+    failed_prediction: Optional[tuple[float, PredictedRun]] = None
     bad: list[tuple[float, float]] = []  # (reserve, worst predicted deviation; large if untrusted)
     best_value = np.inf
 
@@ -239,7 +250,7 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
         """Evaluate one reserve (slowing a crossing first if the worst deviation lies in its band)."""
         nonlocal limits
         ok, trajectory, dynamics, predictions, worst_s = _evaluate(
-            robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared)
+            robot, path, plan_set, plan_members, reserve, limits, grid_points, tolerance, progress, shared, check)
         rounds = 0
         while not ok and rounds < MAX_CROSSING_ROUNDS:
             band = _band_at(dynamics, worst_s)
@@ -250,7 +261,8 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
             trial = dict(limits)
             trial[index] = (trial.get(index, (0.0, np.inf))[0], (CROSSING_SLOWDOWN * current) ** 2)
             try:
-                result = _evaluate(robot, path, uset, members, reserve, trial, grid_points, tolerance, progress, shared)
+                result = _evaluate(robot, path, plan_set, plan_members, reserve, trial, grid_points, tolerance,
+                                   progress, shared, check)
             except TrajectoryError:
                 break
             limits = trial
@@ -280,6 +292,33 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
                                 failed_plan[0] if failed_plan else None, tolerance)
         if reserve is None:
             break
+    return _Search(best, failed_plan, failed_prediction, limits)
+
+
+@gc_paused
+def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
+                grid_points: int = 1000, members: Optional[list[Member]] = None,
+                progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
+    """The fastest robust trajectory whose predicted deviation is ≤ ``tolerance`` at every vertex.
+
+    If no reserve works although plans exist, the search runs once more on plans for the set widened
+    ×``PLANNING_WIDENING`` about its centre (:meth:`UncertaintySet.widened`), each still checked by the
+    predictions of this set's own members: a larger set's slower plan is feasible for every member
+    of this one, and this set's own search, which tries only the fastest plan per reserve, can miss it
+    (docs/robustness.md §6: the verdict is not monotone in the set without this)."""
+    if not (tolerance > 0 and np.isfinite(tolerance)):
+        raise UncertaintyError(f"tolerance {tolerance!r} must be a positive length in m")
+    start = time.perf_counter()
+    members = list(members) if members is not None else uset.vertices()
+    shared: dict = {}
+    search = _reserve_search(robot, path, uset, members, members, tolerance, grid_points, progress, shared)
+    planned_for = None
+    if search.best is None and search.failed_prediction is not None and not uset.is_nominal:
+        wider = uset.widened(PLANNING_WIDENING)
+        again = _reserve_search(robot, path, wider, wider.vertices(), members, tolerance, grid_points, progress, shared)
+        if again.best is not None:
+            search, planned_for = again, wider
+    best, failed_plan, failed_prediction, limits = search.best, search.failed_plan, search.failed_prediction, search.limits
     elapsed = {"total": time.perf_counter() - start}
     if best is None:
         parts, failure = [], None
@@ -301,11 +340,14 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     trajectory, dynamics, predictions, reserve = best
     trajectory.meta.update({"robust": True, "uncertainty": uset.describe(), "tolerance": tolerance,
                             "feedback_reserve": reserve, "crossing_limits": {str(k): list(v) for k, v in limits.items()},
-                            "predicted_deviation": max(p.predicted_deviation for p in predictions)})
+                            "predicted_deviation": max(p.predicted_deviation for p in predictions),
+                            "planned_for": None if planned_for is None else planned_for.describe()})
     crossings = _crossings(dynamics, trajectory, predictions)
     reason = (f"robustly trackable within {tolerance * 1e3:g} mm: predicted deviation "
               f"{max(p.predicted_deviation for p in predictions) * 1e3:.3g} mm over {len(members)} vertices, "
-              f"feedback reserve {reserve:.3g}")
+              f"feedback reserve {reserve:.3g}"
+              + ("" if planned_for is None else f", planned for the set widened ×{PLANNING_WIDENING:g} "
+                                                f"({planned_for.describe()})"))
     return RobustResult(True, reason, tolerance, uset, members, crossings, predictions, trajectory, reserve, None,
                         elapsed)
 

@@ -187,6 +187,27 @@ class UncertaintySet:
             return dataclasses.replace(self, mass_scale=(self.mass_scale[0], float(value)))
         raise UncertaintyError(f"unknown parameter {parameter!r}: payload or mass-scale")
 
+    def widened(self, factor: float) -> "UncertaintySet":
+        """A copy whose intervals of non-zero width are ``factor`` times as wide about their centres,
+        clipped to the ranges a file accepts (masses and derating above 0, damping and payload at least
+        0, derating at most 1). It contains this set: every member of this set is a member of it."""
+        def wider(iv: Interval, low: float, high: float) -> Interval:
+            lo, hi = iv
+            if not hi > lo:
+                return iv
+            centre, half = 0.5 * (lo + hi), 0.5 * factor * (hi - lo)
+            return (min(lo, max(low, centre - half)), max(hi, min(high, centre + half)))
+
+        return dataclasses.replace(
+            self, mass_scale=wider(self.mass_scale, 1e-3, MAX_SCALE),
+            body_scales=tuple((n, wider(iv, 0.0, MAX_SCALE)) for n, iv in self.body_scales),
+            payload_mass=wider(self.payload_mass, 0.0, MAX_PAYLOAD),
+            payload_com=tuple(wider(iv, -MAX_OFFSET, MAX_OFFSET) for iv in self.payload_com),  # type: ignore[arg-type]
+            damping_revolute=wider(self.damping_revolute, 0.0, MAX_DAMPING),
+            damping_prismatic=wider(self.damping_prismatic, 0.0, MAX_DAMPING),
+            joint_damping=tuple((n, wider(iv, 0.0, MAX_DAMPING)) for n, iv in self.joint_damping),
+            derating=wider(self.derating, 1e-3, 1.0), name=f"{self.name} widened ×{factor:g}")
+
     def describe(self) -> str:
         parts = []
         for key, (lo, hi) in self._parameters():
