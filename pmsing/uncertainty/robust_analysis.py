@@ -49,8 +49,9 @@ RESERVE_RESOLUTION = 0.025
 MAX_RESERVE = 0.9
 UNTRUSTED_FACTOR = 10.0
 #: When no reserve works although plans exist, the search is repeated on plans for the set widened
-#: by this factor about its centre (still checked on the set's own members).
-PLANNING_WIDENING = 1.5
+#: by these factors about its centre, in turn (still checked on the set's own members), until one
+#: works or a widened set has no plan at all.
+PLANNING_WIDENINGS = (1.5, 2.0)
 #: A crossing whose band holds the worst predicted deviation is slowed by this factor in ṡ per round.
 CROSSING_SLOWDOWN = 0.75
 MAX_CROSSING_ROUNDS = 3
@@ -301,9 +302,9 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
                 progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
     """The fastest robust trajectory whose predicted deviation is ≤ ``tolerance`` at every vertex.
 
-    If no reserve works although plans exist, the search runs once more on plans for the set widened
-    ×``PLANNING_WIDENING`` about its centre (:meth:`UncertaintySet.widened`), each still checked by the
-    predictions of this set's own members: a larger set's slower plan is feasible for every member
+    If no reserve works although plans exist, the search runs again on plans for the set widened by
+    each of ``PLANNING_WIDENINGS`` about its centre in turn (:meth:`UncertaintySet.widened`), each
+    plan still checked by the predictions of this set's own members: a larger set's slower plan is feasible for every member
     of this one, and this set's own search, which tries only the fastest plan per reserve, can miss it
     (docs/robustness.md §6: the verdict is not monotone in the set without this)."""
     if not (tolerance > 0 and np.isfinite(tolerance)):
@@ -313,11 +314,15 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     shared: dict = {}
     search = _reserve_search(robot, path, uset, members, members, tolerance, grid_points, progress, shared)
     planned_for = None
-    if search.best is None and search.failed_prediction is not None and not uset.is_nominal:
-        wider = uset.widened(PLANNING_WIDENING)
+    for factor in PLANNING_WIDENINGS:
+        if search.best is not None or search.failed_prediction is None or uset.is_nominal:
+            break
+        wider = uset.widened(factor)
         again = _reserve_search(robot, path, wider, wider.vertices(), members, tolerance, grid_points, progress, shared)
         if again.best is not None:
-            search, planned_for = again, wider
+            search, planned_for = again, (factor, wider)
+        elif again.failed_prediction is None:  # the widened set has no plan at all: wider ones neither
+            break
     best, failed_plan, failed_prediction, limits = search.best, search.failed_plan, search.failed_prediction, search.limits
     elapsed = {"total": time.perf_counter() - start}
     if best is None:
@@ -341,13 +346,13 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     trajectory.meta.update({"robust": True, "uncertainty": uset.describe(), "tolerance": tolerance,
                             "feedback_reserve": reserve, "crossing_limits": {str(k): list(v) for k, v in limits.items()},
                             "predicted_deviation": max(p.predicted_deviation for p in predictions),
-                            "planned_for": None if planned_for is None else planned_for.describe()})
+                            "planned_for": None if planned_for is None else planned_for[1].describe()})
     crossings = _crossings(dynamics, trajectory, predictions)
     reason = (f"robustly trackable within {tolerance * 1e3:g} mm: predicted deviation "
               f"{max(p.predicted_deviation for p in predictions) * 1e3:.3g} mm over {len(members)} vertices, "
               f"feedback reserve {reserve:.3g}"
-              + ("" if planned_for is None else f", planned for the set widened ×{PLANNING_WIDENING:g} "
-                                                f"({planned_for.describe()})"))
+              + ("" if planned_for is None else f", planned for the set widened ×{planned_for[0]:g} "
+                                                f"({planned_for[1].describe()})"))
     return RobustResult(True, reason, tolerance, uset, members, crossings, predictions, trajectory, reserve, None,
                         elapsed)
 
