@@ -484,29 +484,30 @@ def test_widened_sets_contain_the_set_and_stay_in_range():
         assert wlo <= lo and hi <= whi
 
 
-def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_members():
-    """The non-monotone case of docs/robustness.md §6: a generated Stewart design (35 kg platform,
-    5000 N) with 0-40 kg, masses ±10 %. Its own reserve search finds no trusted plan; the plan for the
-    set widened ×1.5 is slower, feasible for every member, and its predictions for this set's own
-    vertices are within 2 mm. The full plant at those vertices (an independent check) tracks it within
-    the prediction."""
+@pytest.mark.parametrize("force_max, payload, factor", [(5000.0, 40.0, "1.5"), (4000.0, 50.0, "2")])
+def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_members(force_max, payload, factor):
+    """The non-monotone cases of docs/robustness.md §6: generated Stewart designs (35 kg platform) with
+    a payload interval [0, m], masses ±10 %. Their own reserve search finds no trusted plan; the plan
+    for the set widened ×1.5 (or, where that one fails too, ×2) is slower, feasible for every member,
+    and its predictions for this set's own vertices are within 2 mm. The full plant at those vertices
+    (an independent check) tracks it within the prediction."""
     import os
     import tempfile
 
     from pmsing.model import load_robot
     from pmsing.model.generators.stewart import StewartDesign, generate_urdf
 
-    text = generate_urdf(StewartDesign.from_parameters({"platform_mass": 35.0, "force_max": 5000.0}))
+    text = generate_urdf(StewartDesign.from_parameters({"platform_mass": 35.0, "force_max": force_max}))
     with tempfile.TemporaryDirectory() as folder:
         urdf = os.path.join(folder, "design.urdf")
         with open(urdf, "w", encoding="utf-8") as stream:
             stream.write(text)
         robot = load_robot(urdf)
     path = load_path(str(ROOT / "studies" / "stewart_library" / "rotation_through_singularity.yaml"))
-    uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml").scaled("payload", 40.0)
+    uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml").scaled("payload", payload)
     result = robust_plan(robot, path, uset, 2e-3, 400)
-    assert result.robust_trackable and "planned for the set widened ×1.5" in result.reason, result.reason
-    assert result.trajectory.meta["planned_for"] == uset.widened(1.5).describe()
+    assert result.robust_trackable and f"planned for the set widened ×{factor} " in result.reason, result.reason
+    assert result.trajectory.meta["planned_for"] == uset.widened(float(factor)).describe()
     assert [p.member for p in result.predictions] == uset.vertices()
     assert result.predicted_deviation <= 2e-3
     runs = simulate_members(robot, path, result.trajectory, "modified", [(m, "vertex") for m in uset.vertices()])
