@@ -23,7 +23,6 @@ from .commands import COMMANDS
 
 DESCRIPTION = "pmsing: path tracking of parallel manipulators through force singularities."
 
-#: Options whose values are comma-separated numbers and may start with a minus sign.
 #: A value that argparse would take for an option: a minus sign, then a digit or ".digit" ("-0.1,0.2",
 #: "-1mm", "-3e-2"). No pmsing option looks like that, so such a token after an option is its value.
 _NEGATIVE_VALUE = re.compile(r"-\.?\d")

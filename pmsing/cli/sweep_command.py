@@ -62,17 +62,15 @@ def run_plot(args: argparse.Namespace) -> int:
     from ..studies.engine import read_results
     from ..studies.study_file import StudyError
     from ..model.generators.stewart import StewartDesign
-    from ..views.study_plots import (plot_design_payload_limits, plot_design_study, plot_line_study,
-                                     plot_member_study)
+    from ..views.study_plots import (PATH_PARAMETER_LABELS, plot_design_payload_limits, plot_design_study,
+                                     plot_line_study, plot_member_study)
 
     frame = read_results(args.results)
     design = [c for c in frame.columns if c in StewartDesign.RANGES and frame[c].nunique() > 1]
-    from ..views.study_plots import PATH_PARAMETER_LABELS
-
-    varying = [c for c in PATH_PARAMETER_LABELS if c in frame.columns and frame[c].nunique() > 1]
     if "member" in frame.columns:  # a simulate study: the members' runs per case
         plot_member_study(frame, args.out)
     elif "angle_deg" in frame.columns:  # line and arc families: a map over two varying parameters
+        varying = [c for c in PATH_PARAMETER_LABELS if c in frame.columns and frame[c].nunique() > 1]
         axes = varying if len(varying) == 2 else ["point_x", "angle_deg"]
         if len(varying) > 2 or frame.duplicated(axes).any():
             raise StudyError(f"{args.results}: a map has one case per cell; {', '.join(varying)} all vary "

@@ -97,9 +97,9 @@ def run_case(study: Study, index: int, case: dict) -> dict:
     if study.compute in ("robust", "simulate"):
         row |= {"reserve": None, "predicted_deviation": None}
     if study.compute == "simulate":
-        row |= {"tolerance": study.tolerance, "member_kind": "", "member_description": "", "mass_scale": None, "payload_mass": None,
-                "damping_revolute": None, "damping_prismatic": None, "reached_end": None, "max_deviation": None,
-                "saturated_fraction": None}
+        row |= {"tolerance": study.tolerance, "member_kind": "", "member_description": "", "mass_scale": None,
+                "payload_mass": None, "damping_revolute": None, "damping_prismatic": None, "reached_end": None,
+                "max_deviation": None, "saturated_fraction": None}
     try:
         from ..analysis import verify_path
 
@@ -164,8 +164,7 @@ def _simulate_case(study: Study, robot, path, case: dict, row: dict) -> None:
     key = (study.robot, study.robot_digest, study.uncertainty_digest, path_key, study.trajectory, study.margin,
            study.tolerance, study.grid_points, study.members, study.seed)
     if key not in _TRACKED:
-        _TRACKED.clear()  # one path at a time: the batches hold consecutive cases
-        robot.reset_warm_start()
+        _TRACKED.clear()  # one path at a time: the batches hold consecutive cases (run_case reset the robot)
         if study.trajectory == "robust":
             from ..uncertainty.robust_analysis import robust_plan
 

@@ -165,12 +165,9 @@ def _stack_sets(sets: Sequence[_SetRows], count: int) -> list[Rows]:
             exact = tuple(np.concatenate([parts[0][m]] + [part[m][:, keep] for part in parts[1:]], axis=1)
                           for m in range(3))
         ratios = sets[0].ratios
-        if exact is None:
-            for j, k in enumerate(fast.tolist()):
-                out[k] = fast_rows(P[j], q[j], False, ratios[j])
-        else:
-            for j, k in enumerate(fast.tolist()):
-                out[k] = fast_rows(P[j], q[j], False, ratios[j], (exact[0][j], exact[1][j], exact[2][j]))
+        for j, k in enumerate(fast.tolist()):
+            out[k] = fast_rows(P[j], q[j], False, ratios[j],
+                               None if exact is None else (exact[0][j], exact[1][j], exact[2][j]))
     slow = list(sets[0].others)
     if slow:  # the other nodes' rows, stacked by :func:`_stack` (grouped by row structure)
         for k, rows in zip(slow, _stack([[s.others[k] for k in slow] for s in sets], len(slow))):

@@ -75,32 +75,52 @@ def design_label(name: str) -> str:
     return f"{text} ({unit})" if unit else text
 
 
+def design_cells(frame, x_name: str, y_name: str):
+    """A design study's grid: (xs, ys, failed, cells) with ``cells`` the (i, j, rows) of every design
+    that has rows and is not failed — failed: every row of the design is an error (e.g. the path leaves
+    its workspace)."""
+    xs, ys = np.unique(frame[x_name]), np.unique(frame[y_name])
+    failed = np.zeros((ys.size, xs.size), dtype=bool)
+    cells = []
+    for i, y in enumerate(ys):
+        for j, x in enumerate(xs):
+            cell = frame[(frame[x_name] == x) & (frame[y_name] == y)]
+            if len(cell) and (cell["error"] != "").all():
+                failed[i, j] = True
+            elif len(cell):
+                cells.append((i, j, cell))
+    return xs, ys, failed, cells
+
+
+def _design_axes(ax, xs, ys, failed, x_name: str, y_name: str) -> None:
+    """The failed designs greyed, the design values as ticks, the parameters with units as labels."""
+    ax.imshow(np.where(failed, 1.0, np.nan), origin="lower", aspect="auto", cmap="Greys", vmin=0.0, vmax=4.0,
+              interpolation="nearest")
+    ax.set_xticks(range(xs.size), [f"{v:.3g}" for v in xs])
+    ax.set_yticks(range(ys.size), [f"{v:.3g}" for v in ys])
+    ax.set_xlabel(design_label(x_name))
+    ax.set_ylabel(design_label(y_name))
+
+
 def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | os.PathLike[str]] = None,
                       title: str = ""):
     """Design parameter × design parameter: colour = the fraction of the path library trackable (robust
     studies: robustly within the tolerance), each cell annotated with it and, where all paths pass,
     the slowest plan's duration (s)."""
-    xs, ys = np.unique(frame[x_name]), np.unique(frame[y_name])
+    xs, ys, failed, cells = design_cells(frame, x_name, y_name)
     fraction = np.full((ys.size, xs.size), np.nan)
     slowest = np.full((ys.size, xs.size), np.nan)
-    failed = np.zeros((ys.size, xs.size), dtype=bool)
-    for i, y in enumerate(ys):
-        for j, x in enumerate(xs):
-            cell = frame[(frame[x_name] == x) & (frame[y_name] == y)]
-            if len(cell) and (cell["error"] != "").all():
-                failed[i, j] = True  # e.g. the path leaves this design's workspace
-            elif len(cell):
-                ok = cell["trackable"] == True  # noqa: E712
-                fraction[i, j] = float(ok.sum()) / len(cell)
-                if ok.all() and "duration" in cell and cell["duration"].notna().all():
-                    slowest[i, j] = float(cell["duration"].max())
+    for i, j, cell in cells:
+        ok = cell["trackable"] == True  # noqa: E712
+        fraction[i, j] = float(ok.sum()) / len(cell)
+        if ok.all() and "duration" in cell and cell["duration"].notna().all():
+            slowest[i, j] = float(cell["duration"].max())
     fig = new_figure(filename, (8.0, 6.0))
     ax = fig.add_subplot()
     image = ax.imshow(fraction, origin="lower", aspect="auto", cmap="RdYlGn", vmin=0.0, vmax=1.0,
                       interpolation="nearest")
     fig.colorbar(image, ax=ax, label="fraction of the path library trackable")
-    ax.imshow(np.where(failed, 1.0, np.nan), origin="lower", aspect="auto", cmap="Greys", vmin=0.0, vmax=4.0,
-              interpolation="nearest")
+    _design_axes(ax, xs, ys, failed, x_name, y_name)
     for i in range(ys.size):
         for j in range(xs.size):
             if failed[i, j]:
@@ -109,10 +129,6 @@ def plot_design_study(frame, x_name: str, y_name: str, filename: Optional[str | 
                 continue
             text = f"{fraction[i, j]:.0%}" + (f"\n{slowest[i, j]:.3f} s" if np.isfinite(slowest[i, j]) else "")
             ax.text(j, i, text, ha="center", va="center", fontsize=8)
-    ax.set_xticks(range(xs.size), [f"{v:.3g}" for v in xs])
-    ax.set_yticks(range(ys.size), [f"{v:.3g}" for v in ys])
-    ax.set_xlabel(design_label(x_name))
-    ax.set_ylabel(design_label(y_name))
     ax.set_title(title or f"trackability by design — {int(np.nansum(fraction == 1))} of {fraction.size} designs track "
                           f"every path ({int(failed.sum())} failed)", fontsize=10)
     fig.tight_layout()
@@ -214,22 +230,16 @@ def design_payload_limits(frame, x_name: str, y_name: str
     library is robustly trackable (nan where none is). ``gap`` marks designs where a smaller payload
     was refused all the same (the reserve search is not monotone in the set: docs/robustness.md §6);
     ``failed`` where every row of the design is an error."""
-    xs, ys = np.unique(frame[x_name]), np.unique(frame[y_name])
+    xs, ys, failed, cells = design_cells(frame, x_name, y_name)
     payloads = np.unique(frame["payload"])
     limit = np.full((ys.size, xs.size), np.nan)
-    failed = np.zeros((ys.size, xs.size), dtype=bool)
     gap = np.zeros((ys.size, xs.size), dtype=bool)
-    for i, y in enumerate(ys):
-        for j, x in enumerate(xs):
-            cell = frame[(frame[x_name] == x) & (frame[y_name] == y)]
-            if len(cell) and (cell["error"] != "").all():
-                failed[i, j] = True
-                continue
-            passing = [p for p in payloads if len(cell[cell["payload"] == p])
-                       and (cell[cell["payload"] == p]["trackable"] == True).all()]  # noqa: E712
-            if passing:
-                limit[i, j] = max(passing)
-                gap[i, j] = len(passing) < int(np.sum(payloads <= max(passing)))
+    for i, j, cell in cells:
+        passing = [p for p in payloads if len(cell[cell["payload"] == p])
+                   and (cell[cell["payload"] == p]["trackable"] == True).all()]  # noqa: E712
+        if passing:
+            limit[i, j] = max(passing)
+            gap[i, j] = len(passing) < int(np.sum(payloads <= max(passing)))
     return xs, ys, limit, failed, gap
 
 
@@ -247,8 +257,7 @@ def plot_design_payload_limits(frame, x_name: str, y_name: str, filename: Option
     fig.colorbar(image, ax=ax, label="payload limit on the study's axis (kg)")
     none = np.where(np.isnan(limit) & ~failed, 1.0, np.nan)
     ax.imshow(none, origin="lower", aspect="auto", cmap="Reds", vmin=0.0, vmax=1.5, interpolation="nearest")
-    ax.imshow(np.where(failed, 1.0, np.nan), origin="lower", aspect="auto", cmap="Greys", vmin=0.0, vmax=4.0,
-              interpolation="nearest")
+    _design_axes(ax, xs, ys, failed, x_name, y_name)
     for i in range(ys.size):
         for j in range(xs.size):
             if failed[i, j]:
@@ -260,10 +269,6 @@ def plot_design_payload_limits(frame, x_name: str, y_name: str, filename: Option
             ax.text(j, i, text, ha="center", va="center", fontsize=8,
                     color="white" if np.isfinite(limit[i, j]) and limit[i, j] < 0.5 * (payloads[0] + payloads[-1])
                     else "black")
-    ax.set_xticks(range(xs.size), [f"{v:.3g}" for v in xs])
-    ax.set_yticks(range(ys.size), [f"{v:.3g}" for v in ys])
-    ax.set_xlabel(design_label(x_name))
-    ax.set_ylabel(design_label(y_name))
     ax.set_title(title or "payload limit by design (payloads " + ", ".join(f"{p:g}" for p in payloads)
                  + " kg; every path robustly trackable)", fontsize=10)
     if gap.any():
