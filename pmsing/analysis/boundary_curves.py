@@ -13,6 +13,7 @@ from typing import Optional
 
 import numpy as np
 
+from . import curve_walk
 from .phase_plane import PhasePlane
 
 #: Relative tolerance on w when testing whether a curve crossed a velocity limit curve.
@@ -138,6 +139,11 @@ def _integrate(plane: PhasePlane, kind: str, direction: int, extreme: str, start
         points_key.append(float(k if key is None else key))
         return result(reason, s_end)
 
+    walk = curve_walk.walk if side is not None else None  # (compiled ordinary steps, when built)
+    if walk is not None:
+        native = sddot.native_layout() + plane.node_arrays()
+        min_steps = START_GRACE_NODES if grace else 0  # (the grace steps' soft tests stay here)
+        from ..feasibility.canonical import FEASIBILITY_SLACK
     k, w, steps = start_node, float(w0), 0
     if prepend is not None:
         s_star, w_star = float(prepend[0]), float(prepend[1])
@@ -150,6 +156,11 @@ def _integrate(plane: PhasePlane, kind: str, direction: int, extreme: str, start
     if grace:
         w = _clamp_start(w, k, w_lo, w_hi) if _near_vlc(w, k, w_lo, w_hi) else w
     while True:
+        if walk is not None and steps >= min_steps:
+            # The ordinary steps up to the next event, compiled: the same arithmetic as this loop, which
+            # takes the event's step itself from the state returned.
+            k, w, steps = walk(*native, k, w, steps, min_steps, direction, side, FEASIBILITY_SLACK,
+                               CROSSING_TOLERANCE, points_s, points_w, points_key, points_u)
         if w_hi[k] != w_hi[k]:
             return finish("untrackable", s_nodes[k], w)
         interval = sddot(k, w)

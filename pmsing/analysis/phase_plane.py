@@ -51,6 +51,7 @@ class PhasePlane:
     memo: dict = dataclasses.field(default_factory=dict, init=False, repr=False)
     _table: Optional[SddotTable] = dataclasses.field(default=None, init=False, repr=False)
     _lists: Optional[tuple[list, list, list]] = dataclasses.field(default=None, init=False, repr=False)
+    _arrays: Optional[tuple] = dataclasses.field(default=None, init=False, repr=False)
 
     def __len__(self) -> int:
         return self.s.size
@@ -78,6 +79,13 @@ class PhasePlane:
         if self._lists is None:
             self._lists = (self.s.tolist(), self.w_min.tolist(), self.w_max.tolist())
         return self._lists
+
+    def node_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, w_min, w_max) at the nodes as contiguous float64 arrays (for compiled loops; the same
+        values as :meth:`node_lists`)."""
+        if self._arrays is None:
+            self._arrays = tuple(np.ascontiguousarray(v, dtype=float) for v in (self.s, self.w_min, self.w_max))
+        return self._arrays
 
     def sddot(self, k: int, w: float) -> tuple[float, float]:
         """[s̈_min, s̈_max] at node k and ṡ² = w (nan, nan when none)."""

@@ -368,15 +368,17 @@ def normalised_rows(alpha: Sequence[float], beta: Sequence[float], q: Sequence[f
 class SddotTable:
     """:func:`sddot_interval` for many nodes' rows, prepared once for repeated queries.
 
-    Each node's rows are split once into α > 0, α < 0 and α = 0 groups as plain floats; a query then
-    does the same arithmetic as :func:`sddot_interval` ((q − β w)/α, the same slack), so results are
-    identical, without numpy's per-call overhead on these short arrays (boundary-curve integration
-    queries the table twice per step).
+    Each node's rows are split (on first use) into α > 0, α < 0 and α = 0 groups as plain floats; a
+    query then does the same arithmetic as :func:`sddot_interval` ((q − β w)/α, the same slack), so
+    results are identical, without numpy's per-call overhead on these short arrays. The same rows as
+    flat arrays (:meth:`native_layout`) serve the compiled boundary-curve steps
+    (:mod:`pmsing.analysis.curve_walk`), which repeat this arithmetic.
     """
 
     def __init__(self, rows: list[Rows]) -> None:
         self._nodes: list = [None] * len(rows)
         self._exact: list = [None] * len(rows)
+        self._layout: Optional[tuple] = None  # (native_layout, built on first use)
         # Plain rows, grouped by row count: classified by one vectorised test and a stable sort per
         # group (row order within each class kept), then split into the three lists per node.
         by_size: dict[int, list[int]] = {}
@@ -410,21 +412,26 @@ class SddotTable:
                 self._exact[k] = True
 
     def _add_group(self, members: list[int], P: np.ndarray, q: np.ndarray, gamma: Optional[np.ndarray]) -> None:
-        """One row count's nodes: stacked for :meth:`many`, and split into each node's α > 0, α < 0 and
-        α = 0 lists of (q, β, α[, γ]) by one vectorised test and a stable sort (row order kept)."""
+        """One row count's nodes, stacked (for :meth:`many` and :meth:`native_layout`), with each row's
+        class: 0 for α > 0, 1 for α < 0, 2 for α = 0."""
         alpha = P[:, :, 0]
         code = np.where(alpha > COEFFICIENT_TOLERANCE, 0, np.where(alpha < -COEFFICIENT_TOLERANCE, 1, 2))
         self._group_of[members] = len(self._groups)
         self._position[members] = np.arange(len(members))
         self._groups.append((np.array(members), q, P[:, :, 1], alpha, code, gamma))
-        order = np.argsort(code, axis=1, kind="stable")
-        fields = [q, P[:, :, 1], alpha] + ([] if gamma is None else [gamma])
-        entries = np.take_along_axis(np.stack(fields, axis=2), order[:, :, None], axis=1).tolist()
-        counts_pos = (code == 0).sum(axis=1).tolist()
-        counts_neg = (code == 1).sum(axis=1).tolist()
-        for j, k in enumerate(members):
-            node, n_pos, n_neg = entries[j], counts_pos[j], counts_neg[j]
-            self._nodes[k] = (node[:n_pos], node[n_pos:n_pos + n_neg], node[n_pos + n_neg:])
+
+    def _node(self, k: int) -> tuple[list, list, list]:
+        """Node k's α > 0, α < 0 and α = 0 rows as lists of plain floats (q, β, α[, γ]), in row order
+        within each class; split from :meth:`native_layout` on first use (a scalar query reads few
+        nodes now that the boundary curves' ordinary steps are compiled)."""
+        node = self._nodes[k]
+        if node is None:
+            entries, offset, counts, exact = self.native_layout()
+            n_pos, n_neg, n_zero = counts[k].tolist()
+            start = int(offset[k])
+            rows = entries[start:start + n_pos + n_neg + n_zero, :4 if exact[k] else 3].tolist()
+            node = self._nodes[k] = (rows[:n_pos], rows[n_pos:n_pos + n_neg], rows[n_pos + n_neg:])
+        return node
 
     def updated(self, rows: list[Rows], changed: Sequence[int]) -> "SddotTable":
         """The table of ``rows``, which equal this table's rows except at the nodes ``changed``: those
@@ -433,6 +440,7 @@ class SddotTable:
         sub = SddotTable([rows[k] for k in changed])
         out = SddotTable.__new__(SddotTable)
         out._nodes, out._exact = list(self._nodes), list(self._exact)
+        out._layout = None
         out._group_of, out._position = self._group_of.copy(), self._position.copy()
         groups = [list(g) for g in self._groups]
         copied: set[int] = set()
@@ -441,7 +449,7 @@ class SddotTable:
             mine, theirs = groups[g], sub._groups[g_sub]
             if mine[1].shape[1] != theirs[1].shape[1] or (mine[5] is None) != (theirs[5] is None):
                 return SddotTable(rows)  # another row structure: prepared afresh
-            out._nodes[k], out._exact[k] = sub._nodes[j], sub._exact[j]
+            out._nodes[k], out._exact[k] = None, sub._exact[j]  # (split again from the new layout)
             if g not in copied:
                 mine[1:] = [None if array is None else array.copy() for array in mine[1:]]
                 copied.add(g)
@@ -457,11 +465,37 @@ class SddotTable:
     def __repr__(self) -> str:
         return f"SddotTable(nodes={len(self._nodes)})"
 
+    def native_layout(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The rows as flat arrays for compiled loops: (entries (R, 4) of (q, β, α, γ), first row of
+        each node, its counts of α > 0, α < 0 and α = 0 rows (N, 3), whether the node has √w rows).
+
+        Each node's entries are in the order of the scalar query's lists (α > 0, α < 0, α = 0, row
+        order kept within each), γ = 0 where a node has no √w rows; built once per table."""
+        if self._layout is None:
+            n = len(self._nodes)
+            offset = np.zeros(n, dtype=np.intc)
+            counts = np.zeros((n, 3), dtype=np.intc)
+            exact = np.zeros(n, dtype=np.int8)
+            blocks, start = [], 0
+            for members, q, beta, alpha, code, gamma in self._groups:
+                m, size = q.shape
+                order = np.argsort(code, axis=1, kind="stable")
+                fields = np.stack([q, beta, alpha, np.zeros_like(q) if gamma is None else gamma], axis=2)
+                blocks.append(np.take_along_axis(fields, order[:, :, None], axis=1).reshape(-1, 4))
+                offset[members] = start + size * np.arange(m)
+                for column in range(3):
+                    counts[members, column] = (code == column).sum(axis=1)
+                exact[members] = gamma is not None
+                start += m * size
+            entries = np.ascontiguousarray(np.concatenate(blocks) if blocks else np.zeros((0, 4)), dtype=float)
+            self._layout = (entries, offset, np.ascontiguousarray(counts), exact)
+        return self._layout
+
     def __call__(self, k: int, w: float) -> tuple[float, float]:
         """[s̈_min, s̈_max] at node k and ṡ² = w; (nan, nan) when no s̈ is feasible."""
         if self._exact[k] is not None:  # rows with a √w term: the √w part moves to the right-hand side
             return self._exact_query(k, w)
-        pos, neg, zero = self._nodes[k]
+        pos, neg, zero = self._node(k)
         slack = FEASIBILITY_SLACK * (1.0 + abs(w))
         for q, b, _ in zero:
             if q - b * w < -slack:
@@ -515,7 +549,7 @@ class SddotTable:
     def _exact_query(self, k: int, w: float) -> tuple[float, float]:
         """:meth:`__call__` for rows α u + β w + γ √w ≤ q (the same arithmetic as sddot_interval on
         q − γ √w)."""
-        pos, neg, zero = self._nodes[k]
+        pos, neg, zero = self._node(k)
         root = math.sqrt(max(w, 0.0))
         slack = FEASIBILITY_SLACK * (1.0 + abs(w))
         for q, b, _, g in zero:

@@ -1,0 +1,144 @@
+"""The compiled boundary-curve steps (``pmsing.analysis._curve_walk``) against the pure-Python loop.
+
+The extension is optional at install time (no compiler: it is skipped); these tests require it to be
+built — a silently failed build would otherwise only show as lost speed — unless the environment
+asks for pure Python (``PMSING_PURE_PYTHON=1``). The reference for every comparison is the Python
+loop itself, run with the extension switched off: the two must agree bit for bit.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+from pmsing.analysis import curve_walk
+from pmsing.analysis.verdict import verify_dynamics
+from pmsing.feasibility.canonical import FEASIBILITY_SLACK, Rows, SddotTable
+from pmsing.path import load_path
+from pmsing.path_dynamics import PathDynamics
+from pmsing.trajectory.time_optimal import plan_time_optimal
+from pmsing.uncertainty import parse_uncertainty
+from pmsing.uncertainty.robust_sets import RobustPathDynamics
+
+from conftest import ROOT
+
+pytestmark = pytest.mark.skipif(bool(os.environ.get("PMSING_PURE_PYTHON")), reason="pure Python asked for")
+
+
+def test_the_extension_is_built():
+    assert curve_walk.walk is not None and curve_walk.interval is not None, (
+        "pmsing.analysis._curve_walk was not built (pip install -e . needs a C compiler)")
+
+
+def _same(a, b) -> bool:
+    return a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+
+
+def _curves(result):
+    return [(c.type, c.end_reason, c.end_s, c.s, c.sdot, c.sddot, c.order) for c in result.boundary_curves]
+
+
+def _assert_same_curves(mine, reference):
+    assert len(mine) == len(reference)
+    for a, b in zip(mine, reference):
+        assert a[:3] == b[:3]
+        for x, y in zip(a[3:], b[3:]):
+            assert _same(x, y)
+
+
+def _both(monkeypatch, compute):
+    """compute() with the compiled steps, then with the Python loop alone."""
+    native = compute()
+    monkeypatch.setattr(curve_walk, "walk", None)
+    python = compute()
+    monkeypatch.undo()
+    return native, python
+
+
+@pytest.mark.parametrize("spec", ["thesis:1", "thesis:2", "thesis:4", "thesis:5"])
+def test_verdict_curves_equal_the_python_loop(planar, monkeypatch, spec):
+    path = load_path(spec)
+    native, python = _both(monkeypatch, lambda: verify_dynamics(PathDynamics(planar, path), 400))
+    assert native.trackable == python.trackable and native.reason == python.reason
+    _assert_same_curves(_curves(native), _curves(python))
+    assert len(native.boundary_curves) >= 2
+
+
+@pytest.mark.parametrize("robot_name, spec, margin", [
+    ("planar", "thesis:3", 0.0),
+    ("planar", "thesis:2", 0.25),
+    ("planar", str(ROOT / "robots/paths/planar_away_from_singularity.yaml"), 0.0),
+    ("stewart", str(ROOT / "robots/paths/stewart_through_singularity.yaml"), 0.1),
+])
+def test_time_optimal_plans_equal_the_python_loop(request, monkeypatch, robot_name, spec, margin):
+    """Whole plans, repair rounds (reused curves, sliding gap curves) included."""
+    robot = request.getfixturevalue(robot_name)
+    path = load_path(spec)
+    native, python = _both(monkeypatch, lambda: plan_time_optimal(robot, path, 300, margin))
+    for name in ("s", "sdot", "sddot"):
+        assert _same(getattr(native, name), getattr(python, name))
+    assert native.meta["check"] == python.meta["check"]
+
+
+def test_robust_curves_with_sqrt_rows_equal_the_python_loop(planar, monkeypatch):
+    """Damping intervals give rows with a √w term (SddotTable's exact query)."""
+    uset = parse_uncertainty({"mass_scale": [1.0, 1.15], "damping": {"revolute": [0, 3], "prismatic": [0, 6]}})
+    path = load_path("thesis:3")
+    native, python = _both(monkeypatch, lambda: verify_dynamics(RobustPathDynamics(planar, path, uset), 300,
+                                                                reachability=False))
+    assert any(r.exact is not None for r in native.plane.rows)
+    _assert_same_curves(_curves(native), _curves(python))
+
+
+def _random_rows(rng, exact: bool) -> Rows:
+    m = int(rng.integers(0, 9))
+    P = rng.normal(size=(m, 2))
+    P[rng.random(m) < 0.2, 0] = 0.0  # α = 0 rows
+    P[rng.random(m) < 0.1, 0] = 1e-13  # below the coefficient tolerance
+    q = rng.normal(size=m) * rng.choice([1e-3, 1.0, 1e3])
+    if m and rng.random() < 0.1:
+        q[0] = rng.choice([np.inf, -np.inf, np.nan])
+    extra = None
+    if exact:
+        k = int(rng.integers(1, 7))
+        Pe = rng.normal(size=(k, 2))
+        Pe[rng.random(k) < 0.2, 0] = 0.0
+        extra = (Pe, rng.normal(size=k), rng.normal(size=k))
+    return Rows(P, q, False, 1.0, extra)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_the_compiled_query_equals_the_table(seed):
+    """Random rows of mixed counts (α > 0, < 0, = 0, empty classes, ±inf and nan right-hand sides,
+    √w rows), queried at w < 0, 0, ordinary, huge and nan: the same floats as SddotTable's query."""
+    rng = np.random.default_rng(seed)
+    rows = [_random_rows(rng, exact=rng.random() < 0.3) for _ in range(60)]
+    table = SddotTable(rows)
+    layout = table.native_layout()
+    queries = 0
+    for k in range(len(rows)):
+        for w in [-1e-3, 0.0, -0.0, 1e-12, float(rng.random()), float(10 * rng.random()), 1e300, math.nan,
+                  math.inf]:
+            expected = table(k, w)
+            got = curve_walk.interval(*layout, k, w, FEASIBILITY_SLACK)
+            assert _same(np.array(got), np.array(expected, dtype=float)), (k, w, got, expected)
+            queries += 1
+    assert queries == 60 * 9
+
+
+def test_inconsistent_arguments_are_refused():
+    table = SddotTable([Rows(np.array([[1.0, 0.0]]), np.array([1.0]), False, 1.0)])
+    entries, offset, counts, exact = table.native_layout()
+    with pytest.raises(ValueError):
+        curve_walk.interval(entries, offset, counts, exact, 1, 0.0, FEASIBILITY_SLACK)
+    with pytest.raises(ValueError):
+        curve_walk.interval(entries, offset, np.array([[0, 0, 5]], dtype=np.intc), exact, 0, 0.0, FEASIBILITY_SLACK)
+    with pytest.raises(TypeError):
+        curve_walk.interval(entries.astype(np.float32), offset, counts, exact, 0, 0.0, FEASIBILITY_SLACK)
+    s = np.array([0.0])
+    with pytest.raises(ValueError):
+        curve_walk.walk(entries, offset, counts, exact, s, s, s, 0, 0.0, 0, 0, 2, 1, FEASIBILITY_SLACK, 1e-9,
+                        [], [], [], [])
