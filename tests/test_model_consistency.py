@@ -165,6 +165,15 @@ def test_dynamics_along_open_chain_equals_one_state_at_a_time(seed):
         assert np.allclose(one.M @ xddot + one.b, one.phi.T @ tau, rtol=0, atol=1e-10 * (1 + np.abs(tau).max()))
     with pytest.raises(WorkspaceError, match="outside its limits"):
         ur5.dynamics(np.full(ur5.dim, 10.0))
+    # Along states, the first one outside its limits fails, as state by state, with its index.
+    bad = int(rng.integers(1, X.shape[0]))
+    X_bad = X.copy()
+    X_bad[bad:, int(rng.integers(ur5.dim))] = 10.0
+    with pytest.raises(WorkspaceError) as along_error:
+        task_dynamics_along(ur5, X_bad, Xdot)
+    with pytest.raises(WorkspaceError) as one_error:
+        ur5.dynamics(X_bad[bad], Xdot[bad])
+    assert along_error.value.node_index == bad and str(along_error.value) == str(one_error.value)
     with pytest.raises(WorkspaceError, match="not finite"):
         ur5.dynamics(np.full(ur5.dim, np.nan))
 

@@ -306,6 +306,9 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         Qdd[:] = 0.0
         Qdot = np.zeros((count, nv))
         Qdot[:, task.idx_v] = Xdot
+        # The joint limits of all states at once (the first state outside them raises what the
+        # per-state test raises, with its node_index); the loop below then only calls Pinocchio.
+        _check_joint_limits(robot, X, Q, count, "joint configuration")
     # (LAPACK's inverse without numpy.linalg's wrapper: a singular matrix shows as NaN, see VelocityMap.)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         if not joint_space and _square_rows(robot):
@@ -315,7 +318,6 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
                 try:
                     if joint_space:
                         q, qdot = Q[k], Qdot[k]
-                        robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(X[k], precision=6)}")
                     else:
                         x, xdot = X[k], Xdot[k]
                         q = robot.configuration(x)  # leaves the Jacobians at q in data
@@ -346,10 +348,12 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
                              J=Phi[:, robot.active_idx_v, :].transpose(0, 2, 1), phi=Phi, qddot_drift=Qdd)
 
 
-def _check_joint_limits(robot: "ClosedChainRobot", X: np.ndarray, Q: np.ndarray, count: int) -> None:
-    """The joint-limit test of the inverse kinematics for the states 0 … count − 1 at once: the first
-    one outside its limits raises what ``robot.check_joint_limits`` raises there, with its
-    ``node_index`` (a nan passes, as there: the residual tests reject it)."""
+def _check_joint_limits(robot: "ClosedChainRobot", X: np.ndarray, Q: np.ndarray, count: int,
+                        label: str = "inverse kinematics at x") -> None:
+    """The joint-limit test of the inverse kinematics (or, with ``label`` "joint configuration", of
+    :func:`joint_space_dynamics`) for the states 0 … count − 1 at once: the first one outside its
+    limits raises what ``robot.check_joint_limits`` raises there, with its ``node_index`` (a nan
+    passes, as there: the residual tests reject it)."""
     from .kinematics import _describe
 
     if count == 0 or robot._limited_q.size == 0:
@@ -358,8 +362,10 @@ def _check_joint_limits(robot: "ClosedChainRobot", X: np.ndarray, Q: np.ndarray,
     outside = ((values < robot._lower_slack) | (values > robot._upper_slack)).any(axis=1)
     if outside.any():
         k = int(np.argmax(outside))
+        what = (_describe(label, X[k]) if label != "joint configuration"
+                else (lambda: f"joint configuration {np.array2string(X[k], precision=6)}"))
         try:
-            robot.check_joint_limits(Q[k], _describe("inverse kinematics at x", X[k]))
+            robot.check_joint_limits(Q[k], what)
         except WorkspaceError as exc:
             exc.node_index = k
             raise
