@@ -96,7 +96,7 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
     points = points[(points >= s_start - 1e-12) & (points <= s_end + 1e-12)]
     jumps = set(float(b) for b in breakpoints)
 
-    def lowest_at_points(side: int) -> tuple[list, list, list]:
+    def lowest_at_points(side: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(curve index, w, u) of the lowest curve at every point on ``side`` (−1 where none)."""
         best_i = np.full(points.size, -1)
         best_w = np.full(points.size, np.inf)
@@ -115,14 +115,7 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
             if on.any():
                 w, u = fallback.evaluate(points[missing[on]], side)
                 best_i[missing[on]], best_w[missing[on]], best_u[missing[on]] = n_regular, w, u
-        return best_i.tolist(), best_w.tolist(), best_u.tolist()
-
-    out_s: list[float] = []
-    out_w: list[float] = []
-    out_u: list[float] = []
-
-    def emit(s: float, w: float, u: float) -> None:
-        out_s.append(float(s)), out_w.append(float(w)), out_u.append(float(u))
+        return best_i, best_w, best_u
 
     if fallback is not None:
         # Nodes of the UVC arc inside gaps between regular curves.
@@ -130,46 +123,50 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
         points = np.unique(np.concatenate([points, np.asarray(gap_points, float)]))
     left_i, left_w, left_u = lowest_at_points(-1)
     right_i, right_w, right_u = lowest_at_points(+1)
-    for j, i in enumerate(right_i):
-        if i < 0 or (j > 0 and left_i[j] < 0):
-            raise TrajectoryError(f"no boundary curve bounds the trajectory at s = {points[j]:.6g}")
+    uncovered = (right_i < 0) | np.concatenate([[False], left_i[1:] < 0])
+    if uncovered.any():
+        raise TrajectoryError(f"no boundary curve bounds the trajectory at s = {points[np.argmax(uncovered)]:.6g}")
 
-    def lowest(j: int, side: int) -> tuple[int, float, float]:
-        if side < 0:
-            return left_i[j], left_w[j], left_u[j]
-        return right_i[j], right_w[j], right_u[j]
-
-    previous = lowest(0, +1)
-    emit(points[0], previous[1], previous[2])
-    for j in range(1, points.size):
-        p = float(points[j])
-        left = lowest(j, -1)
-        if left[0] != previous[0]:
-            a, b = curves[previous[0]], curves[left[0]]
-            lo, hi = out_s[-1], p
-            if a.covers(hi) and b.covers(lo):
-                for _ in range(60):  # bisection on w_a − w_b (≤ 0 at lo, > 0 at hi)
-                    mid = 0.5 * (lo + hi)
-                    if a(mid)[0] <= b(mid)[0]:
-                        lo = mid
-                    else:
-                        hi = mid
-                s_x = 0.5 * (lo + hi)
-            else:
-                s_x = lo if b.covers(lo) else hi
-            if s_x > out_s[-1]:
-                w_a = a(s_x, -1)
-                emit(s_x, w_a[0], w_a[1])
+    # Emitted per point j ≥ 1, in this order: where the lowest curve changed since point j − 1, the
+    # switch (the left curve's end, the right one's start, located by bisection); (p_j, left values);
+    # and (p_j, right values) again where s̈ jumps at p_j — a breakpoint, or another curve or s̈ on
+    # the right. Point 0 emits its right values. Ordered by the key 4 j + slot.
+    j_all = np.arange(1, points.size)
+    double = ((np.isin(points[1:], np.array(sorted(jumps), dtype=float)) | (right_i[1:] != left_i[1:])
+               | (right_u[1:] != left_u[1:])) & (points[1:] < points[-1]))
+    keys = [np.array([3]), 4 * j_all + 2, 4 * j_all[double] + 3]
+    s_parts = [points[:1], points[1:], points[1:][double]]
+    w_parts = [right_w[:1], left_w[1:], right_w[1:][double]]
+    u_parts = [right_u[:1], left_u[1:], right_u[1:][double]]
+    switch_keys, switch_s, switch_w, switch_u = [], [], [], []
+    for j in np.flatnonzero(left_i[1:] != right_i[:-1]).tolist():
+        j += 1
+        a, b = curves[int(right_i[j - 1])], curves[int(left_i[j])]
+        lo, hi = float(points[j - 1]), float(points[j])  # (the last point emitted is p_{j−1})
+        start = lo
+        if a.covers(hi) and b.covers(lo):
+            for _ in range(60):  # bisection on w_a − w_b (≤ 0 at lo, > 0 at hi)
+                mid = 0.5 * (lo + hi)
+                if a(mid)[0] <= b(mid)[0]:
+                    lo = mid
+                else:
+                    hi = mid
+            s_x = 0.5 * (lo + hi)
+        else:
+            s_x = lo if b.covers(lo) else hi
+        if s_x > start:
+            w_a = a(s_x, -1)
+            switch_keys.append(4 * j), switch_s.append(s_x), switch_w.append(w_a[0]), switch_u.append(w_a[1])
+        if s_x < float(points[j]):
             w_b = b(s_x, +1)
-            if s_x < p:
-                emit(s_x, w_b[0], w_b[1])
-        emit(p, left[1], left[2])
-        right = lowest(j, +1)
-        if float(p) in jumps or right[0] != left[0] or right[2] != left[2]:
-            if p < points[-1]:
-                emit(p, right[1], right[2])
-        previous = right
-    return out_s, out_w, out_u
+            switch_keys.append(4 * j + 1), switch_s.append(s_x), switch_w.append(w_b[0]), switch_u.append(w_b[1])
+    if switch_keys:
+        keys.append(np.array(switch_keys))
+        s_parts.append(np.array(switch_s, dtype=float))
+        w_parts.append(np.array(switch_w, dtype=float))
+        u_parts.append(np.array(switch_u, dtype=float))
+    order = np.argsort(np.concatenate(keys), kind="stable")
+    return tuple(np.concatenate(parts)[order].tolist() for parts in (s_parts, w_parts, u_parts))
 
 
 def _gaps(plane, curves) -> list[tuple[int, int]]:
