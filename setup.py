@@ -1,7 +1,8 @@
-"""Build of pmsing's one optional C extension (everything else is in pyproject.toml).
+"""Build of pmsing's optional C extensions (everything else is in pyproject.toml).
 
-``pmsing.analysis._curve_walk`` takes the ordinary steps of boundary curves; it is optional: without a
-C compiler the build skips it and pmsing runs the same loop in Python (same results, slower).
+``pmsing.analysis._curve_walk`` takes the ordinary steps of boundary curves, ``_controllable`` the
+controllable-set recursion; both are optional: without a C compiler the build skips them and pmsing
+runs the same loops in Python (same results, slower).
 ``-ffp-contract=off`` keeps the compiler from fusing multiply-adds, so that the results stay bit for
 bit those of the Python loop.
 """
@@ -11,5 +12,5 @@ import sys
 from setuptools import Extension, setup
 
 flags = [] if sys.platform == "win32" else ["-O2", "-ffp-contract=off"]
-setup(ext_modules=[Extension("pmsing.analysis._curve_walk", ["pmsing/analysis/_curve_walk.c"],
-                             extra_compile_args=flags, optional=True)])
+setup(ext_modules=[Extension(f"pmsing.analysis.{name}", [f"pmsing/analysis/{name}.c"], extra_compile_args=flags,
+                             optional=True) for name in ("_curve_walk", "_controllable")])

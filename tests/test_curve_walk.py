@@ -142,3 +142,86 @@ def test_inconsistent_arguments_are_refused():
     with pytest.raises(ValueError):
         curve_walk.walk(entries, offset, counts, exact, s, s, s, 0, 0.0, 0, 0, 2, 1, FEASIBILITY_SLACK, 1e-9,
                         [], [], [], [])
+
+
+# --- the compiled controllable-set recursion (``_controllable``) ---------------------------------
+
+def _sets(plane, monkeypatch):
+    from pmsing.analysis.reachability import controllable_sets
+
+    native = controllable_sets(plane)
+    monkeypatch.setattr(curve_walk, "recurse", None)
+    python = controllable_sets(plane)
+    monkeypatch.undo()
+    return native, python
+
+
+def test_the_recursion_extension_is_built():
+    assert curve_walk.recurse is not None, "pmsing.analysis._controllable was not built"
+
+
+@pytest.mark.parametrize("spec", ["thesis:1", "thesis:2", "thesis:4", "thesis:6"])
+@pytest.mark.parametrize("robust", [False, True])
+def test_controllable_sets_equal_the_python_loop(planar, monkeypatch, spec, robust):
+    from pmsing.analysis.phase_plane import build_phase_plane
+
+    path = load_path(spec)
+    uset = parse_uncertainty({"mass_scale": [1.0, 1.15], "damping": {"revolute": [0, 3], "prismatic": [0, 6]}})
+    dynamics = RobustPathDynamics(planar, path, uset) if robust else PathDynamics(planar, path)
+    plane = build_phase_plane(dynamics, 300, singular_refinement=50)
+    native, python = _sets(plane, monkeypatch)
+    for x, y in zip(native, python):
+        assert _same(x, y)
+    assert np.isfinite(native[0]).sum() > 50  # (the recursion ran over many nodes)
+
+
+class _Plane:
+    """What controllable_sets reads of a phase plane, from given rows."""
+
+    def __init__(self, s, rows, admissible):
+        self.s, self.rows, self.admissible = s, rows, admissible
+        self.w_min = np.zeros(s.size)
+
+    def __len__(self):
+        return self.s.size
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_controllable_sets_on_random_rows_equal_the_python_loop(monkeypatch, seed):
+    """Random polygons of varying row counts around a feasible core (so the recursion runs far),
+    some with ±inf right-hand sides (NaN combinations: the nodes the compiled loop hands back to
+    Python, which hands them to numpy), and an inadmissible node in one case."""
+    rng = np.random.default_rng(seed)
+    n = 200
+    s = np.cumsum(rng.uniform(0.001, 0.02, n))
+    rows = []
+    for k in range(n):
+        m = int(rng.integers(2, 9))
+        angles = rng.uniform(0, 2 * np.pi, m)
+        P = np.column_stack([np.cos(angles), np.sin(angles)])
+        P[rng.random(m) < 0.15, 0] = 0.0
+        q = rng.uniform(0.5, 3.0, m) + np.abs(P[:, 1]) * 2.0  # w ≈ 1, u ≈ 0 inside
+        if k < 40 and rng.random() < 0.1:  # near the start, after a long recursion: ±inf rows
+            q[0], q[-1] = np.inf, -np.inf if rng.random() < 0.5 else np.inf
+        rows.append(Rows(P, q, False, 1.0))
+    admissible = np.ones(n, dtype=bool)
+    if seed == 4:
+        admissible[n // 3] = False
+    native, python = _sets(_Plane(s, rows, admissible), monkeypatch)
+    for x, y in zip(native, python):
+        assert _same(x, y)
+    assert np.isfinite(native[0]).sum() >= n // 2 - 40  # (the recursion ran far before any inf row)
+
+
+def test_the_recursion_refuses_inconsistent_arguments():
+    out = np.full(3, np.nan)
+    P, q = np.zeros((3, 2)), np.zeros(3)
+    offset = np.array([0, 1, 2, 3], dtype=np.intc)
+    s, admissible = np.arange(3.0), np.ones(3, dtype=np.int8)
+    with pytest.raises(ValueError):
+        curve_walk.recurse(P, q, offset, s, admissible, 2, 0.0, 0.0, out, out, 1e-12, 1e-9)  # no node i + 1
+    with pytest.raises(ValueError):
+        curve_walk.recurse(P, q, np.array([0, 2, 1, 3], dtype=np.intc), s, admissible, 1, 0.0, 0.0, out, out,
+                           1e-12, 1e-9)
+    with pytest.raises((TypeError, ValueError, BufferError)):
+        curve_walk.recurse(P, q, offset, s, admissible, 1, 0.0, 0.0, out.astype(np.float32), out, 1e-12, 1e-9)

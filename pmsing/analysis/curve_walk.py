@@ -1,9 +1,12 @@
-"""The compiled ordinary steps of boundary curves (``_curve_walk.c``), when the extension was built.
+"""The compiled loops of the analysis, when their extensions were built.
 
-``walk`` is None when it was not (no C compiler at install time) or when the environment sets
-``PMSING_PURE_PYTHON=1``; the boundary curves then take every step in Python. Both give the same
-curves bit for bit (the extension repeats the Python loop's floating-point operations in order; the
-tests compare the two), so the extension changes only the speed.
+* ``walk``: the ordinary steps of boundary curves (``_curve_walk.c``; boundary_curves.py);
+* ``recurse``: the controllable-set recursion (``_controllable.c``; reachability.py).
+
+Each is None when it was not built (no C compiler at install time) or when the environment sets
+``PMSING_PURE_PYTHON=1``; the Python loops then do all the work. Both give the same results bit for
+bit (the extensions repeat the Python loops' floating-point operations in order; the tests compare
+the two), so the extensions change only the speed.
 """
 
 from __future__ import annotations
@@ -14,10 +17,15 @@ from typing import Callable, Optional
 walk: Optional[Callable] = None
 #: One query of the feasible s̈ interval, as :class:`~pmsing.feasibility.canonical.SddotTable` (tests).
 interval: Optional[Callable] = None
+recurse: Optional[Callable] = None
 if not os.environ.get("PMSING_PURE_PYTHON"):
     try:
         from ._curve_walk import interval, walk
     except ImportError:  # not built: the pure-Python loop
         walk = interval = None
+    try:
+        from ._controllable import recurse
+    except ImportError:
+        recurse = None
 
-__all__ = ["interval", "walk"]
+__all__ = ["interval", "recurse", "walk"]

@@ -23,7 +23,9 @@ import dataclasses
 
 import numpy as np
 
-from ..feasibility.canonical import normalised_rows, w_range
+from ..feasibility.canonical import COEFFICIENT_TOLERANCE, FEASIBILITY_SLACK, normalised_rows, w_range
+from ..stacked_list import stacked_field
+from . import curve_walk
 from .phase_plane import PhasePlane
 
 #: 0 ∈ K_0 is accepted with this slack on w (1/s²).
@@ -49,7 +51,9 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
 
     The recursion runs on Python floats (:func:`w_range`, :func:`normalised_rows`): the same
     arithmetic as numpy's :func:`w_interval` on the same rows, without its per-call overhead on a
-    handful of rows per node.
+    handful of rows per node. When the compiled recursion (:mod:`.curve_walk`'s sibling
+    ``_controllable``) is built it takes the nodes instead, with the same operations in the same
+    order; a node it cannot take (a NaN combination, which w_range hands to numpy) comes back here.
     """
     n = len(plane)
     lo, hi = np.full(n, np.nan), np.full(n, np.nan)
@@ -60,30 +64,54 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
     s = plane.s.tolist()
     admissible = plane.admissible.tolist()
     rows = plane.rows
+    recurse = curve_walk.recurse
+    if recurse is not None:
+        P, q, offset = _flat_rows(rows)
+        nodes = (P, q, offset, np.ascontiguousarray(plane.s, dtype=float),
+                 np.ascontiguousarray(plane.admissible, dtype=np.int8))
     lo_next, hi_next = 0.0, 0.0
-    nxt = _row_lists(rows[n - 1])
-    for i in range(n - 2, -1, -1):
+    i = n - 2
+    while i >= 0:
+        if recurse is not None:
+            i, lo_next, hi_next, status = recurse(*nodes, i, lo_next, hi_next, lo, hi, COEFFICIENT_TOLERANCE,
+                                                  FEASIBILITY_SLACK)
+            if status != 2:  # done, or the recursion ends where the loop below would break
+                break
         if not admissible[i]:
             break
         h = s[i + 1] - s[i]
         # V_{i+1}: range of v = w − h u' over P_{i+1} ∩ {w ∈ K_{i+1}}; in (u', v), w = v + h u'.
-        alpha, beta, q = nxt
+        alpha, beta, q_next = _row_lists(rows[i + 1])
         beta = beta + [1.0, -1.0]  # the band lo_{i+1} ≤ w ≤ hi_{i+1}
         alpha_v = [a + h * b for a, b in zip(alpha + [0.0, 0.0], beta)]
         # v is also the trapezoid's estimate of w at mid-interval: it must not be negative (a start
         # from rest needs s̈ ≥ 0, an arrival at rest s̈ ≤ 0) — hence the clamp to v ≥ 0.
-        v_lo, v_hi = w_range(*normalised_rows(alpha_v, beta, q + [hi_next, -lo_next]), clamp=True)
+        v_lo, v_hi = w_range(*normalised_rows(alpha_v, beta, q_next + [hi_next, -lo_next]), clamp=True)
         if v_lo != v_lo:
             break
         # K_i: w-range of P_i ∩ {v_lo ≤ w + h u ≤ v_hi}.
-        here = _row_lists(rows[i])
-        alpha, beta, q = here
-        lo_i, hi_i = w_range(*normalised_rows(alpha + [h, -h], beta + [1.0, -1.0], q + [v_hi, -v_lo]))
+        alpha, beta, q_here = _row_lists(rows[i])
+        lo_i, hi_i = w_range(*normalised_rows(alpha + [h, -h], beta + [1.0, -1.0], q_here + [v_hi, -v_lo]))
         lo[i], hi[i] = lo_i, hi_i
         if lo_i != lo_i:
             break
-        lo_next, hi_next, nxt = lo_i, hi_i, here
+        lo_next, hi_next = lo_i, hi_i
+        i -= 1
     return lo, hi
+
+
+def _flat_rows(rows) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All nodes' rows as (P (R, 2), q (R,), offsets (N + 1,)) for the compiled recursion."""
+    sizes = np.array([r.q.size for r in rows], dtype=np.intc)
+    offset = np.zeros(len(rows) + 1, dtype=np.intc)
+    np.cumsum(sizes, out=offset[1:])
+    if sizes.size and int(sizes.min()) == int(sizes.max()):
+        P = stacked_field(rows, "P", lambda: np.array([r.P for r in rows])).reshape(-1, 2)
+        q = stacked_field(rows, "q", lambda: np.array([r.q for r in rows])).reshape(-1)
+    else:
+        P = np.concatenate([r.P.reshape(-1, 2) for r in rows]) if rows else np.zeros((0, 2))
+        q = np.concatenate([r.q.reshape(-1) for r in rows]) if rows else np.zeros(0)
+    return np.ascontiguousarray(P, dtype=float), np.ascontiguousarray(q, dtype=float), offset
 
 
 def _row_lists(rows) -> tuple[list[float], list[float], list[float]]:
