@@ -186,6 +186,7 @@ class _Plane:
         return self.s.size
 
 
+@pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")  # (the ±inf rows, on purpose)
 @pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
 def test_controllable_sets_on_random_rows_equal_the_python_loop(monkeypatch, seed):
     """Random polygons of varying row counts around a feasible core (so the recursion runs far),

@@ -513,3 +513,28 @@ def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_membe
     runs = simulate_members(robot, path, result.trajectory, "modified", [(m, "vertex") for m in uset.vertices()])
     assert all(r.reached_end for r in runs)
     assert max(r.max_deviation for r in runs) <= result.predicted_deviation
+
+
+def test_member_predictions_in_processes_equal_one_process(planar, monkeypatch):
+    """predict_members forks workers for several members: the same runs, in the members' order."""
+    from pmsing.uncertainty import deviation
+    from pmsing.uncertainty.deviation import predict_members
+
+    path = load_path("thesis:3")
+    uset = load_uncertainty(EX17)
+    trajectory = plan(planar, path, "time-optimal", margin=0.35)
+    plane = build_phase_plane(PathDynamics(planar, path), 300, singular_refinement=50)
+    pn = parametric_nodes(planar, plane.coefficients)
+    members = uset.vertices()
+    runs = {}
+    for workers in (1, 2):
+        monkeypatch.setattr(deviation, "PREDICTION_WORKERS", workers)
+        assert deviation._prediction_workers(len(members)) == workers
+        runs[workers] = predict_members(pn, plane.coefficients, path, trajectory, members, tolerance=2e-3)
+    assert [r.member for r in runs[2]] == members
+    for one, two in zip(runs[1], runs[2]):
+        assert one.reason == two.reason and one.reached_end == two.reached_end
+        assert one.saturated_fraction == two.saturated_fraction
+        for name in ("time", "s", "deviation"):
+            assert np.array_equal(getattr(one, name), getattr(two, name))
+    assert len({r.max_deviation for r in runs[1]}) > 1  # (different members, different runs)

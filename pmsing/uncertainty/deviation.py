@@ -208,12 +208,50 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
                         np.array(times), np.array(s_log), deviations, reason, saturated_outside / count)
 
 
+#: Member predictions of one plan run in up to this many forked processes (default: one per core);
+#: fewer than ``MIN_PARALLEL_MEMBERS`` members, one core, a daemonic process (a Dask worker) or a
+#: platform without fork run them here. Each prediction is the same computation either way.
+PREDICTION_WORKERS: Optional[int] = None
+MIN_PARALLEL_MEMBERS = 4
+_JOB: Optional[tuple] = None  # what the forked workers read (set around one pool's life)
+
+
+def _prediction_workers(count: int) -> int:
+    import multiprocessing
+    import os
+
+    if count < MIN_PARALLEL_MEMBERS or multiprocessing.current_process().daemon:
+        return 1
+    if "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    return max(1, min(int(PREDICTION_WORKERS or os.cpu_count() or 1), count))
+
+
+def _predict_one(i: int) -> PredictedRun:
+    pn, stacked, path, trajectory, members, gains, lost, bands = _JOB
+    return predict_member(pn, stacked, path, trajectory, members[i], pn.robot.force_min, pn.robot.force_max, gains,
+                          lost, bands=bands)
+
+
 def predict_members(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
                     members: Sequence[Member], gains: ControllerGains = ControllerGains(),
                     tolerance: Optional[float] = None, bands: Sequence[tuple[float, float]] = ()) -> list[PredictedRun]:
-    """:func:`predict_member` for every member (the robot's full limits are the controller's)."""
-    robot = pn.robot
+    """:func:`predict_member` for every member (the robot's full limits are the controller's), in
+    forked processes when there are several (:data:`PREDICTION_WORKERS`), in the members' order."""
+    global _JOB
     lost = LOST_DEVIATION if tolerance is None else max(LOST_DEVIATION, 4.0 * tolerance)
     stacked = _nominal_arrays(nominal)
-    return [predict_member(pn, stacked, path, trajectory, m, robot.force_min, robot.force_max, gains, lost,
-                           bands=bands) for m in members]
+    members = list(members)
+    workers = _prediction_workers(len(members))
+    _JOB = (pn, stacked, path, trajectory, members, gains, lost, tuple(bands))
+    try:
+        if workers == 1:
+            return [_predict_one(i) for i in range(len(members))]
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        chunk = -(-len(members) // workers)
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            return list(pool.map(_predict_one, range(len(members)), chunksize=chunk))
+    finally:
+        _JOB = None
