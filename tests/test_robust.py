@@ -527,6 +527,9 @@ def test_member_predictions_in_processes_equal_one_process(planar, monkeypatch):
     pn = parametric_nodes(planar, plane.coefficients)
     members = uset.vertices()
     runs = {}
+    import threading
+
+    monkeypatch.setattr(threading, "active_count", lambda: 1)  # (threads an earlier test left do not matter here)
     for workers in (1, 2):
         monkeypatch.setattr(deviation, "PREDICTION_WORKERS", workers)
         assert deviation._prediction_workers(len(members)) == workers

@@ -209,7 +209,8 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
 
 
 #: Member predictions of one plan run in up to this many forked processes (default: one per core);
-#: fewer than ``MIN_PARALLEL_MEMBERS`` members, one core, a daemonic process (a Dask worker) or a
+#: fewer than ``MIN_PARALLEL_MEMBERS`` members, one core, a daemonic process (a Dask worker), a
+#: process with other threads (forking one risks a child stuck on a lock another thread held) or a
 #: platform without fork run them here. Each prediction is the same computation either way.
 PREDICTION_WORKERS: Optional[int] = None
 MIN_PARALLEL_MEMBERS = 4
@@ -219,8 +220,9 @@ _JOB: Optional[tuple] = None  # what the forked workers read (set around one poo
 def _prediction_workers(count: int) -> int:
     import multiprocessing
     import os
+    import threading
 
-    if count < MIN_PARALLEL_MEMBERS or multiprocessing.current_process().daemon:
+    if count < MIN_PARALLEL_MEMBERS or multiprocessing.current_process().daemon or threading.active_count() > 1:
         return 1
     if "fork" not in multiprocessing.get_all_start_methods():
         return 1
