@@ -403,6 +403,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     decided = np.zeros(count, dtype=bool)  # states VelocityMap already took (its SVD path)
     crba, nle, gravity = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
     jacobians, placements, integrate = pin.computeJointJacobians, pin.updateFramePlacements, pin.integrate
+    frames_at = pin.framesForwardKinematics
     forward, zero_v, concatenate = pin.forwardKinematics, robot.zero_v, np.concatenate
     max_step_squared = KINEMATICS_MAX_STEP**2
     for k in range(count):
@@ -411,8 +412,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
             q = None
             if robot._warm_phi is not None and robot._warm_inverse is not None:
                 seed, step_inverse = robot.predicted_configuration(x)
-                jacobians(model, data, seed)
-                placements(model, data)
+                frames_at(model, data, seed)  # (the seed's placements only: its Jacobians are never read)
                 # (ndarray.dot: the same BLAS call as @, with less dispatch on these small arrays)
                 step = step_inverse.dot(-concatenate((closure_residual(robot)[index], task.residual(data, seed, x))))
                 if float(step.dot(step)) <= max_step_squared:
