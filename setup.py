@@ -13,4 +13,5 @@ from setuptools import Extension, setup
 
 flags = [] if sys.platform == "win32" else ["-O2", "-ffp-contract=off"]
 setup(ext_modules=[Extension(f"pmsing.analysis.{name}", [f"pmsing/analysis/{name}.c"], extra_compile_args=flags,
-                             optional=True) for name in ("_curve_walk", "_controllable")])
+                             depends=["pmsing/analysis/_buffers.h"], optional=True)
+                   for name in ("_curve_walk", "_controllable")])

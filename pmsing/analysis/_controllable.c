@@ -13,6 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "_buffers.h"
+
 typedef struct {
     double coefficient_tolerance, slack;
 } Tolerances;
@@ -90,19 +92,6 @@ static int w_range(const double *alpha, const double *beta, const double *q, int
     lower = (0.0 > w_min) ? 0.0 : w_min;    /* max(w_min, 0.0) */
     *lo = lower;
     *hi = (lower > w_max) ? lower : w_max;  /* max(w_max, lower) */
-    return 0;
-}
-
-static int get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssize_t itemsize, int writable,
-                      const char *name)
-{
-    if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0)) < 0)
-        return -1;
-    if (view->itemsize != itemsize || view->format == NULL || strcmp(view->format, format) != 0) {
-        PyErr_Format(PyExc_TypeError, "%s: a contiguous array of '%s' expected", name, format);
-        PyBuffer_Release(view);
-        return -1;
-    }
     return 0;
 }
 

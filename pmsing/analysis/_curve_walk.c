@@ -16,6 +16,8 @@
 #include <math.h>
 #include <string.h>
 
+#include "_buffers.h"
+
 typedef struct {
     const double *E;      /* (rows, 4): q, beta, alpha, gamma */
     const int *offset;    /* first row of each node */
@@ -71,18 +73,6 @@ static void query(const Table *t, Py_ssize_t k, double w, double *lo, double *hi
     *hi = upper;
 }
 
-static int get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssize_t itemsize, const char *name)
-{
-    if (PyObject_GetBuffer(obj, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0)
-        return -1;
-    if (view->itemsize != itemsize || view->format == NULL || strcmp(view->format, format) != 0) {
-        PyErr_Format(PyExc_TypeError, "%s: a contiguous array of '%s' expected", name, format);
-        PyBuffer_Release(view);
-        return -1;
-    }
-    return 0;
-}
-
 static int append_float(PyObject *list, double value)
 {
     PyObject *item = PyFloat_FromDouble(value);
@@ -119,7 +109,7 @@ static PyObject *walk(PyObject *self, PyObject *args)
         const Py_ssize_t sizes[7] = {8, sizeof(int), sizeof(int), 1, 8, 8, 8};
         const char *names[7] = {"entries", "offset", "counts", "exact", "s", "w_min", "w_max"};
         for (held = 0; held < 7; held++)
-            if (get_buffer(objects[held], &views[held], formats[held], sizes[held], names[held]) < 0)
+            if (get_buffer(objects[held], &views[held], formats[held], sizes[held], 0, names[held]) < 0)
                 break;
     }
     if (held < 7)
@@ -215,7 +205,7 @@ static PyObject *interval(PyObject *self, PyObject *args)
                           &t.slack_factor))
         return NULL;
     for (held = 0; held < 4; held++)
-        if (get_buffer(objects[held], &views[held], formats[held], sizes[held], names[held]) < 0)
+        if (get_buffer(objects[held], &views[held], formats[held], sizes[held], 0, names[held]) < 0)
             break;
     if (held == 4) {
         n = views[3].len;
