@@ -13,7 +13,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import curve_walk
+from . import compiled
 from .phase_plane import PhasePlane
 
 #: Relative tolerance on w when testing whether a curve crossed a velocity limit curve.
@@ -139,7 +139,7 @@ def _integrate(plane: PhasePlane, kind: str, direction: int, extreme: str, start
         points_key.append(float(k if key is None else key))
         return result(reason, s_end)
 
-    walk = curve_walk.walk if side is not None else None  # (compiled ordinary steps, when built)
+    walk = compiled.walk if side is not None else None  # (compiled ordinary steps, when built)
     if walk is not None:
         native = sddot.native_layout() + plane.node_arrays()
         min_steps = START_GRACE_NODES if grace else 0  # (the grace steps' soft tests stay here)

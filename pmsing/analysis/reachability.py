@@ -25,7 +25,7 @@ import numpy as np
 
 from ..feasibility.canonical import COEFFICIENT_TOLERANCE, FEASIBILITY_SLACK, normalised_rows, w_range
 from ..stacked_list import stacked_field
-from . import curve_walk
+from . import compiled
 from .phase_plane import PhasePlane
 
 #: 0 ∈ K_0 is accepted with this slack on w (1/s²).
@@ -51,8 +51,8 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
 
     The recursion runs on Python floats (:func:`w_range`, :func:`normalised_rows`): the same
     arithmetic as numpy's :func:`w_interval` on the same rows, without its per-call overhead on a
-    handful of rows per node. When the compiled recursion (:mod:`.curve_walk`'s sibling
-    ``_controllable``) is built it takes the nodes instead, with the same operations in the same
+    handful of rows per node. When the compiled recursion (``_controllable.c``, loaded by
+    :mod:`.compiled`) is built it takes the nodes instead, with the same operations in the same
     order; a node it cannot take (a NaN combination, which w_range hands to numpy) comes back here.
     """
     n = len(plane)
@@ -64,7 +64,7 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
     s = plane.s.tolist()
     admissible = plane.admissible.tolist()
     rows = plane.rows
-    recurse = curve_walk.recurse
+    recurse = compiled.recurse
     if recurse is not None:
         P, q, offset = _flat_rows(rows)
         nodes = (P, q, offset, np.ascontiguousarray(plane.s, dtype=float),

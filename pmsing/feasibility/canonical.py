@@ -372,7 +372,7 @@ class SddotTable:
     query then does the same arithmetic as :func:`sddot_interval` ((q − β w)/α, the same slack), so
     results are identical, without numpy's per-call overhead on these short arrays. The same rows as
     flat arrays (:meth:`native_layout`) serve the compiled boundary-curve steps
-    (:mod:`pmsing.analysis.curve_walk`), which repeat this arithmetic.
+    (:mod:`pmsing.analysis.compiled`), which repeat this arithmetic.
     """
 
     def __init__(self, rows: list[Rows]) -> None:

@@ -1,6 +1,7 @@
-"""The compiled boundary-curve steps (``pmsing.analysis._curve_walk``) against the pure-Python loop.
+"""The compiled loops (``pmsing.analysis._curve_walk``: boundary-curve steps; ``_controllable``: the
+controllable sets) against the pure-Python loops.
 
-The extension is optional at install time (no compiler: it is skipped); these tests require it to be
+The extensions are optional at install time (no compiler: they are skipped); these tests require them
 built — a silently failed build would otherwise only show as lost speed — unless the environment
 asks for pure Python (``PMSING_PURE_PYTHON=1``). The reference for every comparison is the Python
 loop itself, run with the extension switched off: the two must agree bit for bit.
@@ -14,7 +15,7 @@ import os
 import numpy as np
 import pytest
 
-from pmsing.analysis import curve_walk
+from pmsing.analysis import compiled
 from pmsing.analysis.verdict import verify_dynamics
 from pmsing.feasibility.canonical import FEASIBILITY_SLACK, Rows, SddotTable
 from pmsing.path import load_path
@@ -29,7 +30,7 @@ pytestmark = pytest.mark.skipif(bool(os.environ.get("PMSING_PURE_PYTHON")), reas
 
 
 def test_the_extension_is_built():
-    assert curve_walk.walk is not None and curve_walk.interval is not None, (
+    assert compiled.walk is not None and compiled.interval is not None, (
         "pmsing.analysis._curve_walk was not built (pip install -e . needs a C compiler)")
 
 
@@ -52,7 +53,7 @@ def _assert_same_curves(mine, reference):
 def _both(monkeypatch, compute):
     """compute() with the compiled steps, then with the Python loop alone."""
     native = compute()
-    monkeypatch.setattr(curve_walk, "walk", None)
+    monkeypatch.setattr(compiled, "walk", None)
     python = compute()
     monkeypatch.undo()
     return native, python
@@ -123,7 +124,7 @@ def test_the_compiled_query_equals_the_table(seed):
         for w in [-1e-3, 0.0, -0.0, 1e-12, float(rng.random()), float(10 * rng.random()), 1e300, math.nan,
                   math.inf]:
             expected = table(k, w)
-            got = curve_walk.interval(*layout, k, w, FEASIBILITY_SLACK)
+            got = compiled.interval(*layout, k, w, FEASIBILITY_SLACK)
             assert _same(np.array(got), np.array(expected, dtype=float)), (k, w, got, expected)
             queries += 1
     assert queries == 60 * 9
@@ -133,14 +134,14 @@ def test_inconsistent_arguments_are_refused():
     table = SddotTable([Rows(np.array([[1.0, 0.0]]), np.array([1.0]), False, 1.0)])
     entries, offset, counts, exact = table.native_layout()
     with pytest.raises(ValueError):
-        curve_walk.interval(entries, offset, counts, exact, 1, 0.0, FEASIBILITY_SLACK)
+        compiled.interval(entries, offset, counts, exact, 1, 0.0, FEASIBILITY_SLACK)
     with pytest.raises(ValueError):
-        curve_walk.interval(entries, offset, np.array([[0, 0, 5]], dtype=np.intc), exact, 0, 0.0, FEASIBILITY_SLACK)
+        compiled.interval(entries, offset, np.array([[0, 0, 5]], dtype=np.intc), exact, 0, 0.0, FEASIBILITY_SLACK)
     with pytest.raises(TypeError):
-        curve_walk.interval(entries.astype(np.float32), offset, counts, exact, 0, 0.0, FEASIBILITY_SLACK)
+        compiled.interval(entries.astype(np.float32), offset, counts, exact, 0, 0.0, FEASIBILITY_SLACK)
     s = np.array([0.0])
     with pytest.raises(ValueError):
-        curve_walk.walk(entries, offset, counts, exact, s, s, s, 0, 0.0, 0, 0, 2, 1, FEASIBILITY_SLACK, 1e-9,
+        compiled.walk(entries, offset, counts, exact, s, s, s, 0, 0.0, 0, 0, 2, 1, FEASIBILITY_SLACK, 1e-9,
                         [], [], [], [])
 
 
@@ -150,14 +151,14 @@ def _sets(plane, monkeypatch):
     from pmsing.analysis.reachability import controllable_sets
 
     native = controllable_sets(plane)
-    monkeypatch.setattr(curve_walk, "recurse", None)
+    monkeypatch.setattr(compiled, "recurse", None)
     python = controllable_sets(plane)
     monkeypatch.undo()
     return native, python
 
 
 def test_the_recursion_extension_is_built():
-    assert curve_walk.recurse is not None, "pmsing.analysis._controllable was not built"
+    assert compiled.recurse is not None, "pmsing.analysis._controllable was not built"
 
 
 @pytest.mark.parametrize("spec", ["thesis:1", "thesis:2", "thesis:4", "thesis:6"])
@@ -220,9 +221,9 @@ def test_the_recursion_refuses_inconsistent_arguments():
     offset = np.array([0, 1, 2, 3], dtype=np.intc)
     s, admissible = np.arange(3.0), np.ones(3, dtype=np.int8)
     with pytest.raises(ValueError):
-        curve_walk.recurse(P, q, offset, s, admissible, 2, 0.0, 0.0, out, out, 1e-12, 1e-9)  # no node i + 1
+        compiled.recurse(P, q, offset, s, admissible, 2, 0.0, 0.0, out, out, 1e-12, 1e-9)  # no node i + 1
     with pytest.raises(ValueError):
-        curve_walk.recurse(P, q, np.array([0, 2, 1, 3], dtype=np.intc), s, admissible, 1, 0.0, 0.0, out, out,
+        compiled.recurse(P, q, np.array([0, 2, 1, 3], dtype=np.intc), s, admissible, 1, 0.0, 0.0, out, out,
                            1e-12, 1e-9)
     with pytest.raises((TypeError, ValueError, BufferError)):
-        curve_walk.recurse(P, q, offset, s, admissible, 1, 0.0, 0.0, out.astype(np.float32), out, 1e-12, 1e-9)
+        compiled.recurse(P, q, offset, s, admissible, 1, 0.0, 0.0, out.astype(np.float32), out, 1e-12, 1e-9)
