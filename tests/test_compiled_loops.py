@@ -227,3 +227,19 @@ def test_the_recursion_refuses_inconsistent_arguments():
                            1e-12, 1e-9)
     with pytest.raises((TypeError, ValueError, BufferError)):
         compiled.recurse(P, q, offset, s, admissible, 1, 0.0, 0.0, out.astype(np.float32), out, 1e-12, 1e-9)
+
+
+def test_version_says_whether_the_compiled_loops_run():
+    import subprocess
+    import sys
+
+    from pmsing import __version__
+
+    def version(**env):
+        result = subprocess.run([sys.executable, "-m", "pmsing", "--version"], capture_output=True, text=True,
+                                timeout=60, env={**os.environ, **env})
+        assert result.returncode == 0 and result.stderr == ""
+        return result.stdout.strip()
+
+    assert version() == f"pmsing {__version__} (compiled loops: boundary curves, controllable sets)"
+    assert "pure Python" in version(PMSING_PURE_PYTHON="1")

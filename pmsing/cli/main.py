@@ -77,12 +77,29 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+class _VersionAction(argparse.Action):
+    """``--version``: pmsing's version and whether its compiled loops are in use (looked up only when
+    asked, so that other commands do not import the analysis at start-up)."""
+
+    def __init__(self, option_strings, dest=argparse.SUPPRESS, default=argparse.SUPPRESS, help=None):
+        super().__init__(option_strings, dest, nargs=0, default=default,
+                         help=help or "show the version (and whether the compiled loops are built) and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from ..analysis import compiled
+
+        built = [name for name, f in (("boundary curves", compiled.walk), ("controllable sets", compiled.recurse)) if f]
+        loops = ("compiled loops: " + ", ".join(built)) if built else "pure Python: the compiled loops are not built or off"
+        print(f"pmsing {__version__} ({loops})")
+        parser.exit()
+
+
 def build_parser(command: Optional[str] = None) -> Parser:
     """The command line's parser. With ``command``, only that subcommand's module is imported and its
     options defined (the others are listed by name and help); without, every subcommand is complete."""
     parser = Parser(prog="pmsing", description=DESCRIPTION, epilog=EPILOG,
                     formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--version", action="version", version=f"pmsing {__version__}")
+    parser.add_argument("--version", action=_VersionAction)
     subparsers = parser.add_subparsers(title="subcommands", metavar="COMMAND", dest="command",
                                        parser_class=Parser)
     wanted = list(COMMANDS) if command is None else [command] if command in COMMANDS else []
