@@ -1,4 +1,5 @@
-/* Shared by pmsing's C loops: a contiguous buffer of one item format, or a one-line TypeError. */
+/* Shared by pmsing's C loops: a contiguous buffer of one item format (or a one-line TypeError), and
+ * the module definition every loop's extension needs. */
 #ifndef PMSING_BUFFERS_H
 #define PMSING_BUFFERS_H
 
@@ -17,5 +18,10 @@ static int get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssi
     }
     return 0;
 }
+
+/* The extension module NAME with the method table METHODS and the docstring DOC. */
+#define PMSING_MODULE(NAME, DOC, METHODS)                                                 \
+    static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, #NAME, DOC, -1, METHODS}; \
+    PyMODINIT_FUNC PyInit_##NAME(void) { return PyModule_Create(&module); }
 
 #endif

@@ -235,10 +235,4 @@ static PyMethodDef methods[] = {
      "recursion ends at node i (as the Python loop breaks), 2: node i needs the Python loop."},
     {NULL, NULL, 0, NULL}};
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_controllable",
-                                    "Compiled controllable-set recursion (see reachability.py).", -1, methods};
-
-PyMODINIT_FUNC PyInit__controllable(void)
-{
-    return PyModule_Create(&module);
-}
+PMSING_MODULE(_controllable, "Compiled controllable-set recursion (see reachability.py).", methods)

@@ -239,11 +239,4 @@ static PyMethodDef methods[] = {
      "(s, w, key, sddot) to the lists; stop before the first step that is not ordinary."},
     {NULL, NULL, 0, NULL}};
 
-static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, "_curve_walk",
-                                    "Compiled ordinary steps of boundary curves (see boundary_curves.py).", -1,
-                                    methods};
-
-PyMODINIT_FUNC PyInit__curve_walk(void)
-{
-    return PyModule_Create(&module);
-}
+PMSING_MODULE(_curve_walk, "Compiled ordinary steps of boundary curves (see boundary_curves.py).", methods)
