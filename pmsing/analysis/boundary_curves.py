@@ -13,6 +13,7 @@ from typing import Optional
 
 import numpy as np
 
+from ..feasibility.canonical import FEASIBILITY_SLACK
 from . import compiled
 from .phase_plane import PhasePlane
 
@@ -143,7 +144,6 @@ def _integrate(plane: PhasePlane, kind: str, direction: int, extreme: str, start
     if walk is not None:
         native = sddot.native_layout() + plane.node_arrays()
         min_steps = START_GRACE_NODES if grace else 0  # (the grace steps' soft tests stay here)
-        from ..feasibility.canonical import FEASIBILITY_SLACK
     k, w, steps = start_node, float(w0), 0
     if prepend is not None:
         s_star, w_star = float(prepend[0]), float(prepend[1])

@@ -70,6 +70,7 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
         nodes = (P, q, offset, np.ascontiguousarray(plane.s, dtype=float),
                  np.ascontiguousarray(plane.admissible, dtype=np.int8))
     lo_next, hi_next = 0.0, 0.0
+    here = None  # (node, its row lists) of the last node the loop below read: node i + 1's next time
     i = n - 2
     while i >= 0:
         if recurse is not None:
@@ -81,7 +82,7 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
             break
         h = s[i + 1] - s[i]
         # V_{i+1}: range of v = w − h u' over P_{i+1} ∩ {w ∈ K_{i+1}}; in (u', v), w = v + h u'.
-        alpha, beta, q_next = _row_lists(rows[i + 1])
+        alpha, beta, q_next = here[1] if here is not None and here[0] == i + 1 else _row_lists(rows[i + 1])
         beta = beta + [1.0, -1.0]  # the band lo_{i+1} ≤ w ≤ hi_{i+1}
         alpha_v = [a + h * b for a, b in zip(alpha + [0.0, 0.0], beta)]
         # v is also the trapezoid's estimate of w at mid-interval: it must not be negative (a start
@@ -90,7 +91,8 @@ def controllable_sets(plane: PhasePlane) -> tuple[np.ndarray, np.ndarray]:
         if v_lo != v_lo:
             break
         # K_i: w-range of P_i ∩ {v_lo ≤ w + h u ≤ v_hi}.
-        alpha, beta, q_here = _row_lists(rows[i])
+        here = (i, _row_lists(rows[i]))
+        alpha, beta, q_here = here[1]
         lo_i, hi_i = w_range(*normalised_rows(alpha + [h, -h], beta + [1.0, -1.0], q_here + [v_hi, -v_lo]))
         lo[i], hi[i] = lo_i, hi_i
         if lo_i != lo_i:

@@ -379,8 +379,8 @@ class SddotTable:
         self._nodes: list = [None] * len(rows)
         self._exact: list = [None] * len(rows)
         self._layout: Optional[tuple] = None  # (native_layout, built on first use)
-        # Plain rows, grouped by row count: classified by one vectorised test and a stable sort per
-        # group (row order within each class kept), then split into the three lists per node.
+        # Plain rows, grouped by row count and classified by one vectorised test per group (each node's
+        # three lists are split from native_layout when a query first reads the node).
         by_size: dict[int, list[int]] = {}
         for k, r in enumerate(rows):
             if r.exact is None:

@@ -24,7 +24,7 @@ Otherwise an SVD of K (rank-revealing, any redundancy) gives the null space N an
 from __future__ import annotations
 
 import dataclasses
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING, Callable, Optional
 
 import numpy as np
 import pinocchio as pin
@@ -209,6 +209,11 @@ def joint_space_selection(robot: "ClosedChainRobot") -> Optional[np.ndarray]:
     return phi
 
 
+def _joint_configuration(x: np.ndarray) -> Callable[[], str]:
+    """The joint-space errors' description of a state x (built only when an error is raised)."""
+    return lambda: f"joint configuration {np.array2string(x, precision=6)}"
+
+
 def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, phi: np.ndarray) -> TaskDynamics:
     """:func:`task_dynamics` of an open chain in joint coordinates, without kinematics to solve:
     q = x (up to the joints' order), Φ the constant selection, q̈_d = 0 — what
@@ -216,10 +221,10 @@ def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndar
     kinematics does; a non-finite x is outside the workspace."""
     model, data, task = robot.model, robot.data, robot.task
     if not np.all(np.isfinite(x)):
-        raise WorkspaceError(f"joint configuration {np.array2string(x, precision=6)} is not finite")
+        raise WorkspaceError(f"{_joint_configuration(x)()} is not finite")
     q = np.empty(model.nq)
     q[task.idx_q] = x
-    robot.check_joint_limits(q, lambda: f"joint configuration {np.array2string(x, precision=6)}")
+    robot.check_joint_limits(q, _joint_configuration(x))
     qdot = np.zeros(model.nv)
     qdot[task.idx_v] = xdot
     M_tree = pin.crba(model, data, q)  # upper triangle filled
@@ -308,7 +313,7 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         Qdot[:, task.idx_v] = Xdot
         # The joint limits of all states at once (the first state outside them raises what the
         # per-state test raises, with its node_index); the loop below then only calls Pinocchio.
-        _check_joint_limits(robot, X, Q, count, "joint configuration")
+        _check_joint_limits(robot, X, Q, count, _joint_configuration)
     # (LAPACK's inverse without numpy.linalg's wrapper: a singular matrix shows as NaN, see VelocityMap.)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         if not joint_space and _square_rows(robot):
@@ -349,10 +354,10 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
 
 
 def _check_joint_limits(robot: "ClosedChainRobot", X: np.ndarray, Q: np.ndarray, count: int,
-                        label: str = "inverse kinematics at x") -> None:
-    """The joint-limit test of the inverse kinematics (or, with ``label`` "joint configuration", of
-    :func:`joint_space_dynamics`) for the states 0 … count − 1 at once: the first one outside its
-    limits raises what ``robot.check_joint_limits`` raises there, with its ``node_index`` (a nan
+                        describe: Optional[Callable[[np.ndarray], Callable[[], str]]] = None) -> None:
+    """The joint-limit test of the inverse kinematics (or, with ``describe`` = the state's description
+    there, of :func:`joint_space_dynamics`) for the states 0 … count − 1 at once: the first one outside
+    its limits raises what ``robot.check_joint_limits`` raises there, with its ``node_index`` (a nan
     passes, as there: the residual tests reject it)."""
     from .kinematics import _describe
 
@@ -362,8 +367,7 @@ def _check_joint_limits(robot: "ClosedChainRobot", X: np.ndarray, Q: np.ndarray,
     outside = ((values < robot._lower_slack) | (values > robot._upper_slack)).any(axis=1)
     if outside.any():
         k = int(np.argmax(outside))
-        what = (_describe(label, X[k]) if label != "joint configuration"
-                else (lambda: f"joint configuration {np.array2string(X[k], precision=6)}"))
+        what = _describe("inverse kinematics at x", X[k]) if describe is None else describe(X[k])
         try:
             robot.check_joint_limits(Q[k], what)
         except WorkspaceError as exc:

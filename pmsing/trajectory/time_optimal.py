@@ -94,7 +94,7 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
     n_regular = len(curves) - (fallback is not None)
     points = np.unique(np.concatenate([c.s for c in curves[:n_regular]] + [np.asarray(breakpoints, float)]))
     points = points[(points >= s_start - 1e-12) & (points <= s_end + 1e-12)]
-    jumps = set(float(b) for b in breakpoints)
+    jumps = np.asarray(breakpoints, dtype=float)  # s̈ jumps at every breakpoint
 
     def lowest_at_points(side: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(curve index, w, u) of the lowest curve at every point on ``side`` (−1 where none)."""
@@ -132,7 +132,7 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
     # and (p_j, right values) again where s̈ jumps at p_j — a breakpoint, or another curve or s̈ on
     # the right. Point 0 emits its right values. Ordered by the key 4 j + slot.
     j_all = np.arange(1, points.size)
-    double = ((np.isin(points[1:], np.array(sorted(jumps), dtype=float)) | (right_i[1:] != left_i[1:])
+    double = ((np.isin(points[1:], jumps) | (right_i[1:] != left_i[1:])
                | (right_u[1:] != left_u[1:])) & (points[1:] < points[-1]))
     keys = [np.array([3]), 4 * j_all + 2, 4 * j_all[double] + 3]
     s_parts = [points[:1], points[1:], points[1:][double]]
