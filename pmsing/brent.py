@@ -11,7 +11,7 @@ implementations over many random functions.
 from __future__ import annotations
 
 import math
-from typing import Callable, Optional
+from typing import Callable, Generator, Optional
 
 from .exceptions import PmsingError
 
@@ -93,9 +93,23 @@ def minimize_bounded(f: Callable[[float], float], a: float, b: float, xatol: flo
     Only interior points are evaluated; a minimum at an end is approached to within about xatol. When
     the iteration limit is reached first, the best point found is returned (callers compare values).
     """
+    steps = minimize_bounded_steps(a, b, xatol, maxiter)
+    x = next(steps)
+    while True:
+        try:
+            x = steps.send(float(f(x)))
+        except StopIteration as done:
+            return done.value
+
+
+def minimize_bounded_steps(a: float, b: float, xatol: float = 1e-5, maxiter: int = 500
+                           ) -> Generator[float, float, tuple[float, float]]:
+    """:func:`minimize_bounded` as a generator: it yields each point to evaluate, is sent f there,
+    and returns (x, f(x)) — so that several searches can advance together and have their points
+    evaluated in one batch (the same steps and values as the function, which drives it)."""
     a, b = float(a), float(b)
     x = w = v = a + _GOLDEN * (b - a)
-    fx = fw = fv = float(f(x))
+    fx = fw = fv = float((yield x))
     d = e = 0.0
     for _ in range(maxiter):
         middle = 0.5 * (a + b)
@@ -123,7 +137,7 @@ def minimize_bounded(f: Callable[[float], float], a: float, b: float, xatol: flo
             e = (b - x) if x < middle else (a - x)
             d = _GOLDEN * e
         u = x + (d if abs(d) >= tol1 else math.copysign(tol1, d))
-        fu = float(f(u))
+        fu = float((yield u))
         if fu <= fx:
             if u < x:
                 b = x

@@ -385,3 +385,95 @@ def test_signed_violation_equals_the_row_reduction(seed):
         reference = np.maximum((tau - hi).max(axis=1), (lo - tau).max(axis=1))
         assert np.array_equal(signed_violation(tau, lo, hi), reference, equal_nan=True)
     assert signed_violation(np.zeros((1, 3)), -np.ones(3), np.ones(3))[0] == -1.0
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_interpolated_sums_in_stencil_order(seed):
+    """CoefficientInterpolant.evaluate sums weights · node values with one gather per stencil node for
+    a, c, g and J together, in the order ((w₀v₀ + w₁v₁) + w₂v₂) + w₃v₃. Against that sum in plain
+    Python floats, bit for bit, and against np.einsum's contraction to rounding (einsum's own order
+    depends on the shapes), on random nodes and values over 6 decades, with a varying and a
+    constant J."""
+    from pmsing.path_dynamics.interpolation import CoefficientInterpolant
+
+    rng = np.random.default_rng(seed)
+    n, d = int(rng.integers(8, 400)), int(rng.integers(1, 7))
+
+    class Node:
+        def __init__(self, J):
+            self.a, self.c, self.g = (rng.standard_normal(d) * 10.0 ** rng.uniform(-3, 3) for _ in range(3))
+            self.J = J
+
+    s = np.sort(rng.uniform(0.0, 5.0, n))
+    for constant in (False, True):
+        fixed = rng.standard_normal((d, d))
+        nodes = [Node(fixed if constant else rng.standard_normal((d, d))) for _ in range(n)]
+        interp = CoefficientInterpolant(s, np.zeros(n, int), nodes, [], np.ones(n))
+        points = rng.uniform(s[0], s[-1], 300)
+        a, c, g, J, _ = interp.evaluate(points)
+        stencil, weights = interp._stencils(points, np.zeros(points.size, int))
+        fields = [("a", a), ("c", c), ("g", g)] + ([] if constant else [("J", J.reshape(points.size, -1))])
+        for name, mine in fields:
+            values = np.array([np.ravel(getattr(x, name)) for x in nodes])
+            for k in range(points.size):
+                w, v = weights[k].tolist(), values[stencil[k]].tolist()
+                expected = [((w[0] * v[0][i] + w[1] * v[1][i]) + w[2] * v[2][i]) + w[3] * v[3][i]
+                            for i in range(values.shape[1])]
+                assert mine[k].tolist() == expected, name
+            contraction = np.einsum("kj,kjd->kd", weights, values[stencil])
+            assert np.allclose(mine, contraction, rtol=1e-14, atol=1e-14 * np.abs(values).max()), name
+        if constant:
+            assert np.array_equal(J, np.broadcast_to(fixed, J.shape))
+
+
+def test_model_memoryless_only_in_joint_space(planar):
+    """Only an open chain in joint coordinates evaluates its model independently of a warm start (the
+    planner's peak searches may then batch their points): there, at(s) from any seed and in any order
+    is bit for bit the same; a closed chain is not memoryless."""
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+
+    ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
+    path = load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
+    dynamics = PathDynamics(ur5, path)
+    assert dynamics.memoryless and not PathDynamics(planar, load_path("thesis:2")).memoryless
+    rng = np.random.default_rng(3)
+    points = rng.uniform(path.s_start, path.s_end, 20).tolist()
+    first = [dynamics.at(s) for s in points]
+    again = [dynamics.at(s, 0, rng.standard_normal(ur5.model.nq)) for s in reversed(points)][::-1]
+    for x, y in zip(first, again):
+        assert all(np.array_equal(getattr(x, n), getattr(y, n)) for n in ("a", "c", "g", "J"))
+
+
+@pytest.mark.parametrize("spec, margin", [("ur5", 0.0), ("ur5", 0.3), ("thesis:2", 0.0)])
+def test_peak_searches_together_equal_one_by_one(planar, monkeypatch, spec, margin):
+    """The planner's exact peak searches advance together, their points evaluated in one batch, where
+    the model is memoryless: the same peaks and the same plan as searching one interval after the
+    other (forced here), bit for bit; for a closed chain they run one by one anyway."""
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+    from pmsing.path_dynamics import coefficients
+    import pmsing.trajectory.check as check
+    from pmsing.trajectory.time_optimal import plan_time_optimal
+
+    if spec == "ur5":
+        robot = load_robot(example_robot_path("ur5"), open_chain=True)
+        path = load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
+    else:
+        robot, path = planar, load_path(spec)
+    calls = []
+    original = check.interval_peaks
+
+    def recording(*args, **kwargs):
+        calls.append(original(*args, **kwargs))
+        return calls[-1]
+
+    monkeypatch.setattr("pmsing.trajectory.time_optimal.interval_peaks", recording)
+    together = plan_time_optimal(robot, path, 1000, margin=margin)
+    peaks_together, calls[:] = list(calls), []
+    monkeypatch.setattr(coefficients.PathDynamics, "memoryless", property(lambda self: False))
+    apart = plan_time_optimal(robot, path, 1000, margin=margin)
+    assert sum(len(c) for c in peaks_together) >= 2  # (searches did run)
+    assert calls == peaks_together
+    for name in ("s", "sdot", "sddot"):
+        assert np.array_equal(getattr(together, name), getattr(apart, name))

@@ -344,6 +344,12 @@ class ClosedChainRobot:
     def n_actuators(self) -> int:
         return len(self.actuated_joints)
 
+    @property
+    def joint_space(self) -> bool:
+        """An open chain whose task coordinates are its joints: q = x, no kinematics to solve, so its
+        dynamics at a state depend on that state alone (no warm start)."""
+        return self._joint_phi is not None
+
     def actuator_unit(self, joint: str) -> str:
         """Unit of the actuator force of a joint: "N" (prismatic) or "N·m" (revolute)."""
         shortname = self.model.joints[self.model.getJointId(joint)].shortname()

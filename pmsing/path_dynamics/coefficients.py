@@ -193,6 +193,14 @@ class PathDynamics:
         first from ``q_seed``); a subclass may compute them in one batch."""
         return [self.rows_at_s(s, q_seed if i == 0 else None, sdot_upper_bound) for i, s in enumerate(s_values)]
 
+    @property
+    def memoryless(self) -> bool:
+        """Whether :meth:`at` depends on (s, side) alone — not on its seed or on the evaluations before
+        it — so that evaluations may run in any order with the same results: the exact model of an
+        open chain in joint coordinates (a closed chain's kinematics start from a warm start)."""
+        return (type(self).at is PathDynamics.at and type(self)._coefficients is PathDynamics._coefficients
+                and type(self)._make_coefficients is PathDynamics._make_coefficients and self.robot.joint_space)
+
     def at(self, s: float, side: int = 0, q_seed: Optional[np.ndarray] = None) -> PathCoefficients:
         """Coefficients at s (side −1 / +1: left / right limit of r″ at a breakpoint)."""
         r, r1, r2 = self.path.derivatives(s, side)

@@ -40,6 +40,10 @@ class CoefficientInterpolant:
         self.a, self.c, self.g, self.J = stacked_coefficients(coefficients, ("a", "c", "g", "J"))
         #: J the same at every node (an open chain in joint coordinates): interpolated J is that J.
         self._constant_J = bool(self.J.shape[0]) and bool((self.J == self.J[0]).all())
+        # a, c, g (and J unless constant) side by side per node: one gather and one weighted sum per
+        # stencil node for all of them (see evaluate).
+        blocks = [self.a, self.c, self.g] + ([] if self._constant_J else [self.J.reshape(self.J.shape[0], -1)])
+        self._stacked = np.concatenate(blocks, axis=1) if self.s.size else np.zeros((0, 0))
         self.sigma_ratio = np.asarray(sigma_ratio, dtype=float)
         self.breakpoints = np.asarray(sorted(breakpoints), dtype=float)
         # Piece of each node: a node at a breakpoint belongs to the piece on its side.
@@ -109,13 +113,19 @@ class CoefficientInterpolant:
         sides = np.zeros(points.size, dtype=int) if sides is None else np.asarray(sides, dtype=int)
         nodes, weights = self._stencils(points, sides)
         reliable = np.all(self.sigma_ratio[nodes] >= RELIABLE_SIGMA_RATIO, axis=1)
-        a = np.einsum("kj,kjd->kd", weights, self.a[nodes])
-        c = np.einsum("kj,kjd->kd", weights, self.c[nodes])
-        g = np.einsum("kj,kjd->kd", weights, self.g[nodes])
+        # Σ_j weights[:, j] · value[nodes[:, j]], summed in the order j = 0 … 3 (as einsum sums it).
+        stacked = self._stacked
+        values = weights[:, 0:1] * stacked.take(nodes[:, 0], axis=0)
+        term = np.empty_like(values)
+        for j in range(1, 4):
+            np.multiply(weights[:, j:j + 1], stacked.take(nodes[:, j], axis=0), out=term)
+            values += term
+        d = self.a.shape[1]
+        a, c, g = values[:, :d], values[:, d:2 * d], values[:, 2 * d:3 * d]
         if self._constant_J:  # a read-only view (stride 0 over the samples); copy it to write into it
             J = np.broadcast_to(self.J[0], (points.size,) + self.J.shape[1:])
         else:
-            J = np.einsum("kj,kjdm->kdm", weights, self.J[nodes])
+            J = values[:, 3 * d:].reshape((points.size,) + self.J.shape[1:])
         return a, c, g, J, reliable
 
     def reliable(self, points, sides=None) -> np.ndarray:

@@ -25,12 +25,12 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 from ..analysis.singular_positions import find_singular_positions
-from ..brent import minimize_bounded
+from ..brent import minimize_bounded_steps
 from ..feasibility.canonical import FAST_PATH_CONDITION, SINGULAR_TOLERANCE, _one_norm_condition
 from ..path_dynamics import PathCoefficients, PathDynamics
 from ..validation import check_number
 from .exceptions import TrajectoryError
-from .profile import PhaseTrajectory
+from .profile import NEGATIVE_W_TOLERANCE, PhaseTrajectory, hermite_w
 
 #: Default samples per trajectory interval.
 SAMPLES_PER_INTERVAL = 50
@@ -226,22 +226,46 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
     for j, (k, i) in enumerate(zip(intervals, near.tolist())):
         if k not in best or signed[i] > signed[near[best[k]]]:
             best[k] = j
-    out = []
+    searches = []  # (interval k, its Brent search)
     for k, j in best.items():
         s0, s1 = float(trajectory.s[k]), float(trajectory.s[k + 1])
         step = (s1 - s0) / samples_per_interval
         lo, hi = max(s0, points[j] - step), min(s1, points[j] + step)
-        if hi <= lo:
-            continue
+        if hi > lo:
+            searches.append((k, minimize_bounded_steps(lo, hi, xatol=1e-9 * max(1.0, abs(hi)), maxiter=40)))
 
-        def minus_violation(s: float) -> float:
-            w, u = trajectory.interval_samples(k, np.array([s]))
-            e, un, t = forces_at_samples([cache.get(float(s), 0)], w, u, dynamics.tau_min, dynamics.tau_max)
-            return -float(signed_violation(t, dynamics.tau_min, dynamics.tau_max)[0] + un[0])
+    def minus_violations(ks: list[int], s_values: list[float]) -> list[float]:
+        coefficients = [cache.get(s, 0) for s in s_values]
+        ka = np.array(ks)
+        w, u = hermite_w(trajectory.s[ka], trajectory.s[ka + 1], trajectory.sdot[ka] ** 2, trajectory.sdot[ka + 1] ** 2,
+                         trajectory.sddot[ka], trajectory.sddot[ka + 1], np.array(s_values))
+        scale = NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(trajectory.sdot[ka], trajectory.sdot[ka + 1]) ** 2)
+        if np.any(w < -scale):
+            i = int(np.argmax(w < -scale))
+            raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{trajectory.s[ks[i]]:.6g}, "
+                                  f"{trajectory.s[ks[i] + 1]:.6g}]")
+        _, un, t = forces_at_samples(coefficients, np.maximum(w, 0.0), u, dynamics.tau_min, dynamics.tau_max)
+        return (-(signed_violation(t, dynamics.tau_min, dynamics.tau_max) + un)).tolist()
 
-        s_peak, minus_peak = minimize_bounded(minus_violation, lo, hi, xatol=1e-9 * max(1.0, abs(hi)), maxiter=40)
-        out.append((s_peak, max(0.0, -minus_peak)))
-    return out
+    # Where the model's evaluations do not depend on their order, the searches advance together and
+    # each round's points are evaluated in one batch; else one search after the other (each point's
+    # warm start as before). Every point's arithmetic is its own: the same peaks either way.
+    groups = [searches] if cache.dynamics.memoryless else [[one] for one in searches]
+    out: dict[int, tuple[float, float]] = {}
+    for group in groups:
+        pending = {k: next(search) for k, search in group}
+        live = dict(group)
+        while pending:
+            ks = list(pending)
+            values = minus_violations(ks, [pending[k] for k in ks])
+            pending = {}
+            for k, value in zip(ks, values):
+                try:
+                    pending[k] = live[k].send(value)
+                except StopIteration as done:
+                    s_peak, minus_peak = done.value
+                    out[k] = (s_peak, max(0.0, -minus_peak))
+    return [out[k] for k, _ in searches]
 
 
 def validate_for_path(trajectory: PhaseTrajectory, path) -> None:
