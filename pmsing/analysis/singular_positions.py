@@ -8,6 +8,7 @@ import numpy as np
 from ..brent import find_root, minimize_bounded
 
 from ..path_dynamics import PathCoefficients, PathDynamics
+from ..path_dynamics.coefficients import stacked_coefficients
 
 #: σ_min/σ_max below this at a located minimum counts as singular.
 SINGULAR_RATIO = 1e-6
@@ -24,19 +25,33 @@ def _det_or_ratio(c: PathCoefficients) -> float:
 def find_singular_positions(dynamics: PathDynamics, nodes: Sequence[PathCoefficients]) -> list[float]:
     """s where J(s) loses rank, between the given nodes (sorted, each to ~1e-12 in s)."""
     square = nodes[0].J.shape[0] == nodes[0].J.shape[1]
-    J = np.array([c.J for c in nodes])
-    sv = np.linalg.svd(J, compute_uv=False)  # one batched call for all nodes
+    (J,) = stacked_coefficients(nodes, ("J",))
+    count = J.shape[0]
+    if J.strides[0] == 0 or bool((J == J[0]).all()):
+        # One J at every node (an open chain in joint coordinates): its SVD and determinant once — the
+        # same LAPACK call on the same matrix as for each node.
+        sv = np.broadcast_to(np.linalg.svd(J[:1], compute_uv=False), (count, min(J.shape[1:])))
+        values = np.broadcast_to(np.linalg.det(J[:1]), (count,)) if square else None
+    else:
+        sv = np.linalg.svd(J, compute_uv=False)  # one batched call for all nodes
+        values = np.linalg.det(J) if square else None
     with np.errstate(divide="ignore", invalid="ignore"):
         ratios = np.where(sv[:, 0] > 0, sv[:, -1] / sv[:, 0], 0.0)
-    values = np.linalg.det(J) if square else ratios
+    if not square:
+        values = ratios
+    s = np.array([c.s for c in nodes])
+    side = np.array([c.side for c in nodes])
     found: list[float] = []
-    for k in range(len(nodes) - 1):
+    # Per interval [k, k + 1] of positive length (in order): a singular node k, and a sign change of
+    # det J between the nodes — the candidates picked by array tests, the same as node by node.
+    forward = s[1:] > s[:-1]
+    singular_node = forward & (ratios[:-1] < SINGULAR_RATIO) & (side[:-1] == 0)
+    sign_change = forward & (values[:-1] * values[1:] < 0) if square else np.zeros(count - 1, dtype=bool)
+    for k in np.flatnonzero(singular_node | sign_change).tolist():
         lo, hi = nodes[k], nodes[k + 1]
-        if hi.s <= lo.s:
-            continue
-        if ratios[k] < SINGULAR_RATIO and (lo.side == 0):
+        if singular_node[k]:
             found.append(lo.s)
-        if square and values[k] * values[k + 1] < 0:
+        if sign_change[k]:
             seed = lo.q
 
             def det(s: float) -> float:
@@ -49,16 +64,17 @@ def find_singular_positions(dynamics: PathDynamics, nodes: Sequence[PathCoeffici
                 found.append(find_root(det, lo.s, hi.s, xtol=S_TOLERANCE))
             else:
                 found.append(float(lo.s if abs(f_lo) <= abs(f_hi) else hi.s))
-    # Touching zeros (no sign change): refine local minima of σ_min/σ_max.
-    for k in range(1, len(nodes) - 1):
-        if ratios[k] < CANDIDATE_RATIO and ratios[k] <= ratios[k - 1] and ratios[k] <= ratios[k + 1]:
-            a, b = nodes[k - 1].s, nodes[k + 1].s
-            if b <= a or any(a <= f <= b for f in found):
-                continue
-            seed = nodes[k].q
-            s_min, ratio_min = minimize_bounded(lambda s: dynamics.at(s, 0, seed).sigma_ratio, a, b, xatol=1e-10)
-            if ratio_min < SINGULAR_RATIO:
-                found.append(s_min)
+    # Touching zeros (no sign change): refine local minima of σ_min/σ_max (in order: each skips a
+    # stretch that holds a position found before it).
+    minimum = (ratios[1:-1] < CANDIDATE_RATIO) & (ratios[1:-1] <= ratios[:-2]) & (ratios[1:-1] <= ratios[2:])
+    for k in (np.flatnonzero(minimum) + 1).tolist():
+        a, b = nodes[k - 1].s, nodes[k + 1].s
+        if b <= a or any(a <= f <= b for f in found):
+            continue
+        seed = nodes[k].q
+        s_min, ratio_min = minimize_bounded(lambda s: dynamics.at(s, 0, seed).sigma_ratio, a, b, xatol=1e-10)
+        if ratio_min < SINGULAR_RATIO:
+            found.append(s_min)
     found.sort()
     merged: list[float] = []
     for s in found:

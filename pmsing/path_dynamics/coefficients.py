@@ -252,8 +252,8 @@ class PathDynamics:
         g, J, q, phi, qddot = along.b_gravity, along.J, along.q, along.phi, along.qddot_drift
         s_list, side_list = s.tolist(), side.tolist()
         make = self._make_coefficients
-        out = SampledCoefficients(make(s_list[k], side_list[k], a[k], c[k], g[k], J[k], M[k], r[k], r1[k], r2[k], q[k],
-                                       phi[k], qddot[k]) for k in range(s.size))
+        # (Iterating an array yields its rows, the same views as indexing it, with less dispatch.)
+        out = SampledCoefficients(map(make, s_list, side_list, a, c, g, J, M, r, r1, r2, q, phi, qddot))
         if type(self)._make_coefficients is PathDynamics._make_coefficients:  # (else they may differ)
             out.stacked = {"a": a, "c": c, "g": g, "J": J}
         return out

@@ -12,7 +12,7 @@ callers evaluate the exact model instead (:meth:`CoefficientInterpolant.reliable
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Optional, Sequence
 
 import numpy as np
 
@@ -22,10 +22,15 @@ from .coefficients import stacked_coefficients
 RELIABLE_SIGMA_RATIO = 1e-2
 
 
-def from_plane(plane) -> "CoefficientInterpolant":
-    """The interpolant of a phase plane's nodes."""
+def from_plane(plane, previous: Optional["CoefficientInterpolant"] = None) -> "CoefficientInterpolant":
+    """The interpolant of a phase plane's nodes — ``previous`` itself when that was made from the same
+    coefficients (a repair round's plane) with the same σ ratios and singular positions."""
+    sigma_ratio = np.array([r.sigma_ratio for r in plane.rows])
+    if (previous is not None and previous.coefficients is plane.coefficients
+            and np.array_equal(previous.sigma_ratio, sigma_ratio) and previous.singular_s == list(plane.singular_s)):
+        return previous
     return CoefficientInterpolant(plane.s, plane.side, plane.coefficients, plane.dynamics.path.breakpoints,
-                                  np.array([r.sigma_ratio for r in plane.rows]), plane.singular_s)
+                                  sigma_ratio, plane.singular_s)
 
 
 class CoefficientInterpolant:
@@ -37,6 +42,8 @@ class CoefficientInterpolant:
         self.singular_s = list(singular_s)
         self.s = np.asarray(s, dtype=float)
         self.side = np.asarray(side, dtype=int)
+        #: The node coefficients interpolated (not copied).
+        self.coefficients = coefficients
         self.a, self.c, self.g, self.J = stacked_coefficients(coefficients, ("a", "c", "g", "J"))
         #: J the same at every node (an open chain in joint coordinates): interpolated J is that J.
         self._constant_J = bool(self.J.shape[0]) and bool((self.J == self.J[0]).all())

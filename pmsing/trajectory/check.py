@@ -296,9 +296,13 @@ class CoefficientCache:
         self._store: dict[tuple[float, int], PathCoefficients] = {}
         self._keys: list[float] = []
         self._last: Optional[float] = None
+        self._adopted = None  # the list add() took last
 
     def add(self, coefficients) -> None:
-        """Adopt already computed coefficients (a phase plane's nodes: they do not depend on limits)."""
+        """Adopt already computed coefficients (a phase plane's nodes: they do not depend on limits;
+        the same list again, as a repair round's plane hands it over, is skipped)."""
+        if coefficients is self._adopted:
+            return
         store, added = self._store, []
         for c in coefficients:
             key = (float(c.s), int(c.side))
@@ -307,6 +311,7 @@ class CoefficientCache:
                 added.append(key[0])
         if added:  # the sorted, distinct s of all samples (one merge instead of an insert each)
             self._keys = sorted(set(self._keys).union(added))
+        self._adopted = coefficients
 
     def get_many(self, s_values: Sequence[float], sides: Sequence[int], max_step: float,
                  progress: Optional[Callable[[int, int], None]] = None) -> list[PathCoefficients]:
@@ -389,7 +394,7 @@ def _sample_arrays(trajectory: PhaseTrajectory, path, samples_per_interval: int)
     """The check's samples: both ends of every interval, K − 1 points inside, and both sides of
     every breakpoint of the path that falls inside an interval (after all the others)."""
     tolerance = 1e-12 * max(1.0, path.s_end - path.s_start)
-    k = np.asarray(trajectory.intervals, dtype=int)
+    k = trajectory.interval_indices()
     s0, s1 = trajectory.s[k], trajectory.s[k + 1]
     fractions = np.linspace(0.0, 1.0, samples_per_interval + 1)
     points = s0[:, None] + (s1 - s0)[:, None] * fractions[None, :]
@@ -414,7 +419,7 @@ def _sample_arrays(trajectory: PhaseTrajectory, path, samples_per_interval: int)
 
 def _singular_samples(trajectory: PhaseTrajectory, values) -> list[tuple[int, float, int]]:
     """(interval, s, 0) for every singular position that lies on the trajectory."""
-    intervals = np.array(trajectory.intervals, dtype=int)
+    intervals = trajectory.interval_indices()
     out = []
     for value in values:
         j = int(np.searchsorted(trajectory.s[intervals + 1], value, side="left"))

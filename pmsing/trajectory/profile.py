@@ -126,7 +126,11 @@ class PhaseTrajectory:
     @property
     def intervals(self) -> list[int]:
         """Indices k of the intervals [s_k, s_{k+1}] of positive length."""
-        return [k for k in range(self.s.size - 1) if self.s[k + 1] > self.s[k]]
+        return self.interval_indices().tolist()
+
+    def interval_indices(self) -> np.ndarray:
+        """:attr:`intervals` as an integer array."""
+        return np.flatnonzero(self.s[1:] > self.s[:-1])
 
     def interval_samples(self, k: int, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(ṡ², s̈) at points s of interval k."""

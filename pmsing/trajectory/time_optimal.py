@@ -273,6 +273,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     reserve = interpolation_margin
     bumps: list[list[float]] = []  # [s*, height] of each local reserve
     plane = nodes_from  # after the first round, its nodes and coefficients are reused
+    interpolant = None
     for round_ in range(MAX_REPAIR_ROUNDS + 1):
         if margin + reserve + max((h for _, h in bumps), default=0.0) >= 1.0:
             break
@@ -282,8 +283,8 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
         if not repair:
             return trajectory
         cache.add(plane.coefficients)
-        samples, excess, unproducible, tau = interpolated_excess(target, trajectory, REPAIR_SAMPLES,
-                                                                 from_plane(plane), cache)
+        interpolant = from_plane(plane, interpolant)
+        samples, excess, unproducible, tau = interpolated_excess(target, trajectory, REPAIR_SAMPLES, interpolant, cache)
         # Between samples: the maximum of each interval that comes near a limit, located exactly.
         peaks = interval_peaks(target, trajectory, samples, REPAIR_SAMPLES, tau, unproducible, PEAK_BAND * span, cache)
         samples = samples.extended([-1] * len(peaks), [s_peak for s_peak, _ in peaks], [0] * len(peaks))
