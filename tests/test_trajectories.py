@@ -428,8 +428,8 @@ def test_interpolated_sums_in_stencil_order(seed):
 
 def test_model_memoryless_only_in_joint_space(planar):
     """Only an open chain in joint coordinates evaluates its model independently of a warm start (the
-    planner's peak searches may then batch their points): there, at(s) from any seed and in any order
-    is bit for bit the same; a closed chain is not memoryless."""
+    planner's peak searches may then batch their points): there, at(s) from any seed and in any order,
+    and sample() of all points at once, are bit for bit the same; a closed chain is not memoryless."""
     from pmsing.model import load_robot
     from pmsing.model.example_robots import example_robot_path
 
@@ -441,8 +441,10 @@ def test_model_memoryless_only_in_joint_space(planar):
     points = rng.uniform(path.s_start, path.s_end, 20).tolist()
     first = [dynamics.at(s) for s in points]
     again = [dynamics.at(s, 0, rng.standard_normal(ur5.model.nq)) for s in reversed(points)][::-1]
-    for x, y in zip(first, again):
+    batched = dynamics.sample(np.sort(points))  # (CoefficientCache.get_points' batch)
+    for x, y, z in zip(sorted(first, key=lambda c: c.s), sorted(again, key=lambda c: c.s), batched):
         assert all(np.array_equal(getattr(x, n), getattr(y, n)) for n in ("a", "c", "g", "J"))
+        assert all(np.array_equal(getattr(x, n), getattr(z, n)) for n in ("a", "c", "g", "J"))
 
 
 @pytest.mark.parametrize("spec, margin", [("ur5", 0.0), ("ur5", 0.3), ("thesis:2", 0.0)])

@@ -19,6 +19,7 @@ polygon (Fourier–Motzkin on u), which gives the velocity limit curves without 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 from typing import Any, Optional, Sequence
 
@@ -647,8 +648,12 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
                    tau_max: np.ndarray, sdot_upper_bound: float = DEFAULT_SDOT_UPPER_BOUND) -> list[Rows]:
     """:func:`rows_at_nodes` on stacked arrays: a, c, g (N, n), J (N, n, n_a); limits (n_a,) or (N, n_a)."""
     count = J.shape[0]
-    out: list[Optional[Rows]] = [None] * count
     idx, P, q, ratios = slab_rows_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
+    if idx.size == count:  # every node on the fast path (iterating the arrays yields the same rows as indexing)
+        out = StackedList(map(fast_rows, P, q, itertools.repeat(False), ratios))
+        out.stacked = {"P": P, "q": q}
+        return out  # type: ignore[return-value]
+    out: list[Optional[Rows]] = [None] * count
     for j, i in enumerate(idx.tolist()):
         out[i] = fast_rows(P[j], q[j], False, ratios[j])
     per_node = np.ndim(tau_min) == 2

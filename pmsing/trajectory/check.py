@@ -235,7 +235,7 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
             searches.append((k, minimize_bounded_steps(lo, hi, xatol=1e-9 * max(1.0, abs(hi)), maxiter=40)))
 
     def minus_violations(ks: list[int], s_values: list[float]) -> list[float]:
-        coefficients = [cache.get(s, 0) for s in s_values]
+        coefficients = cache.get_points(s_values)
         ka = np.array(ks)
         w, u = hermite_w(trajectory.s[ka], trajectory.s[ka + 1], trajectory.sdot[ka] ** 2, trajectory.sdot[ka + 1] ** 2,
                          trajectory.sddot[ka], trajectory.sddot[ka + 1], np.array(s_values))
@@ -346,6 +346,24 @@ class CoefficientCache:
                     self._keys.insert(i, key[0])
             self._last = run[-1][0]
         return [self._store[k] for k in keys]
+
+    def get_points(self, s_values: Sequence[float]) -> list[PathCoefficients]:
+        """:meth:`get` (side 0) at each of ``s_values``. For a memoryless model
+        (:attr:`~pmsing.path_dynamics.PathDynamics.memoryless`) the missing ones come from one batched
+        :meth:`~pmsing.path_dynamics.PathDynamics.sample` — there the same coefficients as one
+        :meth:`~pmsing.path_dynamics.PathDynamics.at` each (tested); else one :meth:`get` after the
+        other, in this order."""
+        if not self.dynamics.memoryless:
+            return [self.get(s, 0) for s in s_values]
+        missing = sorted({s for s in s_values if (s, 0) not in self._store})
+        if missing:
+            for c in self.dynamics.sample(np.array(missing)):
+                self._store[(c.s, 0)] = c
+                i = bisect.bisect_left(self._keys, c.s)
+                if i >= len(self._keys) or self._keys[i] != c.s:
+                    self._keys.insert(i, c.s)
+            self._last = missing[-1]
+        return [self._store[(s, 0)] for s in s_values]
 
     def get(self, s: float, side: int) -> PathCoefficients:
         key = (s, side)
