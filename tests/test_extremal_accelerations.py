@@ -271,3 +271,62 @@ def test_slab_rows_of_repeated_blocks_equal_those_of_the_repeated_jacobians(seed
     tiled = slab_rows_arrays(A, C, G, np.tile(J, (blocks, 1, 1)), lo, hi, 50.0)
     assert np.array_equal(once[0], tiled[0]) and 3 not in once[0] % count and 7 not in once[0] % count
     assert np.array_equal(once[1], tiled[1]) and np.array_equal(once[2], tiled[2]) and once[3] == tiled[3]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_stacked_regular_inverses_equal_one_by_one(seed):
+    """regular_inverses (the batched controller law's test) against regular_inverse matrix by matrix:
+    the same inverse bits where regular, the same regular/not decision — on stacks of random,
+    ill-conditioned (1e7) and exactly singular 1 × 1 … 6 × 6 matrices; non-square stacks are never
+    regular."""
+    from pmsing.feasibility.canonical import regular_inverse, regular_inverses
+
+    rng = np.random.default_rng(seed)
+    for n in range(1, 7):
+        J = rng.standard_normal((40, n, n)) * 10.0 ** rng.uniform(-3, 3, (40, 1, 1))
+        J[5] = np.diag(np.r_[np.ones(n - 1), 1e-7]) if n > 1 else np.array([[1e-300]])
+        J[9, :, -1] = 0.0  # exactly singular
+        inverses, regular = regular_inverses(J)
+        for k in range(J.shape[0]):
+            alone = regular_inverse(J[k])
+            assert bool(regular[k]) == (alone is not None)
+            if alone is not None:
+                assert np.array_equal(inverses[k], alone)
+        assert not regular[9]
+    inverses, regular = regular_inverses(np.ones((3, 2, 3)))
+    assert not regular.any()
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_batched_modified_law_equals_one_state_at_a_time(seed):
+    """modified_law_batch (the robust predictor's lockstep law) against modified_law on each state
+    alone, bit for bit: τ, s̈ and feasibility, on random states of the leg pair's size with regular,
+    ill-conditioned and singular J (the exact canonical form's branch) and states whose s̈ window is
+    empty."""
+    from pmsing.control import ControllerGains
+    from pmsing.control.controllers import modified_law, modified_law_batch
+    from pmsing.trajectory.profile import HermiteCurve
+
+    rng = np.random.default_rng(seed)
+    s_nodes = np.linspace(0.0, 1.0, 30)
+    reference = HermiteCurve(s_nodes, 1.0 + rng.random(30), rng.standard_normal(30), np.arange(30.0), "ref")
+    gains = ControllerGains()
+    K, n = 25, 2
+    s = rng.uniform(0, 1, K)
+    sdot = rng.uniform(0, 3, K)
+    r1, r2, e, edot, integral, b = (rng.standard_normal((K, n)) * scale
+                                    for scale in (1.0, 1.0, 1e-3, 1e-2, 1e-5, 50.0))
+    A = rng.standard_normal((K, n, n))
+    M = A @ A.transpose(0, 2, 1) + np.eye(n)
+    J = rng.standard_normal((K, n, n))
+    J[3] = np.array([[1.0, 0.0], [0.0, 1e-8]])  # ill-conditioned: the canonical form's branch
+    J[4] = np.array([[1.0, 2.0], [2.0, 4.0]])  # singular
+    tau_min, tau_max = -np.array([500.0, 800.0]), np.array([600.0, 700.0])
+    b[6] = 1e5  # no s̈ can hold it: the window is empty
+    tau, sddot, feasible = modified_law_batch(gains, 40.0, reference, s.tolist(), sdot, r1, r2, e, edot, integral, M,
+                                              b, J, tau_min, tau_max)
+    assert not feasible[6] and feasible.sum() > K // 2
+    for k in range(K):
+        one = modified_law(gains, 40.0, reference, float(s[k]), float(sdot[k]), r1[k], r2[k], e[k], edot[k],
+                           integral[k], M[k], b[k], J[k], tau_min, tau_max)
+        assert np.array_equal(one[0], tau[k]) and one[1] == sddot[k] and one[2] == feasible[k], k

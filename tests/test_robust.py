@@ -516,16 +516,18 @@ def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_membe
 
 
 def test_member_predictions_in_processes_equal_one_process(planar, monkeypatch):
-    """predict_members forks workers for several members: the same runs, in the members' order."""
+    """predict_members runs its members in lockstep, forking workers for many (two chunks of 32 here):
+    the same runs as one batch of all, in the members' order — and each member run alone
+    (predict_member) gives the same bits as in a batch."""
     from pmsing.uncertainty import deviation
-    from pmsing.uncertainty.deviation import predict_members
+    from pmsing.uncertainty.deviation import predict_member, predict_members
 
     path = load_path("thesis:3")
     uset = load_uncertainty(EX17)
     trajectory = plan(planar, path, "time-optimal", margin=0.35)
     plane = build_phase_plane(PathDynamics(planar, path), 300, singular_refinement=50)
     pn = parametric_nodes(planar, plane.coefficients)
-    members = uset.vertices()
+    members = uset.vertices() + uset.widened(3.0).random_members(2 * deviation.MIN_PARALLEL_MEMBERS - 8, seed=4)
     runs = {}
     import threading
 
@@ -535,9 +537,16 @@ def test_member_predictions_in_processes_equal_one_process(planar, monkeypatch):
         assert deviation._prediction_workers(len(members)) == workers
         runs[workers] = predict_members(pn, plane.coefficients, path, trajectory, members, tolerance=2e-3)
     assert [r.member for r in runs[2]] == members
-    for one, two in zip(runs[1], runs[2]):
-        assert one.reason == two.reason and one.reached_end == two.reached_end
-        assert one.saturated_fraction == two.saturated_fraction
-        for name in ("time", "s", "deviation"):
-            assert np.array_equal(getattr(one, name), getattr(two, name))
+    lost = 4.0 * 2e-3
+    alone = {i: predict_member(pn, plane.coefficients, path, trajectory, members[i], planar.force_min, planar.force_max,
+                               lost_deviation=lost) for i in (0, 7, 20, 63)}
+    for i, (one, two) in enumerate(zip(runs[1], runs[2])):
+        compared = [two] + ([alone[i]] if i in alone else [])
+        for other in compared:
+            assert one.reason == other.reason and one.reached_end == other.reached_end
+            assert one.saturated_fraction == other.saturated_fraction
+            assert one.saturated_outside_bands == other.saturated_outside_bands
+            for name in ("time", "s", "deviation"):
+                assert np.array_equal(getattr(one, name), getattr(other, name))
     assert len({r.max_deviation for r in runs[1]}) > 1  # (different members, different runs)
+    assert len({len(r.s) for r in runs[1]}) > 1  # (members stop at different steps: the batch shrinks)

@@ -479,3 +479,28 @@ def test_peak_searches_together_equal_one_by_one(planar, monkeypatch, spec, marg
     assert calls == peaks_together
     for name in ("s", "sdot", "sddot"):
         assert np.array_equal(getattr(together, name), getattr(apart, name))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_hermite_piece_equals_the_curve(seed):
+    """HermiteCurve.piece_w (the envelope's switch bisection) against the curve itself, bit for bit:
+    between consecutive samples (the piece alone, ends included) and over spans that hold samples
+    (the curve's own lookup), on random curves with repeated samples (s̈ jumps)."""
+    from pmsing.trajectory.profile import HermiteCurve
+
+    rng = np.random.default_rng(seed)
+    s = np.sort(rng.uniform(0.0, 3.0, 40))
+    s[10] = s[11]  # a jump of s̈
+    curve = HermiteCurve(s, 1.0 + rng.random(40), rng.standard_normal(40), np.arange(40.0), "c")
+    for i in range(s.size - 1):
+        lo, hi = float(s[i]), float(s[i + 1])
+        if hi <= lo:
+            continue
+        piece = curve.piece_w(lo, hi)
+        for x in [lo, hi] + rng.uniform(lo, hi, 20).tolist():
+            assert piece(x) == curve(x)[0], (i, x)
+    for _ in range(20):
+        lo, hi = np.sort(rng.uniform(0.0, 3.0, 2)).tolist()
+        piece = curve.piece_w(lo, hi)
+        for x in rng.uniform(lo, hi, 10).tolist():
+            assert piece(x) == curve(x)[0]

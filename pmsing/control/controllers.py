@@ -22,10 +22,11 @@ handles singular J.
 from __future__ import annotations
 
 import dataclasses
+from typing import Sequence
 
 import numpy as np
 
-from ..feasibility.canonical import regular_inverse, rows_at, sddot_interval
+from ..feasibility.canonical import regular_inverses, rows_at, sddot_interval
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..trajectory.profile import HermiteCurve, PhaseTrajectory
@@ -70,10 +71,11 @@ def _pinv(J: np.ndarray) -> np.ndarray:
     return (Vt[: S.size][keep].T / S[keep]) @ U[:, : S.size][:, keep].T
 
 
-def _algorithm_two(a_hat: np.ndarray, b_hat: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray):
-    """[s̈_min, s̈_max] of â s̈ + b̂ ∈ [τ_min, τ_max] (2.10–2.13); (nan, nan) when empty."""
+def _algorithm_two(a_hat: Sequence[float], b_hat: Sequence[float], tau_min: Sequence[float],
+                   tau_max: Sequence[float]) -> tuple[float, float]:
+    """[s̈_min, s̈_max] of â s̈ + b̂ ∈ [τ_min, τ_max] (2.10–2.13); (nan, nan) when empty (floats)."""
     lower, upper = -np.inf, np.inf
-    for a, b, lo, hi in zip(a_hat.tolist(), b_hat.tolist(), tau_min.tolist(), tau_max.tolist()):
+    for a, b, lo, hi in zip(a_hat, b_hat, tau_min, tau_max):
         if a > 0.0:
             lower, upper = max(lower, (lo - b) / a), min(upper, (hi - b) / a)
         elif a < 0.0:
@@ -91,25 +93,58 @@ def modified_law(gains: ControllerGains, alpha: float, reference: HermiteCurve, 
 
     ``s``, ``sdot``: the controller's path states; ``e`` = x ⊖ r(s), ``edot`` = ẋ − r′(s) ṡ and
     ``integral`` = ∫e dt; M, b, J: the controller's model at the measured state. When no s̈ is
-    feasible, s̈_c stays unclipped and the actuators saturate (thesis 3.1). Shared by
-    :class:`ModifiedController` and the robust deviation predictor, so both run the same law.
+    feasible, s̈_c stays unclipped and the actuators saturate (thesis 3.1). :func:`modified_law_batch`
+    on one state, so :class:`ModifiedController` and the robust deviation predictor run the same law.
     """
+    tau, sddot_c, feasible = modified_law_batch(gains, alpha, reference, [s], np.array([sdot], dtype=float),
+                                                r1[None], r2[None], e[None], edot[None], integral[None], M[None],
+                                                b[None], J[None], tau_min, tau_max)
+    return tau[0], float(sddot_c[0]), bool(feasible[0])
+
+
+def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Aₖ xₖ for every k (a stacked matrix–vector product: one BLAS gemv per k, as Aₖ @ xₖ alone)."""
+    return (A @ x[:, :, None])[:, :, 0]
+
+
+def modified_law_batch(gains: ControllerGains, alpha: float, reference: HermiteCurve, s: Sequence[float],
+                       sdot: np.ndarray, r1: np.ndarray, r2: np.ndarray, e: np.ndarray, edot: np.ndarray,
+                       integral: np.ndarray, M: np.ndarray, b: np.ndarray, J: np.ndarray, tau_min: np.ndarray,
+                       tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`modified_law` for K states at once (rows: s, ṡ (K,); r′, r″, e, ė, ∫e, b (K, n); M
+    (K, n, n); J (K, n, n_a)): (τ_c (K, n_a), s̈_c (K,), feasible (K,)). Each state's arithmetic is its
+    own — stacked gemv products, LAPACK inverses and elementwise operations — so a state gives the
+    same bits alone or with others."""
+    count = len(s)
     xddot_c = -gains.kp * e - gains.kv * edot - gains.ki * integral  # (3.3)
-    w_r, sddot_r = reference(s, +1)  # ṡ_r², s̈_r (3.2)
-    sddot_c = sddot_r + 0.5 * alpha * (w_r - sdot**2)  # (3.4)
-    a_c = M @ r1
-    b_c = M @ (r2 * sdot**2 + xddot_c) + b
-    J_inv = regular_inverse(J)  # J# = J⁻¹ while J is well conditioned
-    if J_inv is not None:
-        lo, hi = _algorithm_two(J_inv @ a_c, J_inv @ b_c, tau_min, tau_max)
-    else:  # at or near a singularity: the exact canonical form (any rank)
-        rows = rows_at(a_c, np.zeros_like(a_c), b_c, J, tau_min, tau_max)
-        lo, hi = sddot_interval(rows.P, rows.q, 0.0)
-    feasible = not np.isnan(lo)
-    if feasible:
-        sddot_c = min(max(sddot_c, lo), hi)  # (3.6)
-    force = M @ (r1 * sddot_c + xddot_c + r2 * sdot**2) + b
-    tau = (J_inv if J_inv is not None else _pinv(J)) @ force  # (3.7); J# = J⁻¹ at full rank
+    references = [reference(v, +1) for v in np.asarray(s, dtype=float).tolist()]  # ṡ_r², s̈_r (3.2)
+    w_r = np.array([x[0] for x in references], dtype=float)
+    sddot_r = np.array([x[1] for x in references], dtype=float)
+    sd2 = sdot * sdot
+    sddot_c = sddot_r + 0.5 * alpha * (w_r - sd2)  # (3.4)
+    a_c = _matvec(M, r1)
+    b_c = _matvec(M, r2 * sd2[:, None] + xddot_c) + b
+    J_inv, regular = regular_inverses(J)  # J# = J⁻¹ while J is well conditioned
+    lower, upper = np.full(count, np.nan), np.full(count, np.nan)
+    if regular.any():
+        a_hat, b_hat = _matvec(J_inv, a_c).tolist(), _matvec(J_inv, b_c).tolist()
+        bounds = (tau_min.tolist(), tau_max.tolist())
+        for j in np.flatnonzero(regular).tolist():
+            lower[j], upper[j] = _algorithm_two(a_hat[j], b_hat[j], *bounds)
+    for j in np.flatnonzero(~regular).tolist():  # at or near a singularity: the exact canonical form (any rank)
+        rows = rows_at(a_c[j], np.zeros_like(a_c[j]), b_c[j], J[j], tau_min, tau_max)
+        lower[j], upper[j] = sddot_interval(rows.P, rows.q, 0.0)
+    feasible = ~np.isnan(lower)
+    sddot_c = np.where(feasible, np.minimum(np.maximum(sddot_c, lower), upper), sddot_c)  # (3.6)
+    force = _matvec(M, r1 * sddot_c[:, None] + xddot_c + r2 * sd2[:, None]) + b
+    tau = np.empty((count, J.shape[2]))
+    if regular.all():
+        tau = _matvec(J_inv, force)  # (3.7); J# = J⁻¹ at full rank
+    else:
+        if regular.any():
+            tau[regular] = _matvec(J_inv[regular], force[regular])
+        for j in np.flatnonzero(~regular).tolist():
+            tau[j] = _pinv(J[j]) @ force[j]
     return tau, sddot_c, feasible
 
 

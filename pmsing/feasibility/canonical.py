@@ -199,6 +199,19 @@ def regular_inverse(J: np.ndarray, max_condition: float = FAST_PATH_CONDITION) -
     return inverse if condition <= max_condition else None
 
 
+def regular_inverses(J: np.ndarray, max_condition: float = FAST_PATH_CONDITION) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`regular_inverse` of a stack of matrices: (J⁻¹ per matrix, whether each is regular —
+    square with ‖J‖₁‖J⁻¹‖₁ ≤ max_condition; the other inverses are not to be used). The same LAPACK
+    inverse per matrix and the same column sums as one matrix alone."""
+    count = J.shape[0]
+    if J.shape[1] != J.shape[2]:
+        return np.full(J.shape, np.nan), np.zeros(count, dtype=bool)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):  # a singular J gives nan entries
+        inverse = inverse_in_errstate(J)
+        condition = _one_norm_condition(J, inverse)
+    return inverse, condition <= max_condition  # (nan: not regular)
+
+
 def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_tolerance) -> Optional[Rows]:
     """Rows for a well-conditioned square J: τ = J⁻¹(a u + c w + g) (Algorithm II's slabs)."""
     inverse, condition = _inverse_and_condition(J)

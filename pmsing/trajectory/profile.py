@@ -18,7 +18,7 @@ import bisect
 import dataclasses
 import json
 import os
-from typing import Optional, Union
+from typing import Callable, Optional, Union
 
 import numpy as np
 
@@ -148,19 +148,22 @@ class PhaseTrajectory:
         if k.size == 0:
             return t
         s0, s1 = self.s[k], self.s[k + 1]
-        h = (s1 - s0)[:, None]
-        theta = 0.5 * np.pi * (_GL_X + 1.0)
-        points = s0[:, None] + 0.5 * h * (1.0 - np.cos(theta))
+        # Rows: the quadrature points, columns: the intervals — elementwise the same values as the
+        # other layout, with long inner loops for numpy's broadcasting.
+        h = (s1 - s0)[None, :]
+        theta = (0.5 * np.pi * (_GL_X + 1.0))[:, None]
+        points = s0[None, :] + 0.5 * h * (1.0 - np.cos(theta))
         v0, v1 = self.sdot[k], self.sdot[k + 1]
-        w, _ = hermite_w(s0[:, None], s1[:, None], (v0**2)[:, None], (v1**2)[:, None], self.sddot[k][:, None],
-                         self.sddot[k + 1][:, None], points)
+        w, _ = hermite_w(s0[None, :], s1[None, :], (v0**2)[None, :], (v1**2)[None, :], self.sddot[k][None, :],
+                         self.sddot[k + 1][None, :], points)
         scale = NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
-        negative = np.any(w < -scale[:, None], axis=1)
+        negative = np.any(w < -scale[None, :], axis=0)
         if negative.any():
             j = k[int(np.argmax(negative))]
             raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}]")
         with np.errstate(divide="ignore", invalid="ignore"):
-            integrand = 0.5 * h * np.sin(theta) / np.sqrt(np.maximum(w, 0.0))
+            # (back to one row per interval, contiguous: the weighted sums below as before)
+            integrand = np.ascontiguousarray((0.5 * h * np.sin(theta) / np.sqrt(np.maximum(w, 0.0))).T)
         finite = np.all(np.isfinite(integrand), axis=1)
         if not finite.all():
             j = k[int(np.argmin(finite))]
@@ -315,6 +318,22 @@ class HermiteCurve:
         for i in np.flatnonzero(s0 == s1):  # repeated samples: the scalar rules pick the side
             w[i], u[i] = self(float(points[i]), side)
         return w, u
+
+    def piece_w(self, lo: float, hi: float) -> Callable[[float], float]:
+        """``self(s)[0]`` for s in [lo, hi]: strictly inside, when no sample of the curve lies there, on
+        the one cubic piece that holds (lo, hi) without the lookup per call; at lo and hi (a sample
+        may repeat there, with a jump) and otherwise by ``self``."""
+        ss, ws, us = self._s, self._w, self._u
+        n = len(ss)
+        if n == 1:
+            return lambda s: ws[0]
+        if bisect.bisect_right(ss, lo) < bisect.bisect_left(ss, hi):
+            return lambda s: self(s)[0]
+        k = min(max(bisect.bisect_right(ss, 0.5 * (lo + hi)) - 1, 0), n - 2)
+        s0, s1, w0, w1, u0, u1 = ss[k], ss[k + 1], ws[k], ws[k + 1], us[k], us[k + 1]
+        if s1 == s0:
+            return lambda s: ws[k]
+        return lambda s: hermite_scalar(s0, s1, w0, w1, u0, u1, s)[0] if lo < s < hi else self(s)[0]
 
     def __call__(self, s: float, side: int = 0) -> tuple[float, float]:
         ss, ws, us = self._s, self._w, self._u

@@ -145,9 +145,10 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
         lo, hi = float(points[j - 1]), float(points[j])  # (the last point emitted is p_{j−1})
         start = lo
         if a.covers(hi) and b.covers(lo):
+            w_a, w_b = a.piece_w(lo, hi), b.piece_w(lo, hi)
             for _ in range(60):  # bisection on w_a − w_b (≤ 0 at lo, > 0 at hi)
                 mid = 0.5 * (lo + hi)
-                if a(mid)[0] <= b(mid)[0]:
+                if w_a(mid) <= w_b(mid):
                     lo = mid
                 else:
                     hi = mid

@@ -31,7 +31,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..control import ControllerGains
-from ..control.controllers import modified_law
+from ..control.controllers import modified_law_batch
 from ..linalg import solve_vector
 from ..path.base import Path
 from ..simulation.closed_loop import CONTROL_RATE, END_S_TOLERANCE, LOST_DEVIATION, TIME_ALLOWANCE
@@ -132,88 +132,157 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
     ``nominal``: the plane's nominal coefficients at pn's nodes (M, a, c, g, r′, r″ of the model the
     controller uses); ``tau_min``, ``tau_max``: the robot's full limits (the controller's).
     """
+    return predict_batch(pn, nominal, path, trajectory, [member], tau_min, tau_max, gains, lost_deviation, rate,
+                         bands)[0]
+
+
+def _batch_dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Row-wise dot products xₖ·yₖ (each row's own sum, whatever the number of rows)."""
+    return np.einsum("ij,ij->i", x, y)
+
+
+def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """Aₖ xₖ for every k (a stacked matrix–vector product: each one BLAS gemv, as A @ x alone)."""
+    return (A @ x[:, :, None])[:, :, 0]
+
+
+def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
+                  members: Sequence[Member], tau_min: np.ndarray, tau_max: np.ndarray,
+                  gains: ControllerGains = ControllerGains(), lost_deviation: float = LOST_DEVIATION,
+                  rate: float = CONTROL_RATE, bands: Sequence[tuple[float, float]] = ()) -> list[PredictedRun]:
+    """:func:`predict_member` for several members in lockstep: every step advances all members still
+    running, their small matrix products, inverses and solves stacked into one call each. Each
+    member's arithmetic is its own (stacked LAPACK and gemv calls per matrix, elementwise operations,
+    row-wise sums): a member run alone or with others gives the same bits (tested)."""
     robot = pn.robot
     task = robot.task
-    a_m, c_m, g_m, e_m = pn.coefficients(member)
-    M_m = pn.mass_matrix(member)
+    count = len(members)
+    if count == 0:
+        return []
     M0, bv0, g0, r2 = nominal if isinstance(nominal, _NominalArrays) else _nominal_arrays(nominal)
-    # b's velocity part per unit ṡ²: c − M r″ (2.5), for the member (the model's: _nominal_arrays).
-    bvm = c_m - np.einsum("kij,kj->ki", M_m, r2)
-    table = _NodeTable(pn.s, [M0, bv0, g0, M_m, bvm, g_m, e_m, pn.J])
-    lo_m, hi_m = member.derating * tau_min, member.derating * tau_max
+    shared = _NodeTable(pn.s, [M0, bv0, g0, pn.J])
+    per_member = []
+    for member in members:
+        a_m, c_m, g_m, e_m = pn.coefficients(member)
+        M_m = pn.mass_matrix(member)
+        # b's velocity part per unit ṡ²: c − M r″ (2.5), for the member (the model's: _nominal_arrays).
+        bvm = c_m - np.einsum("kij,kj->ki", M_m, r2)
+        per_member.append(_NodeTable(pn.s, [M_m, bvm, g_m, e_m]).table)
+    member_table = np.stack(per_member)  # (members, nodes, columns), nodes in shared's order
+    grid = shared.s
+    last = grid.size - 2
+    n, na = task.dim, tau_min.size
+    derating = np.array([m.derating for m in members])
+    lo_m, hi_m = derating[:, None] * tau_min[None, :], derating[:, None] * tau_max[None, :]
     saturation_slack = SATURATION_TOLERANCE * (hi_m - lo_m)
-    # The "at a limit" bounds as Python floats (the test runs per step on a handful of actuators).
-    at_hi, at_lo = (hi_m - saturation_slack).tolist(), (lo_m + saturation_slack).tolist()
+    at_hi, at_lo = hi_m - saturation_slack, lo_m + saturation_slack
     reference = HermiteCurve(trajectory.s, trajectory.sdot**2, trajectory.sddot,
                              np.arange(trajectory.s.size, dtype=float), "reference")
     alpha = gains.alpha_for(path)
     dt = 1.0 / rate
-    n = task.dim
     position_rows = task.position_rows
-    s_c, sdot_c = float(trajectory.s[0]), float(trajectory.sdot[0])
-    e, edot, integral = np.zeros(n), np.zeros(n), np.zeros(n)
+    s_start, s_end = path.s_start, path.s_end
+    span = s_end - s_start
+    end_s = s_end - END_S_TOLERANCE * span
+    s_c = np.full(count, float(trajectory.s[0]))
+    sdot_c = np.full(count, float(trajectory.sdot[0]))
+    e, edot, integral = np.zeros((count, n)), np.zeros((count, n)), np.zeros((count, n))
     steps = int(np.ceil((TIME_ALLOWANCE[0] * trajectory.duration + TIME_ALLOWANCE[1]) / dt))
-    times, s_log, dev_log = [], [], []
-    saturated = 0
-    saturated_outside = 0
-    reason = "time limit reached before the end of the path"
-    done = False
-    span = path.s_end - path.s_start
+    s_logs: list[list[float]] = [[] for _ in range(count)]
+    dev_logs: list[list[float]] = [[] for _ in range(count)]
+    saturated = [0] * count
+    saturated_outside = [0] * count
+    reasons = ["time limit reached before the end of the path"] * count
+    done = [False] * count
+    running = list(range(count))
+    band_list = list(bands)
     for k in range(steps):
-        s = min(max(s_c, path.s_start), path.s_end)
-        _, r1, r2s = path.derivatives(s)
-        norm2 = float(r1 @ r1)
-        sigma = s + (float(r1 @ e) / norm2 if norm2 > 0 else 0.0)
-        sigma = min(max(sigma, path.s_start), path.s_end)
-        M0s, bv0s, g0s, Mms, bvms, gms, ems, J = table.at(sigma)
-        xdot = r1 * sdot_c + edot
-        sdot_p = float(r1 @ xdot) / norm2 if norm2 > 0 else 0.0
-        # The controller (3.3–3.7) on the nominal model at the measured state.
-        integral += e * dt
-        tau, sddot_c, _ = modified_law(gains, alpha, reference, s, sdot_c, r1, r2s, e, edot, integral, M0s,
-                                       bv0s * sdot_p**2 + g0s, J, tau_min, tau_max)
-        applied = np.minimum(np.maximum(tau, lo_m), hi_m)  # (np.clip, without its dispatch)
-        tau_list = tau.tolist()
-        if any(v >= h for v, h in zip(tau_list, at_hi)) or any(v <= lo for v, lo in zip(tau_list, at_lo)):
-            saturated += 1
-            if not any(lo_b <= sigma <= hi_b for lo_b, hi_b in bands):
-                saturated_outside += 1
+        if not running:
+            break
+        act = np.array(running)
+        s = np.minimum(np.maximum(s_c[act], s_start), s_end)
+        derivatives = [path.derivatives(v) for v in s.tolist()]  # (one by one: cheaper than sampling few)
+        R1 = np.array([d[1] for d in derivatives], dtype=float)
+        R2 = np.array([d[2] for d in derivatives], dtype=float)
+        E, Ed, sd = e[act], edot[act], sdot_c[act]
+        norm2 = _batch_dot(R1, R1)
+        positive = norm2 > 0
+        safe = np.where(positive, norm2, 1.0)
+        sigma = np.minimum(np.maximum(s + np.where(positive, _batch_dot(R1, E) / safe, 0.0), s_start), s_end)
+        # The nodes' quantities at σ, linear between nodes (as _NodeTable.at, for every member at once).
+        i_arr = np.minimum(np.maximum(np.searchsorted(grid, sigma, side="left") - 1, 0), last)
+        h = grid[i_arr + 1] - grid[i_arr]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            w_arr = np.where(h <= 0, 0.0, np.minimum(np.maximum((sigma - grid[i_arr]) / h, 0.0), 1.0))[:, None]
+        row = shared.table[i_arr] * (1.0 - w_arr) + shared.table[i_arr + 1] * w_arr
+        mine = member_table[act, i_arr] * (1.0 - w_arr) + member_table[act, i_arr + 1] * w_arr
+        M0s = row[:, :n * n].reshape(-1, n, n)
+        bv0s, g0s = row[:, n * n:n * n + n], row[:, n * n + n:n * n + 2 * n]
+        Js = row[:, n * n + 2 * n:].reshape(-1, n, na)
+        Mms = mine[:, :n * n].reshape(-1, n, n)
+        bvms, gms, ems = mine[:, n * n:n * n + n], mine[:, n * n + n:n * n + 2 * n], mine[:, n * n + 2 * n:]
+        xdot = R1 * sd[:, None] + Ed
+        sdot_p = np.where(positive, _batch_dot(R1, xdot) / safe, 0.0)
+        integral[act] += E * dt
+        # The controller (3.3–3.7) on the nominal model at the measured state, for all at once.
+        b_model = bv0s * (sdot_p**2)[:, None] + g0s
+        tau, sddot_c, _ = modified_law_batch(gains, alpha, reference, s, sd, R1, R2, E, Ed, integral[act],
+                                             M0s, b_model, Js, tau_min, tau_max)
+        applied = np.minimum(np.maximum(tau, lo_m[act]), hi_m[act])  # (np.clip, without its dispatch)
+        at_limit = ((tau >= at_hi[act]) | (tau <= at_lo[act])).any(axis=1).tolist()
+        sigma_list = sigma.tolist()
         # The member over one period: constant acceleration, the reference moving with s̈_c.
-        xddot = solve_vector(Mms, J @ applied - bvms * sdot_p**2 - gms - ems * sdot_p)
-        eddot = xddot - (r1 * sddot_c + r2s * sdot_c**2)
-        e = e + edot * dt + 0.5 * eddot * dt * dt
-        edot = edot + eddot * dt
-        sdot_next = max(sdot_c + sddot_c * dt, 0.0)
+        rhs = _matvec(Js, applied) - bvms * (sdot_p**2)[:, None] - gms - ems * sdot_p[:, None]
+        xddot = solve_vector(Mms, rhs)  # (one LAPACK solve per member, stacked)
+        sd2 = (sd**2)[:, None]
+        eddot = xddot - (R1 * sddot_c[:, None] + R2 * sd2)
+        E = E + Ed * dt + 0.5 * eddot * dt * dt
+        Ed = Ed + eddot * dt
+        sdot_next = np.maximum(sd + sddot_c * dt, 0.0)
         # The discrete controller's next s leads the continuous motion by ½ s̈ dt² (semi-implicit Euler).
-        e = e - r1 * (sdot_next * dt - (sdot_c * dt + 0.5 * sddot_c * dt * dt))
-        edot = edot - r1 * (sdot_next - (sdot_c + sddot_c * dt))
-        sdot_c = sdot_next
-        s_c = s_c + sdot_c * dt
-        offset = e[position_rows]
-        deviation = math.sqrt(float(offset @ offset))  # (numpy.linalg.norm's own formula for a vector)
-        times.append((k + 1) * dt)
-        s_log.append(s_c)
-        dev_log.append(deviation)
-        if not np.isfinite(deviation) or deviation > lost_deviation:
-            reason = f"lost the path at s = {s_c:.4g} (deviation {deviation * 1e3:.3g} mm)"
-            break
-        if s_c >= path.s_end - END_S_TOLERANCE * span:
-            done = True
-            reason = "reached the end"
-            break
-    deviations = np.array(dev_log)
-    worst = float(deviations.max()) if deviations.size else 0.0
-    count = max(len(dev_log), 1)
-    return PredictedRun(member, done, worst, predicted(worst), saturated / count,
-                        np.array(times), np.array(s_log), deviations, reason, saturated_outside / count)
+        E = E - R1 * (sdot_next * dt - (sd * dt + 0.5 * sddot_c * dt * dt))[:, None]
+        Ed = Ed - R1 * (sdot_next - (sd + sddot_c * dt))[:, None]
+        e[act], edot[act], sdot_c[act] = E, Ed, sdot_next
+        s_c[act] = s_c[act] + sdot_next * dt
+        offset = E[:, position_rows]
+        deviation = np.sqrt(_batch_dot(offset, offset)).tolist()
+        s_now = s_c[act].tolist()
+        still = []
+        for j, m in enumerate(running):
+            if at_limit[j]:
+                saturated[m] += 1
+                if not any(lo_b <= sigma_list[j] <= hi_b for lo_b, hi_b in band_list):
+                    saturated_outside[m] += 1
+            d = deviation[j]
+            s_logs[m].append(s_now[j])
+            dev_logs[m].append(d)
+            if not math.isfinite(d) or d > lost_deviation:
+                reasons[m] = f"lost the path at s = {s_now[j]:.4g} (deviation {d * 1e3:.3g} mm)"
+                continue
+            if s_now[j] >= end_s:
+                done[m] = True
+                reasons[m] = "reached the end"
+                continue
+            still.append(m)
+        running = still
+    out = []
+    for m, member in enumerate(members):
+        deviations = np.array(dev_logs[m])
+        worst = float(deviations.max()) if deviations.size else 0.0
+        steps_run = max(len(dev_logs[m]), 1)
+        times = (np.arange(len(dev_logs[m])) + 1) * dt
+        out.append(PredictedRun(member, done[m], worst, predicted(worst), saturated[m] / steps_run, times,
+                                np.array(s_logs[m]), deviations, reasons[m], saturated_outside[m] / steps_run))
+    return out
 
 
-#: Member predictions of one plan run in up to this many forked processes (default: one per core);
-#: fewer than ``MIN_PARALLEL_MEMBERS`` members, one core, a daemonic process (a Dask worker), a
-#: process with other threads (forking one risks a child stuck on a lock another thread held) or a
-#: platform without fork run them here. Each prediction is the same computation either way.
+#: Member predictions of one plan run in lockstep (:func:`predict_batch`), in up to this many forked
+#: processes (default: one per core) with at least ``MIN_PARALLEL_MEMBERS`` members each; fewer
+#: members, one core, a daemonic process (a Dask worker), a process with other threads (forking one
+#: risks a child stuck on a lock another thread held) or a platform without fork run them here in
+#: one batch. Each member's prediction is the same computation either way (:func:`predict_batch`).
 PREDICTION_WORKERS: Optional[int] = None
-MIN_PARALLEL_MEMBERS = 4
+MIN_PARALLEL_MEMBERS = 32
 _JOB: Optional[tuple] = None  # what the forked workers read (set around one pool's life)
 
 
@@ -222,24 +291,25 @@ def _prediction_workers(count: int) -> int:
     import os
     import threading
 
-    if count < MIN_PARALLEL_MEMBERS or multiprocessing.current_process().daemon or threading.active_count() > 1:
+    if count < 2 * MIN_PARALLEL_MEMBERS or multiprocessing.current_process().daemon or threading.active_count() > 1:
         return 1
     if "fork" not in multiprocessing.get_all_start_methods():
         return 1
-    return max(1, min(int(PREDICTION_WORKERS or os.cpu_count() or 1), count))
+    return max(1, min(int(PREDICTION_WORKERS or os.cpu_count() or 1), count // MIN_PARALLEL_MEMBERS))
 
 
-def _predict_one(i: int) -> PredictedRun:
+def _predict_chunk(chunk: tuple[int, int]) -> list[PredictedRun]:
     pn, stacked, path, trajectory, members, gains, lost, bands = _JOB
-    return predict_member(pn, stacked, path, trajectory, members[i], pn.robot.force_min, pn.robot.force_max, gains,
-                          lost, bands=bands)
+    return predict_batch(pn, stacked, path, trajectory, members[chunk[0]:chunk[1]], pn.robot.force_min,
+                         pn.robot.force_max, gains, lost, bands=bands)
 
 
 def predict_members(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
                     members: Sequence[Member], gains: ControllerGains = ControllerGains(),
                     tolerance: Optional[float] = None, bands: Sequence[tuple[float, float]] = ()) -> list[PredictedRun]:
     """:func:`predict_member` for every member (the robot's full limits are the controller's), in
-    forked processes when there are several (:data:`PREDICTION_WORKERS`), in the members' order."""
+    lockstep, in forked processes when there are many (:data:`PREDICTION_WORKERS`), in the members'
+    order."""
     global _JOB
     lost = LOST_DEVIATION if tolerance is None else max(LOST_DEVIATION, 4.0 * tolerance)
     stacked = _nominal_arrays(nominal)
@@ -247,13 +317,14 @@ def predict_members(pn: ParametricNodes, nominal: Sequence, path: Path, trajecto
     workers = _prediction_workers(len(members))
     _JOB = (pn, stacked, path, trajectory, members, gains, lost, tuple(bands))
     try:
+        size = -(-len(members) // workers)
+        chunks = [(i, min(i + size, len(members))) for i in range(0, len(members), size)] or [(0, 0)]
         if workers == 1:
-            return [_predict_one(i) for i in range(len(members))]
+            return [run for chunk in chunks for run in _predict_chunk(chunk)]
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
-        chunk = -(-len(members) // workers)
         with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-            return list(pool.map(_predict_one, range(len(members)), chunksize=chunk))
+            return [run for part in pool.map(_predict_chunk, chunks) for run in part]
     finally:
         _JOB = None
