@@ -359,6 +359,31 @@ def test_simulate_study_file_errors(tmp_path):
         path.write_text(text)
         with pytest.raises(StudyError, match=message):
             load_study(path)
+    (tmp_path / "broken.yaml").write_text("mass_scale: [1.0, 0.5]\n")  # malformed: refused when the study is read
+    (tmp_path / "broken_set.yaml").write_text(base.replace("uncertainty: set.yaml", "uncertainty: broken.yaml"))
+    with pytest.raises(StudyError, match="uncertainty 'broken.yaml'"):
+        load_study(tmp_path / "broken_set.yaml")
+
+
+def test_study_refuses_an_uncertainty_file_changed_after_reading(tmp_path):
+    """The digest a robust or simulate study files its results under is that of the set it read. A
+    file edited after the study was read is refused case by case (an error row naming it), not
+    computed under the old digest; the unchanged file computes."""
+    from pmsing.studies import engine
+    from pmsing.uncertainty.uncertainty_file import load_uncertainty_with_digest
+
+    (tmp_path / "set.yaml").write_text((ROOT_DIR / "robots" / "uncertainty" / "example16.yaml").read_text())
+    (tmp_path / "s.yaml").write_text(SIMULATE_STUDY.format(robot=PLANAR))
+    study = load_study(tmp_path / "s.yaml")
+    assert study.uncertainty_digest == load_uncertainty_with_digest(tmp_path / "set.yaml")[1]
+    engine._SETS.clear()
+    (tmp_path / "set.yaml").write_text((tmp_path / "set.yaml").read_text().replace("1.1", "1.3"))
+    row = engine.run_case(study, 0, study.cases[0])
+    assert "changed since the study was read" in row["error"]
+    engine._SETS.clear()
+    again = load_study(tmp_path / "s.yaml")
+    assert again.uncertainty_digest != study.uncertainty_digest
+    assert engine._study_set(again, again.cases[0]).mass_scale[1] == 1.3
 
 
 @pytest.mark.parametrize("kappa", [-12.0, -0.5, 3.0, 40.0])

@@ -128,12 +128,17 @@ def run_case(study: Study, index: int, case: dict) -> dict:
 
 
 def _study_set(study: Study, case: dict):
-    """The case's uncertainty set (the study's file read once per worker, like the robot)."""
-    from ..uncertainty import load_uncertainty
+    """The case's uncertainty set (the study's file read once per worker, like the robot). A file
+    whose content no longer has the study's digest is refused: its results would be filed under
+    the digest of another set."""
+    from ..uncertainty.uncertainty_file import load_uncertainty_with_digest
 
     key = (study.uncertainty, study.uncertainty_digest)
     if key not in _SETS:
-        _SETS[key] = load_uncertainty(study.uncertainty)
+        uset, digest = load_uncertainty_with_digest(study.uncertainty)
+        if digest != study.uncertainty_digest:
+            raise StudyError(f"{study.uncertainty}: the uncertainty file changed since the study was read")
+        _SETS[key] = uset
     return case_set(_SETS[key], case)
 
 

@@ -320,11 +320,13 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
         uncertainty = os.path.realpath(os.path.join(folder, name))
         if os.path.commonpath([uncertainty, os.path.realpath(folder)]) != os.path.realpath(folder):
             raise StudyError(f"{where}: uncertainty file {name!r} is outside the study's folder")
-        try:
-            with open(uncertainty, "rb") as stream:
-                uncertainty_digest = hashlib.sha256(stream.read(1 << 20)).hexdigest()
-        except OSError as exc:
-            raise StudyError(f"{where}: uncertainty {name!r}: {exc.strerror}") from None
+        from ..uncertainty.exceptions import UncertaintyError
+        from ..uncertainty.uncertainty_file import load_uncertainty_with_digest
+
+        try:  # (read once: the digest is that of the set parsed)
+            base_set, uncertainty_digest = load_uncertainty_with_digest(uncertainty)
+        except UncertaintyError as exc:
+            raise StudyError(f"{where}: uncertainty {name!r}: {exc}") from None
         tolerance = document.get("tolerance", 2e-3)
         if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not 0 < tolerance <= 1:
             raise StudyError(f"{where}: tolerance must be a length in (0, 1] m")
@@ -348,7 +350,7 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
         if trajectory not in TRAJECTORIES or controller not in CONTROLLERS or not isinstance(members, str):
             raise StudyError(f"{where}: simulate takes trajectory: {' | '.join(TRAJECTORIES)}, controller: "
                              f"{' | '.join(CONTROLLERS)} and members: vertices | N | vertices+N")
-        cases = _member_cases(cases, uncertainty, members, seed, where)
+        cases = _member_cases(cases, base_set, members, seed, where)
     elif any(k in document for k in ("members", "trajectory", "controller")):
         raise StudyError(f"{where}: members, trajectory and controller need compute: simulate")
     task = document.get("task")
@@ -371,15 +373,13 @@ def case_set(uset, case: dict):
     return uset.scaled("payload", max(case["payload"], uset.payload_mass[0]))
 
 
-def _member_cases(cases: list, uncertainty: str, members: str, seed: int, where: str) -> list:
-    """Each case once per member of its set (the members' count can differ between payloads: a
-    zero-width payload interval has half the vertices)."""
-    from ..uncertainty import load_uncertainty
+def _member_cases(cases: list, base, members: str, seed: int, where: str) -> list:
+    """Each case once per member of its set (``base``, the study's; the members' count can differ
+    between payloads: a zero-width payload interval has half the vertices)."""
     from ..uncertainty.exceptions import UncertaintyError
     from ..uncertainty.member_runs import choose_members
 
     try:
-        base = load_uncertainty(uncertainty)
         counts: dict = {}
         out = []
         for case in cases:

@@ -300,9 +300,18 @@ def parse_uncertainty(document: Any, where: str = "uncertainty") -> UncertaintyS
 
 def load_uncertainty(filename: str | os.PathLike[str]) -> UncertaintySet:
     """Read an uncertainty file (strict YAML, bounded size; see the module docstring)."""
+    return load_uncertainty_with_digest(filename)[0]
+
+
+def load_uncertainty_with_digest(filename: str | os.PathLike[str]) -> tuple[UncertaintySet, str]:
+    """:func:`load_uncertainty` and the SHA-256 (hex) of the very bytes parsed — one read, so the
+    digest a study keys its results by is that of the set it computes with."""
+    import hashlib
+
     where = os.fspath(filename)
     text = read_text_bounded(where, MAX_UNCERTAINTY_BYTES, "uncertainty file", UncertaintyError, UncertaintyError)
-    return parse_uncertainty(load_yaml(text, where, UncertaintyError), where)
+    digest = hashlib.sha256(text.encode("utf-8")).hexdigest()
+    return parse_uncertainty(load_yaml(text, where, UncertaintyError), where), digest
 
 
 def check_names(uset: UncertaintySet, robot) -> None:
