@@ -55,10 +55,10 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    if compiled.walk is None or compiled.recurse is None:
+    if compiled.walk is None or compiled.recurse is None or compiled.stencil_sum is None:
         print("the compiled loops are not built (or PMSING_PURE_PYTHON is set): nothing to compare", file=sys.stderr)
         return 1
-    walk, recurse = compiled.walk, compiled.recurse
+    walk, recurse, stencil_sum = compiled.walk, compiled.recurse, compiled.stencil_sum
     planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
     ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
     ex17 = load_uncertainty(ROOT / "robots" / "uncertainty" / "example17.yaml")
@@ -81,11 +81,11 @@ def main() -> int:
         function()  # warm-up (caches, imports)
         ours, theirs, same = [], [], True
         for _ in range(args.repeat):
-            compiled.walk, compiled.recurse = walk, recurse
+            compiled.walk, compiled.recurse, compiled.stencil_sum = walk, recurse, stencil_sum
             t_compiled, a = timed(function)
-            compiled.walk = compiled.recurse = None
+            compiled.walk = compiled.recurse = compiled.stencil_sum = None
             t_python, b = timed(function)
-            compiled.walk, compiled.recurse = walk, recurse
+            compiled.walk, compiled.recurse, compiled.stencil_sum = walk, recurse, stencil_sum
             ours.append(t_compiled), theirs.append(t_python)
             fa, fb = fingerprint(a), fingerprint(b)
             same = same and len(fa) == len(fb) and all(np.array_equal(x, y, equal_nan=True) for x, y in zip(fa, fb))

@@ -1,5 +1,5 @@
 """The compiled loops (``pmsing.analysis._curve_walk``: boundary-curve steps; ``_controllable``: the
-controllable sets) against the pure-Python loops.
+controllable sets; ``_stencil``: the coefficient interpolant's sums) against the pure-Python loops.
 
 The extensions are optional at install time (no compiler: they are skipped); these tests require them
 built — a silently failed build would otherwise only show as lost speed — unless the environment
@@ -241,5 +241,59 @@ def test_version_says_whether_the_compiled_loops_run():
         assert result.returncode == 0 and result.stderr == ""
         return result.stdout.strip()
 
-    assert version() == f"pmsing {__version__} (compiled loops: boundary curves, controllable sets)"
+    assert version() == f"pmsing {__version__} (compiled loops: boundary curves, controllable sets, interpolation)"
     assert "pure Python" in version(PMSING_PURE_PYTHON="1")
+
+
+def test_the_stencil_extension_is_built():
+    assert compiled.stencil_sum is not None, "pmsing.analysis._stencil was not built"
+
+
+@pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")  # (the ±inf entries, on purpose)
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_stencil_sums_equal_numpy(monkeypatch, seed):
+    """The compiled stencil sums against the numpy fallback, bit for bit: random tables over twelve
+    decades with ±inf and nan entries, 1 … 40 columns, random (repeated) node indices and weights;
+    and the interpolant's whole evaluate on a thesis plane either way."""
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.path_dynamics import interpolation
+    from pmsing.path_dynamics.interpolation import from_plane
+
+    rng = np.random.default_rng(seed)
+    for columns in (1, 2, 7, 18, 40):
+        table = rng.standard_normal((50, columns)) * 10.0 ** rng.uniform(-6, 6, (50, columns))
+        table.flat[rng.integers(0, table.size, 5)] = [np.inf, -np.inf, np.nan, 0.0, -0.0]
+        nodes = rng.integers(0, 50, (300, 4))
+        weights = rng.standard_normal((300, 4))
+        weights[:5] = [1.0, 0.0, 0.0, 0.0]
+        native = interpolation._stencil_sums(weights, nodes, table)
+        monkeypatch.setattr(compiled, "stencil_sum", None)
+        python = interpolation._stencil_sums(weights, nodes, table)
+        monkeypatch.undo()
+        assert _same(native, python), columns
+    planar_path = load_path("thesis:5")
+    from pmsing.model import load_robot
+
+    planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
+    interpolant = from_plane(build_phase_plane(PathDynamics(planar, planar_path), 300))
+    points = np.sort(rng.uniform(planar_path.s_start, planar_path.s_end, 2000))
+    native = interpolant.evaluate(points)
+    monkeypatch.setattr(compiled, "stencil_sum", None)
+    python = interpolant.evaluate(points)
+    monkeypatch.undo()
+    for x, y in zip(native, python):
+        assert _same(np.asarray(x), np.asarray(y))
+
+
+def test_stencil_sums_refuse_inconsistent_arguments():
+    table, out = np.zeros((5, 3)), np.zeros((4, 3))
+    weights, nodes = np.zeros((4, 4)), np.zeros((4, 4), dtype=np.dtype("l"))
+    compiled.stencil_sum(weights, nodes, table, out, 3)
+    with pytest.raises(IndexError):
+        compiled.stencil_sum(weights, nodes + 5, table, out, 3)
+    with pytest.raises(ValueError):
+        compiled.stencil_sum(weights, nodes, table, np.zeros((3, 3)), 3)
+    with pytest.raises(TypeError):
+        compiled.stencil_sum(weights.astype(np.float32), nodes, table, out, 3)
+    with pytest.raises((TypeError, ValueError, BufferError)):
+        compiled.stencil_sum(weights, nodes, table, out[::2], 3)

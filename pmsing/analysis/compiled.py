@@ -1,10 +1,11 @@
 """The compiled loops of the analysis, when their extensions were built.
 
 * ``walk``: the ordinary steps of boundary curves (``_curve_walk.c``; boundary_curves.py);
-* ``recurse``: the controllable-set recursion (``_controllable.c``; reachability.py).
+* ``recurse``: the controllable-set recursion (``_controllable.c``; reachability.py);
+* ``stencil_sum``: the coefficient interpolant's weighted sums (``_stencil.c``; interpolation.py).
 
 Each is None when it was not built (no C compiler at install time) or when the environment sets
-``PMSING_PURE_PYTHON=1``; the Python loops then do all the work. Both give the same results bit for
+``PMSING_PURE_PYTHON=1``; the Python loops then do all the work. Each gives the same results bit for
 bit (the extensions repeat the Python loops' floating-point operations in order; the tests compare
 the two), so the extensions change only the speed.
 """
@@ -18,6 +19,7 @@ walk: Optional[Callable] = None
 #: One query of the feasible s̈ interval, as :class:`~pmsing.feasibility.canonical.SddotTable` (tests).
 interval: Optional[Callable] = None
 recurse: Optional[Callable] = None
+stencil_sum: Optional[Callable] = None
 if not os.environ.get("PMSING_PURE_PYTHON"):
     try:
         from ._curve_walk import interval, walk
@@ -27,5 +29,9 @@ if not os.environ.get("PMSING_PURE_PYTHON"):
         from ._controllable import recurse
     except ImportError:
         recurse = None
+    try:
+        from ._stencil import stencil_sum
+    except ImportError:
+        stencil_sum = None
 
-__all__ = ["interval", "recurse", "walk"]
+__all__ = ["interval", "recurse", "stencil_sum", "walk"]

@@ -88,7 +88,8 @@ class _VersionAction(argparse.Action):
     def __call__(self, parser, namespace, values, option_string=None):
         from ..analysis import compiled
 
-        built = [name for name, f in (("boundary curves", compiled.walk), ("controllable sets", compiled.recurse)) if f]
+        built = [name for name, f in (("boundary curves", compiled.walk), ("controllable sets", compiled.recurse),
+                                      ("interpolation", compiled.stencil_sum)) if f]
         loops = ("compiled loops: " + ", ".join(built)) if built else "pure Python: the compiled loops are not built or off"
         print(f"pmsing {__version__} ({loops})")
         parser.exit()

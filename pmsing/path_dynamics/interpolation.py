@@ -22,6 +22,27 @@ from .coefficients import stacked_coefficients
 RELIABLE_SIGMA_RATIO = 1e-2
 
 
+def _stencil_sums(weights: np.ndarray, nodes: np.ndarray, stacked: np.ndarray) -> np.ndarray:
+    """Σ_j weights[:, j] · stacked[nodes[:, j]], summed in the order j = 0 … 3: compiled where the
+    extension was built (``pmsing/analysis/_stencil.c``: the same operations in the same order),
+    else by numpy."""
+    from ..analysis import compiled  # (at call time: pmsing.analysis imports this package)
+
+    count, columns = weights.shape[0], stacked.shape[1] if stacked.ndim == 2 else 0
+    if compiled.stencil_sum is not None and count and columns:
+        out = np.empty((count, columns))
+        compiled.stencil_sum(np.ascontiguousarray(weights, dtype=float),
+                             np.ascontiguousarray(nodes, dtype=np.dtype("l")), np.ascontiguousarray(stacked),
+                             out, columns)
+        return out
+    values = weights[:, 0:1] * stacked.take(nodes[:, 0], axis=0)
+    term = np.empty_like(values)
+    for j in range(1, 4):
+        np.multiply(weights[:, j:j + 1], stacked.take(nodes[:, j], axis=0), out=term)
+        values += term
+    return values
+
+
 def from_plane(plane, previous: Optional["CoefficientInterpolant"] = None) -> "CoefficientInterpolant":
     """The interpolant of a phase plane's nodes — ``previous`` itself when that was made from the same
     coefficients (a repair round's plane) with the same σ ratios and singular positions."""
@@ -120,13 +141,7 @@ class CoefficientInterpolant:
         sides = np.zeros(points.size, dtype=int) if sides is None else np.asarray(sides, dtype=int)
         nodes, weights = self._stencils(points, sides)
         reliable = np.all(self.sigma_ratio[nodes] >= RELIABLE_SIGMA_RATIO, axis=1)
-        # Σ_j weights[:, j] · value[nodes[:, j]], summed in the order j = 0 … 3 (as einsum sums it).
-        stacked = self._stacked
-        values = weights[:, 0:1] * stacked.take(nodes[:, 0], axis=0)
-        term = np.empty_like(values)
-        for j in range(1, 4):
-            np.multiply(weights[:, j:j + 1], stacked.take(nodes[:, j], axis=0), out=term)
-            values += term
+        values = _stencil_sums(weights, nodes, self._stacked)
         d = self.a.shape[1]
         a, c, g = values[:, :d], values[:, d:2 * d], values[:, 2 * d:3 * d]
         if self._constant_J:  # a read-only view (stride 0 over the samples); copy it to write into it
