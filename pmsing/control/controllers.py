@@ -102,7 +102,7 @@ def modified_law(gains: ControllerGains, alpha: float, reference: HermiteCurve, 
     return tau[0], float(sddot_c[0]), bool(feasible[0])
 
 
-def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
+def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Aₖ xₖ for every k (a stacked matrix–vector product: one BLAS gemv per k, as Aₖ @ xₖ alone)."""
     return (A @ x[:, :, None])[:, :, 0]
 
@@ -122,12 +122,12 @@ def modified_law_batch(gains: ControllerGains, alpha: float, reference: HermiteC
     sddot_r = np.array([x[1] for x in references], dtype=float)
     sd2 = sdot * sdot
     sddot_c = sddot_r + 0.5 * alpha * (w_r - sd2)  # (3.4)
-    a_c = _matvec(M, r1)
-    b_c = _matvec(M, r2 * sd2[:, None] + xddot_c) + b
+    a_c = matvec(M, r1)
+    b_c = matvec(M, r2 * sd2[:, None] + xddot_c) + b
     J_inv, regular = regular_inverses(J)  # J# = J⁻¹ while J is well conditioned
     lower, upper = np.full(count, np.nan), np.full(count, np.nan)
     if regular.any():
-        a_hat, b_hat = _matvec(J_inv, a_c).tolist(), _matvec(J_inv, b_c).tolist()
+        a_hat, b_hat = matvec(J_inv, a_c).tolist(), matvec(J_inv, b_c).tolist()
         bounds = (tau_min.tolist(), tau_max.tolist())
         for j in np.flatnonzero(regular).tolist():
             lower[j], upper[j] = _algorithm_two(a_hat[j], b_hat[j], *bounds)
@@ -136,13 +136,13 @@ def modified_law_batch(gains: ControllerGains, alpha: float, reference: HermiteC
         lower[j], upper[j] = sddot_interval(rows.P, rows.q, 0.0)
     feasible = ~np.isnan(lower)
     sddot_c = np.where(feasible, np.minimum(np.maximum(sddot_c, lower), upper), sddot_c)  # (3.6)
-    force = _matvec(M, r1 * sddot_c[:, None] + xddot_c + r2 * sd2[:, None]) + b
+    force = matvec(M, r1 * sddot_c[:, None] + xddot_c + r2 * sd2[:, None]) + b
     tau = np.empty((count, J.shape[2]))
     if regular.all():
-        tau = _matvec(J_inv, force)  # (3.7); J# = J⁻¹ at full rank
+        tau = matvec(J_inv, force)  # (3.7); J# = J⁻¹ at full rank
     else:
         if regular.any():
-            tau[regular] = _matvec(J_inv[regular], force[regular])
+            tau[regular] = matvec(J_inv[regular], force[regular])
         for j in np.flatnonzero(~regular).tolist():
             tau[j] = _pinv(J[j]) @ force[j]
     return tau, sddot_c, feasible

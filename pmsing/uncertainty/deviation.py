@@ -23,7 +23,6 @@ states how that factor was chosen and how it is checked against the full plant.
 
 from __future__ import annotations
 
-import bisect
 import dataclasses
 import math
 from typing import Optional, Sequence
@@ -31,7 +30,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..control import ControllerGains
-from ..control.controllers import modified_law_batch
+from ..control.controllers import matvec, modified_law_batch
 from ..linalg import solve_vector
 from ..path.base import Path
 from ..simulation.closed_loop import CONTROL_RATE, END_S_TOLERANCE, LOST_DEVIATION, TIME_ALLOWANCE
@@ -87,28 +86,13 @@ def predicted(reduced_max: float) -> float:
 
 
 class _NodeTable:
-    """Per-node quantities stacked as one row per node, interpolated linearly in s."""
+    """Per-node quantities stacked as one row per node (sorted by s), interpolated linearly in s by
+    :func:`predict_batch`."""
 
     def __init__(self, s: np.ndarray, blocks: Sequence[np.ndarray]) -> None:
         order = np.argsort(s, kind="stable")
         self.s = s[order]
-        self._grid = self.s.tolist()  # (bisect on floats: the per-step lookup without numpy's call)
-        self.shapes = [b.shape[1:] for b in blocks]
-        self.sizes = [int(np.prod(sh)) for sh in self.shapes]
         self.table = np.concatenate([b.reshape(b.shape[0], -1) for b in blocks], axis=1)[order]
-
-    def at(self, s: float) -> list[np.ndarray]:
-        grid = self._grid
-        i = bisect.bisect_left(grid, s) - 1  # = np.searchsorted(grid, s) − 1
-        i = min(max(i, 0), len(grid) - 2)
-        h = grid[i + 1] - grid[i]
-        t = 0.0 if h <= 0 else min(max((s - grid[i]) / h, 0.0), 1.0)
-        row = self.table[i] * (1.0 - t) + self.table[i + 1] * t
-        out, k = [], 0
-        for shape, size in zip(self.shapes, self.sizes):
-            out.append(row[k:k + size].reshape(shape))
-            k += size
-        return out
 
 
 class _NominalArrays(tuple):
@@ -139,11 +123,6 @@ def predict_member(pn: ParametricNodes, nominal: Sequence, path: Path, trajector
 def _batch_dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     """Row-wise dot products xₖ·yₖ (each row's own sum, whatever the number of rows)."""
     return np.einsum("ij,ij->i", x, y)
-
-
-def _matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """Aₖ xₖ for every k (a stacked matrix–vector product: each one BLAS gemv, as A @ x alone)."""
-    return (A @ x[:, :, None])[:, :, 0]
 
 
 def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
@@ -209,7 +188,7 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
         positive = norm2 > 0
         safe = np.where(positive, norm2, 1.0)
         sigma = np.minimum(np.maximum(s + np.where(positive, _batch_dot(R1, E) / safe, 0.0), s_start), s_end)
-        # The nodes' quantities at σ, linear between nodes (as _NodeTable.at, for every member at once).
+        # The nodes' quantities at σ, linear between the nodes around it (for every member at once).
         i_arr = np.minimum(np.maximum(np.searchsorted(grid, sigma, side="left") - 1, 0), last)
         h = grid[i_arr + 1] - grid[i_arr]
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -232,7 +211,7 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
         at_limit = ((tau >= at_hi[act]) | (tau <= at_lo[act])).any(axis=1).tolist()
         sigma_list = sigma.tolist()
         # The member over one period: constant acceleration, the reference moving with s̈_c.
-        rhs = _matvec(Js, applied) - bvms * (sdot_p**2)[:, None] - gms - ems * sdot_p[:, None]
+        rhs = matvec(Js, applied) - bvms * (sdot_p**2)[:, None] - gms - ems * sdot_p[:, None]
         xddot = solve_vector(Mms, rhs)  # (one LAPACK solve per member, stacked)
         sd2 = (sd**2)[:, None]
         eddot = xddot - (R1 * sddot_c[:, None] + R2 * sd2)
