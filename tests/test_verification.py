@@ -351,3 +351,44 @@ def test_sampled_coefficients_carry_their_stacked_arrays(planar):
     sampled[0] = sampled[1]
     rows.append(rows[0])
     assert sampled.stacked is None and rows.stacked is None
+
+
+@pytest.mark.parametrize("spec, margin, robust", [("thesis:1", 0.0, False), ("thesis:2", 0.0, False),
+                                                 ("thesis:2", 0.3, True), ("thesis:3", 0.0, False),
+                                                 ("thesis:5", 0.0, False), ("thesis:2", 0.45, True)])
+def test_verdict_stopping_at_the_first_failure_keeps_the_verdict(planar, spec, margin, robust):
+    """The planner's verification stops at the first boundary curve that fails (later switching
+    points unsearched, no lower curves): against the full verification, the same verdict, reason and
+    place; a trackable result the same curves and points, bit for bit. The points come one by one in
+    increasing s, as the full list has them — on nominal planes and on Example 17's robust plane, at
+    reserves with and without a plan."""
+    from pmsing.analysis.switching_points import find_switching_points, iter_switching_points
+    from pmsing.analysis.verdict import verify_dynamics
+    from pmsing.uncertainty import load_uncertainty
+    from pmsing.uncertainty.robust_sets import reserved_robust_dynamics
+    from pmsing.trajectory.time_optimal import reserved_dynamics
+
+    path = load_path(spec)
+
+    def dynamics():
+        if robust:
+            return reserved_robust_dynamics(planar, path, load_uncertainty(ROBOTS / "uncertainty" / "example17.yaml"),
+                                            margin)
+        return reserved_dynamics(planar, path, margin)
+
+    full = verify_dynamics(dynamics(), 600, reachability=False)
+    short = verify_dynamics(dynamics(), 600, reachability=False, stop_at_failure=True)
+    assert (short.trackable, short.reason, short.failure_s) == (full.trackable, full.reason, full.failure_s)
+    if full.trackable:
+        assert len(short.boundary_curves) == len(full.boundary_curves)
+        for a, b in zip(short.boundary_curves, full.boundary_curves):
+            assert a.type == b.type and np.array_equal(a.s, b.s) and np.array_equal(a.sdot, b.sdot)
+        assert [p.s for p in short.switching_points] == [p.s for p in full.switching_points]
+    else:
+        assert len(short.boundary_curves) <= len(full.boundary_curves)
+        if "upper (c)" in full.reason:  # (the stop skipped the later switching points)
+            assert len(short.switching_points) < len(full.switching_points)
+    points = list(iter_switching_points(full.plane, upper=True))
+    assert [p.s for p in points] == sorted(p.s for p in points)
+    again = find_switching_points(full.plane, upper=True)
+    assert [(p.s, p.kind) for p in again] == [(p.s, p.kind) for p in points]

@@ -15,7 +15,8 @@ discontinuity points (types a–d, Fig. 2.21) come from the left and right limit
 from __future__ import annotations
 
 import dataclasses
-from typing import Callable, Optional
+import heapq
+from typing import Callable, Iterator, Optional
 
 import numpy as np
 from ..brent import find_root
@@ -239,6 +240,18 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
 def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tuple[float, float]] = None
                           ) -> list[SwitchingPoint]:
     """Switching points on the UVC (upper=True) or LVC, optionally within s_range."""
+    return list(iter_switching_points(plane, upper, s_range))
+
+
+def iter_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tuple[float, float]] = None
+                          ) -> Iterator[SwitchingPoint]:
+    """:func:`find_switching_points` one point at a time, in the same order (increasing s), each
+    located only when the points before it have been taken — a caller that stops early (the
+    planner, at the first boundary curve that fails) leaves the later brackets unsearched.
+
+    A bracket [k, k + 1] finds its point within [s_{k−1}, s_{k+2}], so once the brackets before a
+    bracket k are done, every point found with s < s_{k−1} comes before all that are still to be
+    found; ties keep the order of the full list (brackets in order, then the breakpoints' points)."""
     W = plane.w_max if upper else plane.w_min
     s = plane.s
     valid = plane.admissible & (~plane.capped() if upper else (plane.w_min > 0))
@@ -248,7 +261,6 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     # Upper: sink f > 0 then source f < 0.  Lower: sink f < 0 then source f > 0.
     sign = 1.0 if upper else -1.0
     curve = _ExactCurve(plane, upper)
-    found: list[SwitchingPoint] = []
     lo_s, hi_s = s_range if s_range is not None else (s[0], s[-1])
     reuse = plane.reuse
     previous = reuse.previous.memo.get("brackets", {}) if reuse is not None else {}
@@ -257,7 +269,15 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
     with np.errstate(invalid="ignore"):
         sink_to_source = (valid[:-1] & valid[1:] & (s[1:] > s[:-1]) & ~np.isnan(f[:-1]) & ~np.isnan(f[1:])
                           & (lo_s <= s[:-1]) & (s[:-1] <= hi_s) & (sign * f[:-1] > 0) & (sign * f[1:] < 0))
+    # Waiting points as (s, 0 for a bracket's | 1 for a breakpoint's, sequence, point): the sort key of
+    # the full list (a stable sort of the brackets' points followed by the breakpoints').
+    waiting = [(p.s, 1, i, p) for i, p in enumerate(_discontinuity_points(plane, upper, f, W, lo_s, hi_s))]
+    heapq.heapify(waiting)
+    found: list[SwitchingPoint] = []  # the brackets' points so far (the duplicate test reads them)
     for k in np.flatnonzero(sink_to_source).tolist():
+        bound = float(s[max(k - 1, 0)])  # no point still to be found lies before s_{k−1}
+        while waiting and waiting[0][0] < bound:
+            yield heapq.heappop(waiting)[3]
         j = k + 1
         key = (upper, k, float(f[k]), float(f[j]))
         outcome = previous.get(key)
@@ -269,10 +289,10 @@ def find_switching_points(plane: PhasePlane, upper: bool, s_range: Optional[tupl
             continue
         if kind != "refined" and any(abs(point.s - p.s) <= BISECTION_TOLERANCE for p in found):
             continue  # the same kink (or band end), already found from the neighbouring bracket
+        heapq.heappush(waiting, (point.s, 0, len(found), point))
         found.append(point)
-    found += _discontinuity_points(plane, upper, f, W, lo_s, hi_s)
-    found.sort(key=lambda p: p.s)
-    return found
+    while waiting:
+        yield heapq.heappop(waiting)[3]
 
 
 def _bracket_unchanged(plane: PhasePlane, k: int, j: int) -> bool:

@@ -25,7 +25,7 @@ from ..path_dynamics import PathDynamics
 from .boundary_curves import BoundaryCurve, integrate_curve
 from .phase_plane import DEFAULT_GRID_POINTS, PhasePlane, build_phase_plane
 from .reachability import ReachabilityVerdict, reachability_verdict
-from .switching_points import SwitchingPoint, find_switching_points
+from .switching_points import SwitchingPoint, find_switching_points, iter_switching_points
 
 FAILING_ENDS = ("lvc", "s-axis", "untrackable")
 
@@ -260,11 +260,15 @@ def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POIN
                     sdot_upper_bound: Optional[float] = None,
                     progress: Optional[Callable[[int, int], None]] = None,
                     singular_refinement: int = 0, reachability: bool = True,
-                    nodes_from: Optional[PhasePlane] = None) -> Verification:
+                    nodes_from: Optional[PhasePlane] = None, stop_at_failure: bool = False) -> Verification:
     """Verify with given path dynamics (e.g. with force limits narrowed by a margin).
 
     ``reachability=False`` skips the second verdict (trajectory planning needs only the curves); the
     result's ``reachability`` is then None and ``verdicts_agree`` None. No grid refinement here.
+    ``stop_at_failure`` (the planner, which only needs a trackable path's curves): once the verdict is
+    "untrackable", nothing more is computed — the switching points after the first curve that fails
+    are not searched, nor the lower boundary curves — so the result carries the same verdict, reason
+    and place but not every curve and point. A trackable result is the same either way.
     """
     t0 = time.perf_counter()
     kwargs = {} if sdot_upper_bound is None else {"sdot_upper_bound": sdot_upper_bound}
@@ -298,16 +302,18 @@ def verify_dynamics(dynamics: PathDynamics, grid_points: int = DEFAULT_GRID_POIN
         s_uf = curve_b.end_s if curve_b.end_reason == "uvc" else plane.s[0]
         if s_uf >= s_u0:
             # Steps 3–6: switching points between, and curves (c), (d) from each.
-            switching = find_switching_points(plane, upper=True, s_range=(s_u0, s_uf))
-            for p in switching:
+            for p in iter_switching_points(plane, upper=True, s_range=(s_u0, s_uf)):
+                switching.append(p)
                 for curve in _curves_from(plane, p, "upper (c)", "upper (d)", "max", "min"):
                     curves.append(curve)
                     message = _hit(curve)
                     if message and not decided:
                         reason, failure, decided = message, [curve.end_s, curve.end_s], True
+                if decided and stop_at_failure:
+                    break
     # Steps 7–13 (lower boundary curves); they bound trajectories from below, so the corridor between
     # the lower and the upper boundaries must stay open from (s0, 0) to (sf, 0).
-    if locally:
+    if locally and not (decided and stop_at_failure):
         lower_points, lower_curves = lower_boundary_curves(plane)
         switching += lower_points
         curves += lower_curves

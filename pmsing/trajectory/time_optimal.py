@@ -343,7 +343,7 @@ def _plan_envelope(dynamics: PathDynamics, grid_points: int, margin: float, rese
     (reserved) limits."""
     path = dynamics.path
     result = verify_dynamics(dynamics, grid_points, progress=progress, singular_refinement=SINGULAR_REFINEMENT,
-                             reachability=False, nodes_from=nodes_from)
+                             reachability=False, nodes_from=nodes_from, stop_at_failure=True)
     if not result.trackable:
         raise TrajectoryError(f"{path.name} is not trackable with margin {margin:g}: {result.reason}")
     plane = result.plane
