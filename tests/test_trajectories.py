@@ -428,8 +428,9 @@ def test_interpolated_sums_in_stencil_order(seed):
 
 def test_model_memoryless_only_in_joint_space(planar):
     """Only an open chain in joint coordinates evaluates its model independently of a warm start (the
-    planner's peak searches may then batch their points): there, at(s) from any seed and in any order,
-    and sample() of all points at once, are bit for bit the same; a closed chain is not memoryless."""
+    planner's peak searches may then advance together): there, at(s) from any seed and in any order
+    is bit for bit the same (on the UR5's spline, sample() of all points at once too); a closed chain
+    is not memoryless."""
     from pmsing.model import load_robot
     from pmsing.model.example_robots import example_robot_path
 
@@ -441,7 +442,7 @@ def test_model_memoryless_only_in_joint_space(planar):
     points = rng.uniform(path.s_start, path.s_end, 20).tolist()
     first = [dynamics.at(s) for s in points]
     again = [dynamics.at(s, 0, rng.standard_normal(ur5.model.nq)) for s in reversed(points)][::-1]
-    batched = dynamics.sample(np.sort(points))  # (CoefficientCache.get_points' batch)
+    batched = dynamics.sample(np.sort(points))
     for x, y, z in zip(sorted(first, key=lambda c: c.s), sorted(again, key=lambda c: c.s), batched):
         assert all(np.array_equal(getattr(x, n), getattr(y, n)) for n in ("a", "c", "g", "J"))
         assert all(np.array_equal(getattr(x, n), getattr(z, n)) for n in ("a", "c", "g", "J"))

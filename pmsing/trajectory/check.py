@@ -348,22 +348,11 @@ class CoefficientCache:
         return [self._store[k] for k in keys]
 
     def get_points(self, s_values: Sequence[float]) -> list[PathCoefficients]:
-        """:meth:`get` (side 0) at each of ``s_values``. For a memoryless model
-        (:attr:`~pmsing.path_dynamics.PathDynamics.memoryless`) the missing ones come from one batched
-        :meth:`~pmsing.path_dynamics.PathDynamics.sample` — there the same coefficients as one
-        :meth:`~pmsing.path_dynamics.PathDynamics.at` each (tested); else one :meth:`get` after the
-        other, in this order."""
-        if not self.dynamics.memoryless:
-            return [self.get(s, 0) for s in s_values]
-        missing = sorted({s for s in s_values if (s, 0) not in self._store})
-        if missing:
-            for c in self.dynamics.sample(np.array(missing)):
-                self._store[(c.s, 0)] = c
-                i = bisect.bisect_left(self._keys, c.s)
-                if i >= len(self._keys) or self._keys[i] != c.s:
-                    self._keys.insert(i, c.s)
-            self._last = missing[-1]
-        return [self._store[(s, 0)] for s in s_values]
+        """:meth:`get` (side 0) at each of ``s_values``, in this order. For a memoryless model
+        (:attr:`~pmsing.path_dynamics.PathDynamics.memoryless`) the order and the seeds do not
+        matter, so points from several searches may come in one call: each missing one is
+        :meth:`~pmsing.path_dynamics.PathDynamics.at` there, whatever was evaluated before it."""
+        return [self.get(s, 0) for s in s_values]
 
     def get(self, s: float, side: int) -> PathCoefficients:
         key = (s, side)
