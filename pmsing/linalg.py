@@ -63,9 +63,10 @@ def inverse_in_errstate(matrix: np.ndarray) -> np.ndarray:
 
 
 def solve_vector(matrix: np.ndarray, rhs: np.ndarray) -> np.ndarray:
-    """x with matrix x = rhs (rhs a vector): numpy.linalg.solve's own LAPACK gufunc without its Python
-    wrapper, so the same bits; for matrices that cannot be singular (a mass matrix). Were one
-    singular, the result is NaN with a floating-point 'invalid' warning instead of an exception."""
+    """x with matrix x = rhs (rhs a vector; or stacks of both, one solve per matrix): numpy.linalg.solve's
+    own LAPACK gufunc without its Python wrapper, so the same bits; for matrices that cannot be
+    singular (a mass matrix). Were one singular, the result is NaN with a floating-point 'invalid'
+    warning instead of an exception."""
     if _raw_solve_vector is None:  # pragma: no cover
         return np.linalg.solve(matrix, rhs)
     return _raw_solve_vector(matrix, rhs, signature="dd->d")

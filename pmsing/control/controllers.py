@@ -26,7 +26,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ..feasibility.canonical import regular_inverses, rows_at, sddot_interval
+from ..feasibility.canonical import regular_inverse, regular_inverses, rows_at, sddot_interval
 from ..model import ClosedChainRobot
 from ..path.base import Path
 from ..trajectory.profile import HermiteCurve, PhaseTrajectory
@@ -93,13 +93,29 @@ def modified_law(gains: ControllerGains, alpha: float, reference: HermiteCurve, 
 
     ``s``, ``sdot``: the controller's path states; ``e`` = x ⊖ r(s), ``edot`` = ẋ − r′(s) ṡ and
     ``integral`` = ∫e dt; M, b, J: the controller's model at the measured state. When no s̈ is
-    feasible, s̈_c stays unclipped and the actuators saturate (thesis 3.1). :func:`modified_law_batch`
-    on one state, so :class:`ModifiedController` and the robust deviation predictor run the same law.
+    feasible, s̈_c stays unclipped and the actuators saturate (thesis 3.1). The controller's per-step
+    law, on plain arrays; :func:`modified_law_batch` is the same law for many states at once (the
+    robust deviation predictor), with the same operations per state — the tests hold the two to the
+    same bits, so :class:`ModifiedController` and the predictor run one law. (One state through the
+    batch costs twice as much: numpy's per-call overhead on stacked shapes, at every control step.)
     """
-    tau, sddot_c, feasible = modified_law_batch(gains, alpha, reference, [s], np.array([sdot], dtype=float),
-                                                r1[None], r2[None], e[None], edot[None], integral[None], M[None],
-                                                b[None], J[None], tau_min, tau_max)
-    return tau[0], float(sddot_c[0]), bool(feasible[0])
+    xddot_c = -gains.kp * e - gains.kv * edot - gains.ki * integral  # (3.3)
+    w_r, sddot_r = reference(s, +1)  # ṡ_r², s̈_r (3.2)
+    sddot_c = sddot_r + 0.5 * alpha * (w_r - sdot**2)  # (3.4)
+    a_c = M @ r1
+    b_c = M @ (r2 * sdot**2 + xddot_c) + b
+    J_inv = regular_inverse(J)  # J# = J⁻¹ while J is well conditioned
+    if J_inv is not None:
+        lo, hi = _algorithm_two((J_inv @ a_c).tolist(), (J_inv @ b_c).tolist(), tau_min.tolist(), tau_max.tolist())
+    else:  # at or near a singularity: the exact canonical form (any rank)
+        rows = rows_at(a_c, np.zeros_like(a_c), b_c, J, tau_min, tau_max)
+        lo, hi = sddot_interval(rows.P, rows.q, 0.0)
+    feasible = not np.isnan(lo)
+    if feasible:
+        sddot_c = min(max(sddot_c, lo), hi)  # (3.6)
+    force = M @ (r1 * sddot_c + xddot_c + r2 * sdot**2) + b
+    tau = (J_inv if J_inv is not None else _pinv(J)) @ force  # (3.7); J# = J⁻¹ at full rank
+    return tau, float(sddot_c), bool(feasible)
 
 
 def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -137,14 +153,13 @@ def modified_law_batch(gains: ControllerGains, alpha: float, reference: HermiteC
     feasible = ~np.isnan(lower)
     sddot_c = np.where(feasible, np.minimum(np.maximum(sddot_c, lower), upper), sddot_c)  # (3.6)
     force = matvec(M, r1 * sddot_c[:, None] + xddot_c + r2 * sd2[:, None]) + b
-    tau = np.empty((count, J.shape[2]))
     if regular.all():
-        tau = matvec(J_inv, force)  # (3.7); J# = J⁻¹ at full rank
-    else:
-        if regular.any():
-            tau[regular] = matvec(J_inv[regular], force[regular])
-        for j in np.flatnonzero(~regular).tolist():
-            tau[j] = _pinv(J[j]) @ force[j]
+        return matvec(J_inv, force), sddot_c, feasible  # (3.7); J# = J⁻¹ at full rank
+    tau = np.empty((count, J.shape[2]))
+    if regular.any():
+        tau[regular] = matvec(J_inv[regular], force[regular])
+    for j in np.flatnonzero(~regular).tolist():
+        tau[j] = _pinv(J[j]) @ force[j]
     return tau, sddot_c, feasible
 
 

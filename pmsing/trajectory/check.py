@@ -235,7 +235,7 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
             searches.append((k, minimize_bounded_steps(lo, hi, xatol=1e-9 * max(1.0, abs(hi)), maxiter=40)))
 
     def minus_violations(ks: list[int], s_values: list[float]) -> list[float]:
-        coefficients = cache.get_points(s_values)
+        coefficients = [cache.get(s, 0) for s in s_values]
         ka = np.array(ks)
         w, u = hermite_w(trajectory.s[ka], trajectory.s[ka + 1], trajectory.sdot[ka] ** 2, trajectory.sdot[ka + 1] ** 2,
                          trajectory.sddot[ka], trajectory.sddot[ka + 1], np.array(s_values))
@@ -247,9 +247,10 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
         _, un, t = forces_at_samples(coefficients, np.maximum(w, 0.0), u, dynamics.tau_min, dynamics.tau_max)
         return (-(signed_violation(t, dynamics.tau_min, dynamics.tau_max) + un)).tolist()
 
-    # Where the model's evaluations do not depend on their order, the searches advance together and
-    # each round's points are evaluated in one batch; else one search after the other (each point's
-    # warm start as before). Every point's arithmetic is its own: the same peaks either way.
+    # Where the model's evaluations do not depend on their order (PathDynamics.memoryless), the
+    # searches advance together and each round's forces are solved in one batch; else one search
+    # after the other (each point's warm start as before). Every point's arithmetic is its own: the
+    # same peaks either way.
     groups = [searches] if cache.dynamics.memoryless else [[one] for one in searches]
     out: dict[int, tuple[float, float]] = {}
     for group in groups:
@@ -346,13 +347,6 @@ class CoefficientCache:
                     self._keys.insert(i, key[0])
             self._last = run[-1][0]
         return [self._store[k] for k in keys]
-
-    def get_points(self, s_values: Sequence[float]) -> list[PathCoefficients]:
-        """:meth:`get` (side 0) at each of ``s_values``, in this order. For a memoryless model
-        (:attr:`~pmsing.path_dynamics.PathDynamics.memoryless`) the order and the seeds do not
-        matter, so points from several searches may come in one call: each missing one is
-        :meth:`~pmsing.path_dynamics.PathDynamics.at` there, whatever was evaluated before it."""
-        return [self.get(s, 0) for s in s_values]
 
     def get(self, s: float, side: int) -> PathCoefficients:
         key = (s, side)

@@ -85,14 +85,10 @@ def predicted(reduced_max: float) -> float:
     return PREDICTION_FACTOR * reduced_max + PREDICTION_FLOOR
 
 
-class _NodeTable:
-    """Per-node quantities stacked as one row per node (sorted by s), interpolated linearly in s by
-    :func:`predict_batch`."""
-
-    def __init__(self, s: np.ndarray, blocks: Sequence[np.ndarray]) -> None:
-        order = np.argsort(s, kind="stable")
-        self.s = s[order]
-        self.table = np.concatenate([b.reshape(b.shape[0], -1) for b in blocks], axis=1)[order]
+def _node_rows(blocks: Sequence[np.ndarray], order: np.ndarray) -> np.ndarray:
+    """Per-node quantities side by side, one row per node in ``order`` (interpolated linearly in s by
+    :func:`predict_batch`)."""
+    return np.concatenate([b.reshape(b.shape[0], -1) for b in blocks], axis=1)[order]
 
 
 class _NominalArrays(tuple):
@@ -139,16 +135,17 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
     if count == 0:
         return []
     M0, bv0, g0, r2 = nominal if isinstance(nominal, _NominalArrays) else _nominal_arrays(nominal)
-    shared = _NodeTable(pn.s, [M0, bv0, g0, pn.J])
+    order = np.argsort(pn.s, kind="stable")
+    grid = pn.s[order]
+    shared_table = _node_rows([M0, bv0, g0, pn.J], order)
     per_member = []
     for member in members:
         a_m, c_m, g_m, e_m = pn.coefficients(member)
         M_m = pn.mass_matrix(member)
         # b's velocity part per unit ṡ²: c − M r″ (2.5), for the member (the model's: _nominal_arrays).
         bvm = c_m - np.einsum("kij,kj->ki", M_m, r2)
-        per_member.append(_NodeTable(pn.s, [M_m, bvm, g_m, e_m]).table)
-    member_table = np.stack(per_member)  # (members, nodes, columns), nodes in shared's order
-    grid = shared.s
+        per_member.append(_node_rows([M_m, bvm, g_m, e_m], order))
+    member_table = np.stack(per_member)  # (members, nodes, columns)
     last = grid.size - 2
     n, na = task.dim, tau_min.size
     derating = np.array([m.derating for m in members])
@@ -193,7 +190,7 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
         h = grid[i_arr + 1] - grid[i_arr]
         with np.errstate(divide="ignore", invalid="ignore"):
             w_arr = np.where(h <= 0, 0.0, np.minimum(np.maximum((sigma - grid[i_arr]) / h, 0.0), 1.0))[:, None]
-        row = shared.table[i_arr] * (1.0 - w_arr) + shared.table[i_arr + 1] * w_arr
+        row = shared_table[i_arr] * (1.0 - w_arr) + shared_table[i_arr + 1] * w_arr
         mine = member_table[act, i_arr] * (1.0 - w_arr) + member_table[act, i_arr + 1] * w_arr
         M0s = row[:, :n * n].reshape(-1, n, n)
         bv0s, g0s = row[:, n * n:n * n + n], row[:, n * n + n:n * n + 2 * n]
@@ -202,16 +199,17 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
         bvms, gms, ems = mine[:, n * n:n * n + n], mine[:, n * n + n:n * n + 2 * n], mine[:, n * n + 2 * n:]
         xdot = R1 * sd[:, None] + Ed
         sdot_p = np.where(positive, _batch_dot(R1, xdot) / safe, 0.0)
+        sdot_p2 = (sdot_p**2)[:, None]
         integral[act] += E * dt
         # The controller (3.3–3.7) on the nominal model at the measured state, for all at once.
-        b_model = bv0s * (sdot_p**2)[:, None] + g0s
+        b_model = bv0s * sdot_p2 + g0s
         tau, sddot_c, _ = modified_law_batch(gains, alpha, reference, s, sd, R1, R2, E, Ed, integral[act],
                                              M0s, b_model, Js, tau_min, tau_max)
         applied = np.minimum(np.maximum(tau, lo_m[act]), hi_m[act])  # (np.clip, without its dispatch)
         at_limit = ((tau >= at_hi[act]) | (tau <= at_lo[act])).any(axis=1).tolist()
         sigma_list = sigma.tolist()
         # The member over one period: constant acceleration, the reference moving with s̈_c.
-        rhs = matvec(Js, applied) - bvms * (sdot_p**2)[:, None] - gms - ems * sdot_p[:, None]
+        rhs = matvec(Js, applied) - bvms * sdot_p2 - gms - ems * sdot_p[:, None]
         xddot = solve_vector(Mms, rhs)  # (one LAPACK solve per member, stacked)
         sd2 = (sd**2)[:, None]
         eddot = xddot - (R1 * sddot_c[:, None] + R2 * sd2)
