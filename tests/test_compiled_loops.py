@@ -297,3 +297,54 @@ def test_stencil_sums_refuse_inconsistent_arguments():
         compiled.stencil_sum(weights.astype(np.float32), nodes, table, out, 3)
     with pytest.raises((TypeError, ValueError, BufferError)):
         compiled.stencil_sum(weights, nodes, table, out[::2], 3)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_stencil_weights_equal_numpy(monkeypatch, seed):
+    """The compiled stencils (nodes and Lagrange weights) against the numpy loop, bit for bit: random
+    nodes on pieces split by breakpoints (left and right limits at each), queries inside, at and
+    beyond the nodes, at the breakpoints from either side, and nan."""
+    from pmsing.path_dynamics.interpolation import CoefficientInterpolant
+
+    class Node:
+        pass
+
+    assert compiled.stencil_weights is not None, "pmsing.analysis._stencil was not built"
+    rng = np.random.default_rng(seed)
+    count = int(rng.integers(8, 400))
+    s = np.sort(rng.uniform(0.0, 3.0, count)) * 10.0 ** rng.uniform(-3, 3)
+    breakpoints = sorted(rng.choice(s[4:-4], size=int(rng.integers(0, 3)), replace=False).tolist())
+    side = np.concatenate([np.zeros(count, dtype=int), -np.ones(len(breakpoints), dtype=int)])
+    s = np.concatenate([s, breakpoints])
+    order = np.lexsort((side, s))  # (a breakpoint's left limit first)
+    s, side = s[order], side[order]
+    nodes = []
+    for _ in s:
+        node = Node()
+        node.a, node.c, node.g, node.J = (rng.standard_normal(2), rng.standard_normal(2), rng.standard_normal(2),
+                                          rng.standard_normal((2, 2)))
+        nodes.append(node)
+    interpolant = CoefficientInterpolant(s, side, nodes, breakpoints, np.ones(s.size))
+    points = np.concatenate([rng.uniform(s[0] - 0.1, s[-1] + 0.1, 3000), s, breakpoints, [np.nan]])
+    sides = np.where(rng.random(points.size) < 0.3, -1, 0)
+    native = interpolant._stencils(points, sides)
+    monkeypatch.setattr(compiled, "stencil_weights", None)
+    python = interpolant._stencils(points, sides)
+    monkeypatch.undo()
+    assert np.array_equal(native[0], python[0]) and _same(native[1], python[1])
+
+
+def test_stencil_weights_refuse_inconsistent_arguments():
+    s, points = np.arange(6.0), np.array([0.5, 2.5])
+    first, last = np.zeros(2, dtype=np.dtype("l")), np.full(2, 5, dtype=np.dtype("l"))
+    nodes, weights = np.empty((2, 4), dtype=np.dtype("l")), np.empty((2, 4))
+    compiled.stencil_weights(points, first, last, s, nodes, weights)
+    assert np.allclose(weights.sum(axis=1), 1.0) and nodes.tolist() == [[0, 1, 2, 3], [1, 2, 3, 4]]
+    with pytest.raises(ValueError):  # a piece of three nodes
+        compiled.stencil_weights(points, first + 3, last, s, nodes, weights)
+    with pytest.raises(ValueError):  # beyond the nodes
+        compiled.stencil_weights(points, first, last + 1, s, nodes, weights)
+    with pytest.raises(ValueError):
+        compiled.stencil_weights(points, first, last, s, nodes[:1], weights)
+    with pytest.raises(TypeError):
+        compiled.stencil_weights(points.astype(np.float32), first, last, s, nodes, weights)

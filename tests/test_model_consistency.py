@@ -178,6 +178,45 @@ def test_dynamics_along_open_chain_equals_one_state_at_a_time(seed):
         ur5.dynamics(np.full(ur5.dim, np.nan))
 
 
+@pytest.mark.parametrize("seed", [4, 5, 6])
+def test_open_chain_in_permuted_joint_order_selects_rows_and_columns(seed):
+    """Task coordinates in another order than the tree's (a permuted JointTask): the joint-space
+    shortcuts take M, b and g by indexing; they must equal the general path's Φᵀ M_t Φ etc."""
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+    from pmsing.model.task_dynamics import _in_joint_space, joint_space_selection, task_dynamics_along
+    from pmsing.model.task_space import JointTask
+
+    rng = np.random.default_rng(seed)
+    robots = [load_robot(example_robot_path("ur5"), open_chain=True) for _ in range(2)]
+    order = rng.permutation(robots[0].dim)
+    assert not np.array_equal(order, np.arange(order.size))
+    for robot in robots:
+        task = robot.task
+        robot.task = JointTask([task.joint_names[i] for i in order], task.idx_q[order], task.idx_v[order],
+                               robot.model.nv)
+    fast, general = robots
+    fast._joint_phi, general._joint_phi = joint_space_selection(fast), None
+    assert _in_joint_space(fast) and not np.array_equal(fast._joint_phi, np.eye(fast.dim))
+    X = fast.home_q[order] + 0.3 * rng.standard_normal((6, fast.dim))
+    Xdot = rng.standard_normal((6, fast.dim))
+    along = task_dynamics_along(fast, X, Xdot)
+    for k in range(X.shape[0]):
+        one, reference = fast.dynamics(X[k], Xdot[k]), general.dynamics(X[k], Xdot[k])
+        assert reference.square_inverse is not None  # (the general path really ran)
+        phi = reference.phi
+        assert np.array_equal(phi, fast._joint_phi)
+        for name in ("M", "b_velocity", "b_gravity", "J"):
+            expected = getattr(reference, name)
+            scale = 1e-12 * (1 + np.abs(expected).max())
+            assert np.allclose(getattr(along, name)[k], expected, rtol=0, atol=scale), name
+            assert np.allclose(getattr(one, name), expected, rtol=0, atol=scale), name
+        # and exactly the product by the selection matrix (the rows and columns of the joints)
+        M_tree = pin.crba(fast.model, fast.model.createData(), one.q)
+        M_tree = np.triu(M_tree) + np.triu(M_tree, 1).T
+        assert np.array_equal(one.M, phi.T @ M_tree @ phi) and np.array_equal(along.M[k], one.M)
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_residuals_from_live_views_match_fresh_placements(robot, seed):
     """Closures and tasks read frame placements through cached live views (FramePlacements): after a

@@ -147,3 +147,53 @@ def test_gc_paused_restores_the_collectors_state():
         assert not gc.isenabled()
     finally:
         gc.enable()
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_rows_with_one_J_at_every_node_equal_each_node_alone(seed):
+    """The stacked rows where every node has the same J (inverted once; J = I taken as it is)
+    against rows_at at each node on its own (its own inverse and product): the same P and q — for a
+    random regular J, the identity, repeated blocks of nodes, and a singular J (no fast rows)."""
+    from pmsing.feasibility.canonical import rows_at, rows_at_arrays, slab_rows_arrays
+
+    rng = np.random.default_rng(seed)
+    n, count = int(rng.integers(1, 7)), 40
+    tau_max = rng.uniform(0.5, 5.0, n)
+    tau_min = -rng.uniform(0.5, 5.0, n)
+    a, c, g = (rng.standard_normal((2 * count, n)) * 10.0 ** rng.uniform(-2, 2) for _ in range(3))
+    regular = rng.standard_normal((n, n)) + n * np.eye(n)
+    for J_one in (regular, np.eye(n)):
+        for J in (np.broadcast_to(J_one, (count, n, n)), np.repeat(J_one[None], count, axis=0)):
+            rows = rows_at_arrays(a[:count], c[:count], g[:count], J, tau_min, tau_max, 7.0)
+            for i, one in enumerate(rows):
+                alone = rows_at(a[i], c[i], g[i], J_one.copy(), tau_min, tau_max, 7.0)
+                assert np.array_equal(one.P, alone.P) and np.array_equal(one.q, alone.q), (i, J_one)
+                assert one.sigma_ratio == alone.sigma_ratio and not one.singular
+            idx, P, q, ratios = slab_rows_arrays(a, c, g, J, tau_min, tau_max, 7.0, repeats=2)
+            assert idx.tolist() == list(range(2 * count))
+            for i in range(2 * count):
+                alone = rows_at(a[i], c[i], g[i], J_one.copy(), tau_min, tau_max, 7.0)
+                assert np.array_equal(P[i], alone.P) and np.array_equal(q[i], alone.q)
+    singular = np.zeros((n, n))
+    idx, P, q, ratios = slab_rows_arrays(a[:count], c[:count], g[:count], np.broadcast_to(singular, (count, n, n)),
+                                         tau_min, tau_max, 7.0)
+    assert idx.size == 0 and P.shape == (0, 2 * n + 4, 2)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_forces_with_identity_J_are_the_required_forces(seed):
+    """J = I (a fully actuated open chain in joint coordinates): τ = f exactly and the excess is the
+    largest bound violation, computed here by hand; a regular non-identity J solves J τ = f."""
+    from pmsing.trajectory.check import forces_for
+
+    rng = np.random.default_rng(seed)
+    n, count = int(rng.integers(1, 7)), 500
+    f = rng.standard_normal((count, n)) * 3.0
+    tau_min, tau_max = -rng.uniform(0.5, 3.0, n), rng.uniform(0.5, 3.0, n)
+    excess, unproducible, tau = forces_for(f, np.broadcast_to(np.eye(n), (count, n, n)), tau_min, tau_max)
+    assert np.array_equal(tau, f) and not np.shares_memory(tau, f) and np.all(unproducible == 0)
+    by_hand = [max(0.0, max(max(x - hi, lo - x) for x, lo, hi in zip(row, tau_min, tau_max))) for row in f.tolist()]
+    assert excess.tolist() == by_hand
+    J = rng.standard_normal((n, n)) + n * np.eye(n)
+    _, _, tau = forces_for(f, np.broadcast_to(J, (count, n, n)), tau_min, tau_max)
+    assert np.allclose(tau @ J.T, f, rtol=0, atol=1e-12 * (1 + np.abs(f).max()))

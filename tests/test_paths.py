@@ -68,6 +68,24 @@ def test_spline_path_derivatives():
         assert np.allclose(path.second(s), fd(path.first, s), atol=1e-6)
 
 
+@pytest.mark.parametrize("seed", range(6))
+def test_spline_derivatives_at_one_s_equal_scipy(seed):
+    """SplinePath.derivatives (one interval lookup, stacked coefficients) against SciPy's own
+    evaluation of the spline and its derivative polynomials, bit for bit (signed zeros included):
+    random knots, values over decades, each boundary condition, at the knots, next to them and
+    beyond the ends."""
+    rng = np.random.default_rng(seed)
+    count, dim = int(rng.integers(2, 30)), int(rng.integers(1, 8))
+    knots = np.cumsum(rng.uniform(0.01, 2.0, count)) + rng.normal()
+    boundary = ("not-a-knot", "natural", "clamped")[seed % 3]
+    path = SplinePath(rng.standard_normal((count, dim)) * 10.0 ** rng.uniform(-3, 3), knots, boundary)
+    points = np.concatenate([rng.uniform(knots[0], knots[-1], 500), knots, np.nextafter(knots, np.inf),
+                             np.nextafter(knots, -np.inf), [knots[0] - 0.5, knots[-1] + 0.5]])
+    for s in points.tolist():
+        for ours, scipy_value in zip(path.derivatives(s), (path._r(s), path._dr(s), path._ddr(s))):
+            assert ours.shape == scipy_value.shape and ours.tobytes() == scipy_value.tobytes(), s
+
+
 def test_se3_path_angular_velocity_and_its_derivative():
     def quat(r, p, y):
         return pin.Quaternion(pin.rpy.rpyToMatrix(r, p, y)).coeffs()

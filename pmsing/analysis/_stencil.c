@@ -1,4 +1,11 @@
-/* The interpolant's stencil sums (pmsing/path_dynamics/interpolation.py), compiled.
+/* The interpolant's stencils and stencil sums (pmsing/path_dynamics/interpolation.py), compiled.
+ *
+ * stencil_weights: per query point, the four nodes of its piece around it and their Lagrange weights
+ *
+ *     w_j = prod_{m != j, m = 0..3 in order} (x - x_m) / (x_j - x_m)
+ *
+ * each factor one subtraction, one division and one product in numpy's order, for pieces of four
+ * nodes or more with distinct s (the caller's numpy code handles the others).
  *
  * out[k, c] = ((w[k,0] t[n[k,0], c] + w[k,1] t[n[k,1], c]) + w[k,2] t[n[k,2], c]) + w[k,3] t[n[k,3], c]
  *
@@ -70,11 +77,98 @@ done:
     return result;
 }
 
+/* numpy's searchsorted(s[lo..hi], x, side="right"): how many nodes are <= x (a nan x: all of them,
+ * as numpy sorts nan last). */
+static Py_ssize_t count_not_above(const double *s, Py_ssize_t lo, Py_ssize_t hi, double x)
+{
+    if (x != x)
+        return hi - lo + 1;
+    Py_ssize_t a = lo, b = hi + 1; /* answer in [a, b] */
+    while (a < b) {
+        Py_ssize_t m = a + (b - a) / 2;
+        if (x < s[m])
+            b = m;
+        else
+            a = m + 1;
+    }
+    return a - lo;
+}
+
+static PyObject *stencil_weights(PyObject *self, PyObject *args)
+{
+    PyObject *p_obj, *f_obj, *l_obj, *s_obj, *n_obj, *w_obj;
+    if (!PyArg_ParseTuple(args, "OOOOOO", &p_obj, &f_obj, &l_obj, &s_obj, &n_obj, &w_obj))
+        return NULL;
+    Py_buffer p, f, l, s, n, w;
+    Py_buffer *views[6] = {&p, &f, &l, &s, &n, &w};
+    PyObject *objects[6] = {p_obj, f_obj, l_obj, s_obj, n_obj, w_obj};
+    const char *formats[6] = {"d", "l", "l", "d", "l", "d"};
+    const char *names[6] = {"points", "first", "last", "s", "nodes", "weights"};
+    int got = 0;
+    PyObject *result = NULL;
+    for (; got < 6; got++) {
+        Py_ssize_t size = formats[got][0] == 'd' ? (Py_ssize_t)sizeof(double) : (Py_ssize_t)sizeof(long);
+        if (get_buffer(objects[got], views[got], formats[got], size, got >= 4, names[got]) < 0)
+            goto done;
+    }
+    Py_ssize_t count = p.len / (Py_ssize_t)sizeof(double), nodes_total = s.len / (Py_ssize_t)sizeof(double);
+    if (f.len != count * (Py_ssize_t)sizeof(long) || l.len != f.len || n.len != 4 * f.len
+        || w.len != 4 * p.len) {
+        PyErr_SetString(PyExc_ValueError,
+                        "stencil_weights: points, first, last (K,), s (N,), nodes and weights (K, 4) expected");
+        goto done;
+    }
+    const double *pv = (const double *)p.buf, *sv = (const double *)s.buf;
+    const long *fv = (const long *)f.buf, *lv = (const long *)l.buf;
+    long *nv = (long *)n.buf;
+    double *wv = (double *)w.buf;
+    for (Py_ssize_t k = 0; k < count; k++) {
+        if (fv[k] < 0 || lv[k] >= nodes_total || lv[k] - fv[k] < 3) {
+            PyErr_SetString(PyExc_ValueError, "stencil_weights: a piece of fewer than four nodes or outside s");
+            goto done;
+        }
+    }
+    for (Py_ssize_t k = 0; k < count; k++) {
+        const double x = pv[k];
+        const long first = fv[k], last = lv[k];
+        long index = first + (long)count_not_above(sv, first, last, x) - 1;
+        long start = index - 1; /* clip(index - 1, first, max(last - 3, first)) */
+        if (start < first)
+            start = first;
+        if (start > last - 3)
+            start = last - 3;
+        double xs[4], offsets[4];
+        for (int j = 0; j < 4; j++) {
+            nv[4 * k + j] = start + j;
+            xs[j] = sv[start + j];
+            offsets[j] = x - xs[j];
+        }
+        for (int j = 0; j < 4; j++) {
+            double weight = 1.0;
+            for (int m = 0; m < 4; m++)
+                if (m != j)
+                    weight = weight * (offsets[m] / (xs[j] - xs[m]));
+            wv[4 * k + j] = weight;
+        }
+    }
+    Py_INCREF(Py_None);
+    result = Py_None;
+done:
+    for (int i = 0; i < got; i++)
+        PyBuffer_Release(views[i]);
+    return result;
+}
+
 static PyMethodDef methods[] = {
+    {"stencil_weights", stencil_weights, METH_VARARGS,
+     "stencil_weights(points, first, last, s, nodes, weights) -> None\n\n"
+     "For each point (float64, K) on a piece of nodes s[first[k]..last[k]] (int64; four or more nodes,\n"
+     "distinct s): its four stencil nodes (int64 (K, 4), written) and Lagrange weights (float64 (K, 4),\n"
+     "written), as CoefficientInterpolant._stencils computes them in numpy."},
     {"stencil_sum", stencil_sum, METH_VARARGS,
      "stencil_sum(weights, nodes, table, out, columns) -> None\n\n"
      "out[k] = ((w[k,0] t[n[k,0]] + w[k,1] t[n[k,1]]) + w[k,2] t[n[k,2]]) + w[k,3] t[n[k,3]] for the\n"
      "contiguous float64 weights (K, 4), int64 nodes (K, 4), table (N, columns) and out (K, columns)."},
     {NULL, NULL, 0, NULL}};
 
-PMSING_MODULE(_stencil, "Compiled stencil sums of the coefficient interpolant (see interpolation.py).", methods)
+PMSING_MODULE(_stencil, "Compiled stencils and stencil sums of the coefficient interpolant (see interpolation.py).", methods)

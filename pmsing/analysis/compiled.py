@@ -2,7 +2,8 @@
 
 * ``walk``: the ordinary steps of boundary curves (``_curve_walk.c``; boundary_curves.py);
 * ``recurse``: the controllable-set recursion (``_controllable.c``; reachability.py);
-* ``stencil_sum``: the coefficient interpolant's weighted sums (``_stencil.c``; interpolation.py).
+* ``stencil_weights``, ``stencil_sum``: the coefficient interpolant's stencils (nodes and Lagrange
+  weights) and weighted sums (``_stencil.c``; interpolation.py).
 
 Each is None when it was not built (no C compiler at install time) or when the environment sets
 ``PMSING_PURE_PYTHON=1``; the Python loops then do all the work. Each gives the same results bit for
@@ -20,6 +21,7 @@ walk: Optional[Callable] = None
 interval: Optional[Callable] = None
 recurse: Optional[Callable] = None
 stencil_sum: Optional[Callable] = None
+stencil_weights: Optional[Callable] = None
 if not os.environ.get("PMSING_PURE_PYTHON"):
     try:
         from ._curve_walk import interval, walk
@@ -30,8 +32,8 @@ if not os.environ.get("PMSING_PURE_PYTHON"):
     except ImportError:
         recurse = None
     try:
-        from ._stencil import stencil_sum
+        from ._stencil import stencil_sum, stencil_weights
     except ImportError:
-        stencil_sum = None
+        stencil_sum = stencil_weights = None
 
-__all__ = ["interval", "recurse", "stencil_sum", "walk"]
+__all__ = ["interval", "recurse", "stencil_sum", "stencil_weights", "walk"]

@@ -218,7 +218,7 @@ def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_toler
     if condition > FAST_PATH_CONDITION:
         return None
     P, q = _slab_rows(inverse @ np.column_stack([a, c, g]), tau_min, tau_max, sdot_upper_bound)
-    return Rows(P=P, q=q, singular=False, sigma_ratio=1.0 / condition)
+    return fast_rows(P, q, False, 1.0 / condition)
 
 
 _BOUNDS_P = np.array([[0.0, -1.0], [0.0, 1.0], [1.0, 0.0], [-1.0, 0.0]])
@@ -229,6 +229,13 @@ def _slab_rows(co: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray, sdot_up
     """Normalised rows of τ = co · (u, w, 1) ∈ [τ_min, τ_max] plus the bound rows, for co = J⁻¹[a c g]
     of shape (n_a, 3) or a stack (k, n_a, 3) of them."""
     stack = co.shape[:-2]
+    if not stack:  # one node (switching-point searches): the same arrays without the broadcasts
+        na = co.shape[0]
+        P, q = np.empty((2 * na + 4, 2)), np.empty(2 * na + 4)
+        P[:na], P[na:2 * na], P[2 * na:] = co[:, :2], -co[:, :2], _BOUNDS_P
+        q[:na], q[na:2 * na] = tau_max - co[:, 2], co[:, 2] - tau_min
+        q[2 * na:] = (0.0, sdot_upper_bound**2, SDDOT_CAP, SDDOT_CAP)
+        return _normalise(P, q)
     P = np.concatenate([co[..., :2], -co[..., :2], np.broadcast_to(_BOUNDS_P, stack + (4, 2))], axis=-2)
     bounds_q = np.broadcast_to([0.0, sdot_upper_bound**2, SDDOT_CAP, SDDOT_CAP], stack + (4,))
     q = np.concatenate([tau_max - co[..., 2], co[..., 2] - tau_min, bounds_q], axis=-1)
@@ -694,6 +701,18 @@ def slab_rows_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray,
     empty = (np.zeros(0, dtype=int), np.zeros((0, 2 * na + 4, 2)), np.zeros((0, 2 * na + 4)), [])
     if count == 0 or n != na:
         return empty
+    constant = J.strides[0] == 0 or bool((J == J[0]).all())
+    if constant:  # one J at every node (an open chain in joint coordinates): inverted once
+        inverse_one, condition_one = _inverse_and_condition(J[0])
+        if inverse_one is None:
+            return empty
+        inverse = np.broadcast_to(inverse_one, J.shape)
+        conditions = np.broadcast_to(condition_one, (count,))
+        if repeats > 1:
+            inverse, conditions = np.broadcast_to(inverse_one, (repeats * count,) + J.shape[1:]), \
+                np.broadcast_to(condition_one, (repeats * count,))
+        return _fast_slabs(inverse, conditions, a, c, g, tau_min, tau_max, sdot_upper_bound, empty,
+                           identity=bool(np.array_equal(inverse_one, np.eye(n))))
     # One batched LU-based inverse; if any matrix is exactly singular, one inverse per node.
     try:
         inverse = np.linalg.inv(J)
@@ -707,15 +726,26 @@ def slab_rows_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray,
         conditions = _one_norm_condition(J, inverse)
     if repeats > 1:  # (LAPACK inverts each matrix alone: repeating the inverse is inverting the repeats)
         inverse, conditions = np.tile(inverse, (repeats, 1, 1)), np.tile(conditions, repeats)
+    return _fast_slabs(inverse, conditions, a, c, g, tau_min, tau_max, sdot_upper_bound, empty)
+
+
+def _fast_slabs(inverse: np.ndarray, conditions: np.ndarray, a: np.ndarray, c: np.ndarray, g: np.ndarray,
+                tau_min: np.ndarray, tau_max: np.ndarray, sdot_upper_bound: float, empty: tuple,
+                identity: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[float]]:
+    """:func:`slab_rows_arrays` from the nodes' inverses and conditions. ``identity``: every J⁻¹ is
+    the identity (a fully actuated open chain in joint coordinates), so J⁻¹[a c g] is [a c g] itself —
+    the values of the product (each entry one exact product by 1 plus exact zeros)."""
     fast = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)  # the fast path's test
     if not fast.any():
         return empty
+    every = bool(fast.all())
     idx = np.flatnonzero(fast)
-    abc = np.stack([a[idx], c[idx], g[idx]], axis=2)  # (k, n, 3)
+    abc = np.stack([a, c, g] if every else [a[idx], c[idx], g[idx]], axis=2)  # (k, n, 3)
+    co = abc if identity else (inverse if every else inverse[idx]) @ abc
     if np.ndim(tau_min) == 2:  # limits per node (a local reserve along s)
-        P, q = _slab_rows(inverse[idx] @ abc, tau_min[idx], tau_max[idx], sdot_upper_bound)
+        P, q = _slab_rows(co, tau_min[idx], tau_max[idx], sdot_upper_bound)
     else:
-        P, q = _slab_rows(inverse[idx] @ abc, tau_min, tau_max, sdot_upper_bound)
+        P, q = _slab_rows(co, tau_min, tau_max, sdot_upper_bound)
     return idx, P, q, (1.0 / conditions[idx]).tolist()
 
 

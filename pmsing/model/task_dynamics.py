@@ -218,30 +218,41 @@ def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndar
     """:func:`task_dynamics` of an open chain in joint coordinates, without kinematics to solve:
     q = x (up to the joints' order), Φ the constant selection, q̈_d = 0 — what
     :func:`task_dynamics_along` computes per node there. Joint limits are checked as the inverse
-    kinematics does; a non-finite x is outside the workspace."""
+    kinematics does; a non-finite x is outside the workspace.
+
+    Φ selects joints, so Φᵀ M_t Φ, Φᵀ h_t and Φᵀ g_t are the rows and columns of the joints in task
+    order — taken by indexing (the same values as the products by a 0/1 matrix; no NaN spread from a
+    multiplication by zero)."""
     model, data, task = robot.model, robot.data, robot.task
-    if not np.all(np.isfinite(x)):
+    if not np.isfinite(x).all():
         raise WorkspaceError(f"{_joint_configuration(x)()} is not finite")
+    index = task.idx_v  # = idx_q (_in_joint_space)
     q = np.empty(model.nq)
-    q[task.idx_q] = x
+    q[index] = x
     robot.check_joint_limits(q, _joint_configuration(x))
     qdot = np.zeros(model.nv)
-    qdot[task.idx_v] = xdot
-    M_tree = pin.crba(model, data, q)  # upper triangle filled
+    qdot[index] = xdot
+    M_tree = pin.crba(model, data, q)  # upper triangle filled (a new array)
     flat = M_tree.reshape(-1)
     flat[robot.lower_flat] = flat[robot.upper_flat]
     h_tree = pin.nonLinearEffects(model, data, q, qdot)
     g_tree = pin.computeGeneralizedGravity(model, data, q)
-    qddot_d = np.zeros(model.nv)
-    phi_T = phi.T
-    M = phi_T @ (M_tree @ phi)
-    b = phi_T @ (M_tree @ qddot_d + h_tree)
-    b_gravity = phi_T @ g_tree
+    M, b, b_gravity = _select_joints(robot, M_tree, h_tree, g_tree)
     robot._q_warm, robot.last_closure_residual = q, 0.0
     return TaskDynamics(x=x, xdot=xdot, q=q, qdot=qdot, M=M, b=b, b_velocity=b - b_gravity, b_gravity=b_gravity,
                         J=phi[robot.active_idx_v].T, phi=phi, q_active=q[robot.active_idx_q],
                         qdot_active=qdot[robot.active_idx_v], closure_residual=0.0, square_inverse=None,
-                        qddot_drift=qddot_d)
+                        qddot_drift=np.zeros(model.nv))
+
+
+def _select_joints(robot: "ClosedChainRobot", M_tree: np.ndarray, h_tree: np.ndarray, g_tree: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Φᵀ M_t Φ, Φᵀ h_t, Φᵀ g_t for the joint selection Φ (arrays with a leading node axis or not): the
+    task-ordered joints' rows and columns (the arrays themselves when the order is the tree's)."""
+    index = robot.task.idx_v
+    if np.array_equal(index, np.arange(robot.model.nv)):
+        return M_tree, h_tree, g_tree
+    return M_tree[..., index[:, None], index], h_tree[..., index], g_tree[..., index]
 
 
 def _in_joint_space(robot: "ClosedChainRobot") -> bool:
@@ -345,6 +356,10 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         robot._q_warm, robot.last_closure_residual = Q[-1].copy(), 0.0
     flat = M_tree.reshape(count, -1)
     flat[:, robot.lower_flat] = flat[:, robot.upper_flat]
+    if joint_space:  # (the selection by indexing, as joint_space_dynamics does)
+        M, b, b_gravity = _select_joints(robot, M_tree, H, G)
+        return TaskDynamicsAlong(q=Q, M=M, b_velocity=b - b_gravity, b_gravity=b_gravity,
+                                 J=Phi[:, robot.active_idx_v, :].transpose(0, 2, 1), phi=Phi, qddot_drift=Qdd)
     Phi_T = Phi.transpose(0, 2, 1)
     M = Phi_T @ (M_tree @ Phi)
     b = (Phi_T @ ((M_tree @ Qdd[:, :, None]) + H[:, :, None]))[:, :, 0]

@@ -185,6 +185,8 @@ class PathDynamics:
         from ..feasibility.canonical import rows_at
 
         c = self.at(s, 0, q_seed)
+        if self.local_reserve is None:  # (limits_at's rows are these)
+            return rows_at(c.a, c.c, c.g, c.J, self.tau_min, self.tau_max, sdot_upper_bound)
         lo, hi = self.limits_at(s)
         return rows_at(c.a, c.c, c.g, c.J, lo[0], hi[0], sdot_upper_bound)
 

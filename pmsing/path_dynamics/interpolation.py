@@ -62,6 +62,7 @@ class CoefficientInterpolant:
         #: Force-singular positions (evaluated exactly by callers).
         self.singular_s = list(singular_s)
         self.s = np.asarray(s, dtype=float)
+        self._s_contiguous = np.ascontiguousarray(self.s)
         self.side = np.asarray(side, dtype=int)
         #: The node coefficients interpolated (not copied).
         self.coefficients = coefficients
@@ -99,6 +100,15 @@ class CoefficientInterpolant:
         first, last = self._first_of[piece], self._last_of[piece]
         if (first < 0).any():
             raise KeyError(int(piece[np.argmax(first < 0)]))  # a piece without nodes
+        short = bool((last - first < 3).any())
+        from ..analysis import compiled  # (at call time, as in _stencil_sums)
+
+        if compiled.stencil_weights is not None and self._distinct and not short and points.size:
+            # (the loop below, compiled: the same nodes and the same operations per weight)
+            nodes, weights = np.empty((points.size, 4), dtype=np.dtype("l")), np.empty((points.size, 4))
+            compiled.stencil_weights(np.ascontiguousarray(points, dtype=float), np.ascontiguousarray(first, dtype=np.dtype("l")),
+                                     np.ascontiguousarray(last, dtype=np.dtype("l")), self._s_contiguous, nodes, weights)
+            return nodes, weights
         index = np.empty(points.size, dtype=int)
         for p in np.unique(piece).tolist():
             mask = piece == p
@@ -111,7 +121,6 @@ class CoefficientInterpolant:
         weights = np.ones((points.size, 4))
         # Pieces with fewer than four nodes repeat a node in the stencil: the repeats are left out
         # (Lagrange weights over the distinct nodes: a line on two, a parabola on three).
-        short = bool((last - first < 3).any())
         duplicate = np.zeros((points.size, 4), dtype=bool)
         if short:
             for j in range(1, 4):

@@ -153,7 +153,12 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
                 inverse, conditions = np.broadcast_to(inverse, J.shape), np.broadcast_to(conditions, (n,))
             regular = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)
             if regular.all():
-                tau = (inverse @ f[:, :, None])[:, :, 0]
+                if constant and np.array_equal(inverse[0], np.eye(J.shape[1])):
+                    # J = I (a fully actuated open chain in joint coordinates): τ = f, the values of
+                    # the product (one exact product by 1 and exact zeros per entry).
+                    tau = f.copy()
+                else:
+                    tau = (inverse @ f[:, :, None])[:, :, 0]
                 violation = np.maximum(0.0, signed_violation(tau, tau_min, tau_max))
                 return violation, np.zeros(n), tau
             if regular.any():
@@ -206,9 +211,10 @@ def signed_violation(tau: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray) 
     above, below = tau - tau_max, tau_min - tau
     if tau.ndim != 2 or not 0 < tau.shape[1] <= 8:
         return np.maximum(above.max(axis=1), below.max(axis=1))
-    out = np.maximum(above[:, 0], below[:, 0])
+    worst = np.maximum(above, below)  # (one pass for all actuators, then the columns in order)
+    out = worst[:, 0].copy()
     for j in range(1, tau.shape[1]):
-        out = np.maximum(out, np.maximum(above[:, j], below[:, j]))
+        np.maximum(out, worst[:, j], out=out)
     return out
 
 
