@@ -1,7 +1,7 @@
 """Build of pmsing's optional C extensions (everything else is in pyproject.toml).
 
 ``pmsing.analysis._curve_walk`` takes the ordinary steps of boundary curves, ``_controllable`` the
-controllable-set recursion, ``_stencil`` the coefficient interpolant's stencil sums; all are optional: without a C compiler the build skips them and pmsing
+controllable-set recursion, ``_stencil`` the coefficient interpolant's stencils and stencil sums; all are optional: without a C compiler the build skips them and pmsing
 runs the same loops in Python (same results, slower).
 ``-ffp-contract=off`` keeps the compiler from fusing multiply-adds, so that the results stay bit for
 bit those of the Python loops.
