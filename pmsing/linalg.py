@@ -28,6 +28,18 @@ def identity(n: int) -> np.ndarray:
     return matrix
 
 
+def same_throughout(stack: np.ndarray) -> bool:
+    """Whether a non-empty stack of matrices (leading axis) holds one matrix throughout — a broadcast
+    (stride 0) or equal entries; a NaN entry makes it not so (an open chain in joint coordinates has
+    one J at every node)."""
+    return stack.shape[0] > 0 and (stack.strides[0] == 0 or bool((stack == stack[0]).all()))
+
+
+def is_identity(matrix: np.ndarray) -> bool:
+    """Whether a square matrix is exactly the identity."""
+    return bool(np.array_equal(matrix, identity(matrix.shape[0])))
+
+
 def max_abs(values: np.ndarray) -> float:
     """max |v| over a small array of any shape; nan if any entry is nan (Python's ``max`` alone would
     keep or drop a nan depending on where it sits). Cheaper than numpy's reduction at this size."""

@@ -197,3 +197,18 @@ def test_forces_with_identity_J_are_the_required_forces(seed):
     J = rng.standard_normal((n, n)) + n * np.eye(n)
     _, _, tau = forces_for(f, np.broadcast_to(J, (count, n, n)), tau_min, tau_max)
     assert np.allclose(tau @ J.T, f, rtol=0, atol=1e-12 * (1 + np.abs(f).max()))
+
+
+def test_same_throughout_and_is_identity():
+    """The one-matrix-at-every-node test the samplers, rows, forces and singular positions share."""
+    from pmsing.linalg import is_identity, same_throughout
+
+    J = np.arange(4.0).reshape(2, 2)
+    assert same_throughout(np.broadcast_to(J, (5, 2, 2))) and same_throughout(np.repeat(J[None], 5, axis=0))
+    stack = np.repeat(J[None], 5, axis=0)
+    stack[3, 1, 0] = np.nextafter(stack[3, 1, 0], 9.0)
+    assert not same_throughout(stack)
+    stack[3, 1, 0] = J[1, 0]
+    stack[:, 0, 0] = np.nan  # nan ≠ nan: not one matrix (its inverse would be nan anyway)
+    assert not same_throughout(stack) and not same_throughout(np.zeros((0, 2, 2)))
+    assert is_identity(np.eye(3)) and not is_identity(np.eye(3) * (1 + 1e-16) + 1e-300) and not is_identity(J)

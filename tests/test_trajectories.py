@@ -505,3 +505,40 @@ def test_hermite_piece_equals_the_curve(seed):
         piece = curve.piece_w(lo, hi)
         for x in rng.uniform(lo, hi, 10).tolist():
             assert piece(x) == curve(x)[0]
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_samples_in_their_intervals_and_negative_sdot_squared(seed):
+    """PhaseTrajectory.samples_in (the check's and the peak searches' states): each sample on its own
+    interval's cubic — the same values as interval_samples interval by interval, and close to the
+    Hermite form in plain floats; a cubic that dips below ṡ² = 0 inside an interval is refused,
+    naming the first such sample's interval, while a dip within rounding is clipped to 0."""
+    from pmsing.trajectory.profile import NEGATIVE_W_TOLERANCE, hermite_scalar
+
+    rng = np.random.default_rng(seed)
+    s = np.cumsum(rng.uniform(0.1, 0.5, 8))
+    trajectory = PhaseTrajectory(s, rng.uniform(0.5, 2.0, 8), rng.uniform(-0.5, 0.5, 8))
+    k = rng.integers(0, 7, 200)
+    points = s[k] + rng.uniform(0, 1, 200) * (s[k + 1] - s[k])
+    w, u = trajectory.samples_in(k, points)
+    for j in range(7):
+        mine = k == j
+        w_j, u_j = trajectory.interval_samples(j, points[mine])
+        assert np.array_equal(w[mine], w_j) and np.array_equal(u[mine], u_j)
+        for p, w_p, u_p in zip(points[mine].tolist(), w_j.tolist(), u_j.tolist()):
+            w_ref, u_ref = hermite_scalar(s[j], s[j + 1], trajectory.sdot[j] ** 2, trajectory.sdot[j + 1] ** 2,
+                                          trajectory.sddot[j], trajectory.sddot[j + 1], p)
+            assert abs(w_p - w_ref) <= 1e-12 and abs(u_p - u_ref) <= 1e-10
+    # Interval 3 made to dip: ṡ² = 0.0001 at both ends with steep opposite slopes.
+    trajectory.sdot[3:5] = 0.01
+    trajectory.sddot[3], trajectory.sddot[4] = -5.0, 5.0
+    middle = 0.5 * (s[3] + s[4])
+    with pytest.raises(TrajectoryError, match=rf"turns negative inside \[{s[3]:.6g}, {s[4]:.6g}\]"):
+        trajectory.samples_in(np.array([0, 3, 3]), np.array([s[0], middle, s[4]]))
+    with pytest.raises(TrajectoryError, match=rf"turns negative inside \[{s[3]:.6g}, {s[4]:.6g}\]"):
+        trajectory.interval_samples(3, np.array([middle]))
+    # A dip within rounding: ṡ = 0 at both ends, s̈ slightly negative at the start.
+    trajectory.sdot[3:5] = 0.0
+    trajectory.sddot[3], trajectory.sddot[4] = -0.1 * NEGATIVE_W_TOLERANCE, 0.0
+    w, _ = trajectory.samples_in(np.array([3]), np.array([s[3] + 0.01 * (s[4] - s[3])]))
+    assert w.tolist() == [0.0]

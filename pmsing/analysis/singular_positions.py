@@ -6,6 +6,7 @@ from typing import Sequence
 
 import numpy as np
 from ..brent import find_root, minimize_bounded
+from ..linalg import same_throughout
 
 from ..path_dynamics import PathCoefficients, PathDynamics
 from ..path_dynamics.coefficients import stacked_coefficients
@@ -27,7 +28,7 @@ def find_singular_positions(dynamics: PathDynamics, nodes: Sequence[PathCoeffici
     square = nodes[0].J.shape[0] == nodes[0].J.shape[1]
     (J,) = stacked_coefficients(nodes, ("J",))
     count = J.shape[0]
-    if J.strides[0] == 0 or bool((J == J[0]).all()):
+    if same_throughout(J):
         # One J at every node (an open chain in joint coordinates): its SVD and determinant once — the
         # same LAPACK call on the same matrix as for each node.
         sv = np.broadcast_to(np.linalg.svd(J[:1], compute_uv=False), (count, min(J.shape[1:])))

@@ -25,7 +25,7 @@ from typing import Any, Optional, Sequence
 
 import numpy as np
 
-from ..linalg import inverse_in_errstate
+from ..linalg import inverse_in_errstate, is_identity, same_throughout
 from ..stacked_list import StackedList, stacked_field
 from .exceptions import FeasibilityError
 
@@ -701,18 +701,13 @@ def slab_rows_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray,
     empty = (np.zeros(0, dtype=int), np.zeros((0, 2 * na + 4, 2)), np.zeros((0, 2 * na + 4)), [])
     if count == 0 or n != na:
         return empty
-    constant = J.strides[0] == 0 or bool((J == J[0]).all())
-    if constant:  # one J at every node (an open chain in joint coordinates): inverted once
+    if same_throughout(J):  # one J at every node (an open chain in joint coordinates): inverted once
         inverse_one, condition_one = _inverse_and_condition(J[0])
         if inverse_one is None:
             return empty
-        inverse = np.broadcast_to(inverse_one, J.shape)
-        conditions = np.broadcast_to(condition_one, (count,))
-        if repeats > 1:
-            inverse, conditions = np.broadcast_to(inverse_one, (repeats * count,) + J.shape[1:]), \
-                np.broadcast_to(condition_one, (repeats * count,))
-        return _fast_slabs(inverse, conditions, a, c, g, tau_min, tau_max, sdot_upper_bound, empty,
-                           identity=bool(np.array_equal(inverse_one, np.eye(n))))
+        total = repeats * count
+        return _fast_slabs(np.broadcast_to(inverse_one, (total,) + J.shape[1:]), np.broadcast_to(condition_one, (total,)),
+                           a, c, g, tau_min, tau_max, sdot_upper_bound, empty, identity=is_identity(inverse_one))
     # One batched LU-based inverse; if any matrix is exactly singular, one inverse per node.
     try:
         inverse = np.linalg.inv(J)

@@ -185,10 +185,11 @@ class PathDynamics:
         from ..feasibility.canonical import rows_at
 
         c = self.at(s, 0, q_seed)
-        if self.local_reserve is None:  # (limits_at's rows are these)
-            return rows_at(c.a, c.c, c.g, c.J, self.tau_min, self.tau_max, sdot_upper_bound)
-        lo, hi = self.limits_at(s)
-        return rows_at(c.a, c.c, c.g, c.J, lo[0], hi[0], sdot_upper_bound)
+        if self.local_reserve is None:  # (the limits themselves: limits_at's rows, without its arrays)
+            lo, hi = self.tau_min, self.tau_max
+        else:
+            lo, hi = (limits[0] for limits in self.limits_at(s))
+        return rows_at(c.a, c.c, c.g, c.J, lo, hi, sdot_upper_bound)
 
     def rows_at_many(self, s_values: Sequence[float], q_seed: Optional[np.ndarray], sdot_upper_bound: float) -> list:
         """:meth:`rows_at_s` at several s in this order, the kinematics warm-started along them (the

@@ -16,6 +16,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ..linalg import same_throughout
 from .coefficients import stacked_coefficients
 
 #: Intervals whose end nodes have σ_min/σ_max below this are left to the exact model.
@@ -68,7 +69,7 @@ class CoefficientInterpolant:
         self.coefficients = coefficients
         self.a, self.c, self.g, self.J = stacked_coefficients(coefficients, ("a", "c", "g", "J"))
         #: J the same at every node (an open chain in joint coordinates): interpolated J is that J.
-        self._constant_J = bool(self.J.shape[0]) and bool((self.J == self.J[0]).all())
+        self._constant_J = same_throughout(self.J)
         # a, c, g (and J unless constant) side by side per node: one gather and one weighted sum per
         # stencil node for all of them (see evaluate).
         blocks = [self.a, self.c, self.g] + ([] if self._constant_J else [self.J.reshape(self.J.shape[0], -1)])

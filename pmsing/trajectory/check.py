@@ -27,10 +27,11 @@ import numpy as np
 from ..analysis.singular_positions import find_singular_positions
 from ..brent import minimize_bounded_steps
 from ..feasibility.canonical import FAST_PATH_CONDITION, SINGULAR_TOLERANCE, _one_norm_condition
+from ..linalg import is_identity, same_throughout
 from ..path_dynamics import PathCoefficients, PathDynamics
 from ..validation import check_number
 from .exceptions import TrajectoryError
-from .profile import NEGATIVE_W_TOLERANCE, PhaseTrajectory, hermite_w
+from .profile import PhaseTrajectory
 
 #: Default samples per trajectory interval.
 SAMPLES_PER_INTERVAL = 50
@@ -141,7 +142,7 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
     n = f.shape[0]
     if n and J.shape[1] == J.shape[2]:
         # One J for every sample (an open chain in joint coordinates; a broadcast has stride 0).
-        constant = J.strides[0] == 0 or bool((J == J[0]).all())
+        constant = same_throughout(J)
         try:
             inverse = np.linalg.inv(J[0] if constant else J)
         except np.linalg.LinAlgError:
@@ -153,7 +154,7 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
                 inverse, conditions = np.broadcast_to(inverse, J.shape), np.broadcast_to(conditions, (n,))
             regular = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)
             if regular.all():
-                if constant and np.array_equal(inverse[0], np.eye(J.shape[1])):
+                if constant and is_identity(inverse[0]):
                     # J = I (a fully actuated open chain in joint coordinates): τ = f, the values of
                     # the product (one exact product by 1 and exact zeros per entry).
                     tau = f.copy()
@@ -242,15 +243,8 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
 
     def minus_violations(ks: list[int], s_values: list[float]) -> list[float]:
         coefficients = [cache.get(s, 0) for s in s_values]
-        ka = np.array(ks)
-        w, u = hermite_w(trajectory.s[ka], trajectory.s[ka + 1], trajectory.sdot[ka] ** 2, trajectory.sdot[ka + 1] ** 2,
-                         trajectory.sddot[ka], trajectory.sddot[ka + 1], np.array(s_values))
-        scale = NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(trajectory.sdot[ka], trajectory.sdot[ka + 1]) ** 2)
-        if np.any(w < -scale):
-            i = int(np.argmax(w < -scale))
-            raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{trajectory.s[ks[i]]:.6g}, "
-                                  f"{trajectory.s[ks[i] + 1]:.6g}]")
-        _, un, t = forces_at_samples(coefficients, np.maximum(w, 0.0), u, dynamics.tau_min, dynamics.tau_max)
+        w, u = trajectory.samples_in(np.array(ks), np.array(s_values))
+        _, un, t = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
         return (-(signed_violation(t, dynamics.tau_min, dynamics.tau_max) + un)).tolist()
 
     # Where the model's evaluations do not depend on their order (PathDynamics.memoryless), the
@@ -437,17 +431,7 @@ def _singular_samples(trajectory: PhaseTrajectory, values) -> list[tuple[int, fl
 
 def _states(trajectory: PhaseTrajectory, samples: CheckSamples) -> tuple[np.ndarray, np.ndarray]:
     """(ṡ², s̈) of the trajectory at every sample (its interval's Hermite cubic), at once."""
-    from .profile import NEGATIVE_W_TOLERANCE, hermite_w
-
-    k, points = samples.interval, samples.s
-    v0, v1 = trajectory.sdot[k], trajectory.sdot[k + 1]
-    w, u = hermite_w(trajectory.s[k], trajectory.s[k + 1], v0**2, v1**2, trajectory.sddot[k], trajectory.sddot[k + 1],
-                     points)
-    bad = w < -NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
-    if bad.any():
-        j = int(k[np.argmax(bad)])
-        raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{trajectory.s[j]:.6g}, {trajectory.s[j + 1]:.6g}]")
-    return np.maximum(w, 0.0), u
+    return trajectory.samples_in(samples.interval, samples.s)
 
 
 def excess_at_samples(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,

@@ -134,11 +134,19 @@ class PhaseTrajectory:
 
     def interval_samples(self, k: int, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(ṡ², s̈) at points s of interval k."""
-        w, u = hermite_w(self.s[k], self.s[k + 1], self.sdot[k] ** 2, self.sdot[k + 1] ** 2,
-                         self.sddot[k], self.sddot[k + 1], s)
-        scale = NEGATIVE_W_TOLERANCE * (1.0 + max(self.sdot[k], self.sdot[k + 1]) ** 2)
-        if np.any(w < -scale):
-            raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[k]:.6g}, {self.s[k + 1]:.6g}]")
+        return self.samples_in(np.full(np.shape(s), k, dtype=int), s)
+
+    def samples_in(self, k: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(ṡ², s̈) at points s, each in its interval k[i] (arrays of one shape): the interval's Hermite
+        cubic, all at once. ṡ² below −NEGATIVE_W_TOLERANCE of the interval's scale is an error
+        naming the first such sample's interval; smaller negatives (rounding) are 0."""
+        k = np.asarray(k, dtype=int)
+        v0, v1 = self.sdot[k], self.sdot[k + 1]
+        w, u = hermite_w(self.s[k], self.s[k + 1], v0**2, v1**2, self.sddot[k], self.sddot[k + 1], s)
+        bad = w < -NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
+        if bad.any():
+            j = int(k.flat[np.argmax(bad)])
+            raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}]")
         return np.maximum(w, 0.0), u
 
     def _times(self) -> np.ndarray:
