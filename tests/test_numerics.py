@@ -212,3 +212,103 @@ def test_same_throughout_and_is_identity():
     stack[:, 0, 0] = np.nan  # nan ≠ nan: not one matrix (its inverse would be nan anyway)
     assert not same_throughout(stack) and not same_throughout(np.zeros((0, 2, 2)))
     assert is_identity(np.eye(3)) and not is_identity(np.eye(3) * (1 + 1e-16) + 1e-300) and not is_identity(J)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_sampled_nodes_read_their_rows_of_the_batch(planar, seed):
+    """A sampled node's fields, taken from the batch's arrays when first read: the rows of the
+    stacked arrays, the same object on every read, close to the node evaluated alone (a second
+    computation: its own kinematics and products); pickled as a plain PathCoefficients with its own
+    copies; an unknown attribute is still an AttributeError."""
+    import dataclasses
+    import pickle
+
+    from pmsing.path import load_path
+    from pmsing.path_dynamics import PathCoefficients, PathDynamics
+
+    rng = np.random.default_rng(seed)
+    path = load_path(f"thesis:{int(rng.choice([1, 2, 3, 5]))}")
+    dynamics = PathDynamics(planar, path)
+    s = np.sort(rng.uniform(path.s_start, path.s_end, 25))
+    nodes = dynamics.sample(s)
+    for k in rng.permutation(len(nodes)).tolist():
+        node = nodes[k]
+        assert node.s == s[k] and node.side == 0
+        for name in ("a", "c", "g", "J"):
+            assert np.array_equal(getattr(node, name), nodes.stacked[name][k])
+        assert node.a is node.a and node.J is node.J and node.q is node.q
+        alone = dynamics.at(float(s[k]), 0, node.q)
+        for f in dataclasses.fields(PathCoefficients)[2:]:
+            mine, theirs = getattr(node, f.name), getattr(alone, f.name)
+            if theirs is None:  # (Φ, q̈_d: kept by the batch; the single evaluation may leave them out)
+                assert mine.shape == (planar.model.nv, planar.task.dim) or mine.shape == (planar.model.nv,)
+                continue
+            assert np.allclose(mine, theirs, rtol=1e-9, atol=1e-9 * (1 + np.abs(theirs).max())), f.name
+        copy = pickle.loads(pickle.dumps(node))
+        assert type(copy) is PathCoefficients and copy.s == node.s
+        assert all(np.array_equal(getattr(copy, f.name), getattr(node, f.name)) for f in dataclasses.fields(copy)[2:])
+        assert not np.shares_memory(copy.a, nodes.stacked["a"])
+        assert not hasattr(node, "b_c_cache")
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            node.a = None
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_batch_rows_and_replaced_rows_keep_their_arrays(seed):
+    """batch_rows: each node's rows as fast_rows makes them; with_replaced: the items replaced and the
+    carried arrays with those nodes' rows (equal to stacking the items again), the original intact;
+    a replacement without arrays drops them."""
+    import pickle
+
+    from pmsing.feasibility.canonical import Rows, batch_rows, fast_rows
+    from pmsing.stacked_list import StackedList, with_replaced
+
+    rng = np.random.default_rng(seed)
+    count, m = int(rng.integers(3, 40)), 2 * int(rng.integers(1, 7)) + 4
+    P, q = rng.standard_normal((count, m, 2)), rng.standard_normal((count, m))
+    ratios = rng.uniform(0, 1, count).tolist()
+    rows = batch_rows(P, q, ratios)
+    for k in range(count):
+        plain = fast_rows(P[k], q[k], False, ratios[k])
+        assert np.array_equal(rows[k].P, plain.P) and np.array_equal(rows[k].q, plain.q)
+        assert rows[k].sigma_ratio == plain.sigma_ratio and rows[k].singular is False and rows[k].exact is None
+    assert type(pickle.loads(pickle.dumps(rows[0]))) is Rows
+    changed = sorted(rng.choice(count, int(rng.integers(1, count)), replace=False).tolist())
+    fresh = batch_rows(rng.standard_normal((len(changed), m, 2)), rng.standard_normal((len(changed), m)),
+                       rng.uniform(0, 1, len(changed)).tolist())
+    before = P.copy()
+    merged = with_replaced(rows, changed, fresh)
+    assert [merged[k] is (fresh[changed.index(k)] if k in changed else rows[k]) for k in range(count)] == [True] * count
+    for name in ("P", "q", "sigma_ratio"):
+        assert np.array_equal(merged.field(name), np.array([getattr(r, name) for r in merged]))
+    assert np.array_equal(rows.field("P"), before) and len(rows) == count
+    assert with_replaced(rows, changed, list(fresh)).stacked is None
+    same = with_replaced(rows, [], [])
+    assert isinstance(same, StackedList) and same is not rows and np.array_equal(same.field("q"), q)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rows_at_with_the_last_inverse_kept(seed):
+    """rows_at keeps the last J's inverse: the rows are those of a fresh inversion whether J repeats,
+    alternates with another, or is the same array changed in place (bytes, not identity, decide)."""
+    import pmsing.feasibility.canonical as canonical
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(1, 7))
+    tau_min, tau_max = -rng.uniform(0.5, 5.0, n), rng.uniform(0.5, 5.0, n)
+    J = rng.standard_normal((n, n)) + n * np.eye(n)
+    other = rng.standard_normal((n, n)) + n * np.eye(n)
+
+    def fresh(a, c, g, J):
+        canonical._last_inverse = None
+        return canonical.rows_at(a, c, g, J, tau_min, tau_max, 5.0)
+
+    for step in range(12):
+        a, c, g = (rng.standard_normal(n) for _ in range(3))
+        if step % 4 == 3:
+            J[rng.integers(n), rng.integers(n)] += 0.25  # the same array, other values
+        matrix = other if step % 3 == 1 else J
+        kept = canonical.rows_at(a, c, g, matrix, tau_min, tau_max, 5.0)
+        again = fresh(a, c, g, matrix.copy())
+        assert np.array_equal(kept.P, again.P) and np.array_equal(kept.q, again.q)
+        assert kept.sigma_ratio == again.sigma_ratio

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import pathlib
 import subprocess
@@ -373,12 +374,13 @@ def test_coefficient_interpolation_on_pieces_with_few_nodes():
 @pytest.mark.parametrize("seed", range(3))
 def test_signed_violation_equals_the_row_reduction(seed):
     """signed_violation (column by column up to eight actuators) against max over each row of
-    (τ − τ_max, τ_min − τ), bit for bit with nan entries, for 1 … 10 actuators; negative inside."""
-    from pmsing.trajectory.check import signed_violation
+    (τ − τ_max, τ_min − τ), bit for bit with nan entries, for 1 … 10 actuators, on few samples and
+    on many (each column alone); negative inside."""
+    from pmsing.trajectory.check import COLUMNWISE_SAMPLES, signed_violation
 
     rng = np.random.default_rng(seed)
-    for actuators in range(1, 11):
-        n = int(rng.integers(1, 1000))
+    for actuators, n in itertools.product(range(1, 11), (1, COLUMNWISE_SAMPLES - 1, COLUMNWISE_SAMPLES, None)):
+        n = int(rng.integers(1, 3000)) if n is None else n
         tau = 100.0 * rng.standard_normal((n, actuators))
         lo, hi = -rng.uniform(1, 200, actuators), rng.uniform(1, 200, actuators)
         tau[rng.random((n, actuators)) < 0.01] = np.nan
@@ -507,6 +509,23 @@ def test_hermite_piece_equals_the_curve(seed):
             assert piece(x) == curve(x)[0]
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2, 3])
+def test_hermite_value_is_hermite_scalars_w(seed):
+    """The envelope bisection's w-only cubic: the very value of hermite_scalar's w (bit for bit),
+    over scales from 1e-6 to 1e6, points inside, at and beyond the interval."""
+    from pmsing.trajectory.profile import hermite_scalar, hermite_value
+
+    rng = np.random.default_rng(seed)
+    for _ in range(500):
+        scale = 10.0 ** rng.uniform(-6, 6)
+        s0 = float(rng.uniform(-3, 3))
+        s1 = s0 + float(10.0 ** rng.uniform(-6, 1))
+        w0, w1 = (float(x) for x in rng.uniform(0, scale, 2))
+        u0, u1 = (float(x) for x in rng.normal(0, scale, 2))
+        for s in (s0, s1, float(rng.uniform(s0, s1)), s0 - 0.5 * (s1 - s0), float(np.nextafter(s1, s0))):
+            assert hermite_value(s0, s1, w0, w1, u0, u1, s) == hermite_scalar(s0, s1, w0, w1, u0, u1, s)[0]
+
+
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_samples_in_their_intervals_and_negative_sdot_squared(seed):
     """PhaseTrajectory.samples_in (the check's and the peak searches' states): each sample on its own
@@ -542,3 +561,31 @@ def test_samples_in_their_intervals_and_negative_sdot_squared(seed):
     trajectory.sddot[3], trajectory.sddot[4] = -0.1 * NEGATIVE_W_TOLERANCE, 0.0
     w, _ = trajectory.samples_in(np.array([3]), np.array([s[3] + 0.01 * (s[4] - s[3])]))
     assert w.tolist() == [0.0]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_gaps_are_the_runs_of_uncovered_nodes(seed):
+    """The planner's gaps (runs of nodes no upper curve covers) against a walk over the nodes."""
+    import types
+
+    from pmsing.trajectory.time_optimal import _gaps
+
+    rng = np.random.default_rng(seed)
+    for _ in range(300):
+        s = np.sort(rng.uniform(0, 1, int(rng.integers(1, 40))))
+        curves = [types.SimpleNamespace(s=np.sort(rng.uniform(0, 1, 2))) for _ in range(int(rng.integers(0, 4)))]
+        covered = [any(c.s[0] - 1e-12 <= x <= c.s[1] + 1e-12 for c in curves) for x in s.tolist()]
+        runs, start = [], None
+        for k, inside in enumerate(covered + [True]):
+            if not inside and start is None:
+                start = k
+            elif inside and start is not None:
+                runs.append((start, k - 1))
+                start = None
+
+        class Plane:
+            def __len__(self):
+                return s.size
+        plane = Plane()
+        plane.s = s
+        assert _gaps(plane, curves) == runs

@@ -18,6 +18,7 @@ import numpy as np
 
 from ..feasibility.canonical import DEFAULT_SDOT_UPPER_BOUND, Rows, SddotTable
 from ..path_dynamics import PathCoefficients, PathDynamics, node_grid
+from ..stacked_list import with_replaced
 from ..validation import check_number
 from .plane_reuse import PlaneReuse, plane_reuse
 from .singular_positions import find_singular_positions
@@ -205,13 +206,14 @@ def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, c
         return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)
     # A repair round: only the changed nodes' rows and ṡ² limits are computed again.
     previous = reuse.previous
-    rows, w_min, w_max = list(previous.rows), previous.w_min.copy(), previous.w_max.copy()
+    rows, w_min, w_max = previous.rows, previous.w_min.copy(), previous.w_max.copy()
     changed = np.flatnonzero(reuse.changed)
     if changed.size:
         lo, hi = (np.broadcast_to(t, (s.size, dynamics.tau_min.size)) for t in (tau_min, tau_max))
         fresh = dynamics.rows([coefficients[k] for k in changed.tolist()], lo[changed], hi[changed], sdot_upper_bound)
         w = dynamics.velocity_limits(fresh)
-        for j, k in enumerate(changed.tolist()):
-            rows[k] = fresh[j]
         w_min[changed], w_max[changed] = w[:, 0], w[:, 1]
+    else:
+        fresh = []
+    rows = with_replaced(rows, changed.tolist(), fresh)  # (a copy, the arrays carried along)
     return PhasePlane(dynamics, s, side, coefficients, rows, w_min, w_max, singular, sdot_upper_bound, reuse)

@@ -19,14 +19,13 @@ polygon (Fourier–Motzkin on u), which gives the velocity limit curves without 
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 from typing import Any, Optional, Sequence
 
 import numpy as np
 
 from ..linalg import inverse_in_errstate, is_identity, same_throughout
-from ..stacked_list import StackedList, stacked_field
+from ..stacked_list import BatchItem, StackedList, stacked_field
 from .exceptions import FeasibilityError
 
 #: Relative singular-value threshold σ_tol/σ_max below which J is treated as rank deficient.
@@ -63,6 +62,30 @@ def fast_rows(P: np.ndarray, q: np.ndarray, singular: bool, sigma_ratio: float, 
     rows = object.__new__(Rows)
     rows.__dict__.update(P=P, q=q, singular=singular, sigma_ratio=sigma_ratio, exact=exact)
     return rows
+
+
+class _BatchRows(BatchItem, Rows):
+    """Rows of a batch (:func:`rows_at_arrays` on the fast path): P, q and σ ratio rows of the
+    batch's arrays, taken together when first read (:class:`~pmsing.stacked_list.BatchItem`)."""
+
+    _GROUPS = {name: ("P", "q", "sigma_ratio") for name in ("P", "q", "sigma_ratio")}
+    _PLAIN = Rows
+
+
+def batch_rows(P: np.ndarray, q: np.ndarray, ratios: Sequence[float]) -> StackedList:
+    """The regular rows (not singular, no exact rows) of N nodes, P (N, m, 2), q (N, m), ratios (N),
+    as a :class:`StackedList` carrying P, q and the ratios: each node's rows the same as
+    ``fast_rows(P[k], q[k], False, ratios[k])``, its arrays taken when first read."""
+    batch = {"P": P, "q": q, "sigma_ratio": ratios}
+    new, item = object.__new__, _BatchRows
+    out = StackedList()
+    append = list.append  # (the StackedList's own append drops `stacked`, set below)
+    for k in range(P.shape[0]):
+        rows = new(item)
+        rows.__dict__.update(singular=False, exact=None, _batch=batch, _k=k)
+        append(out, rows)
+    out.stacked = {"P": P, "q": q, "sigma_ratio": np.array(ratios, dtype=float)}
+    return out
 
 
 def _normalise(P: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -212,9 +235,24 @@ def regular_inverses(J: np.ndarray, max_condition: float = FAST_PATH_CONDITION) 
     return inverse, condition <= max_condition  # (nan: not regular)
 
 
+#: (J's shape, dtype and bytes, J⁻¹, condition) of the last single-node J (:func:`_regular_rows`).
+_last_inverse: Optional[tuple] = None
+
+
 def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_tolerance) -> Optional[Rows]:
-    """Rows for a well-conditioned square J: τ = J⁻¹(a u + c w + g) (Algorithm II's slabs)."""
-    inverse, condition = _inverse_and_condition(J)
+    """Rows for a well-conditioned square J: τ = J⁻¹(a u + c w + g) (Algorithm II's slabs).
+
+    The inverse and condition of the last J are kept: the exact searches between nodes of an open
+    chain in joint coordinates (J = Φᵀ, the same at every s) invert it once, not at every point (the
+    same bits: LAPACK's inverse of the same matrix)."""
+    global _last_inverse
+    key = (J.shape, J.dtype.str, J.tobytes())
+    last = _last_inverse
+    if last is not None and last[0] == key:
+        inverse, condition = last[1], last[2]
+    else:
+        inverse, condition = _inverse_and_condition(J)
+        _last_inverse = (key, inverse, condition)
     if condition > FAST_PATH_CONDITION:
         return None
     P, q = _slab_rows(inverse @ np.column_stack([a, c, g]), tau_min, tau_max, sdot_upper_bound)
@@ -403,9 +441,10 @@ class SddotTable:
         # Plain rows, grouped by row count and classified by one vectorised test per group (each node's
         # three lists are split from native_layout when a query first reads the node).
         by_size: dict[int, list[int]] = {}
+        carried = rows.field("P") if isinstance(rows, StackedList) else None  # (every node's count)
         for k, r in enumerate(rows):
             if r.exact is None:
-                by_size.setdefault(r.P.shape[0], []).append(k)
+                by_size.setdefault(r.P.shape[0] if carried is None else carried.shape[1], []).append(k)
         #: Per row count: (node indices, q, β, α, class code, γ or None) stacked, for :meth:`many`.
         self._groups: list[tuple] = []
         self._group_of = np.full(len(rows), -1, dtype=int)
@@ -588,9 +627,11 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     padded to a common count (padding is masked out of every test and of the scale).
     """
     count = len(rows)
-    sizes = np.array([r.P.shape[0] for r in rows])
-    m = int(sizes.max())
-    if int(sizes.min()) == m:  # the usual case: one stacking call (none when the rows carry their arrays)
+    P_all = rows.field("P") if isinstance(rows, StackedList) else None
+    sizes = np.array([r.P.shape[0] for r in rows]) if P_all is None else None
+    m = int(sizes.max()) if P_all is None else P_all.shape[1]
+    if P_all is not None or int(sizes.min()) == m:  # the usual case: one stacking call (none when the
+        # rows carry their arrays)
         P_all = stacked_field(rows, "P", lambda: np.array([r.P for r in rows]))
         q = stacked_field(rows, "q", lambda: np.array([r.q for r in rows]))
         alpha, beta = P_all[:, :, 0], P_all[:, :, 1]
@@ -670,9 +711,7 @@ def rows_at_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray, t
     count = J.shape[0]
     idx, P, q, ratios = slab_rows_arrays(a, c, g, J, tau_min, tau_max, sdot_upper_bound)
     if idx.size == count:  # every node on the fast path (iterating the arrays yields the same rows as indexing)
-        out = StackedList(map(fast_rows, P, q, itertools.repeat(False), ratios))
-        out.stacked = {"P": P, "q": q}
-        return out  # type: ignore[return-value]
+        return batch_rows(P, q, ratios)  # type: ignore[return-value]
     out: list[Optional[Rows]] = [None] * count
     for j, i in enumerate(idx.tolist()):
         out[i] = fast_rows(P[j], q[j], False, ratios[j])

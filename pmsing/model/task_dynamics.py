@@ -24,6 +24,7 @@ Otherwise an SVD of K (rank-revealing, any redundancy) gives the null space N an
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import TYPE_CHECKING, Callable, Optional
 
 import numpy as np
@@ -224,7 +225,7 @@ def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndar
     order — taken by indexing (the same values as the products by a 0/1 matrix; no NaN spread from a
     multiplication by zero)."""
     model, data, task = robot.model, robot.data, robot.task
-    if not np.isfinite(x).all():
+    if not all(map(math.isfinite, x.tolist())):  # (np.isfinite(x).all() in plain floats: 4× faster on 6)
         raise WorkspaceError(f"{_joint_configuration(x)()} is not finite")
     index = task.idx_v  # = idx_q (_in_joint_space)
     q = np.empty(model.nq)
@@ -248,9 +249,13 @@ def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndar
 def _select_joints(robot: "ClosedChainRobot", M_tree: np.ndarray, h_tree: np.ndarray, g_tree: np.ndarray
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Φᵀ M_t Φ, Φᵀ h_t, Φᵀ g_t for the joint selection Φ (arrays with a leading node axis or not): the
-    task-ordered joints' rows and columns (the arrays themselves when the order is the tree's)."""
+    task-ordered joints' rows and columns (the arrays themselves when the order is the tree's; that
+    test is kept with the task's index array it was made for — a new task has a new array)."""
     index = robot.task.idx_v
-    if np.array_equal(index, np.arange(robot.model.nv)):
+    known = robot.__dict__.get("_joint_order")  # (index, whether it is the tree's order) of the last task
+    if known is None or known[0] is not index:
+        known = robot._joint_order = (index, bool(np.array_equal(index, np.arange(robot.model.nv))))
+    if known[1]:
         return M_tree, h_tree, g_tree
     return M_tree[..., index[:, None], index], h_tree[..., index], g_tree[..., index]
 

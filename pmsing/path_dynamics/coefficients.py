@@ -19,7 +19,7 @@ from ..model import ClosedChainRobot, WorkspaceError
 from ..model.task_dynamics import task_dynamics_along
 from ..path.base import Path
 from ..path.exceptions import PathSpecError, PathWorkspaceError
-from ..stacked_list import StackedList, stacked_field
+from ..stacked_list import BatchItem, StackedList, stacked_field
 
 
 @dataclasses.dataclass(frozen=True)
@@ -54,6 +54,21 @@ class PathCoefficients:
 
     def __repr__(self) -> str:
         return f"PathCoefficients(s={self.s:.6g}, side={self.side}, sigma_ratio={self.sigma_ratio:.3g})"
+
+
+#: The array fields of a :class:`PathCoefficients` a sampled node takes from its batch's arrays.
+_NODE_FIELDS = ("a", "c", "g", "J", "M", "r", "r1", "r2", "q", "phi", "qddot_drift")
+_FORCE_FIELDS = ("a", "c", "g", "J")  # (read together: the rows, the forces)
+
+
+class _SampledNode(BatchItem, PathCoefficients):
+    """A node of :meth:`PathDynamics.sample`: s and side set, its array fields rows of the batch's
+    arrays taken when first read (:class:`~pmsing.stacked_list.BatchItem`). A plan reads the fields
+    of few nodes one by one; making 11 views per node up front cost more than the model's own
+    evaluation of an open chain."""
+
+    _GROUPS = {name: _FORCE_FIELDS for name in _FORCE_FIELDS}
+    _PLAIN = PathCoefficients
 
 
 class SampledCoefficients(StackedList):
@@ -255,8 +270,16 @@ class PathDynamics:
         g, J, q, phi, qddot = along.b_gravity, along.J, along.q, along.phi, along.qddot_drift
         s_list, side_list = s.tolist(), side.tolist()
         make = self._make_coefficients
-        # (Iterating an array yields its rows, the same views as indexing it, with less dispatch.)
-        out = SampledCoefficients(map(make, s_list, side_list, a, c, g, J, M, r, r1, r2, q, phi, qddot))
-        if type(self)._make_coefficients is PathDynamics._make_coefficients:  # (else they may differ)
-            out.stacked = {"a": a, "c": c, "g": g, "J": J}
+        if type(self)._make_coefficients is not PathDynamics._make_coefficients:  # (a subclass's own)
+            # (Iterating an array yields its rows, the same views as indexing it, with less dispatch.)
+            return SampledCoefficients(map(make, s_list, side_list, a, c, g, J, M, r, r1, r2, q, phi, qddot))
+        batch = dict(zip(_NODE_FIELDS, (a, c, g, J, M, r, r1, r2, q, phi, qddot)))
+        new, node = object.__new__, _SampledNode
+        out = SampledCoefficients()
+        append = list.append  # (the StackedList's own append drops `stacked`, set below)
+        for k, (s_k, side_k) in enumerate(zip(s_list, side_list)):
+            item = new(node)
+            item.__dict__.update(s=s_k, side=side_k, _batch=batch, _k=k)
+            append(out, item)
+        out.stacked = {"a": a, "c": c, "g": g, "J": J}
         return out

@@ -17,6 +17,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..linalg import same_throughout
+from ..stacked_list import stacked_field
 from .coefficients import stacked_coefficients
 
 #: Intervals whose end nodes have σ_min/σ_max below this are left to the exact model.
@@ -47,7 +48,7 @@ def _stencil_sums(weights: np.ndarray, nodes: np.ndarray, stacked: np.ndarray) -
 def from_plane(plane, previous: Optional["CoefficientInterpolant"] = None) -> "CoefficientInterpolant":
     """The interpolant of a phase plane's nodes — ``previous`` itself when that was made from the same
     coefficients (a repair round's plane) with the same σ ratios and singular positions."""
-    sigma_ratio = np.array([r.sigma_ratio for r in plane.rows])
+    sigma_ratio = stacked_field(plane.rows, "sigma_ratio", lambda: np.array([r.sigma_ratio for r in plane.rows]))
     if (previous is not None and previous.coefficients is plane.coefficients
             and np.array_equal(previous.sigma_ratio, sigma_ratio) and previous.singular_s == list(plane.singular_s)):
         return previous

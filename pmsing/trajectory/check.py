@@ -208,15 +208,28 @@ def signed_violation(tau: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray) 
     """max over actuators of (τ − τ_max, τ_min − τ) per sample: negative inside the box (the slack).
 
     Up to eight actuators the maximum runs column by column (np.maximum; the same values as the
-    row-wise reduction, which numpy makes slow on such short rows)."""
-    above, below = tau - tau_max, tau_min - tau
+    row-wise reduction, which numpy makes slow on such short rows). On many samples each column's
+    two differences are formed alone (the same operations in the same order: the same values),
+    without temporaries of the whole array's size, which cost more than the arithmetic."""
     if tau.ndim != 2 or not 0 < tau.shape[1] <= 8:
-        return np.maximum(above.max(axis=1), below.max(axis=1))
-    worst = np.maximum(above, below)  # (one pass for all actuators, then the columns in order)
+        return np.maximum((tau - tau_max).max(axis=1), (tau_min - tau).max(axis=1))
+    if tau.shape[0] >= COLUMNWISE_SAMPLES and np.ndim(tau_min) <= 1 and np.ndim(tau_max) <= 1:
+        lo, hi = np.broadcast_to(tau_min, tau.shape[1:]).tolist(), np.broadcast_to(tau_max, tau.shape[1:]).tolist()
+        column = tau[:, 0]
+        out = np.maximum(column - hi[0], lo[0] - column)
+        for j in range(1, tau.shape[1]):
+            column = tau[:, j]
+            np.maximum(out, np.maximum(column - hi[j], lo[j] - column), out=out)
+        return out
+    worst = np.maximum(tau - tau_max, tau_min - tau)  # (one pass for all actuators, then the columns in order)
     out = worst[:, 0].copy()
     for j in range(1, tau.shape[1]):
         np.maximum(out, worst[:, j], out=out)
     return out
+
+
+#: From this many samples on, :func:`signed_violation` takes the actuators' columns one by one.
+COLUMNWISE_SAMPLES = 256
 
 
 def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: CheckSamples,

@@ -65,6 +65,17 @@ def hermite_scalar(s0: Value, s1: Value, w0: Value, w1: Value, u0: Value, u1: Va
     return w, 0.5 * dw
 
 
+def hermite_value(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: float) -> float:
+    """w of :func:`hermite_scalar` alone (its very operations for w: the same value), for searches that
+    evaluate w many times (the envelope's switch bisection)."""
+    h = s1 - s0
+    x = (s - s0) / h
+    x2 = x * x
+    x3 = x2 * x
+    return (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * (2.0 * u0 * h) + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * (
+        2.0 * u1 * h)
+
+
 #: Bounds on untrusted trajectory and segment files: bytes, and nodes per list.
 MAX_TRAJECTORY_FILE_SIZE = 64 << 20
 MAX_TRAJECTORY_NODES = 1_000_000
@@ -341,7 +352,7 @@ class HermiteCurve:
         s0, s1, w0, w1, u0, u1 = ss[k], ss[k + 1], ws[k], ws[k + 1], us[k], us[k + 1]
         if s1 == s0:
             return lambda s: ws[k]
-        return lambda s: hermite_scalar(s0, s1, w0, w1, u0, u1, s)[0] if lo < s < hi else self(s)[0]
+        return lambda s: hermite_value(s0, s1, w0, w1, u0, u1, s) if lo < s < hi else self(s)[0]
 
     def __call__(self, s: float, side: int = 0) -> tuple[float, float]:
         ss, ws, us = self._s, self._w, self._u

@@ -175,17 +175,9 @@ def _gaps(plane, curves) -> list[tuple[int, int]]:
     covered = np.zeros(len(plane), dtype=bool)
     for c in curves:
         covered |= (plane.s >= c.s.min() - 1e-12) & (plane.s <= c.s.max() + 1e-12)
-    runs, k = [], 0
-    while k < covered.size:
-        if not covered[k]:
-            j = k
-            while j + 1 < covered.size and not covered[j + 1]:
-                j += 1
-            runs.append((k, j))
-            k = j + 1
-        else:
-            k += 1
-    return runs
+    # Runs of uncovered nodes: where ~covered steps up (a run's first node) and down (after its last).
+    edges = np.diff(np.concatenate([[0], (~covered).view(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1).tolist(), (np.flatnonzero(edges == -1) - 1).tolist()))
 
 
 def gap_curves(plane, curves) -> list:
