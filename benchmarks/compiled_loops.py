@@ -2,8 +2,9 @@
 """The compiled loops against the pure-Python loops they replace, in one run (same results).
 
 Per case: the controllable sets of a phase plane (``controllable_sets``), a verification without the
-reachability verdict (``verify_dynamics``: sampling, switching points and the boundary curves, whose
-steps are compiled), and one time-optimal plan, each timed with the compiled loops and with them off,
+reachability verdict (``verify_dynamics``: sampling, the ṡ² limits, switching points and the boundary
+curves, whose steps are compiled), the same for Example 17's set, and one time-optimal plan, each timed
+with every compiled loop (``LOOPS``) and with them off,
 alternating ``--repeat`` times (medians; the host's speed drifts). The last column checks that both
 gave the same results bit for bit.
 
@@ -36,6 +37,10 @@ from pmsing.uncertainty import load_uncertainty  # noqa: E402
 from pmsing.uncertainty.robust_sets import RobustPathDynamics  # noqa: E402
 
 
+#: The compiled loops switched off for the Python timings (``pmsing.analysis.compiled``).
+LOOPS = ("walk", "recurse", "stencil_sum", "stencil_weights", "w_limits")
+
+
 def timed(function):
     start = time.perf_counter()
     value = function()
@@ -55,10 +60,15 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5)
     args = parser.parse_args()
-    if compiled.walk is None or compiled.recurse is None or compiled.stencil_sum is None:
+    loops = {name: getattr(compiled, name) for name in LOOPS}
+    if any(f is None for f in loops.values()):
         print("the compiled loops are not built (or PMSING_PURE_PYTHON is set): nothing to compare", file=sys.stderr)
         return 1
-    walk, recurse, stencil_sum = compiled.walk, compiled.recurse, compiled.stencil_sum
+
+    def switch(on: bool) -> None:
+        for name, f in loops.items():
+            setattr(compiled, name, f if on else None)
+
     planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
     ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
     ex17 = load_uncertainty(ROOT / "robots" / "uncertainty" / "example17.yaml")
@@ -71,6 +81,8 @@ def main() -> int:
         cases += [(f"controllable sets, {spec}", lambda p=plane: controllable_sets(p)),
                   (f"controllable sets, {spec}, Ex. 17 set", lambda p=robust_plane: controllable_sets(p)),
                   (f"verification, no reachability, {spec}", lambda d=dynamics: verify_dynamics(d, 1000, reachability=False)),
+                  (f"same, Ex. 17 set, {spec}", lambda p=path: verify_dynamics(RobustPathDynamics(planar, p, ex17), 1000,
+                                                                                reachability=False)),
                   (f"time-optimal plan, {spec}", lambda p=path: plan_time_optimal(planar, p, 1000))]
     away = load_path(str(ROOT / "robots" / "paths" / "planar_away_from_singularity.yaml"))
     spline = load_path(str(ROOT / "robots" / "paths" / "ur5_joint_spline.yaml"))
@@ -81,11 +93,11 @@ def main() -> int:
         function()  # warm-up (caches, imports)
         ours, theirs, same = [], [], True
         for _ in range(args.repeat):
-            compiled.walk, compiled.recurse, compiled.stencil_sum = walk, recurse, stencil_sum
+            switch(True)
             t_compiled, a = timed(function)
-            compiled.walk = compiled.recurse = compiled.stencil_sum = None
+            switch(False)
             t_python, b = timed(function)
-            compiled.walk, compiled.recurse, compiled.stencil_sum = walk, recurse, stencil_sum
+            switch(True)
             ours.append(t_compiled), theirs.append(t_python)
             fa, fb = fingerprint(a), fingerprint(b)
             same = same and len(fa) == len(fb) and all(np.array_equal(x, y, equal_nan=True) for x, y in zip(fa, fb))

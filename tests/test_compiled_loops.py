@@ -1,5 +1,6 @@
 """The compiled loops (``pmsing.analysis._curve_walk``: boundary-curve steps; ``_controllable``: the
-controllable sets; ``_stencil``: the coefficient interpolant's sums) against the pure-Python loops.
+controllable sets; ``_stencil``: the coefficient interpolant's sums; ``_velocity_limits``: the nodes'
+ṡ² limits) against the pure-Python loops.
 
 The extensions are optional at install time (no compiler: they are skipped); these tests require them
 built — a silently failed build would otherwise only show as lost speed — unless the environment
@@ -241,7 +242,8 @@ def test_version_says_whether_the_compiled_loops_run():
         assert result.returncode == 0 and result.stderr == ""
         return result.stdout.strip()
 
-    assert version() == f"pmsing {__version__} (compiled loops: boundary curves, controllable sets, interpolation)"
+    assert version() == (f"pmsing {__version__} (compiled loops: boundary curves, controllable sets, interpolation, "
+                         "velocity limits)")
     assert "pure Python" in version(PMSING_PURE_PYTHON="1")
 
 
@@ -348,3 +350,74 @@ def test_stencil_weights_refuse_inconsistent_arguments():
         compiled.stencil_weights(points, first, last, s, nodes[:1], weights)
     with pytest.raises(TypeError):
         compiled.stencil_weights(points.astype(np.float32), first, last, s, nodes, weights)
+
+
+def test_the_velocity_limits_extension_is_built():
+    assert compiled.w_limits is not None, "pmsing.analysis._velocity_limits was not built"
+
+
+@pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning")  # (the inf and nan entries, on purpose)
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_velocity_limits_equal_the_numpy_loop(monkeypatch, seed):
+    """The compiled ṡ² limits against the numpy loop, bit for bit (zeros +0.0, nan numpy's): random rows
+    over six decades with exact zeros, coefficients at the tolerance, nan and inf entries, the w ≥ 0 and
+    ṡ-cap rows; nodes of one row count (stacked, with and without carried arrays) and of many (padded);
+    and the velocity limits of a thesis plane and of a robust plane either way."""
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.feasibility.canonical import COEFFICIENT_TOLERANCE, batch_rows, fast_rows, w_intervals
+    from pmsing.model import load_robot
+
+    rng = np.random.default_rng(seed)
+
+    def both(rows):
+        native = w_intervals(rows)
+        monkeypatch.setattr(compiled, "w_limits", None)
+        python = w_intervals(rows)
+        monkeypatch.undo()
+        return native, python
+
+    for _ in range(150):
+        count, m, equal = int(rng.integers(1, 25)), int(rng.integers(1, 16)), bool(rng.random() < 0.5)
+        rows = []
+        for _ in range(count):
+            size = m if equal else int(rng.integers(1, 16))
+            P = rng.standard_normal((size, 2)) * 10.0 ** rng.uniform(-3, 3, (size, 2))
+            q = rng.standard_normal(size) * 10.0 ** rng.uniform(-3, 3, size)
+            pick = rng.random((size, 2))
+            P[pick < 0.1], P[(pick > 0.1) & (pick < 0.13)] = 0.0, COEFFICIENT_TOLERANCE
+            q[rng.random(size) < 0.1] = 0.0
+            if rng.random() < 0.05:
+                P[rng.integers(size), rng.integers(2)] = np.nan
+            if rng.random() < 0.05:
+                q[rng.integers(size)] = np.inf
+            if equal:  # the bound rows of every node (w ≥ 0, the ṡ cap)
+                P[-1], q[-1] = (0.0, -1.0), 0.0
+            rows.append(fast_rows(P, q, False, 1.0))
+        native, python = both(rows)
+        assert native.tobytes() == python.tobytes()
+        assert not np.signbit(native[native == 0]).any()
+        if equal:
+            carried = batch_rows(np.array([r.P for r in rows]), np.array([r.q for r in rows]), [1.0] * count)
+            native, python = both(carried)
+            assert native.tobytes() == python.tobytes()
+    planar = load_robot(ROOT / "robots" / "planar_2rpr.urdf")
+    path = load_path("thesis:2")
+    uset = parse_uncertainty({"mass_scale": [1.0, 1.15], "damping": {"revolute": [0, 3], "prismatic": [0, 6]}})
+    for dynamics in (PathDynamics(planar, path), RobustPathDynamics(planar, path, uset)):
+        plane = build_phase_plane(dynamics, 300)
+        native, python = both(plane.rows)
+        assert native.tobytes() == python.tobytes()
+        assert np.array_equal(native[:, 0], plane.w_min, equal_nan=True)
+
+
+def test_velocity_limits_refuse_inconsistent_arguments():
+    rows, sizes, out = np.zeros((3, 4)), np.full(3, 4, dtype=np.dtype("l")), np.zeros((3, 2))
+    compiled.w_limits(rows, rows, rows, sizes, out, 1e-12, 1e-9)
+    with pytest.raises(ValueError):
+        compiled.w_limits(rows, rows, rows, sizes + 1, out, 1e-12, 1e-9)
+    with pytest.raises(ValueError):
+        compiled.w_limits(rows, rows, rows, sizes, np.zeros((2, 2)), 1e-12, 1e-9)
+    with pytest.raises(TypeError):
+        compiled.w_limits(rows.astype(np.float32), rows, rows, sizes, out, 1e-12, 1e-9)
+    with pytest.raises((TypeError, ValueError, BufferError)):
+        compiled.w_limits(rows[:, ::2], rows, rows, sizes, out, 1e-12, 1e-9)

@@ -3,7 +3,9 @@
 * ``walk``: the ordinary steps of boundary curves (``_curve_walk.c``; boundary_curves.py);
 * ``recurse``: the controllable-set recursion (``_controllable.c``; reachability.py);
 * ``stencil_weights``, ``stencil_sum``: the coefficient interpolant's stencils (nodes and Lagrange
-  weights) and weighted sums (``_stencil.c``; interpolation.py).
+  weights) and weighted sums (``_stencil.c``; interpolation.py);
+* ``w_limits``: the nodes' ṡ² limits from their rows (``_velocity_limits.c``;
+  feasibility/canonical.py's ``w_intervals``).
 
 Each is None when it was not built (no C compiler at install time) or when the environment sets
 ``PMSING_PURE_PYTHON=1``; the Python loops then do all the work. Each gives the same results bit for
@@ -22,6 +24,7 @@ interval: Optional[Callable] = None
 recurse: Optional[Callable] = None
 stencil_sum: Optional[Callable] = None
 stencil_weights: Optional[Callable] = None
+w_limits: Optional[Callable] = None
 if not os.environ.get("PMSING_PURE_PYTHON"):
     try:
         from ._curve_walk import interval, walk
@@ -35,5 +38,9 @@ if not os.environ.get("PMSING_PURE_PYTHON"):
         from ._stencil import stencil_sum, stencil_weights
     except ImportError:
         stencil_sum = stencil_weights = None
+    try:
+        from ._velocity_limits import w_limits
+    except ImportError:
+        w_limits = None
 
-__all__ = ["interval", "recurse", "stencil_sum", "stencil_weights", "walk"]
+__all__ = ["interval", "recurse", "stencil_sum", "stencil_weights", "w_limits", "walk"]

@@ -645,6 +645,14 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
         valid = np.zeros((count, m), dtype=bool)
         alpha[node, column], beta[node, column], q[node, column] = P_cat[:, 0], P_cat[:, 1], q_cat
         valid[node, column] = True
+    from ..analysis import compiled  # (at call time: pmsing.analysis imports this package)
+
+    if compiled.w_limits is not None and count:  # the same loop compiled (_velocity_limits.c)
+        out = np.empty((count, 2))
+        counts = np.full(count, m, dtype=np.dtype("l")) if sizes is None else sizes.astype(np.dtype("l"))
+        compiled.w_limits(np.ascontiguousarray(alpha, dtype=float), np.ascontiguousarray(beta, dtype=float),
+                          np.ascontiguousarray(q, dtype=float), counts, out, COEFFICIENT_TOLERANCE, FEASIBILITY_SLACK)
+        return _canonical(out)
     pos = valid & (alpha > COEFFICIENT_TOLERANCE)
     neg = valid & (alpha < -COEFFICIENT_TOLERANCE)
     zero = valid & ~(pos | neg)
@@ -688,7 +696,16 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     lower = np.maximum(w_min, 0.0)
     out = np.column_stack([lower, np.maximum(w_max, lower)])
     out[bad] = np.nan
-    return out
+    return _canonical(out)
+
+
+def _canonical(values: np.ndarray) -> np.ndarray:
+    """``values`` with every zero +0.0 and every nan numpy's own nan (in place): which zero or which nan
+    a minimum or maximum returns among equal zeros (or nan operands) is the implementation's choice
+    (numpy's SIMD loops, a compiled loop); nothing else depends on it."""
+    values += 0.0  # (−0.0 + 0.0 = +0.0; every other value unchanged)
+    values[values != values] = np.nan
+    return values
 
 
 def rows_at_nodes(coefficients: Sequence[Any], tau_min: np.ndarray, tau_max: np.ndarray,
