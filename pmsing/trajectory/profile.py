@@ -47,6 +47,16 @@ def hermite_w(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, 
     return w, 0.5 * dw
 
 
+def hermite_w_only(s0, s1, w0, w1, u0, u1, s: np.ndarray) -> np.ndarray:
+    """w of :func:`hermite_w` alone — its very operations for w, so the same values — where s̈ is not
+    needed (the timing quadrature: about half the arithmetic)."""
+    h = s1 - s0
+    x = (np.asarray(s, dtype=float) - s0) / h
+    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
+    x2, x3 = x**2, x**3
+    return (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1
+
+
 #: A float, or an array of them (elementwise evaluation).
 Value = Union[float, np.ndarray]
 
@@ -173,7 +183,7 @@ class PhaseTrajectory:
         theta = (0.5 * np.pi * (_GL_X + 1.0))[:, None]
         points = s0[None, :] + 0.5 * h * (1.0 - np.cos(theta))
         v0, v1 = self.sdot[k], self.sdot[k + 1]
-        w, _ = hermite_w(s0[None, :], s1[None, :], (v0**2)[None, :], (v1**2)[None, :], self.sddot[k][None, :],
+        w = hermite_w_only(s0[None, :], s1[None, :], (v0**2)[None, :], (v1**2)[None, :], self.sddot[k][None, :],
                          self.sddot[k + 1][None, :], points)
         scale = NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
         negative = np.any(w < -scale[None, :], axis=0)
@@ -233,8 +243,8 @@ class PhaseTrajectory:
         h = (points - s0)[:, None]
         theta = 0.5 * np.pi * (_GL_X + 1.0)
         nodes = s0 + 0.5 * h * (1.0 - np.cos(theta))[None, :]
-        w, _ = hermite_w(self.s[k], self.s[k + 1], self.sdot[k] ** 2, self.sdot[k + 1] ** 2, self.sddot[k],
-                         self.sddot[k + 1], nodes)
+        w = hermite_w_only(self.s[k], self.s[k + 1], self.sdot[k] ** 2, self.sdot[k + 1] ** 2, self.sddot[k],
+                           self.sddot[k + 1], nodes)
         with np.errstate(divide="ignore", invalid="ignore"):
             integrand = np.where(w > 0, 0.5 * h * np.sin(theta)[None, :] / np.sqrt(np.maximum(w, 1e-300)), 0.0)
         return self.t[k] + 0.5 * np.pi * (integrand @ _GL_W)
