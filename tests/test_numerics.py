@@ -312,3 +312,27 @@ def test_rows_at_with_the_last_inverse_kept(seed):
         again = fresh(a, c, g, matrix.copy())
         assert np.array_equal(kept.P, again.P) and np.array_equal(kept.q, again.q)
         assert kept.sigma_ratio == again.sigma_ratio
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_forces_with_the_last_shared_J_kept(seed):
+    """forces_for keeps the inverse of the last J shared by every sample: the forces and excess equal a
+    fresh inversion's whether that J repeats, alternates with another, is changed in place, or is
+    singular (the SVD path then, both times)."""
+    import pmsing.trajectory.check as check
+
+    rng = np.random.default_rng(seed)
+    n, count = int(rng.integers(1, 7)), 30
+    tau_min, tau_max = -rng.uniform(0.5, 3.0, n), rng.uniform(0.5, 3.0, n)
+    J = rng.standard_normal((n, n)) + n * np.eye(n)
+    other, singular = rng.standard_normal((n, n)) + n * np.eye(n), np.zeros((n, n))
+    for step in range(12):
+        f = rng.standard_normal((count, n)) * 3.0
+        if step % 4 == 3:
+            J[rng.integers(n), rng.integers(n)] += 0.25  # the same array, other values
+        matrix = (other, J, singular)[step % 3]
+        kept = check.forces_for(f, np.broadcast_to(matrix, (count, n, n)), tau_min, tau_max)
+        check._last_one_inverse = None
+        fresh = check.forces_for(f, np.repeat(matrix[None].copy(), count, axis=0), tau_min, tau_max)
+        for a, b in zip(kept, fresh):
+            assert np.array_equal(a, b)
