@@ -13,11 +13,6 @@
 static double min_nan(double a, double b) { return (a != a || b != b) ? NAN : (b < a ? b : a); }
 static double max_nan(double a, double b) { return (a != a || b != b) ? NAN : (b > a ? b : a); }
 
-typedef struct {
-    double w_max, w_min;
-    int bad;
-} limits_t;
-
 /* One candidate (γ, δ) of a part: the ratio into that part's minimum (γ > tol) or maximum (γ < −tol),
  * or the flat rows' slack test. */
 static void candidate(double gamma, double delta, double tol, double limit, double *part_min, double *part_max,
@@ -65,21 +60,29 @@ static PyObject *w_limits(PyObject *self, PyObject *args)
             goto done;
         }
     }
+    /* Each node's pairs (γ, δ), formed once: the scale needs all δ before the slack tests read it. */
+    double *pairs = width > 0 ? PyMem_Malloc((size_t)(width * width) * 2 * sizeof(double)) : NULL;
+    if (width > 0 && pairs == NULL) {
+        PyErr_NoMemory();
+        goto done;
+    }
     for (Py_ssize_t i = 0; i < count; i++) {
         const double *al = av + i * width, *be = bv + i * width, *qq = qv + i * width;
         const long m = sizes[i];
         /* The scale: 1 + the larger of max |δ| over the α = 0 rows and over the pairs (each from 0). */
         double scale_zero = 0.0, scale_pair = 0.0;
+        Py_ssize_t n_pairs = 0;
         for (long k = 0; k < m; k++) {
             if (!(al[k] > tol) && !(al[k] < -tol))
                 scale_zero = max_nan(scale_zero, fabs(qq[k]));
-        }
-        for (long k = 0; k < m; k++) {
             if (!(al[k] > tol))
                 continue;
             for (long j = 0; j < m; j++) {
                 if (al[j] < -tol) {
                     const double delta = al[k] * qq[j] - al[j] * qq[k];
+                    pairs[2 * n_pairs] = al[k] * be[j] - al[j] * be[k];
+                    pairs[2 * n_pairs + 1] = delta;
+                    n_pairs++;
                     scale_pair = max_nan(scale_pair, fabs(delta));
                 }
             }
@@ -97,17 +100,8 @@ static PyObject *w_limits(PyObject *self, PyObject *args)
         w_max = min_nan(w_max, part_min);
         w_min = max_nan(w_min, part_max);
         part_min = INFINITY, part_max = -INFINITY;
-        for (long k = 0; k < m; k++) {
-            if (!(al[k] > tol))
-                continue;
-            for (long j = 0; j < m; j++) {
-                if (al[j] < -tol) {
-                    const double gamma = al[k] * be[j] - al[j] * be[k];
-                    const double delta = al[k] * qq[j] - al[j] * qq[k];
-                    candidate(gamma, delta, tol, limit, &part_min, &part_max, &bad);
-                }
-            }
-        }
+        for (Py_ssize_t p = 0; p < n_pairs; p++)
+            candidate(pairs[2 * p], pairs[2 * p + 1], tol, limit, &part_min, &part_max, &bad);
         w_max = min_nan(w_max, part_min);
         w_min = max_nan(w_min, part_max);
         if (w_min > w_max + slack * (1.0 + fabs(w_max)))
@@ -118,6 +112,7 @@ static PyObject *w_limits(PyObject *self, PyObject *args)
         out[2 * i] = bad ? NAN : lower;
         out[2 * i + 1] = bad ? NAN : max_nan(w_max, lower);
     }
+    PyMem_Free(pairs);
     Py_INCREF(Py_None);
     result = Py_None;
 done:
