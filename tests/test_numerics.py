@@ -231,6 +231,12 @@ def test_sampled_nodes_read_their_rows_of_the_batch(planar, seed):
     dynamics = PathDynamics(planar, path)
     s = np.sort(rng.uniform(path.s_start, path.s_end, 25))
     nodes = dynamics.sample(s)
+    from pmsing.trajectory.check import CoefficientCache
+
+    assert nodes.field("s").tolist() == [c.s for c in nodes] and nodes.field("side").tolist() == [0] * len(nodes)
+    carried, plain = CoefficientCache(dynamics), CoefficientCache(dynamics)
+    carried.add(nodes), plain.add(list(nodes))  # (the carried s and side, or each node's)
+    assert carried._store == plain._store and carried._keys == plain._keys == sorted(s.tolist())
     for k in rng.permutation(len(nodes)).tolist():
         node = nodes[k]
         assert node.s == s[k] and node.side == 0

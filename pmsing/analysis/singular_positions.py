@@ -40,8 +40,7 @@ def find_singular_positions(dynamics: PathDynamics, nodes: Sequence[PathCoeffici
         ratios = np.where(sv[:, 0] > 0, sv[:, -1] / sv[:, 0], 0.0)
     if not square:
         values = ratios
-    s = np.array([c.s for c in nodes])
-    side = np.array([c.side for c in nodes])
+    s, side = stacked_coefficients(nodes, ("s", "side"))
     found: list[float] = []
     # Per interval [k, k + 1] of positive length (in order): a singular node k, and a sign change of
     # det J between the nodes — the candidates picked by array tests, the same as node by node.

@@ -73,12 +73,13 @@ class _SampledNode(BatchItem, PathCoefficients):
 
 class SampledCoefficients(StackedList):
     """The coefficients :meth:`PathDynamics.sample` returns, with ``stacked``: their a, c, g, J as the
-    arrays (nodes first) each coefficient's arrays are rows of — so the batched consumers (rows, the
-    planner's interpolant) need not stack them again (:mod:`pmsing.stacked_list`)."""
+    arrays (nodes first) each coefficient's arrays are rows of, and their s and side — so the batched
+    consumers (rows, the planner's interpolant, the singular positions, the self-check's cache) need
+    not stack them again (:mod:`pmsing.stacked_list`)."""
 
 
 def stacked_coefficients(coefficients: Sequence[PathCoefficients], names: Sequence[str]) -> list[np.ndarray]:
-    """The coefficients' ``names`` (of a, c, g, J) stacked over the nodes (taken from
+    """The coefficients' ``names`` (of a, c, g, J, s, side) stacked over the nodes (taken from
     :class:`SampledCoefficients` when it carries them)."""
     return [stacked_field(coefficients, name, lambda name=name: np.array([getattr(c, name) for c in coefficients]))
             for name in names]
@@ -281,5 +282,5 @@ class PathDynamics:
             item = new(node)
             item.__dict__.update(s=s_k, side=side_k, _batch=batch, _k=k)
             append(out, item)
-        out.stacked = {"a": a, "c": c, "g": g, "J": J}
+        out.stacked = {"a": a, "c": c, "g": g, "J": J, "s": s.copy(), "side": side.copy()}
         return out

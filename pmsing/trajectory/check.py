@@ -29,6 +29,7 @@ from ..brent import minimize_bounded_steps
 from ..feasibility.canonical import FAST_PATH_CONDITION, SINGULAR_TOLERANCE, _one_norm_condition
 from ..linalg import is_identity, same_throughout
 from ..path_dynamics import PathCoefficients, PathDynamics
+from ..stacked_list import StackedList
 from ..validation import check_number
 from .exceptions import TrajectoryError
 from .profile import PhaseTrajectory
@@ -346,8 +347,12 @@ class CoefficientCache:
         if coefficients is self._adopted:
             return
         store, added = self._store, []
-        for c in coefficients:
-            key = (float(c.s), int(c.side))
+        s, side = (coefficients.field(name) if isinstance(coefficients, StackedList) else None for name in ("s", "side"))
+        if s is not None and side is not None:  # (carried by a sampling: the nodes' own s and side)
+            keys = zip(s.tolist(), side.tolist())
+        else:
+            keys = ((float(c.s), int(c.side)) for c in coefficients)
+        for key, c in zip(keys, coefficients):
             if key not in store:
                 store[key] = c
                 added.append(key[0])
