@@ -325,6 +325,7 @@ def test_forces_with_the_last_shared_J_kept(seed):
     """forces_for keeps the inverse of the last J shared by every sample: the forces and excess equal a
     fresh inversion's whether that J repeats, alternates with another, is changed in place, or is
     singular (the SVD path then, both times)."""
+    import pmsing.feasibility.canonical as canonical
     import pmsing.trajectory.check as check
 
     rng = np.random.default_rng(seed)
@@ -338,7 +339,7 @@ def test_forces_with_the_last_shared_J_kept(seed):
             J[rng.integers(n), rng.integers(n)] += 0.25  # the same array, other values
         matrix = (other, J, singular)[step % 3]
         kept = check.forces_for(f, np.broadcast_to(matrix, (count, n, n)), tau_min, tau_max)
-        check._last_one_inverse = None
+        canonical._last_inverse = None
         fresh = check.forces_for(f, np.repeat(matrix[None].copy(), count, axis=0), tau_min, tau_max)
         for a, b in zip(kept, fresh):
             assert np.array_equal(a, b)

@@ -235,24 +235,28 @@ def regular_inverses(J: np.ndarray, max_condition: float = FAST_PATH_CONDITION) 
     return inverse, condition <= max_condition  # (nan: not regular)
 
 
-#: (J's shape, dtype and bytes, J⁻¹, condition) of the last single-node J (:func:`_regular_rows`).
+#: (J's shape, dtype and bytes, J⁻¹, condition) of the last J :func:`kept_inverse_and_condition` saw.
 _last_inverse: Optional[tuple] = None
 
 
-def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_tolerance) -> Optional[Rows]:
-    """Rows for a well-conditioned square J: τ = J⁻¹(a u + c w + g) (Algorithm II's slabs).
-
-    The inverse and condition of the last J are kept: the exact searches between nodes of an open
-    chain in joint coordinates (J = Φᵀ, the same at every s) invert it once, not at every point (the
-    same bits: LAPACK's inverse of the same matrix)."""
+def kept_inverse_and_condition(J: np.ndarray) -> tuple[Optional[np.ndarray], float]:
+    """:func:`_inverse_and_condition` of J, the last J's kept: the exact searches between nodes of an
+    open chain in joint coordinates, and the self-check's force solves there, have J = Φᵀ at every s
+    and invert it once. Compared by shape, dtype and bytes, so the same values as inverting again
+    (LAPACK's inverse of the same matrix); the inverse returned is shared, not to be written."""
     global _last_inverse
     key = (J.shape, J.dtype.str, J.tobytes())
     last = _last_inverse
     if last is not None and last[0] == key:
-        inverse, condition = last[1], last[2]
-    else:
-        inverse, condition = _inverse_and_condition(J)
-        _last_inverse = (key, inverse, condition)
+        return last[1], last[2]
+    inverse, condition = _inverse_and_condition(J)
+    _last_inverse = (key, inverse, condition)
+    return inverse, condition
+
+
+def _regular_rows(a, c, g, J, tau_min, tau_max, sdot_upper_bound, singular_tolerance) -> Optional[Rows]:
+    """Rows for a well-conditioned square J: τ = J⁻¹(a u + c w + g) (Algorithm II's slabs)."""
+    inverse, condition = kept_inverse_and_condition(J)
     if condition > FAST_PATH_CONDITION:
         return None
     P, q = _slab_rows(inverse @ np.column_stack([a, c, g]), tau_min, tau_max, sdot_upper_bound)
@@ -758,7 +762,7 @@ def slab_rows_arrays(a: np.ndarray, c: np.ndarray, g: np.ndarray, J: np.ndarray,
     if count == 0 or n != na:
         return empty
     if same_throughout(J):  # one J at every node (an open chain in joint coordinates): inverted once
-        inverse_one, condition_one = _inverse_and_condition(J[0])
+        inverse_one, condition_one = kept_inverse_and_condition(J[0])
         if inverse_one is None:
             return empty
         total = repeats * count

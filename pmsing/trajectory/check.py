@@ -26,7 +26,8 @@ from typing import Callable, Optional, Sequence
 import numpy as np
 from ..analysis.singular_positions import find_singular_positions
 from ..brent import minimize_bounded_steps
-from ..feasibility.canonical import FAST_PATH_CONDITION, SINGULAR_TOLERANCE, _one_norm_condition
+from ..feasibility.canonical import (FAST_PATH_CONDITION, SINGULAR_TOLERANCE, _one_norm_condition,
+                                     kept_inverse_and_condition)
 from ..linalg import is_identity, same_throughout
 from ..path_dynamics import PathCoefficients, PathDynamics
 from ..stacked_list import StackedList
@@ -144,8 +145,9 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
     if n and J.shape[1] == J.shape[2]:
         # One J for every sample (an open chain in joint coordinates; a broadcast has stride 0).
         constant = same_throughout(J)
-        if constant:  # (the inverse and condition of one matrix, not of n copies)
-            inverse, conditions = _one_inverse(J[0])
+        if constant:  # (the inverse and condition of one matrix, not of n copies; a singular one: None or
+            # an infinite condition, the SVD then)
+            inverse, conditions = kept_inverse_and_condition(J[0])
             if inverse is not None:
                 inverse, conditions = np.broadcast_to(inverse, J.shape), np.broadcast_to(conditions, (n,))
         else:
@@ -175,30 +177,6 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
                 excess[rest], unproducible[rest], tau[rest] = _forces_by_svd(f[rest], J[rest], tau_min, tau_max)
                 return excess, unproducible, tau
     return _forces_by_svd(f, J, tau_min, tau_max)
-
-
-#: (J's shape, dtype and bytes, J⁻¹ or None, condition) of the last J shared by every sample.
-_last_one_inverse: Optional[tuple] = None
-
-
-def _one_inverse(J: np.ndarray) -> tuple[Optional[np.ndarray], Optional[np.ndarray]]:
-    """(J⁻¹, ‖J‖₁‖J⁻¹‖₁) of the one J of a batch, or (None, None) when LAPACK finds it singular; the
-    last J's are kept (the peak searches' small batches of an open chain all have J = Φᵀ): compared by
-    its bytes, so the same values as inverting it again."""
-    global _last_one_inverse
-    key = (J.shape, J.dtype.str, J.tobytes())
-    last = _last_one_inverse
-    if last is not None and last[0] == key:
-        return last[1], last[2]
-    try:
-        inverse = np.linalg.inv(J)
-    except np.linalg.LinAlgError:
-        inverse, condition = None, None
-    else:
-        with np.errstate(invalid="ignore", over="ignore"):
-            condition = _one_norm_condition(J, inverse)
-    _last_one_inverse = (key, inverse, condition)
-    return inverse, condition
 
 
 def _forces_by_svd(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray
