@@ -33,57 +33,63 @@ NEGATIVE_W_TOLERANCE = 1e-9
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(TIMING_POINTS)
 
 
-def hermite_w(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray]:
-    """w(s) and s̈(s) = w′(s)/2 of the cubic Hermite on [s0, s1] with slopes 2u0, 2u1."""
-    h = s1 - s0
-    x = (np.asarray(s, dtype=float) - s0) / h
-    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
-    x2, x3 = x**2, x**3  # (once each: the same values as spelling them out in every term)
-    h00, h10, h01, h11 = 2 * x3 - 3 * x2 + 1, x3 - 2 * x2 + x, -2 * x3 + 3 * x2, x3 - x2
-    w = h00 * w0 + h10 * m0 + h01 * w1 + h11 * m1
-    d00, d10, d01, d11 = 6 * x2 - 6 * x, 3 * x2 - 4 * x + 1, -6 * x2 + 6 * x, 3 * x2 - 2 * x
-    dw = (d00 * w0 + d10 * m0 + d01 * w1 + d11 * m1) / h
-    return w, 0.5 * dw
+#: A float, or an array of them (elementwise evaluation).
+Value = Union[float, np.ndarray]
 
 
-def hermite_w_only(s0, s1, w0, w1, u0, u1, s: np.ndarray) -> np.ndarray:
-    """w of :func:`hermite_w` alone — its very operations for w, so the same values — where s̈ is not
-    needed (the timing quadrature: about half the arithmetic)."""
-    h = s1 - s0
-    x = (np.asarray(s, dtype=float) - s0) / h
-    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
-    x2, x3 = x**2, x**3
+def _cubic_w(x: Value, x2: Value, x3: Value, w0: Value, m0: Value, w1: Value, m1: Value) -> Value:
+    """w = h00 w0 + h10 m0 + h01 w1 + h11 m1 at x ∈ [0, 1] (the Hermite basis from x, x², x³): the
+    one spelling of the cubic every evaluation below uses, so all give the same values."""
     return (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1
 
 
-#: A float, or an array of them (elementwise evaluation).
-Value = Union[float, np.ndarray]
+def _cubic_slope(x: Value, x2: Value, w0: Value, m0: Value, w1: Value, m1: Value, h: Value) -> Value:
+    """dw/ds of :func:`_cubic_w` on an interval of length h."""
+    return ((6 * x2 - 6 * x) * w0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * w1 + (3 * x2 - 2 * x) * m1) / h
+
+
+def _array_terms(s0, s1, u0, u1, s) -> tuple:
+    """(h, x, x², x³, m0, m1) on arrays, the powers by numpy's power (once each)."""
+    h = s1 - s0
+    x = (np.asarray(s, dtype=float) - s0) / h
+    return h, x, x**2, x**3, 2.0 * u0 * h, 2.0 * u1 * h
+
+
+def _float_terms(s0, s1, u0, u1, s) -> tuple:
+    """(h, x, x², x³, m0, m1) by products (plain floats, or elementwise arrays)."""
+    h = s1 - s0
+    x = (s - s0) / h
+    x2 = x * x
+    return h, x, x2, x2 * x, 2.0 * u0 * h, 2.0 * u1 * h
+
+
+def hermite_w(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """w(s) and s̈(s) = w′(s)/2 of the cubic Hermite on [s0, s1] with slopes 2u0, 2u1."""
+    h, x, x2, x3, m0, m1 = _array_terms(s0, s1, u0, u1, s)
+    return _cubic_w(x, x2, x3, w0, m0, w1, m1), 0.5 * _cubic_slope(x, x2, w0, m0, w1, m1, h)
+
+
+def hermite_w_only(s0, s1, w0, w1, u0, u1, s: np.ndarray) -> np.ndarray:
+    """w of :func:`hermite_w` alone, where s̈ is not needed (the timing quadrature: about half the
+    arithmetic)."""
+    _, x, x2, x3, m0, m1 = _array_terms(s0, s1, u0, u1, s)
+    return _cubic_w(x, x2, x3, w0, m0, w1, m1)
 
 
 def hermite_scalar(s0: Value, s1: Value, w0: Value, w1: Value, u0: Value, u1: Value, s: Value
                    ) -> tuple[Value, Value]:
     """:func:`hermite_w` at one point in plain floats (per-step use in controllers) — or elementwise on
     arrays of intervals and points, with the very same operations and so identical values."""
-    h = s1 - s0
-    x = (s - s0) / h
-    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
-    x2 = x * x
-    x3 = x2 * x
-    w = (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1
-    dw = ((6 * x2 - 6 * x) * w0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * w1 + (3 * x2 - 2 * x) * m1) / h
-    return w, 0.5 * dw
+    h, x, x2, x3, m0, m1 = _float_terms(s0, s1, u0, u1, s)
+    return _cubic_w(x, x2, x3, w0, m0, w1, m1), 0.5 * _cubic_slope(x, x2, w0, m0, w1, m1, h)
 
 
 def hermite_value(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: float) -> float:
-    """w of :func:`hermite_scalar` alone (its very operations for w: the same value), for searches that
-    evaluate w many times (the envelope's switch bisection)."""
-    h = s1 - s0
-    x = (s - s0) / h
-    x2 = x * x
-    x3 = x2 * x
-    return (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * (2.0 * u0 * h) + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * (
-        2.0 * u1 * h)
+    """w of :func:`hermite_scalar` alone, for searches that evaluate w many times (the envelope's
+    switch bisection)."""
+    _, x, x2, x3, m0, m1 = _float_terms(s0, s1, u0, u1, s)
+    return _cubic_w(x, x2, x3, w0, m0, w1, m1)
 
 
 #: Bounds on untrusted trajectory and segment files: bytes, and nodes per list.
