@@ -206,14 +206,13 @@ def _plane_from_nodes(dynamics: PathDynamics, s: np.ndarray, side: np.ndarray, c
         return PhasePlane(dynamics, s, side, coefficients, rows, w[:, 0], w[:, 1], singular, sdot_upper_bound)
     # A repair round: only the changed nodes' rows and ṡ² limits are computed again.
     previous = reuse.previous
-    rows, w_min, w_max = previous.rows, previous.w_min.copy(), previous.w_max.copy()
+    w_min, w_max = previous.w_min.copy(), previous.w_max.copy()
     changed = np.flatnonzero(reuse.changed)
+    fresh = []
     if changed.size:
         lo, hi = (np.broadcast_to(t, (s.size, dynamics.tau_min.size)) for t in (tau_min, tau_max))
         fresh = dynamics.rows([coefficients[k] for k in changed.tolist()], lo[changed], hi[changed], sdot_upper_bound)
         w = dynamics.velocity_limits(fresh)
         w_min[changed], w_max[changed] = w[:, 0], w[:, 1]
-    else:
-        fresh = []
-    rows = with_replaced(rows, changed.tolist(), fresh)  # (a copy, the arrays carried along)
+    rows = with_replaced(previous.rows, changed.tolist(), fresh)  # (a copy, the arrays carried along)
     return PhasePlane(dynamics, s, side, coefficients, rows, w_min, w_max, singular, sdot_upper_bound, reuse)

@@ -631,32 +631,31 @@ def w_intervals(rows: list[Rows]) -> np.ndarray:
     padded to a common count (padding is masked out of every test and of the scale).
     """
     count = len(rows)
-    P_all = rows.field("P") if isinstance(rows, StackedList) else None
-    sizes = np.array([r.P.shape[0] for r in rows]) if P_all is None else None
-    m = int(sizes.max()) if P_all is None else P_all.shape[1]
-    if P_all is not None or int(sizes.min()) == m:  # the usual case: one stacking call (none when the
-        # rows carry their arrays)
-        P_all = stacked_field(rows, "P", lambda: np.array([r.P for r in rows]))
+    P_all = rows.field("P") if isinstance(rows, StackedList) else None  # (carried: one row count)
+    sizes = None if P_all is not None else np.array([r.P.shape[0] for r in rows])
+    if sizes is not None and int(sizes.min()) == int(sizes.max()):  # one row count: stacked at once
+        P_all, sizes = np.array([r.P for r in rows]), None
+    if sizes is None:
+        m = P_all.shape[1]
         q = stacked_field(rows, "q", lambda: np.array([r.q for r in rows]))
         alpha, beta = P_all[:, :, 0], P_all[:, :, 1]
-        valid = np.ones((count, m), dtype=bool)
     else:  # padded by one scatter: node i's rows go to columns 0 … size_i − 1 of row i
+        m = int(sizes.max())
         P_cat = np.concatenate([r.P for r in rows])
         q_cat = np.concatenate([r.q for r in rows])
         node = np.repeat(np.arange(count), sizes)
         column = np.arange(node.size) - np.repeat(np.cumsum(sizes) - sizes, sizes)
         alpha, beta, q = np.zeros((count, m)), np.zeros((count, m)), np.zeros((count, m))
-        valid = np.zeros((count, m), dtype=bool)
         alpha[node, column], beta[node, column], q[node, column] = P_cat[:, 0], P_cat[:, 1], q_cat
-        valid[node, column] = True
+    counts = np.full(count, m, dtype=np.dtype("l")) if sizes is None else sizes.astype(np.dtype("l"))
     from ..analysis import compiled  # (at call time: pmsing.analysis imports this package)
 
     if compiled.w_limits is not None and count:  # the same loop compiled (_velocity_limits.c)
         out = np.empty((count, 2))
-        counts = np.full(count, m, dtype=np.dtype("l")) if sizes is None else sizes.astype(np.dtype("l"))
         compiled.w_limits(np.ascontiguousarray(alpha, dtype=float), np.ascontiguousarray(beta, dtype=float),
                           np.ascontiguousarray(q, dtype=float), counts, out, COEFFICIENT_TOLERANCE, FEASIBILITY_SLACK)
         return _canonical(out)
+    valid = np.arange(m)[None, :] < counts[:, None]  # node i's first counts[i] rows
     pos = valid & (alpha > COEFFICIENT_TOLERANCE)
     neg = valid & (alpha < -COEFFICIENT_TOLERANCE)
     zero = valid & ~(pos | neg)
