@@ -19,6 +19,28 @@ static int get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssi
     return 0;
 }
 
+/* get_buffer for objects[0..count-1] into views[0..count-1], item format formats[i] ("d": double, "l":
+ * long), writable from index first_writable on; on failure the views taken are released again. */
+static inline int get_buffers(PyObject *const *objects, Py_buffer *views, const char *const *formats, const char *const *names,
+                       int count, int first_writable)
+{
+    for (int i = 0; i < count; i++) {
+        Py_ssize_t size = formats[i][0] == 'd' ? (Py_ssize_t)sizeof(double) : (Py_ssize_t)sizeof(long);
+        if (get_buffer(objects[i], &views[i], formats[i], size, i >= first_writable, names[i]) < 0) {
+            while (i-- > 0)
+                PyBuffer_Release(&views[i]);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+static inline void release_buffers(Py_buffer *views, int count)
+{
+    for (int i = 0; i < count; i++)
+        PyBuffer_Release(&views[i]);
+}
+
 /* The extension module NAME with the method table METHODS and the docstring DOC. */
 #define PMSING_MODULE(NAME, DOC, METHODS)                                                 \
     static struct PyModuleDef module = {PyModuleDef_HEAD_INIT, #NAME, DOC, -1, METHODS}; \

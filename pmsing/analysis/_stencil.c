@@ -20,24 +20,12 @@ static PyObject *stencil_sum(PyObject *self, PyObject *args)
     Py_ssize_t columns;
     if (!PyArg_ParseTuple(args, "OOOOn", &w_obj, &n_obj, &t_obj, &o_obj, &columns))
         return NULL;
-    Py_buffer w, n, t, o;
-    if (get_buffer(w_obj, &w, "d", sizeof(double), 0, "weights") < 0)
+    Py_buffer views[4];
+    PyObject *const objects[4] = {w_obj, n_obj, t_obj, o_obj};
+    const char *const formats[4] = {"d", "l", "d", "d"}, *const names[4] = {"weights", "nodes", "table", "out"};
+    if (get_buffers(objects, views, formats, names, 4, 3) < 0)
         return NULL;
-    if (get_buffer(n_obj, &n, "l", sizeof(long), 0, "nodes") < 0) {
-        PyBuffer_Release(&w);
-        return NULL;
-    }
-    if (get_buffer(t_obj, &t, "d", sizeof(double), 0, "table") < 0) {
-        PyBuffer_Release(&w);
-        PyBuffer_Release(&n);
-        return NULL;
-    }
-    if (get_buffer(o_obj, &o, "d", sizeof(double), 1, "out") < 0) {
-        PyBuffer_Release(&w);
-        PyBuffer_Release(&n);
-        PyBuffer_Release(&t);
-        return NULL;
-    }
+    Py_buffer w = views[0], n = views[1], t = views[2], o = views[3];
     PyObject *result = NULL;
     Py_ssize_t count = w.len / (Py_ssize_t)(4 * sizeof(double));
     Py_ssize_t rows = columns > 0 ? t.len / (Py_ssize_t)(columns * sizeof(double)) : 0;
@@ -70,10 +58,7 @@ static PyObject *stencil_sum(PyObject *self, PyObject *args)
     Py_INCREF(Py_None);
     result = Py_None;
 done:
-    PyBuffer_Release(&w);
-    PyBuffer_Release(&n);
-    PyBuffer_Release(&t);
-    PyBuffer_Release(&o);
+    release_buffers(views, 4);
     return result;
 }
 
@@ -99,18 +84,14 @@ static PyObject *stencil_weights(PyObject *self, PyObject *args)
     PyObject *p_obj, *f_obj, *l_obj, *s_obj, *n_obj, *w_obj;
     if (!PyArg_ParseTuple(args, "OOOOOO", &p_obj, &f_obj, &l_obj, &s_obj, &n_obj, &w_obj))
         return NULL;
-    Py_buffer p, f, l, s, n, w;
-    Py_buffer *views[6] = {&p, &f, &l, &s, &n, &w};
-    PyObject *objects[6] = {p_obj, f_obj, l_obj, s_obj, n_obj, w_obj};
-    const char *formats[6] = {"d", "l", "l", "d", "l", "d"};
-    const char *names[6] = {"points", "first", "last", "s", "nodes", "weights"};
-    int got = 0;
+    Py_buffer views[6];
+    PyObject *const objects[6] = {p_obj, f_obj, l_obj, s_obj, n_obj, w_obj};
+    const char *const formats[6] = {"d", "l", "l", "d", "l", "d"};
+    const char *const names[6] = {"points", "first", "last", "s", "nodes", "weights"};
+    if (get_buffers(objects, views, formats, names, 6, 4) < 0)
+        return NULL;
+    Py_buffer p = views[0], f = views[1], l = views[2], s = views[3], n = views[4], w = views[5];
     PyObject *result = NULL;
-    for (; got < 6; got++) {
-        Py_ssize_t size = formats[got][0] == 'd' ? (Py_ssize_t)sizeof(double) : (Py_ssize_t)sizeof(long);
-        if (get_buffer(objects[got], views[got], formats[got], size, got >= 4, names[got]) < 0)
-            goto done;
-    }
     Py_ssize_t count = p.len / (Py_ssize_t)sizeof(double), nodes_total = s.len / (Py_ssize_t)sizeof(double);
     if (f.len != count * (Py_ssize_t)sizeof(long) || l.len != f.len || n.len != 4 * f.len
         || w.len != 4 * p.len) {
@@ -154,8 +135,7 @@ static PyObject *stencil_weights(PyObject *self, PyObject *args)
     Py_INCREF(Py_None);
     result = Py_None;
 done:
-    for (int i = 0; i < got; i++)
-        PyBuffer_Release(views[i]);
+    release_buffers(views, 6);
     return result;
 }
 

@@ -32,18 +32,14 @@ static PyObject *w_limits(PyObject *self, PyObject *args)
     double tol, slack;
     if (!PyArg_ParseTuple(args, "OOOOOdd", &a_obj, &b_obj, &q_obj, &n_obj, &o_obj, &tol, &slack))
         return NULL;
-    Py_buffer a, b, q, n, o;
-    Py_buffer *views[5] = {&a, &b, &q, &n, &o};
-    PyObject *objects[5] = {a_obj, b_obj, q_obj, n_obj, o_obj};
-    const char *formats[5] = {"d", "d", "d", "l", "d"};
-    const char *names[5] = {"alpha", "beta", "q", "sizes", "out"};
-    int got = 0;
+    Py_buffer views[5];
+    PyObject *const objects[5] = {a_obj, b_obj, q_obj, n_obj, o_obj};
+    const char *const formats[5] = {"d", "d", "d", "l", "d"};
+    const char *const names[5] = {"alpha", "beta", "q", "sizes", "out"};
+    if (get_buffers(objects, views, formats, names, 5, 4) < 0)
+        return NULL;
+    Py_buffer a = views[0], b = views[1], q = views[2], n = views[3], o = views[4];
     PyObject *result = NULL;
-    for (; got < 5; got++) {
-        Py_ssize_t size = formats[got][0] == 'd' ? (Py_ssize_t)sizeof(double) : (Py_ssize_t)sizeof(long);
-        if (get_buffer(objects[got], views[got], formats[got], size, got == 4, names[got]) < 0)
-            goto done;
-    }
     Py_ssize_t count = n.len / (Py_ssize_t)sizeof(long);
     Py_ssize_t width = count > 0 ? a.len / (Py_ssize_t)(count * sizeof(double)) : 0;
     if (a.len != count * width * (Py_ssize_t)sizeof(double) || b.len != a.len || q.len != a.len
@@ -116,8 +112,7 @@ static PyObject *w_limits(PyObject *self, PyObject *args)
     Py_INCREF(Py_None);
     result = Py_None;
 done:
-    for (int k = 0; k < got; k++)
-        PyBuffer_Release(views[k]);
+    release_buffers(views, 5);
     return result;
 }
 
