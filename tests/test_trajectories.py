@@ -594,3 +594,160 @@ def test_gaps_are_the_runs_of_uncovered_nodes(seed):
         plane = Plane()
         plane.s = s
         assert _gaps(plane, curves) == runs
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_samples_in_few_points_equal_the_array_path(seed):
+    """samples_in evaluates up to FEW_POINTS points one by one in floats (x³ still by numpy's power):
+    the same bits as the array path on many points — at interval ends, inside, and where ṡ² is a
+    signed zero (both give +0.0)."""
+    from pmsing.trajectory.profile import FEW_POINTS
+
+    rng = np.random.default_rng(seed)
+    n = 40
+    s = np.cumsum(rng.uniform(0.01, 0.2, n))
+    sdot = rng.uniform(0.5, 3.0, n)
+    sdot[[0, 7, 8, 20]] = 0.0  # (stops: ṡ² = 0 at both ends of interval 7, 0 · slopes there)
+    sddot = rng.uniform(-0.3, 0.3, n)
+    sddot[7] = sddot[8] = 0.0
+    trajectory = PhaseTrajectory(s, sdot, sddot, t=np.arange(n, dtype=float))
+    count = 400
+    k = rng.integers(0, n - 1, count)
+    k[:12] = 7
+    points = s[k] + rng.uniform(0, 1, count) * (s[k + 1] - s[k])
+    points[::5], points[1::5] = s[k[::5]], s[k[1::5] + 1]
+    w_all, u_all = trajectory.samples_in(k, points)
+    assert count > FEW_POINTS
+    start = 0
+    while start < count:
+        size = int(rng.integers(1, FEW_POINTS + 1))
+        w, u = trajectory.samples_in(k[start:start + size], points[start:start + size])
+        assert w.tobytes() == w_all[start:start + size].tobytes()
+        assert u.tobytes() == u_all[start:start + size].tobytes()
+        start += size
+    assert np.all(w_all[:12] == 0.0) and not np.signbit(w_all[:12]).any()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_binding_constraint_equals_the_scan(seed):
+    """binding_constraint's stacked (γ, δ) of every constraint picks the key the scan one constraint
+    after the other picks: the first of the smallest (largest) w — ties, α = 0 rows, β = 0, nan and
+    infinite right-hand sides included."""
+    from pmsing.feasibility.canonical import binding_constraint, binding_constraint_scan
+
+    rng = np.random.default_rng(seed)
+    found = 0
+    for _ in range(500):
+        n = int(rng.integers(0, 14))
+        P, q = rng.normal(size=(n, 2)), rng.normal(size=n)
+        if n:
+            P[rng.random(n) < 0.2, 0] = 0.0
+            if rng.random() < 0.3:  # repeated rows: ties
+                P[rng.integers(n)], q[rng.integers(n)] = P[0], q[0]
+            if rng.random() < 0.2:
+                P, q = np.round(P, 1), np.round(q, 1)
+            if rng.random() < 0.1:
+                q[rng.integers(n)] = np.nan
+            if rng.random() < 0.1:
+                q[rng.integers(n)] = rng.choice([-np.inf, np.inf])
+            if rng.random() < 0.1:
+                P[rng.integers(n), 1] = 0.0
+        for upper in (True, False):
+            key = binding_constraint(P, q, upper)
+            assert key == binding_constraint_scan(P, q, upper)
+            found += key is not None
+    assert found > 300
+
+
+@pytest.mark.parametrize("case", ["ur5", "thesis:2"])
+def test_self_check_takes_over_unchanged_intervals(planar, monkeypatch, case):
+    """A repair round's self-check takes over the last round's rows of every interval whose ends did
+    not change: the plan is the one checked afresh every round, bit for bit, and rows were taken
+    over. A trajectory changed on a few intervals, checked with the last check, gives the fresh
+    check's arrays exactly."""
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+    import pmsing.trajectory.check as check
+    from pmsing.path_dynamics.interpolation import from_plane
+    from pmsing.trajectory.time_optimal import REPAIR_SAMPLES, plan_time_optimal
+
+    if case == "ur5":
+        robot = load_robot(example_robot_path("ur5"), open_chain=True)
+        path = load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
+    else:
+        robot, path = planar, load_path(case)
+    kept = []
+    original = check._kept_rows
+
+    def recording(*args):
+        kept.append(original(*args)[0].size)
+        return original(*args)
+
+    monkeypatch.setattr(check, "_kept_rows", recording)
+    reused = plan_time_optimal(robot, path, 1000)
+    assert reused.meta["check"]["repair_rounds"] >= 1 and kept and min(kept) > 0
+    monkeypatch.setattr(check, "_kept_rows", lambda *args: (np.zeros(0, dtype=int), np.zeros(0, dtype=int)))
+    fresh = plan_time_optimal(robot, path, 1000)
+    for name in ("s", "sdot", "sddot", "t"):
+        assert np.array_equal(getattr(reused, name), getattr(fresh, name)), name
+    assert reused.meta["check"] == fresh.meta["check"]
+    monkeypatch.setattr(check, "_kept_rows", original)
+
+    # One check, then a trajectory slowed by 1 % on nodes 300–320: checked with and without the first.
+    dynamics = PathDynamics(robot, path)
+    from pmsing.analysis.phase_plane import build_phase_plane
+
+    plane = build_phase_plane(dynamics, 1000)
+    interpolant, cache = from_plane(plane), check.CoefficientCache(dynamics)
+    cache.add(plane.coefficients)
+    first = check.interpolated_excess(dynamics, reused, REPAIR_SAMPLES, interpolant, cache)
+    sdot = reused.sdot.copy()
+    sdot[300:321] *= 0.99
+    changed = PhaseTrajectory(reused.s, sdot, reused.sddot, t=reused.t)
+    again = check.interpolated_excess(dynamics, changed, REPAIR_SAMPLES, interpolant, cache, first)
+    afresh = check.interpolated_excess(dynamics, changed, REPAIR_SAMPLES, interpolant, cache)
+    for name in ("excess", "unproducible", "tau"):
+        assert getattr(again, name).tobytes() == getattr(afresh, name).tobytes(), name
+    assert np.array_equal(again.samples.s, afresh.samples.s)
+    kept_rows, _ = check._kept_rows(first, changed, REPAIR_SAMPLES, interpolant)
+    assert 0.9 * len(afresh.samples) < kept_rows.size < len(afresh.samples)
+
+
+def test_exact_rows_kept_by_s_only_where_memoryless(planar, monkeypatch):
+    """The switching-point searches keep exact rows by s where the model is memoryless (the UR5 in
+    joint coordinates; not the leg pair, whose kinematics warm-start): a located point's rows are
+    taken again, not recomputed — the same plan as recomputing them, bit for bit."""
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+    import pmsing.analysis.switching_points as switching_points
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.trajectory.time_optimal import plan_time_optimal
+
+    robot = load_robot(example_robot_path("ur5"), open_chain=True)
+    path = load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
+    assert switching_points._ExactCurve(build_phase_plane(PathDynamics(robot, path), 200), True)._known == {}
+    assert switching_points._ExactCurve(build_phase_plane(PathDynamics(planar, load_path("thesis:2")), 200),
+                                        True)._known is None
+    evaluations, models = [], []
+    original = PathDynamics.rows_at_many
+
+    def counting(self, s_values, q_seed, bound):
+        models.append(self)  # (each round has its own model; kept alive, so their ids stay distinct)
+        evaluations.extend((id(self), s) for s in s_values)
+        return original(self, s_values, q_seed, bound)
+
+    monkeypatch.setattr(PathDynamics, "rows_at_many", counting)
+    kept = plan_time_optimal(robot, path, 1000)
+    assert len(set(evaluations)) == len(evaluations) > 10
+    original_init = switching_points._ExactCurve.__init__
+
+    def forgetting(self, plane, upper):
+        original_init(self, plane, upper)
+        self._known = None
+
+    monkeypatch.setattr(switching_points._ExactCurve, "__init__", forgetting)
+    evaluations[:] = []
+    recomputed = plan_time_optimal(robot, path, 1000)
+    assert len(set(evaluations)) < len(evaluations)  # (the located points, again)
+    for name in ("s", "sdot", "sddot", "t"):
+        assert np.array_equal(getattr(kept, name), getattr(recomputed, name)), name

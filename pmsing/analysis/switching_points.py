@@ -22,6 +22,7 @@ import numpy as np
 from ..brent import find_root
 
 from ..feasibility.canonical import Rows, binding_constraint, constraint_w, sddot_interval, w_interval, w_range
+from ..path_dynamics.coefficients import PathDynamics
 from .phase_plane import PhasePlane
 
 #: Step of the central difference for W′(s) during refinement.
@@ -106,6 +107,12 @@ class _ExactCurve:
     def __init__(self, plane: PhasePlane, upper: bool) -> None:
         self.plane, self.upper = plane, upper
         self._seed: Optional[np.ndarray] = None
+        # Rows by s where they depend on s alone (PathDynamics.memoryless, its own rows): a bracket's
+        # point is evaluated again once located (its W), the same rows.
+        dynamics = plane.dynamics
+        alone = dynamics.memoryless and type(dynamics).rows_at_many is PathDynamics.rows_at_many \
+            and type(dynamics).rows_at_s is PathDynamics.rows_at_s
+        self._known: Optional[dict[float, Rows]] = {} if alone else None
 
     def start(self, q_seed: np.ndarray) -> None:
         self._seed = q_seed
@@ -116,7 +123,13 @@ class _ExactCurve:
     def rows_many(self, s_values: list[float]) -> list[Rows]:
         """Exact rows at several s, in this order (one batch where the dynamics can)."""
         seed, self._seed = self._seed, None
-        return self.plane.dynamics.rows_at_many(s_values, seed, self.plane.sdot_upper_bound)
+        known = self._known
+        if known is None:
+            return self.plane.dynamics.rows_at_many(s_values, seed, self.plane.sdot_upper_bound)
+        missing = [s for s in dict.fromkeys(s_values) if s not in known]
+        if missing:
+            known.update(zip(missing, self.plane.dynamics.rows_at_many(missing, seed, self.plane.sdot_upper_bound)))
+        return [known[s] for s in s_values]
 
     def _value(self, rows: Rows) -> float:
         lo, hi = w_range(rows.P[:, 0].tolist(), rows.P[:, 1].tolist(), rows.q.tolist())

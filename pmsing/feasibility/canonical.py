@@ -810,7 +810,40 @@ def binding_constraint(P: np.ndarray, q: np.ndarray, upper: bool) -> Optional[tu
     None when no constraint bounds w on that side. :func:`constraint_w` evaluates the same
     constraint on other rows of the same structure (the next node's), so that where the binding
     constraint changes — a kink of the VLC — can be located on smooth functions of s.
+
+    Every constraint's (γ, δ) at once, in the order of :func:`binding_constraint_scan` (the α = 0
+    rows, then the pairs i of α > 0 by j of α < 0): the first of the smallest (largest) w, the same
+    key and the same per-entry arithmetic as that scan.
     """
+    alpha = P[:, 0]
+    pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
+    zero, i_pos, j_neg = np.flatnonzero(~(pos | neg)), np.flatnonzero(pos), np.flatnonzero(neg)
+    ii, jj = np.repeat(i_pos, j_neg.size), np.tile(j_neg, i_pos.size)  # (the pairs, row-major)
+    gamma = np.concatenate([P[zero, 1], P[ii, 0] * P[jj, 1] - P[jj, 0] * P[ii, 1]])
+    delta = np.concatenate([q[zero], P[ii, 0] * q[jj] - P[jj, 0] * q[ii]])
+    bounding = (gamma > COEFFICIENT_TOLERANCE) if upper else (gamma < -COEFFICIENT_TOLERANCE)
+    candidates = np.flatnonzero(bounding)
+    if candidates.size == 0:
+        return None
+    with np.errstate(invalid="ignore", over="ignore"):
+        values = delta[candidates] / gamma[candidates]
+    # The scan keeps a value only when it beats the best so far, starting from ±inf: nan never, and
+    # an infinite value on the bound's own side never.
+    beats = (values < np.inf) if upper else (values > -np.inf)
+    if not beats.any():
+        return None
+    kept = np.flatnonzero(beats)
+    best = kept[int(np.argmin(values[kept]) if upper else np.argmax(values[kept]))]  # (the first of equals)
+    index = int(candidates[best])
+    if index < zero.size:
+        return int(zero[index]), -1
+    index -= zero.size
+    return int(ii[index]), int(jj[index])
+
+
+def binding_constraint_scan(P: np.ndarray, q: np.ndarray, upper: bool) -> Optional[tuple[int, int]]:
+    """:func:`binding_constraint` one constraint after the other (the reference its tests compare
+    the stacked computation with)."""
     alpha = P[:, 0]
     pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
     keys = [(i, -1) for i in np.flatnonzero(~(pos | neg)).tolist()]

@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
+import math
 import os
 from typing import Callable, Optional, Sequence
 
@@ -147,9 +148,17 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
         constant = same_throughout(J)
         if constant:  # (the inverse and condition of one matrix, not of n copies; a singular one: None or
             # an infinite condition, the SVD then)
-            inverse, conditions = kept_inverse_and_condition(J[0])
+            inverse, condition = kept_inverse_and_condition(J[0])
+            if inverse is not None and math.isfinite(condition) and condition <= FAST_PATH_CONDITION:
+                if is_identity(inverse):
+                    # J = I (a fully actuated open chain in joint coordinates): τ = f, the values of
+                    # the product (one exact product by 1 and exact zeros per entry).
+                    tau = f.copy()
+                else:
+                    tau = (np.broadcast_to(inverse, J.shape) @ f[:, :, None])[:, :, 0]
+                return np.maximum(0.0, signed_violation(tau, tau_min, tau_max)), np.zeros(n), tau
             if inverse is not None:
-                inverse, conditions = np.broadcast_to(inverse, J.shape), np.broadcast_to(conditions, (n,))
+                inverse, conditions = np.broadcast_to(inverse, J.shape), np.broadcast_to(condition, (n,))
         else:
             try:
                 inverse = np.linalg.inv(J)
@@ -161,12 +170,7 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
         if inverse is not None:
             regular = np.isfinite(conditions) & (conditions <= FAST_PATH_CONDITION)
             if regular.all():
-                if constant and is_identity(inverse[0]):
-                    # J = I (a fully actuated open chain in joint coordinates): τ = f, the values of
-                    # the product (one exact product by 1 and exact zeros per entry).
-                    tau = f.copy()
-                else:
-                    tau = (inverse @ f[:, :, None])[:, :, 0]
+                tau = (inverse @ f[:, :, None])[:, :, 0]
                 violation = np.maximum(0.0, signed_violation(tau, tau_min, tau_max))
                 return violation, np.zeros(n), tau
             if regular.any():
@@ -489,24 +493,75 @@ def _warm_step(trajectory: PhaseTrajectory) -> float:
     return 2.0 * float(np.max(np.diff(trajectory.s))) if trajectory.s.size > 1 else 0.0
 
 
+@dataclasses.dataclass
+class SelfCheck:
+    """The planner's self-check of one trajectory (:func:`interpolated_excess`): the samples and, per
+    sample, the force excess, its unproducible part and τ. ``regular`` rows (the intervals' samples
+    and the breakpoints inside intervals) come first, then the singular positions'."""
+
+    samples: CheckSamples
+    excess: np.ndarray
+    unproducible: np.ndarray
+    tau: np.ndarray
+    regular: int
+    trajectory: PhaseTrajectory
+    interpolant: object
+    dynamics: PathDynamics
+    cache: "CoefficientCache"
+
+    def __repr__(self) -> str:
+        return f"SelfCheck({len(self.samples)} samples, max excess {float(np.max(self.excess, initial=0.0)):.3g})"
+
+
 def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples_per_interval: int,
-                        interpolant, cache: CoefficientCache):
+                        interpolant, cache: CoefficientCache, previous: Optional[SelfCheck] = None) -> SelfCheck:
     """The check's samples, with coefficients interpolated between phase-plane nodes where that is
     reliable (:class:`~pmsing.path_dynamics.interpolation.CoefficientInterpolant`) and from the exact
     model elsewhere (near force singularities) and at the singular positions. The planner's fast
-    self-check; ``check_trajectory`` always evaluates the exact model. Returns (:class:`CheckSamples`,
-    excess, unproducible, τ)."""
+    self-check; ``check_trajectory`` always evaluates the exact model.
+
+    ``previous``: the last round's check with the same dynamics, interpolant and cache. Its results
+    are taken over for every interval whose ends (s, ṡ, s̈) are the same bits — a repair round changes
+    the trajectory only near its local reserves. A sample's values depend on nothing but its s, side,
+    its interval's cubic, the interpolant and the cached exact samples (each sample's arithmetic is
+    its own, in every batch), so the taken-over rows are what the computation would give again."""
     samples = _sample_arrays(trajectory, dynamics.path, samples_per_interval)
     regular = len(samples)
     singular = _singular_samples(trajectory, interpolant.singular_s)
     if singular:
         samples = samples.extended(*zip(*singular))
+    n = len(samples)
+    if previous is not None and previous.dynamics is dynamics and previous.cache is cache:
+        kept, source = _kept_rows(previous, trajectory, samples_per_interval, interpolant)
+    else:
+        kept = source = np.zeros(0, dtype=int)
+    if kept.size:
+        todo = np.ones(n, dtype=bool)
+        todo[kept] = False
+        rows = np.flatnonzero(todo)
+        part = CheckSamples(samples.interval[rows], samples.s[rows], samples.side[rows])
+        excess_new, unproducible_new, tau_new = _excess_of(dynamics, trajectory, part, rows >= regular, interpolant,
+                                                           cache)
+        excess, unproducible = np.empty(n), np.empty(n)
+        tau = np.empty((n, previous.tau.shape[1]))
+        excess[kept], unproducible[kept], tau[kept] = (previous.excess[source], previous.unproducible[source],
+                                                       previous.tau[source])
+        excess[rows], unproducible[rows], tau[rows] = excess_new, unproducible_new, tau_new
+    else:
+        always = np.zeros(n, dtype=bool)
+        always[regular:] = True
+        excess, unproducible, tau = _excess_of(dynamics, trajectory, samples, always, interpolant, cache)
+    return SelfCheck(samples, excess, unproducible, tau, regular, trajectory, interpolant, dynamics, cache)
+
+
+def _excess_of(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: CheckSamples, always_exact: np.ndarray,
+               interpolant, cache: CoefficientCache) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(excess, unproducible, τ) at samples: interpolated where reliable, exact elsewhere and where
+    ``always_exact``."""
     points, sides = samples.s, samples.side
     w, u = _states(trajectory, samples)
     a, c, g, J, reliable = interpolant.evaluate(points, sides)
-    exact = ~reliable
-    exact[regular:] = True
-    where = np.flatnonzero(exact)
+    where = np.flatnonzero(~reliable | always_exact)
     if where.size:
         found = cache.get_many(points[where], sides[where], _warm_step(trajectory))
         J = np.array(J)  # (the interpolant's J may be a read-only broadcast)
@@ -514,8 +569,36 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
         c[where] = [x.c for x in found]
         g[where] = [x.g for x in found]
         J[where] = [x.J for x in found]
-    excess, unproducible, tau = forces_from_arrays(a, c, g, J, w, u, dynamics.tau_min, dynamics.tau_max)
-    return samples, excess, unproducible, tau
+    return forces_from_arrays(a, c, g, J, w, u, dynamics.tau_min, dynamics.tau_max)
+
+
+def _kept_rows(previous: SelfCheck, trajectory: PhaseTrajectory, samples_per_interval: int, interpolant
+               ) -> tuple[np.ndarray, np.ndarray]:
+    """(rows here, rows in ``previous``) of the intervals' samples both checks share: the same
+    interval ends and states, the same interpolant. The breakpoint and singular rows are always
+    computed again (a few)."""
+    empty = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    if previous.interpolant is not interpolant:
+        return empty
+    old = previous.trajectory
+    k_new, k_old = trajectory.interval_indices(), old.interval_indices()
+    if k_new.size == 0 or k_old.size == 0:
+        return empty
+    s0_old = old.s[k_old]
+    j = np.minimum(np.searchsorted(s0_old, trajectory.s[k_new]), k_old.size - 1)  # (positive lengths: s0 increase)
+    i_old = k_old[j]
+    same = (old.s[i_old] == trajectory.s[k_new]) & (old.s[i_old + 1] == trajectory.s[k_new + 1])
+    for name in ("sdot", "sddot"):
+        mine, theirs = getattr(trajectory, name), getattr(old, name)
+        same &= (theirs[i_old] == mine[k_new]) & (theirs[i_old + 1] == mine[k_new + 1])
+    positions = np.flatnonzero(same)
+    if positions.size == 0:
+        return empty
+    per = samples_per_interval + 1  # (rows of interval position p: p·per … p·per + per − 1)
+    offsets = np.arange(per)
+    here = (positions[:, None] * per + offsets).reshape(-1)
+    there = (j[positions][:, None] * per + offsets).reshape(-1)
+    return here, there
 
 
 def check_trajectory(dynamics: PathDynamics, trajectory: PhaseTrajectory,

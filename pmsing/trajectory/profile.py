@@ -29,6 +29,8 @@ from .exceptions import TrajectoryError, TrajectoryFileError
 TIMING_POINTS = 24
 #: Negative w (ṡ²) above this magnitude (relative to the interval's scale) is an error, not rounding.
 NEGATIVE_W_TOLERANCE = 1e-9
+#: Up to this many points, :meth:`PhaseTrajectory.samples_in` evaluates them one by one in floats.
+FEW_POINTS = 8
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(TIMING_POINTS)
 
@@ -168,6 +170,8 @@ class PhaseTrajectory:
         cubic, all at once. ṡ² below −NEGATIVE_W_TOLERANCE of the interval's scale is an error
         naming the first such sample's interval; smaller negatives (rounding) are 0."""
         k = np.asarray(k, dtype=int)
+        if k.size <= FEW_POINTS and k.ndim == 1:
+            return self._few_samples(k, np.asarray(s, dtype=float))
         v0, v1 = self.sdot[k], self.sdot[k + 1]
         w, u = hermite_w(self.s[k], self.s[k + 1], v0**2, v1**2, self.sddot[k], self.sddot[k + 1], s)
         bad = w < -NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
@@ -175,6 +179,26 @@ class PhaseTrajectory:
             j = int(k.flat[np.argmax(bad)])
             raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}]")
         return np.maximum(w, 0.0), u
+
+    def _few_samples(self, k: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`samples_in` at a few points (the peak searches' rounds, one-point queries): the same
+        operations in plain floats, except x³, which stays numpy's power on an array (its loop need
+        not round like the C library's pow) — so the same values, without ~30 array operations."""
+        ks, points = k.tolist(), s.tolist()
+        S, V, U = self.s, self.sdot, self.sddot
+        x3 = (((s - S[k]) / (S[k + 1] - S[k])) ** 3).tolist()
+        w_out, u_out = [], []
+        for j, (i, point) in enumerate(zip(ks, points)):
+            s0, s1, v0, v1 = float(S[i]), float(S[i + 1]), float(V[i]), float(V[i + 1])
+            h, x, x2, _, m0, m1 = _float_terms(s0, s1, float(U[i]), float(U[i + 1]), point)
+            w0, w1 = v0 * v0, v1 * v1  # (numpy's square of an array: the product)
+            w = _cubic_w(x, x2, x3[j], w0, m0, w1, m1)
+            high = v0 if v0 >= v1 else v1
+            if w < -NEGATIVE_W_TOLERANCE * (1.0 + high * high):
+                raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{s0:.6g}, {s1:.6g}]")
+            w_out.append(w if not w <= 0.0 else 0.0)  # (np.maximum(w, 0): +0.0 for ±0, nan kept)
+            u_out.append(0.5 * _cubic_slope(x, x2, w0, m0, w1, m1, h))
+        return np.array(w_out), np.array(u_out)
 
     def _times(self) -> np.ndarray:
         """t at every node: the quadrature of (2.27) on all intervals at once (see module doc)."""

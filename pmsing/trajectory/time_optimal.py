@@ -267,6 +267,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
     bumps: list[list[float]] = []  # [s*, height] of each local reserve
     plane = nodes_from  # after the first round, its nodes and coefficients are reused
     interpolant = None
+    checked = None  # the last round's self-check (its unchanged intervals are taken over)
     for round_ in range(MAX_REPAIR_ROUNDS + 1):
         if margin + reserve + max((h for _, h in bumps), default=0.0) >= 1.0:
             break
@@ -277,11 +278,12 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
             return trajectory
         cache.add(plane.coefficients)
         interpolant = from_plane(plane, interpolant)
-        samples, excess, unproducible, tau = interpolated_excess(target, trajectory, REPAIR_SAMPLES, interpolant, cache)
+        checked = interpolated_excess(target, trajectory, REPAIR_SAMPLES, interpolant, cache, checked)
         # Between samples: the maximum of each interval that comes near a limit, located exactly.
-        peaks = interval_peaks(target, trajectory, samples, REPAIR_SAMPLES, tau, unproducible, PEAK_BAND * span, cache)
-        samples = samples.extended([-1] * len(peaks), [s_peak for s_peak, _ in peaks], [0] * len(peaks))
-        excess = np.concatenate([excess, [e for _, e in peaks]])
+        peaks = interval_peaks(target, trajectory, checked.samples, REPAIR_SAMPLES, checked.tau, checked.unproducible,
+                               PEAK_BAND * span, cache)
+        samples = checked.samples.extended([-1] * len(peaks), [s_peak for s_peak, _ in peaks], [0] * len(peaks))
+        excess = np.concatenate([checked.excess, [e for _, e in peaks]])
         worst = int(np.argmax(excess))
         if excess[worst] <= tolerance:
             trajectory.meta["check"] = {"samples_per_interval": REPAIR_SAMPLES, "max_force_excess": float(excess[worst]),
