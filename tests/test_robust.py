@@ -550,3 +550,50 @@ def test_member_predictions_in_processes_equal_one_process(planar, monkeypatch):
                 assert np.array_equal(getattr(one, name), getattr(other, name))
     assert len({r.max_deviation for r in runs[1]}) > 1  # (different members, different runs)
     assert len({len(r.s) for r in runs[1]}) > 1  # (members stop at different steps: the batch shrinks)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_crossing_speed_rows_in_bulk_equal_node_by_node(seed):
+    """The band nodes' speed rows w ≤ w_hi, w ≥ w_lo, added in one concatenation per row structure,
+    equal _with_speed_rows node by node, bit for bit (rows with and without exact rows, several
+    counts, w_lo = 0 giving the row −w ≤ −0.0)."""
+    from pmsing.feasibility.canonical import Rows
+    from pmsing.uncertainty.robust_sets import _with_speed_rows, _with_speed_rows_many
+
+    rng = np.random.default_rng(seed)
+    rows_list = []
+    for _ in range(60):
+        m = int(rng.choice([8, 12, 16]))
+        exact = None
+        if rng.random() < 0.5:
+            exact = (rng.normal(size=(m, 2)), rng.normal(size=m), rng.normal(size=m))
+        rows_list.append(Rows(P=rng.normal(size=(m, 2)), q=rng.normal(size=m), singular=bool(rng.random() < 0.2),
+                              sigma_ratio=float(rng.random()), exact=exact))
+    for w_lo in (0.0, float(rng.uniform(1, 5))):
+        highs = rng.uniform(5, 50, len(rows_list)).tolist()
+        highs[3] = np.inf
+        bulk = _with_speed_rows_many(rows_list, w_lo, highs)
+        for rows, w_hi, mine in zip(rows_list, highs, bulk):
+            theirs = _with_speed_rows(rows, w_lo, w_hi)
+            assert mine.P.tobytes() == theirs.P.tobytes() and mine.q.tobytes() == theirs.q.tobytes()
+            assert mine.singular == theirs.singular and mine.sigma_ratio == theirs.sigma_ratio
+            assert (mine.exact is None) == (theirs.exact is None)
+            if mine.exact is not None:
+                assert all(a.tobytes() == b.tobytes() for a, b in zip(mine.exact, theirs.exact))
+
+
+@pytest.mark.parametrize("spec", ["thesis:2", "thesis:5", "robots/paths/planar_away_from_singularity.yaml"])
+def test_path_tangents_at_a_few_points_equal_derivatives(spec):
+    """Path.tangents_at (the deviation predictor's r′, r″ per member and step): the values
+    derivatives gives at each point, bit for bit, on expression and spline paths, breakpoints and
+    ends included."""
+    path = load_path(str(ROOT / spec) if spec.endswith(".yaml") else spec)
+    rng = np.random.default_rng(3)
+    points = rng.uniform(path.s_start, path.s_end, 40).tolist() + [path.s_start, path.s_end] + list(path.breakpoints)
+    for start in range(0, len(points), 7):
+        chunk = points[start:start + 7]
+        first, second = path.tangents_at(chunk)
+        for j, s in enumerate(chunk):
+            _, r1, r2 = path.derivatives(s)
+            assert first[j].tobytes() == np.asarray(r1, dtype=float).tobytes()
+            assert second[j].tobytes() == np.asarray(r2, dtype=float).tobytes()

@@ -751,3 +751,30 @@ def test_exact_rows_kept_by_s_only_where_memoryless(planar, monkeypatch):
     assert len(set(evaluations)) < len(evaluations)  # (the located points, again)
     for name in ("s", "sdot", "sddot", "t"):
         assert np.array_equal(getattr(kept, name), getattr(recomputed, name)), name
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_envelope_crossing_equals_all_bisection_steps(seed):
+    """The envelope's switch bisection stops once a step leaves its bracket unchanged: the same s as
+    all 60 steps, on crossings of random cubics at several scales of s (and ties, where w_a = w_b)."""
+    from pmsing.trajectory.time_optimal import crossing
+
+    def all_steps(w_a, w_b, lo, hi):
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            if w_a(mid) <= w_b(mid):
+                lo = mid
+            else:
+                hi = mid
+        return 0.5 * (lo + hi)
+
+    rng = np.random.default_rng(seed)
+    for scale in (1e-3, 1.0, 7.0, 1e3):
+        for _ in range(100):
+            lo = scale * rng.uniform(0.0, 5.0)
+            hi = lo + scale * rng.choice([1e-9, 1e-4, 0.1, 1.0])
+            root = rng.uniform(lo, hi)
+            slope, bend = rng.uniform(0.1, 10.0), rng.normal()
+            w_a = lambda s, r=root, k=slope, b=bend: k * (s - r) + b * (s - r) ** 3  # noqa: E731
+            w_b = (lambda s: 0.0) if rng.random() < 0.8 else (lambda s, r=root: max(0.0, s - r) * 0.5 * slope)
+            assert crossing(w_a, w_b, lo, hi) == all_steps(w_a, w_b, lo, hi)

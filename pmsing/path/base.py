@@ -61,6 +61,13 @@ class Path(abc.ABC):
         """r, r′, r″ at s (r″ on ``side`` at a breakpoint); pieces may do this in one lookup."""
         return self.position(s), self.first(s), self.second(s, side)
 
+    def tangents_at(self, s_values: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+        """r′ and r″ (rows) at a few s, each the values :meth:`derivatives` gives there — evaluated
+        one by one, which for a few points is cheaper than :meth:`sample` (and, unlike a vectorised
+        evaluation, the same bits as ``derivatives``)."""
+        derivatives = [self.derivatives(v) for v in s_values]
+        return (np.array([d[1] for d in derivatives], dtype=float), np.array([d[2] for d in derivatives], dtype=float))
+
     def sample(self, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """r, r′, r″ at many s (rows); r″ is the right limit at breakpoints. Pieces may vectorise."""
         s = np.asarray(s, dtype=float)

@@ -71,6 +71,16 @@ class PiecewiseExpressionPath(Path):
         r2 = values[2 * n:] if k2 == k else self._values(k2, s)[2 * n:]
         return np.array(values[:n]), np.array(values[n:2 * n]), np.array(r2)
 
+    def tangents_at(self, s_values: Sequence[float]) -> tuple[np.ndarray, np.ndarray]:
+        # (the compiled functions' floats straight into the two arrays: no three arrays per point)
+        n = self.dim
+        first, second = [], []
+        for v in s_values:
+            values = self._values(self._piece(v), v)
+            first.append(values[n:2 * n])
+            second.append(values[2 * n:])
+        return np.array(first, dtype=float), np.array(second, dtype=float)
+
     def position(self, s: float) -> np.ndarray:
         return np.array(self._values(self._piece(s), s)[: self.dim])
 

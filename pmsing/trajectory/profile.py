@@ -94,6 +94,20 @@ def hermite_value(s0: float, s1: float, w0: float, w1: float, u0: float, u1: flo
     return _cubic_w(x, x2, x3, w0, m0, w1, m1)
 
 
+def hermite_piece(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float) -> Callable[[float], float]:
+    """:func:`hermite_value` on one piece as a function of s, the terms that do not depend on s
+    (h, m0, m1) computed once — the same operations on the same values, so the same w."""
+    h = s1 - s0
+    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
+
+    def value(s: float) -> float:
+        x = (s - s0) / h
+        x2 = x * x
+        return _cubic_w(x, x2, x2 * x, w0, m0, w1, m1)
+
+    return value
+
+
 #: Bounds on untrusted trajectory and segment files: bytes, and nodes per list.
 MAX_TRAJECTORY_FILE_SIZE = 64 << 20
 MAX_TRAJECTORY_NODES = 1_000_000
@@ -392,7 +406,8 @@ class HermiteCurve:
         s0, s1, w0, w1, u0, u1 = ss[k], ss[k + 1], ws[k], ws[k + 1], us[k], us[k + 1]
         if s1 == s0:
             return lambda s: ws[k]
-        return lambda s: hermite_value(s0, s1, w0, w1, u0, u1, s) if lo < s < hi else self(s)[0]
+        inside = hermite_piece(s0, s1, w0, w1, u0, u1)
+        return lambda s: inside(s) if lo < s < hi else self(s)[0]
 
     def __call__(self, s: float, side: int = 0) -> tuple[float, float]:
         ss, ws, us = self._s, self._w, self._u

@@ -145,14 +145,7 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
         lo, hi = float(points[j - 1]), float(points[j])  # (the last point emitted is p_{j−1})
         start = lo
         if a.covers(hi) and b.covers(lo):
-            w_a, w_b = a.piece_w(lo, hi), b.piece_w(lo, hi)
-            for _ in range(60):  # bisection on w_a − w_b (≤ 0 at lo, > 0 at hi)
-                mid = 0.5 * (lo + hi)
-                if w_a(mid) <= w_b(mid):
-                    lo = mid
-                else:
-                    hi = mid
-            s_x = 0.5 * (lo + hi)
+            s_x = crossing(a.piece_w(lo, hi), b.piece_w(lo, hi), lo, hi)
         else:
             s_x = lo if b.covers(lo) else hi
         if s_x > start:
@@ -168,6 +161,24 @@ def lowest_envelope(curves: list[HermiteCurve], s_start: float, s_end: float, br
         u_parts.append(np.array(switch_u, dtype=float))
     order = np.argsort(np.concatenate(keys), kind="stable")
     return tuple(np.concatenate(parts)[order].tolist() for parts in (s_parts, w_parts, u_parts))
+
+
+def crossing(w_a: Callable[[float], float], w_b: Callable[[float], float], lo: float, hi: float,
+             steps: int = 60) -> float:
+    """Where w_a − w_b changes from ≤ 0 (at lo) to > 0 (at hi): ``steps`` bisection steps, then the
+    middle. A step that leaves [lo, hi] as it was (its middle is an end, in floats) ends the loop:
+    every later step would repeat it, so the answer is the one all the steps give."""
+    for _ in range(steps):
+        mid = 0.5 * (lo + hi)
+        if w_a(mid) <= w_b(mid):
+            if mid == lo:
+                break
+            lo = mid
+        else:
+            if mid == hi:
+                break
+            hi = mid
+    return 0.5 * (lo + hi)
 
 
 def _gaps(plane, curves) -> list[tuple[int, int]]:

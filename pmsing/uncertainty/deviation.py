@@ -177,9 +177,7 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
             break
         act = np.array(running)
         s = np.minimum(np.maximum(s_c[act], s_start), s_end)
-        derivatives = [path.derivatives(v) for v in s.tolist()]  # (one by one: cheaper than sampling few)
-        R1 = np.array([d[1] for d in derivatives], dtype=float)
-        R2 = np.array([d[2] for d in derivatives], dtype=float)
+        R1, R2 = path.tangents_at(s.tolist())
         E, Ed, sd = e[act], edot[act], sdot_c[act]
         norm2 = _batch_dot(R1, R1)
         positive = norm2 > 0

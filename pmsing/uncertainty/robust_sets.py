@@ -333,8 +333,10 @@ class RobustPathDynamics(PathDynamics):
             for index, band in enumerate(self.bands):
                 band.edge_w = _edge_speeds(band, pn.s, w[:, 1], w_relaxed)
                 w_lo, w_hi = self.crossing_limits.get(index, (0.0, np.inf))
-                for k in range(band.first, band.last + 1):
-                    rows[k] = _with_speed_rows(relaxed[k], w_lo, min(w_hi, band.cap(float(pn.s[k]))))
+                nodes = list(range(band.first, band.last + 1))
+                highs = [min(w_hi, band.cap(s_k)) for s_k in pn.s[band.first:band.last + 1].tolist()]
+                for k, capped in zip(nodes, _with_speed_rows_many([relaxed[k] for k in nodes], w_lo, highs)):
+                    rows[k] = capped
             # The plane's velocity limits: the last round's, except on the bands' nodes (node by node
             # the same bits as one call on all rows: w_intervals treats each node alone).
             w = w.copy()
@@ -488,6 +490,33 @@ def _with_speed_rows(rows: Rows, w_lo: float, w_hi: float) -> Rows:
         P_e, q_e, gamma = rows.exact
         exact = (np.vstack([P_e, extra_P]), np.concatenate([q_e, extra_q]), np.concatenate([gamma, [0.0, 0.0]]))
     return Rows(P=P, q=q, singular=rows.singular, sigma_ratio=rows.sigma_ratio, exact=exact)
+
+
+def _with_speed_rows_many(rows_list: Sequence[Rows], w_lo: float, w_hi: Sequence[float]) -> list[Rows]:
+    """:func:`_with_speed_rows` of each rows with ``w_lo`` and its own ``w_hi``: nodes of one row
+    structure in one concatenation (the same values, copied in bulk)."""
+    out: list = [None] * len(rows_list)
+    groups: dict = {}
+    for k, rows in enumerate(rows_list):
+        key = (rows.P.shape, None if rows.exact is None else tuple(x.shape for x in rows.exact))
+        groups.setdefault(key, []).append(k)
+    for (_, exact_shapes), members in groups.items():
+        count = len(members)
+        extra_P = np.broadcast_to(np.array([[0.0, 1.0], [0.0, -1.0]]), (count, 2, 2))
+        extra_q = np.empty((count, 2))
+        extra_q[:, 0] = [w_hi[k] for k in members]
+        extra_q[:, 1] = -w_lo
+        P = np.concatenate([np.array([rows_list[k].P for k in members]), extra_P], axis=1)
+        q = np.concatenate([np.array([rows_list[k].q for k in members]), extra_q], axis=1)
+        if exact_shapes is not None:
+            P_e = np.concatenate([np.array([rows_list[k].exact[0] for k in members]), extra_P], axis=1)
+            q_e = np.concatenate([np.array([rows_list[k].exact[1] for k in members]), extra_q], axis=1)
+            gamma = np.concatenate([np.array([rows_list[k].exact[2] for k in members]), np.zeros((count, 2))], axis=1)
+        for j, k in enumerate(members):
+            rows = rows_list[k]
+            out[k] = Rows(P=P[j], q=q[j], singular=rows.singular, sigma_ratio=rows.sigma_ratio,
+                          exact=None if exact_shapes is None else (P_e[j], q_e[j], gamma[j]))
+    return out
 
 
 def _edge_speeds(band: CrossingBand, s_nodes: np.ndarray, w_robust: np.ndarray, w_relaxed: np.ndarray
