@@ -597,3 +597,40 @@ def test_path_tangents_at_a_few_points_equal_derivatives(spec):
             _, r1, r2 = path.derivatives(s)
             assert first[j].tobytes() == np.asarray(r1, dtype=float).tobytes()
             assert second[j].tobytes() == np.asarray(r2, dtype=float).tobytes()
+
+
+def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
+    """The widened sets' searches start from copies of one state, so they run in forked processes
+    together or here one after the other with the same results, bit for bit: the ×2 case of the
+    test above (its ×1.5 search finds no trusted plan, so both searches' outcomes are read)."""
+    import os
+    import tempfile
+    import threading
+
+    from pmsing.model import load_robot
+    from pmsing.model.generators.stewart import StewartDesign, generate_urdf
+    from pmsing.uncertainty import deviation
+
+    text = generate_urdf(StewartDesign.from_parameters({"platform_mass": 35.0, "force_max": 4000.0}))
+    with tempfile.TemporaryDirectory() as folder:
+        urdf = os.path.join(folder, "design.urdf")
+        with open(urdf, "w", encoding="utf-8") as stream:
+            stream.write(text)
+        robot = load_robot(urdf)
+    path = load_path(str(ROOT / "studies" / "stewart_library" / "rotation_through_singularity.yaml"))
+    uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml").scaled("payload", 50.0)
+    monkeypatch.setattr(threading, "active_count", lambda: 1)  # (threads an earlier test left do not matter here)
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    assert deviation.fork_allowed()
+    forked = robust_plan(robot, path, uset, 2e-3, 400)
+    monkeypatch.setattr(deviation, "fork_allowed", lambda: False)
+    here = robust_plan(robot, path, uset, 2e-3, 400)
+    assert forked.robust_trackable and "widened ×2 " in forked.reason
+    assert forked.reason == here.reason and forked.reserve == here.reserve
+    for name in ("s", "sdot", "sddot", "t"):
+        assert np.array_equal(getattr(forked.trajectory, name), getattr(here.trajectory, name)), name
+    assert [p.member for p in forked.predictions] == [p.member for p in here.predictions]
+    for one, other in zip(forked.predictions, here.predictions):
+        assert np.array_equal(one.deviation, other.deviation) and one.predicted_deviation == other.predicted_deviation
+    assert [(c.s, c.sdot, c.predicted_deviation) for c in forked.crossings] == \
+        [(c.s, c.sdot, c.predicted_deviation) for c in here.crossings]

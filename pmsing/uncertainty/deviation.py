@@ -262,15 +262,21 @@ _JOB: Optional[tuple] = None  # what the forked workers read (set around one poo
 
 
 def _prediction_workers(count: int) -> int:
-    import multiprocessing
     import os
-    import threading
 
-    if count < 2 * MIN_PARALLEL_MEMBERS or multiprocessing.current_process().daemon or threading.active_count() > 1:
-        return 1
-    if "fork" not in multiprocessing.get_all_start_methods():
+    if count < 2 * MIN_PARALLEL_MEMBERS or not fork_allowed():
         return 1
     return max(1, min(int(PREDICTION_WORKERS or os.cpu_count() or 1), count // MIN_PARALLEL_MEMBERS))
+
+
+def fork_allowed() -> bool:
+    """Whether this process may fork workers: not a daemonic process (a Dask worker), no other
+    threads (a child could be stuck on a lock another thread held), and a platform with fork."""
+    import multiprocessing
+    import threading
+
+    return (not multiprocessing.current_process().daemon and threading.active_count() == 1
+            and "fork" in multiprocessing.get_all_start_methods())
 
 
 def _predict_chunk(chunk: tuple[int, int]) -> list[PredictedRun]:

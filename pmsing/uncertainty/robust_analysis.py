@@ -234,6 +234,13 @@ class _Search:
     failed_plan: Optional[tuple[float, str]]  # (smallest reserve with no plan, why)
     failed_prediction: Optional[tuple[float, PredictedRun]]  # (largest reserve too small, its worst)
     limits: dict  # the crossing-speed caps in force at the end
+    crossings: list = dataclasses.field(default_factory=list)  # the best plan's crossings
+
+    def portable(self) -> "_Search":
+        """This search without the best plan's path dynamics (robot and rows: not sent between
+        processes; its crossings are kept)."""
+        best = None if self.best is None else (self.best[0], None, self.best[2], self.best[3])
+        return dataclasses.replace(self, best=best)
 
 
 def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Member], check: list[Member],
@@ -293,7 +300,59 @@ def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Me
                                 failed_plan[0] if failed_plan else None, tolerance)
         if reserve is None:
             break
-    return _Search(best, failed_plan, failed_prediction, limits)
+    crossings = _crossings(best[1], best[0], best[2]) if best is not None else []
+    return _Search(best, failed_plan, failed_prediction, limits, crossings)
+
+
+_WIDENED_JOB: Optional[tuple] = None  # what the forked widened searches read (set around one pool's life)
+
+
+def _widened_search(job: tuple, progress=None):
+    """One widened set's reserve search, on a copy of the state the set's own search left — the
+    robot (its kinematics' warm start) and the shared samples (new samples warm-start from them) —
+    so that it is the same computation here or in a forked process. Returns the portable search,
+    or the exception it raised (re-raised where the widenings are taken in turn)."""
+    import copy
+
+    factor, wider = job
+    robot, path, members, tolerance, grid_points, shared = _WIDENED_JOB
+    robot, path, shared = copy.deepcopy((robot, path, shared))
+    try:
+        return _reserve_search(robot, path, wider, wider.vertices(), members, tolerance, grid_points, progress,
+                               shared).portable()
+    except Exception as exc:  # noqa: BLE001 (handed to the caller, raised there in its turn)
+        return exc
+
+
+def _widened_searches(robot, path, uset: UncertaintySet, members: list[Member], tolerance: float,
+                      grid_points: int, progress, shared: dict):
+    """(factor, widened set, search or exception) for each of ``PLANNING_WIDENINGS`` in turn.
+
+    Each search starts from a copy of the same state, so they are independent: with a core for each
+    and a process that may fork (:func:`~.deviation.fork_allowed`), they run together in forked
+    processes (the caller may stop reading early; the later ones were computed meanwhile); else
+    one after the other here, each only when the caller asks for it. The same results either way."""
+    import multiprocessing
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
+    from .deviation import fork_allowed
+
+    global _WIDENED_JOB
+    jobs = [(factor, uset.widened(factor)) for factor in PLANNING_WIDENINGS]
+    _WIDENED_JOB = (robot, path, members, tolerance, grid_points, shared)
+    try:
+        workers = min(len(jobs), os.cpu_count() or 1)
+        if workers > 1 and fork_allowed():
+            with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+                outcomes = list(pool.map(_widened_search, jobs))
+            for (factor, wider), outcome in zip(jobs, outcomes):
+                yield factor, wider, outcome
+        else:
+            for factor, wider in jobs:
+                yield factor, wider, _widened_search((factor, wider), progress)
+    finally:
+        _WIDENED_JOB = None
 
 
 @gc_paused
@@ -314,15 +373,16 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     shared: dict = {}
     search = _reserve_search(robot, path, uset, members, members, tolerance, grid_points, progress, shared)
     planned_for = None
-    for factor in PLANNING_WIDENINGS:
-        if search.best is not None or search.failed_prediction is None or uset.is_nominal:
-            break
-        wider = uset.widened(factor)
-        again = _reserve_search(robot, path, wider, wider.vertices(), members, tolerance, grid_points, progress, shared)
-        if again.best is not None:
-            search, planned_for = again, (factor, wider)
-        elif again.failed_prediction is None:  # the widened set has no plan at all: wider ones neither
-            break
+    if search.best is None and search.failed_prediction is not None and not uset.is_nominal:
+        for factor, wider, again in _widened_searches(robot, path, uset, members, tolerance, grid_points, progress,
+                                                      shared):
+            if isinstance(again, BaseException):
+                raise again
+            if again.best is not None:
+                search, planned_for = again, (factor, wider)
+                break
+            if again.failed_prediction is None:  # the widened set has no plan at all: wider ones neither
+                break
     best, failed_plan, failed_prediction, limits = search.best, search.failed_plan, search.failed_prediction, search.limits
     elapsed = {"total": time.perf_counter() - start}
     if best is None:
@@ -342,12 +402,12 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
         reason = "; ".join(parts) if parts else "no reserve keeps the predicted deviation within the tolerance"
         return RobustResult(False, reason, tolerance, uset, members, [], [], None,
                             failed_plan[0] if failed_plan else MAX_RESERVE, None, elapsed, failure)
-    trajectory, dynamics, predictions, reserve = best
+    trajectory, _, predictions, reserve = best
     trajectory.meta.update({"robust": True, "uncertainty": uset.describe(), "tolerance": tolerance,
                             "feedback_reserve": reserve, "crossing_limits": {str(k): list(v) for k, v in limits.items()},
                             "predicted_deviation": max(p.predicted_deviation for p in predictions),
                             "planned_for": None if planned_for is None else planned_for[1].describe()})
-    crossings = _crossings(dynamics, trajectory, predictions)
+    crossings = search.crossings
     reason = (f"robustly trackable within {tolerance * 1e3:g} mm: predicted deviation "
               f"{max(p.predicted_deviation for p in predictions) * 1e3:.3g} mm over {len(members)} vertices, "
               f"feedback reserve {reserve:.3g}"
