@@ -31,7 +31,7 @@ pytestmark = pytest.mark.skipif(bool(os.environ.get("PMSING_PURE_PYTHON")), reas
 
 
 def test_the_extension_is_built():
-    assert compiled.walk is not None and compiled.interval is not None, (
+    assert compiled.walk is not None and compiled.interval is not None and compiled.intervals is not None, (
         "pmsing.analysis._curve_walk was not built (pip install -e . needs a C compiler)")
 
 
@@ -144,6 +144,40 @@ def test_inconsistent_arguments_are_refused():
     with pytest.raises(ValueError):
         compiled.walk(entries, offset, counts, exact, s, s, s, 0, 0.0, 0, 0, 2, 1, FEASIBILITY_SLACK, 1e-9,
                         [], [], [], [])
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_the_compiled_queries_at_many_pairs_equal_the_numpy_loop(monkeypatch, seed):
+    """SddotTable.many (the switching-point grid, the s-axis regions): the compiled queries at many
+    (node, ṡ²) pairs against the numpy loop with the extension off, bit for bit — random non-empty
+    rows as above (√w rows, ±inf and nan right-hand sides, empty classes), nodes repeated and in any order,
+    w < 0, ±0, ordinary, huge, inf and nan."""
+    rng = np.random.default_rng(seed)
+    rows = [_random_rows(rng, exact=rng.random() < 0.3) for _ in range(90)]
+    rows = [r for r in rows if r.P.shape[0]][:60]  # (a plane's rows always hold the bound rows)
+    nodes = rng.integers(0, len(rows), 600)
+    w = rng.choice([-1e-3, 0.0, -0.0, 1e-12, 0.5, 7.0, 1e300, math.nan, math.inf], 600)
+    w[::3] = rng.random(200) * 10.0
+    compiled_lo, compiled_hi = SddotTable(rows).many(nodes, w)
+    monkeypatch.setattr(compiled, "intervals", None)
+    numpy_lo, numpy_hi = SddotTable(rows).many(nodes, w)
+    assert _same(compiled_lo, numpy_lo) and _same(compiled_hi, numpy_hi)
+    assert (~np.isnan(numpy_lo)).sum() > 100 and np.isnan(numpy_lo).sum() > 10  # (both kinds of answers)
+
+
+def test_the_queries_at_many_pairs_refuse_inconsistent_arguments():
+    table = SddotTable([Rows(np.array([[1.0, 0.0]]), np.array([1.0]), False, 1.0)])
+    layout = table.native_layout()
+    out = np.empty(1), np.empty(1)
+    with pytest.raises(ValueError):
+        compiled.intervals(*layout, np.array([1]), np.zeros(1), FEASIBILITY_SLACK, *out)
+    with pytest.raises(ValueError):
+        compiled.intervals(*layout, np.array([0, 0]), np.zeros(1), FEASIBILITY_SLACK, *out)
+    with pytest.raises(TypeError):
+        compiled.intervals(*layout, np.array([0], dtype=np.int32), np.zeros(1), FEASIBILITY_SLACK, *out)
+    with pytest.raises(ValueError):
+        compiled.intervals(layout[0], layout[1], np.array([[0, 0, 5]], dtype=np.intc), layout[3], np.array([0]),
+                           np.zeros(1), FEASIBILITY_SLACK, *out)
 
 
 # --- the compiled controllable-set recursion (``_controllable``) ---------------------------------

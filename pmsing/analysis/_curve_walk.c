@@ -228,7 +228,62 @@ static PyObject *interval(PyObject *self, PyObject *args)
     return ok ? Py_BuildValue("dd", lo, hi) : NULL;
 }
 
+/* intervals(entries, offset, counts, exact, nodes, w, slack, lower, upper) -> None: the query at every
+ * (nodes[j], w[j]) into lower[j], upper[j] (SddotTable.many). */
+static PyObject *intervals(PyObject *self, PyObject *args)
+{
+    PyObject *objects[8];
+    Py_buffer views[8];
+    const char *formats[8] = {"d", "i", "i", "b", "l", "d", "d", "d"};
+    const Py_ssize_t sizes[8] = {8, sizeof(int), sizeof(int), 1, sizeof(long), 8, 8, 8};
+    const char *names[8] = {"entries", "offset", "counts", "exact", "nodes", "w", "lower", "upper"};
+    Py_ssize_t n, rows, count, j;
+    int held, ok = 0;
+    Table t;
+    (void)self;
+    if (!PyArg_ParseTuple(args, "OOOOOOdOO", &objects[0], &objects[1], &objects[2], &objects[3], &objects[4],
+                          &objects[5], &t.slack_factor, &objects[6], &objects[7]))
+        return NULL;
+    for (held = 0; held < 8; held++)
+        if (get_buffer(objects[held], &views[held], formats[held], sizes[held], held >= 6, names[held]) < 0)
+            break;
+    if (held == 8) {
+        n = views[3].len;
+        rows = views[0].len / 32;
+        count = views[4].len / (Py_ssize_t)sizeof(long);
+        t.E = (const double *)views[0].buf;
+        t.offset = (const int *)views[1].buf;
+        t.counts = (const int *)views[2].buf;
+        t.exact = (const signed char *)views[3].buf;
+        const long *nodes = (const long *)views[4].buf;
+        const double *w = (const double *)views[5].buf;
+        double *lower = (double *)views[6].buf, *upper = (double *)views[7].buf;
+        ok = views[1].len / (Py_ssize_t)sizeof(int) == n && views[2].len / (Py_ssize_t)sizeof(int) == 3 * n
+             && views[5].len / 8 == count && views[6].len / 8 == count && views[7].len / 8 == count;
+        for (j = 0; ok && j < count; j++) {
+            const long k = nodes[j];
+            if (k < 0 || k >= n || t.offset[k] < 0 || t.counts[3 * k] < 0 || t.counts[3 * k + 1] < 0
+                || t.counts[3 * k + 2] < 0
+                || (Py_ssize_t)t.offset[k] + t.counts[3 * k] + t.counts[3 * k + 1] + t.counts[3 * k + 2] > rows)
+                ok = 0;
+        }
+        if (!ok)
+            PyErr_SetString(PyExc_ValueError, "intervals: inconsistent table, nodes or output sizes");
+        else
+            for (j = 0; j < count; j++)
+                query(&t, (Py_ssize_t)nodes[j], w[j], &lower[j], &upper[j]);
+    }
+    for (int i = 0; i < held; i++)
+        PyBuffer_Release(&views[i]);
+    if (!ok)
+        return NULL;
+    Py_RETURN_NONE;
+}
+
 static PyMethodDef methods[] = {
+    {"intervals", intervals, METH_VARARGS,
+     "intervals(entries, offset, counts, exact, nodes, w, slack, lower, upper) -> None: the query at every\n"
+     "(nodes[j], w[j]) into lower[j], upper[j], as SddotTable.many."},
     {"interval", interval, METH_VARARGS,
      "interval(entries, offset, counts, exact, k, w, slack) -> (lo, hi): the feasible sddot interval at\n"
      "node k and w = sdot^2 (NaN, NaN when empty), as SddotTable's query."},

@@ -1,6 +1,7 @@
 """The compiled loops of the analysis, when their extensions were built.
 
-* ``walk``: the ordinary steps of boundary curves (``_curve_walk.c``; boundary_curves.py);
+* ``walk``: the ordinary steps of boundary curves (``_curve_walk.c``; boundary_curves.py), and
+  ``intervals``: the feasible s̈ intervals at many (node, ṡ²) pairs (``SddotTable.many``);
 * ``recurse``: the controllable-set recursion (``_controllable.c``; reachability.py);
 * ``stencil_weights``, ``stencil_sum``: the coefficient interpolant's stencils (nodes and Lagrange
   weights) and weighted sums (``_stencil.c``; interpolation.py);
@@ -19,17 +20,19 @@ import os
 from typing import Callable, Optional
 
 walk: Optional[Callable] = None
-#: One query of the feasible s̈ interval, as :class:`~pmsing.feasibility.canonical.SddotTable` (tests).
+#: One query of the feasible s̈ interval, as :class:`~pmsing.feasibility.canonical.SddotTable` (tests),
+#: and the queries at many (node, w) pairs (``SddotTable.many``).
 interval: Optional[Callable] = None
+intervals: Optional[Callable] = None
 recurse: Optional[Callable] = None
 stencil_sum: Optional[Callable] = None
 stencil_weights: Optional[Callable] = None
 w_limits: Optional[Callable] = None
 if not os.environ.get("PMSING_PURE_PYTHON"):
     try:
-        from ._curve_walk import interval, walk
+        from ._curve_walk import interval, intervals, walk
     except ImportError:  # not built: the pure-Python loop
-        walk = interval = None
+        walk = interval = intervals = None
     try:
         from ._controllable import recurse
     except ImportError:
@@ -43,4 +46,4 @@ if not os.environ.get("PMSING_PURE_PYTHON"):
     except ImportError:
         w_limits = None
 
-__all__ = ["interval", "recurse", "stencil_sum", "stencil_weights", "w_limits", "walk"]
+__all__ = ["interval", "intervals", "recurse", "stencil_sum", "stencil_weights", "w_limits", "walk"]

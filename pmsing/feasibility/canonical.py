@@ -543,9 +543,13 @@ class SddotTable:
             blocks, start = [], 0
             for members, q, beta, alpha, code, gamma in self._groups:
                 m, size = q.shape
-                order = np.argsort(code, axis=1, kind="stable")
-                fields = np.stack([q, beta, alpha, np.zeros_like(q) if gamma is None else gamma], axis=2)
-                blocks.append(np.take_along_axis(fields, order[:, :, None], axis=1).reshape(-1, 4))
+                # Each node's rows in the order of its codes (stable), as one gather per field.
+                flat = (np.argsort(code, axis=1, kind="stable") + size * np.arange(m)[:, None]).reshape(-1)
+                block = np.zeros((m * size, 4))
+                for column, field in enumerate((q, beta, alpha, gamma)):
+                    if field is not None:
+                        block[:, column] = field.reshape(-1)[flat]
+                blocks.append(block)
                 offset[members] = start + size * np.arange(m)
                 for column in range(3):
                     counts[members, column] = (code == column).sum(axis=1)
@@ -576,6 +580,15 @@ class SddotTable:
         so the same values; nodes whose bounds are not all finite go through the scalar query."""
         nodes = np.asarray(nodes, dtype=int)
         w = np.asarray(w, dtype=float)
+        from ..analysis import compiled  # (at call time: pmsing.analysis imports this package)
+
+        if compiled.intervals is not None and nodes.size and len(self._nodes):
+            # The scalar query compiled (_curve_walk.c), at every pair: the same values.
+            lower, upper = np.empty(nodes.size), np.empty(nodes.size)
+            entries, offset, counts, exact = self.native_layout()
+            compiled.intervals(entries, offset, counts, exact, np.ascontiguousarray(nodes, dtype=np.dtype("l")),
+                               np.ascontiguousarray(w), FEASIBILITY_SLACK, lower, upper)
+            return lower, upper
         lower, upper = np.full(nodes.size, np.nan), np.full(nodes.size, np.nan)
         scalar = np.zeros(nodes.size, dtype=bool)
         group = self._group_of[nodes] if nodes.size else np.zeros(0, dtype=int)

@@ -130,7 +130,10 @@ def forces_at_samples(coefficients: list[PathCoefficients], w: np.ndarray, u: np
 def forces_from_arrays(a: np.ndarray, cc: np.ndarray, g: np.ndarray, J: np.ndarray, w: np.ndarray, u: np.ndarray,
                        tau_min: np.ndarray, tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`forces_at_samples` on stacked coefficient arrays (rows: samples)."""
-    return forces_for(a * u[:, None] + cc * w[:, None] + g, J, tau_min, tau_max)
+    f = a * u[:, None]  # (a u + c w) + g, in that order, without the sums' temporaries
+    f += cc * w[:, None]
+    f += g
+    return forces_for(f, J, tau_min, tau_max)
 
 
 def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray
