@@ -634,3 +634,37 @@ def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
         assert np.array_equal(one.deviation, other.deviation) and one.predicted_deviation == other.predicted_deviation
     assert [(c.s, c.sdot, c.predicted_deviation) for c in forked.crossings] == \
         [(c.s, c.sdot, c.predicted_deviation) for c in here.crossings]
+
+
+_DYING = {}  # (the parent's pid and the real search, for the forked search that dies below)
+
+
+def _dying_widened_search(job, progress=None):
+    import os
+
+    if os.getpid() != _DYING["parent"]:
+        os._exit(3)
+    return _DYING["search"](job, progress)
+
+
+def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, monkeypatch):
+    """A forked widened search that dies (here: exits at once) breaks the pool: the searches then
+    run here, one after the other — the same verdict as without the failure, no traceback."""
+    import os
+    import threading
+
+    from pmsing.uncertainty import deviation, robust_analysis
+
+    path, uset = load_path("thesis:2"), load_uncertainty(EX17)
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    monkeypatch.setattr(deviation, "fork_allowed", lambda: False)
+    real, calls = robust_analysis._widened_search, []
+    monkeypatch.setattr(robust_analysis, "_widened_search", lambda job, progress=None: calls.append(job) or real(job, progress))
+    expected = robust_plan(planar, path, uset, 2e-3, 300)
+    assert not expected.robust_trackable and len(calls) == 2  # (both widened searches ran)
+    monkeypatch.setattr(deviation, "fork_allowed", lambda: True)
+    _DYING.update(parent=os.getpid(), search=real)
+    monkeypatch.setattr(robust_analysis, "_widened_search", _dying_widened_search)
+    result = robust_plan(planar, path, uset, 2e-3, 300)
+    assert result.reason == expected.reason and result.reserve == expected.reserve

@@ -335,6 +335,7 @@ def _widened_searches(robot, path, uset: UncertaintySet, members: list[Member], 
     import multiprocessing
     import os
     from concurrent.futures import ProcessPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
 
     from .deviation import fork_allowed
 
@@ -343,9 +344,14 @@ def _widened_searches(robot, path, uset: UncertaintySet, members: list[Member], 
     _WIDENED_JOB = (robot, path, members, tolerance, grid_points, shared)
     try:
         workers = min(len(jobs), os.cpu_count() or 1)
+        outcomes = None
         if workers > 1 and fork_allowed():
-            with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-                outcomes = list(pool.map(_widened_search, jobs))
+            try:
+                with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+                    outcomes = list(pool.map(_widened_search, jobs))
+            except (BrokenProcessPool, OSError):  # a worker died or could not start: here instead
+                outcomes = None
+        if outcomes is not None:
             for (factor, wider), outcome in zip(jobs, outcomes):
                 yield factor, wider, outcome
         else:
