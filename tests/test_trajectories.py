@@ -711,6 +711,10 @@ def test_self_check_takes_over_unchanged_intervals(planar, monkeypatch, case):
     assert np.array_equal(again.samples.s, afresh.samples.s)
     kept_rows, _ = check._kept_rows(first, changed, REPAIR_SAMPLES, interpolant)
     assert 0.9 * len(afresh.samples) < kept_rows.size < len(afresh.samples)
+    # The same trajectory again: every interval taken over (on the UR5 no sample is left to compute).
+    same = check.interpolated_excess(dynamics, reused, REPAIR_SAMPLES, interpolant, cache, first)
+    for name in ("excess", "unproducible", "tau"):
+        assert getattr(same, name).tobytes() == getattr(first, name).tobytes(), name
 
 
 def test_exact_rows_kept_by_s_only_where_memoryless(planar, monkeypatch):

@@ -542,14 +542,14 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
         todo = np.ones(n, dtype=bool)
         todo[kept] = False
         rows = np.flatnonzero(todo)
-        part = CheckSamples(samples.interval[rows], samples.s[rows], samples.side[rows])
-        excess_new, unproducible_new, tau_new = _excess_of(dynamics, trajectory, part, rows >= regular, interpolant,
-                                                           cache)
         excess, unproducible = np.empty(n), np.empty(n)
         tau = np.empty((n, previous.tau.shape[1]))
         excess[kept], unproducible[kept], tau[kept] = (previous.excess[source], previous.unproducible[source],
                                                        previous.tau[source])
-        excess[rows], unproducible[rows], tau[rows] = excess_new, unproducible_new, tau_new
+        if rows.size:  # (none when the trajectory did not change and no sample is always recomputed)
+            part = CheckSamples(samples.interval[rows], samples.s[rows], samples.side[rows])
+            excess[rows], unproducible[rows], tau[rows] = _excess_of(dynamics, trajectory, part, rows >= regular,
+                                                                     interpolant, cache)
     else:
         always = np.zeros(n, dtype=bool)
         always[regular:] = True

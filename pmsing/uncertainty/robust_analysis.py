@@ -316,7 +316,10 @@ def _widened_search(job: tuple, progress=None):
 
     factor, wider = job
     robot, path, members, tolerance, grid_points, shared = _WIDENED_JOB
-    robot, path, shared = copy.deepcopy((robot, path, shared))
+    try:
+        robot, path, shared = copy.deepcopy((robot, path, shared))
+    except Exception:  # noqa: BLE001 (an object that cannot be copied: the state itself — run here, the ×2
+        pass  # search then starts from what the ×1.5 one left, forked from what the set's own search left)
     try:
         return _reserve_search(robot, path, wider, wider.vertices(), members, tolerance, grid_points, progress,
                                shared).portable()
