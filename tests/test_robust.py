@@ -484,13 +484,10 @@ def test_widened_sets_contain_the_set_and_stay_in_range():
         assert wlo <= lo and hi <= whi
 
 
-@pytest.mark.parametrize("force_max, payload, factor", [(5000.0, 40.0, "1.5"), (4000.0, 50.0, "2")])
-def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_members(force_max, payload, factor):
-    """The non-monotone cases of docs/robustness.md §6: generated Stewart designs (35 kg platform) with
-    a payload interval [0, m], masses ±10 %. Their own reserve search finds no trusted plan; the plan
-    for the set widened ×1.5 (or, where that one fails too, ×2) is slower, feasible for every member,
-    and its predictions for this set's own vertices are within 2 mm. The full plant at those vertices
-    (an independent check) tracks it within the prediction."""
+def _generated_stewart_case(force_max: float, payload: float):
+    """(robot, path, set) of the non-monotone cases of docs/robustness.md §6: a generated Stewart
+    design with a 35 kg platform, the library's rotation through the singular pose, payload [0, m]
+    and masses ±10 %."""
     import os
     import tempfile
 
@@ -504,7 +501,17 @@ def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_membe
             stream.write(text)
         robot = load_robot(urdf)
     path = load_path(str(ROOT / "studies" / "stewart_library" / "rotation_through_singularity.yaml"))
-    uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml").scaled("payload", payload)
+    return robot, path, load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml").scaled("payload", payload)
+
+
+@pytest.mark.parametrize("force_max, payload, factor", [(5000.0, 40.0, "1.5"), (4000.0, 50.0, "2")])
+def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_members(force_max, payload, factor):
+    """The non-monotone cases of docs/robustness.md §6: generated Stewart designs (35 kg platform) with
+    a payload interval [0, m], masses ±10 %. Their own reserve search finds no trusted plan; the plan
+    for the set widened ×1.5 (or, where that one fails too, ×2) is slower, feasible for every member,
+    and its predictions for this set's own vertices are within 2 mm. The full plant at those vertices
+    (an independent check) tracks it within the prediction."""
+    robot, path, uset = _generated_stewart_case(force_max, payload)
     result = robust_plan(robot, path, uset, 2e-3, 400)
     assert result.robust_trackable and f"planned for the set widened ×{factor} " in result.reason, result.reason
     assert result.trajectory.meta["planned_for"] == uset.widened(float(factor)).describe()
@@ -604,21 +611,11 @@ def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
     together or here one after the other with the same results, bit for bit: the ×2 case of the
     test above (its ×1.5 search finds no trusted plan, so both searches' outcomes are read)."""
     import os
-    import tempfile
     import threading
 
-    from pmsing.model import load_robot
-    from pmsing.model.generators.stewart import StewartDesign, generate_urdf
     from pmsing.uncertainty import deviation
 
-    text = generate_urdf(StewartDesign.from_parameters({"platform_mass": 35.0, "force_max": 4000.0}))
-    with tempfile.TemporaryDirectory() as folder:
-        urdf = os.path.join(folder, "design.urdf")
-        with open(urdf, "w", encoding="utf-8") as stream:
-            stream.write(text)
-        robot = load_robot(urdf)
-    path = load_path(str(ROOT / "studies" / "stewart_library" / "rotation_through_singularity.yaml"))
-    uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml").scaled("payload", 50.0)
+    robot, path, uset = _generated_stewart_case(4000.0, 50.0)
     monkeypatch.setattr(threading, "active_count", lambda: 1)  # (threads an earlier test left do not matter here)
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
     assert deviation.fork_allowed()

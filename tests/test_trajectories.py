@@ -450,22 +450,26 @@ def test_model_memoryless_only_in_joint_space(planar):
         assert all(np.array_equal(getattr(x, n), getattr(z, n)) for n in ("a", "c", "g", "J"))
 
 
+def _robot_and_path(planar, spec: str):
+    """The UR5 (open chain in joint coordinates) and its spline for "ur5", else the leg pair and ``spec``."""
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+
+    if spec == "ur5":
+        return load_robot(example_robot_path("ur5"), open_chain=True), load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
+    return planar, load_path(spec)
+
+
 @pytest.mark.parametrize("spec, margin", [("ur5", 0.0), ("ur5", 0.3), ("thesis:2", 0.0)])
 def test_peak_searches_together_equal_one_by_one(planar, monkeypatch, spec, margin):
     """The planner's exact peak searches advance together, their points evaluated in one batch, where
     the model is memoryless: the same peaks and the same plan as searching one interval after the
     other (forced here), bit for bit; for a closed chain they run one by one anyway."""
-    from pmsing.model import load_robot
-    from pmsing.model.example_robots import example_robot_path
     from pmsing.path_dynamics import coefficients
     import pmsing.trajectory.check as check
     from pmsing.trajectory.time_optimal import plan_time_optimal
 
-    if spec == "ur5":
-        robot = load_robot(example_robot_path("ur5"), open_chain=True)
-        path = load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
-    else:
-        robot, path = planar, load_path(spec)
+    robot, path = _robot_and_path(planar, spec)
     calls = []
     original = check.interval_peaks
 
@@ -665,17 +669,11 @@ def test_self_check_takes_over_unchanged_intervals(planar, monkeypatch, case):
     not change: the plan is the one checked afresh every round, bit for bit, and rows were taken
     over. A trajectory changed on a few intervals, checked with the last check, gives the fresh
     check's arrays exactly."""
-    from pmsing.model import load_robot
-    from pmsing.model.example_robots import example_robot_path
     import pmsing.trajectory.check as check
     from pmsing.path_dynamics.interpolation import from_plane
     from pmsing.trajectory.time_optimal import REPAIR_SAMPLES, plan_time_optimal
 
-    if case == "ur5":
-        robot = load_robot(example_robot_path("ur5"), open_chain=True)
-        path = load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
-    else:
-        robot, path = planar, load_path(case)
+    robot, path = _robot_and_path(planar, case)
     kept = []
     original = check._kept_rows
 
@@ -721,14 +719,11 @@ def test_exact_rows_kept_by_s_only_where_memoryless(planar, monkeypatch):
     """The switching-point searches keep exact rows by s where the model is memoryless (the UR5 in
     joint coordinates; not the leg pair, whose kinematics warm-start): a located point's rows are
     taken again, not recomputed — the same plan as recomputing them, bit for bit."""
-    from pmsing.model import load_robot
-    from pmsing.model.example_robots import example_robot_path
     import pmsing.analysis.switching_points as switching_points
     from pmsing.analysis.phase_plane import build_phase_plane
     from pmsing.trajectory.time_optimal import plan_time_optimal
 
-    robot = load_robot(example_robot_path("ur5"), open_chain=True)
-    path = load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml"))
+    robot, path = _robot_and_path(planar, "ur5")
     assert switching_points._ExactCurve(build_phase_plane(PathDynamics(robot, path), 200), True)._known == {}
     assert switching_points._ExactCurve(build_phase_plane(PathDynamics(planar, load_path("thesis:2")), 200),
                                         True)._known is None
