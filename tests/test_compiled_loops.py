@@ -277,7 +277,7 @@ def test_version_says_whether_the_compiled_loops_run():
         return result.stdout.strip()
 
     assert version() == (f"pmsing {__version__} (compiled loops: boundary curves, controllable sets, interpolation, "
-                         "velocity limits)")
+                         "velocity limits, control law)")
     assert "pure Python" in version(PMSING_PURE_PYTHON="1")
 
 
@@ -455,3 +455,96 @@ def test_velocity_limits_refuse_inconsistent_arguments():
         compiled.w_limits(rows.astype(np.float32), rows, rows, sizes, out, 1e-12, 1e-9)
     with pytest.raises((TypeError, ValueError, BufferError)):
         compiled.w_limits(rows[:, ::2], rows, rows, sizes, out, 1e-12, 1e-9)
+
+
+# --- the modified controller's scalar steps (``_control_law``) ------------------------------------
+
+def test_the_control_law_extension_is_built():
+    assert compiled.reference_at is not None and compiled.sddot_bounds is not None, (
+        "pmsing.analysis._control_law was not built (pip install -e . needs a C compiler)")
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_reference_at_many_points_equals_the_curve(seed):
+    """reference_at: HermiteCurve.__call__(p, side) at every point, bit for bit — repeated samples
+    (s̈ jumps) and repeated end samples, points at samples, between, beyond the ends, nan; both
+    sides; a one-sample curve."""
+    from pmsing.trajectory.profile import HermiteCurve
+
+    rng = np.random.default_rng(seed)
+    s = np.sort(rng.uniform(0.0, 3.0, 40))
+    s[[5, 17]] = s[[6, 18]]
+    s[-1] = s[-2]  # (a repeated last sample)
+    curve = HermiteCurve(s, rng.uniform(0.0, 4.0, 40), rng.standard_normal(40), np.arange(40.0), "c")
+    points = np.concatenate([s, rng.uniform(-0.2, 3.2, 300), [np.nan, -np.inf, np.inf]])
+    for side in (-1, 1):
+        w, u = np.empty(points.size), np.empty(points.size)
+        compiled.reference_at(curve.s, curve.w, curve.u, points, side, w, u)
+        expected = np.array([curve(float(p), side) for p in points])
+        assert _same(w, expected[:, 0]) and _same(u, expected[:, 1]), side
+    one = HermiteCurve(np.array([1.0]), np.array([2.0]), np.array([0.5]))
+    w, u = np.empty(2), np.empty(2)
+    compiled.reference_at(one.s, one.w, one.u, np.array([0.0, 5.0]), 1, w, u)
+    assert w.tolist() == [2.0, 2.0] and u.tolist() == [0.5, 0.5]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_sddot_bounds_equal_algorithm_two(seed):
+    """sddot_bounds: controllers._algorithm_two row by row, bit for bit — zero, tiny, nan and infinite
+    â, b̂ outside or inside the box where â = 0, empty intervals."""
+    from pmsing.control.controllers import _algorithm_two
+
+    rng = np.random.default_rng(seed)
+    count, na = 400, int(rng.integers(1, 7))
+    A, B = rng.standard_normal((count, na)), rng.standard_normal((count, na)) * 0.3
+    A[rng.random((count, na)) < 0.15] = 0.0
+    A[rng.random((count, na)) < 0.03] = rng.choice([np.nan, np.inf, -np.inf, 1e-300])
+    B[rng.random((count, na)) < 0.03] = rng.choice([np.nan, np.inf, -np.inf])
+    tau_min, tau_max = -rng.uniform(0.5, 2.0, na), rng.uniform(0.5, 2.0, na)
+    lower, upper = np.empty(count), np.empty(count)
+    compiled.sddot_bounds(A, B, tau_min, tau_max, lower, upper)
+    expected = np.array([_algorithm_two(A[j].tolist(), B[j].tolist(), tau_min.tolist(), tau_max.tolist())
+                         for j in range(count)], dtype=float)
+    assert _same(lower, expected[:, 0]) and _same(upper, expected[:, 1])
+    assert np.isnan(lower).sum() > 10 and np.isfinite(lower).sum() > 10  # (both kinds of answers)
+
+
+def test_the_modified_law_for_many_states_equals_the_python_loops(planar, monkeypatch):
+    """The deviation predictor's lockstep runs (modified_law_batch inside) with the compiled steps and
+    with the Python loops: the same runs, bit for bit, on Example 17's vertices (path 3, a plan with
+    crossings)."""
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.trajectory.planner import plan
+    from pmsing.uncertainty import load_uncertainty
+    from pmsing.uncertainty.deviation import predict_members
+    from pmsing.uncertainty.parameter_model import parametric_nodes
+
+    path = load_path("thesis:3")
+    uset = load_uncertainty(ROOT / "robots" / "uncertainty" / "example17.yaml")
+    trajectory = plan(planar, path, "time-optimal", margin=0.35)
+    plane = build_phase_plane(PathDynamics(planar, path), 300, singular_refinement=50)
+    pn = parametric_nodes(planar, plane.coefficients)
+    native = predict_members(pn, plane.coefficients, path, trajectory, uset.vertices(), tolerance=2e-3)
+    monkeypatch.setattr(compiled, "reference_at", None)
+    monkeypatch.setattr(compiled, "sddot_bounds", None)
+    python = predict_members(pn, plane.coefficients, path, trajectory, uset.vertices(), tolerance=2e-3)
+    for one, other in zip(native, python):
+        assert one.reason == other.reason and one.saturated_fraction == other.saturated_fraction
+        for name in ("time", "s", "deviation"):
+            assert np.array_equal(getattr(one, name), getattr(other, name)), name
+
+
+def test_the_control_law_steps_refuse_inconsistent_arguments():
+    s = np.array([0.0, 1.0])
+    out = np.empty(3), np.empty(3)
+    with pytest.raises(ValueError):
+        compiled.reference_at(s, s, s[:1], np.zeros(3), 1, *out)
+    with pytest.raises(ValueError):
+        compiled.reference_at(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(3), 1, *out)
+    with pytest.raises(TypeError):
+        compiled.reference_at(s.astype(np.float32), s, s, np.zeros(3), 1, *out)
+    A = np.zeros((3, 2))
+    with pytest.raises(ValueError):
+        compiled.sddot_bounds(A, A, np.zeros(3), np.zeros(3), *out)
+    with pytest.raises(ValueError):
+        compiled.sddot_bounds(A, A[:2], np.zeros(2), np.zeros(2), *out)

@@ -6,7 +6,10 @@
 * ``stencil_weights``, ``stencil_sum``: the coefficient interpolant's stencils (nodes and Lagrange
   weights) and weighted sums (``_stencil.c``; interpolation.py);
 * ``w_limits``: the nodes' ṡ² limits from their rows (``_velocity_limits.c``;
-  feasibility/canonical.py's ``w_intervals``).
+  feasibility/canonical.py's ``w_intervals``);
+* ``reference_at``, ``sddot_bounds``: the modified controller's reference and Algorithm II's s̈
+  interval for many states (``_control_law.c``; control/controllers.py's ``modified_law_batch``, the
+  deviation predictor's lockstep loop).
 
 Each is None when it was not built (no C compiler at install time) or when the environment sets
 ``PMSING_PURE_PYTHON=1``; the Python loops then do all the work. Each gives the same results bit for
@@ -28,6 +31,8 @@ recurse: Optional[Callable] = None
 stencil_sum: Optional[Callable] = None
 stencil_weights: Optional[Callable] = None
 w_limits: Optional[Callable] = None
+reference_at: Optional[Callable] = None
+sddot_bounds: Optional[Callable] = None
 if not os.environ.get("PMSING_PURE_PYTHON"):
     try:
         from ._curve_walk import interval, intervals, walk
@@ -45,5 +50,10 @@ if not os.environ.get("PMSING_PURE_PYTHON"):
         from ._velocity_limits import w_limits
     except ImportError:
         w_limits = None
+    try:
+        from ._control_law import reference_at, sddot_bounds
+    except ImportError:
+        reference_at = sddot_bounds = None
 
-__all__ = ["interval", "intervals", "recurse", "stencil_sum", "stencil_weights", "w_limits", "walk"]
+__all__ = ["interval", "intervals", "recurse", "reference_at", "sddot_bounds", "stencil_sum", "stencil_weights",
+           "w_limits", "walk"]

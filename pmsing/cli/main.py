@@ -89,7 +89,8 @@ class _VersionAction(argparse.Action):
         from ..analysis import compiled
 
         built = [name for name, f in (("boundary curves", compiled.walk), ("controllable sets", compiled.recurse),
-                                      ("interpolation", compiled.stencil_sum), ("velocity limits", compiled.w_limits))
+                                      ("interpolation", compiled.stencil_sum), ("velocity limits", compiled.w_limits),
+                                      ("control law", compiled.reference_at))
                  if f]
         loops = ("compiled loops: " + ", ".join(built)) if built else "pure Python: the compiled loops are not built or off"
         print(f"pmsing {__version__} ({loops})")

@@ -131,11 +131,18 @@ def modified_law_batch(gains: ControllerGains, alpha: float, reference: HermiteC
     (K, n, n); J (K, n, n_a)): (τ_c (K, n_a), s̈_c (K,), feasible (K,)). Each state's arithmetic is its
     own — stacked gemv products, LAPACK inverses and elementwise operations — so a state gives the
     same bits alone or with others."""
+    from ..analysis import compiled  # (the compiled scalar steps, when built: the same values)
+
     count = len(s)
     xddot_c = -gains.kp * e - gains.kv * edot - gains.ki * integral  # (3.3)
-    references = [reference(v, +1) for v in np.asarray(s, dtype=float).tolist()]  # ṡ_r², s̈_r (3.2)
-    w_r = np.array([x[0] for x in references], dtype=float)
-    sddot_r = np.array([x[1] for x in references], dtype=float)
+    if compiled.reference_at is not None and count:  # ṡ_r², s̈_r (3.2): reference(s, +1) at each s
+        w_r, sddot_r = np.empty(count), np.empty(count)
+        compiled.reference_at(reference.s, reference.w, reference.u, np.ascontiguousarray(s, dtype=float), 1, w_r,
+                              sddot_r)
+    else:
+        references = [reference(v, +1) for v in np.asarray(s, dtype=float).tolist()]
+        w_r = np.array([x[0] for x in references], dtype=float)
+        sddot_r = np.array([x[1] for x in references], dtype=float)
     sd2 = sdot * sdot
     sddot_c = sddot_r + 0.5 * alpha * (w_r - sd2)  # (3.4)
     a_c = matvec(M, r1)
@@ -143,10 +150,19 @@ def modified_law_batch(gains: ControllerGains, alpha: float, reference: HermiteC
     J_inv, regular = regular_inverses(J)  # J# = J⁻¹ while J is well conditioned
     lower, upper = np.full(count, np.nan), np.full(count, np.nan)
     if regular.any():
-        a_hat, b_hat = matvec(J_inv, a_c).tolist(), matvec(J_inv, b_c).tolist()
-        bounds = (tau_min.tolist(), tau_max.tolist())
-        for j in np.flatnonzero(regular).tolist():
-            lower[j], upper[j] = _algorithm_two(a_hat[j], b_hat[j], *bounds)
+        if compiled.sddot_bounds is not None:  # _algorithm_two at every regular state
+            at = np.flatnonzero(regular)
+            lo_r, hi_r = np.empty(at.size), np.empty(at.size)
+            compiled.sddot_bounds(np.ascontiguousarray(matvec(J_inv[at], a_c[at])),
+                                  np.ascontiguousarray(matvec(J_inv[at], b_c[at])),
+                                  np.ascontiguousarray(tau_min, dtype=float), np.ascontiguousarray(tau_max, dtype=float),
+                                  lo_r, hi_r)
+            lower[at], upper[at] = lo_r, hi_r
+        else:
+            a_hat, b_hat = matvec(J_inv, a_c).tolist(), matvec(J_inv, b_c).tolist()
+            bounds = (tau_min.tolist(), tau_max.tolist())
+            for j in np.flatnonzero(regular).tolist():
+                lower[j], upper[j] = _algorithm_two(a_hat[j], b_hat[j], *bounds)
     for j in np.flatnonzero(~regular).tolist():  # at or near a singularity: the exact canonical form (any rank)
         rows = rows_at(a_c[j], np.zeros_like(a_c[j]), b_c[j], J[j], tau_min, tau_max)
         lower[j], upper[j] = sddot_interval(rows.P, rows.q, 0.0)
