@@ -19,13 +19,28 @@ static int get_buffer(PyObject *obj, Py_buffer *view, const char *format, Py_ssi
     return 0;
 }
 
-/* get_buffer for objects[0..count-1] into views[0..count-1], item format formats[i] ("d": double, "l":
- * long), writable from index first_writable on; on failure the views taken are released again. */
+/* The item size of a buffer format: "d" double, "l" long, "i" int, "b" signed char. */
+static inline Py_ssize_t format_size(const char *format)
+{
+    switch (format[0]) {
+    case 'd':
+        return (Py_ssize_t)sizeof(double);
+    case 'i':
+        return (Py_ssize_t)sizeof(int);
+    case 'b':
+        return 1;
+    default:
+        return (Py_ssize_t)sizeof(long);
+    }
+}
+
+/* get_buffer for objects[0..count-1] into views[0..count-1], item format formats[i] (format_size),
+ * writable from index first_writable on; on failure the views taken are released again. */
 static inline int get_buffers(PyObject *const *objects, Py_buffer *views, const char *const *formats, const char *const *names,
                        int count, int first_writable)
 {
     for (int i = 0; i < count; i++) {
-        Py_ssize_t size = formats[i][0] == 'd' ? (Py_ssize_t)sizeof(double) : (Py_ssize_t)sizeof(long);
+        Py_ssize_t size = format_size(formats[i]);
         if (get_buffer(objects[i], &views[i], formats[i], size, i >= first_writable, names[i]) < 0) {
             while (i-- > 0)
                 PyBuffer_Release(&views[i]);

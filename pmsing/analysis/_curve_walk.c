@@ -73,6 +73,37 @@ static void query(const Table *t, Py_ssize_t k, double w, double *lo, double *hi
     *hi = upper;
 }
 
+/* The table's four buffers (SddotTable.native_layout: entries, offset, counts, exact) into views[0..3]
+ * and t, checked once: offset and counts sized for the n nodes of exact, every node's rows inside the
+ * entries. On failure a ValueError naming the caller, the views released, -1. */
+static int open_table(PyObject *const *objects, Py_buffer *views, double slack_factor, Table *t, Py_ssize_t *n,
+                      const char *caller)
+{
+    const char *const formats[4] = {"d", "i", "i", "b"};
+    const char *const names[4] = {"entries", "offset", "counts", "exact"};
+    if (get_buffers(objects, views, formats, names, 4, 4) < 0)
+        return -1;
+    const Py_ssize_t nodes = views[3].len, rows = views[0].len / 32;
+    t->E = (const double *)views[0].buf;
+    t->offset = (const int *)views[1].buf;
+    t->counts = (const int *)views[2].buf;
+    t->exact = (const signed char *)views[3].buf;
+    t->slack_factor = slack_factor;
+    int ok = views[1].len / (Py_ssize_t)sizeof(int) == nodes && views[2].len / (Py_ssize_t)sizeof(int) == 3 * nodes;
+    for (Py_ssize_t j = 0; ok && j < nodes; j++) {
+        const int *c = t->counts + 3 * j;
+        ok = t->offset[j] >= 0 && c[0] >= 0 && c[1] >= 0 && c[2] >= 0
+             && (Py_ssize_t)t->offset[j] + c[0] + c[1] + c[2] <= rows;
+    }
+    if (!ok) {
+        PyErr_Format(PyExc_ValueError, "%s: inconsistent table (sizes, or a node's rows outside the entries)", caller);
+        release_buffers(views, 4);
+        return -1;
+    }
+    *n = nodes;
+    return 0;
+}
+
 static int append_float(PyObject *list, double value)
 {
     PyObject *item = PyFloat_FromDouble(value);
@@ -86,54 +117,37 @@ static int append_float(PyObject *list, double value)
 
 static PyObject *walk(PyObject *self, PyObject *args)
 {
-    PyObject *E_obj, *offset_obj, *counts_obj, *exact_obj, *s_obj, *lo_obj, *hi_obj;
+    PyObject *objects[7];
     PyObject *out_s, *out_w, *out_key, *out_u;
     Py_ssize_t k, steps, min_steps;
     double w, slack_factor, crossing_tolerance;
     int direction, side;
     Py_buffer views[7];
-    int held = 0, failed = 0;
+    int failed = 0;
     Table t;
     const double *S, *W_lo, *W_hi;
-    Py_ssize_t n, rows;
+    Py_ssize_t n;
     (void)self;
 
-    if (!PyArg_ParseTuple(args, "OOOOOOOndnniiddO!O!O!O!", &E_obj, &offset_obj, &counts_obj, &exact_obj, &s_obj,
-                          &lo_obj, &hi_obj, &k, &w, &steps, &min_steps, &direction, &side, &slack_factor,
-                          &crossing_tolerance, &PyList_Type, &out_s, &PyList_Type, &out_w, &PyList_Type, &out_key,
-                          &PyList_Type, &out_u))
+    if (!PyArg_ParseTuple(args, "OOOOOOOndnniiddO!O!O!O!", &objects[0], &objects[1], &objects[2], &objects[3],
+                          &objects[4], &objects[5], &objects[6], &k, &w, &steps, &min_steps, &direction, &side,
+                          &slack_factor, &crossing_tolerance, &PyList_Type, &out_s, &PyList_Type, &out_w, &PyList_Type,
+                          &out_key, &PyList_Type, &out_u))
+        return NULL;
+    if (open_table(objects, views, slack_factor, &t, &n, "walk") < 0)
         return NULL;
     {
-        PyObject *objects[7] = {E_obj, offset_obj, counts_obj, exact_obj, s_obj, lo_obj, hi_obj};
-        const char *formats[7] = {"d", "i", "i", "b", "d", "d", "d"};
-        const Py_ssize_t sizes[7] = {8, sizeof(int), sizeof(int), 1, 8, 8, 8};
-        const char *names[7] = {"entries", "offset", "counts", "exact", "s", "w_min", "w_max"};
-        for (held = 0; held < 7; held++)
-            if (get_buffer(objects[held], &views[held], formats[held], sizes[held], 0, names[held]) < 0)
-                break;
+        const char *const formats[3] = {"d", "d", "d"};
+        const char *const names[3] = {"s", "w_min", "w_max"};
+        if (get_buffers(objects + 4, views + 4, formats, names, 3, 3) < 0) {
+            release_buffers(views, 4);
+            return NULL;
+        }
     }
-    if (held < 7)
-        goto done;
-    n = views[4].len / 8;
-    rows = views[0].len / 32;
-    if (views[1].len / (Py_ssize_t)sizeof(int) != n || views[2].len / (Py_ssize_t)sizeof(int) != 3 * n
-        || views[3].len != n || views[5].len / 8 != n || views[6].len / 8 != n || k < 0 || k >= n
+    if (views[4].len / 8 != n || views[5].len / 8 != n || views[6].len / 8 != n || k < 0 || k >= n
         || (direction != 1 && direction != -1) || (side != 0 && side != 1)) {
         PyErr_SetString(PyExc_ValueError, "walk: inconsistent table, nodes or state");
         goto done;
-    }
-    t.E = (const double *)views[0].buf;
-    t.offset = (const int *)views[1].buf;
-    t.counts = (const int *)views[2].buf;
-    t.exact = (const signed char *)views[3].buf;
-    t.slack_factor = slack_factor;
-    for (Py_ssize_t j = 0; j < n; j++) { /* every node's rows inside the entries */
-        const int *c = t.counts + 3 * j;
-        if (t.offset[j] < 0 || c[0] < 0 || c[1] < 0 || c[2] < 0
-            || (Py_ssize_t)t.offset[j] + c[0] + c[1] + c[2] > rows) {
-            PyErr_SetString(PyExc_ValueError, "walk: a node's rows lie outside the table");
-            goto done;
-        }
     }
     S = (const double *)views[4].buf;
     W_lo = (const double *)views[5].buf;
@@ -178,13 +192,11 @@ static PyObject *walk(PyObject *self, PyObject *args)
         steps += 1;
     }
     if (!failed) {
-        for (int i = 0; i < held; i++)
-            PyBuffer_Release(&views[i]);
+        release_buffers(views, 7);
         return Py_BuildValue("ndn", k, w, steps);
     }
 done:
-    for (int i = 0; i < held; i++)
-        PyBuffer_Release(&views[i]);
+    release_buffers(views, 7);
     return NULL;
 }
 
@@ -193,38 +205,20 @@ static PyObject *interval(PyObject *self, PyObject *args)
 {
     PyObject *objects[4];
     Py_buffer views[4];
-    const char *formats[4] = {"d", "i", "i", "b"};
-    const Py_ssize_t sizes[4] = {8, sizeof(int), sizeof(int), 1};
-    const char *names[4] = {"entries", "offset", "counts", "exact"};
-    Py_ssize_t k, n, rows;
-    double w, lo = NAN, hi = NAN;
-    int held, ok = 0;
+    Py_ssize_t k, n;
+    double w, slack_factor, lo = NAN, hi = NAN;
     Table t;
     (void)self;
-    if (!PyArg_ParseTuple(args, "OOOOndd", &objects[0], &objects[1], &objects[2], &objects[3], &k, &w,
-                          &t.slack_factor))
+    if (!PyArg_ParseTuple(args, "OOOOndd", &objects[0], &objects[1], &objects[2], &objects[3], &k, &w, &slack_factor))
         return NULL;
-    for (held = 0; held < 4; held++)
-        if (get_buffer(objects[held], &views[held], formats[held], sizes[held], 0, names[held]) < 0)
-            break;
-    if (held == 4) {
-        n = views[3].len;
-        rows = views[0].len / 32;
-        t.E = (const double *)views[0].buf;
-        t.offset = (const int *)views[1].buf;
-        t.counts = (const int *)views[2].buf;
-        t.exact = (const signed char *)views[3].buf;
-        if (views[1].len / (Py_ssize_t)sizeof(int) != n || views[2].len / (Py_ssize_t)sizeof(int) != 3 * n || k < 0
-            || k >= n || t.offset[k] < 0 || t.counts[3 * k] < 0 || t.counts[3 * k + 1] < 0 || t.counts[3 * k + 2] < 0
-            || (Py_ssize_t)t.offset[k] + t.counts[3 * k] + t.counts[3 * k + 1] + t.counts[3 * k + 2] > rows)
-            PyErr_SetString(PyExc_ValueError, "interval: inconsistent table or node");
-        else {
-            query(&t, k, w, &lo, &hi);
-            ok = 1;
-        }
-    }
-    for (int i = 0; i < held; i++)
-        PyBuffer_Release(&views[i]);
+    if (open_table(objects, views, slack_factor, &t, &n, "interval") < 0)
+        return NULL;
+    const int ok = k >= 0 && k < n;
+    if (!ok)
+        PyErr_SetString(PyExc_ValueError, "interval: the node is not in the table");
+    else
+        query(&t, k, w, &lo, &hi);
+    release_buffers(views, 4);
     return ok ? Py_BuildValue("dd", lo, hi) : NULL;
 }
 
@@ -234,47 +228,37 @@ static PyObject *intervals(PyObject *self, PyObject *args)
 {
     PyObject *objects[8];
     Py_buffer views[8];
-    const char *formats[8] = {"d", "i", "i", "b", "l", "d", "d", "d"};
-    const Py_ssize_t sizes[8] = {8, sizeof(int), sizeof(int), 1, sizeof(long), 8, 8, 8};
-    const char *names[8] = {"entries", "offset", "counts", "exact", "nodes", "w", "lower", "upper"};
-    Py_ssize_t n, rows, count, j;
-    int held, ok = 0;
+    Py_ssize_t n, count, j;
+    double slack_factor;
+    int ok;
     Table t;
     (void)self;
     if (!PyArg_ParseTuple(args, "OOOOOOdOO", &objects[0], &objects[1], &objects[2], &objects[3], &objects[4],
-                          &objects[5], &t.slack_factor, &objects[6], &objects[7]))
+                          &objects[5], &slack_factor, &objects[6], &objects[7]))
         return NULL;
-    for (held = 0; held < 8; held++)
-        if (get_buffer(objects[held], &views[held], formats[held], sizes[held], held >= 6, names[held]) < 0)
-            break;
-    if (held == 8) {
-        n = views[3].len;
-        rows = views[0].len / 32;
-        count = views[4].len / (Py_ssize_t)sizeof(long);
-        t.E = (const double *)views[0].buf;
-        t.offset = (const int *)views[1].buf;
-        t.counts = (const int *)views[2].buf;
-        t.exact = (const signed char *)views[3].buf;
-        const long *nodes = (const long *)views[4].buf;
-        const double *w = (const double *)views[5].buf;
-        double *lower = (double *)views[6].buf, *upper = (double *)views[7].buf;
-        ok = views[1].len / (Py_ssize_t)sizeof(int) == n && views[2].len / (Py_ssize_t)sizeof(int) == 3 * n
-             && views[5].len / 8 == count && views[6].len / 8 == count && views[7].len / 8 == count;
-        for (j = 0; ok && j < count; j++) {
-            const long k = nodes[j];
-            if (k < 0 || k >= n || t.offset[k] < 0 || t.counts[3 * k] < 0 || t.counts[3 * k + 1] < 0
-                || t.counts[3 * k + 2] < 0
-                || (Py_ssize_t)t.offset[k] + t.counts[3 * k] + t.counts[3 * k + 1] + t.counts[3 * k + 2] > rows)
-                ok = 0;
+    if (open_table(objects, views, slack_factor, &t, &n, "intervals") < 0)
+        return NULL;
+    {
+        const char *const formats[4] = {"l", "d", "d", "d"};
+        const char *const names[4] = {"nodes", "w", "lower", "upper"};
+        if (get_buffers(objects + 4, views + 4, formats, names, 4, 2) < 0) {
+            release_buffers(views, 4);
+            return NULL;
         }
-        if (!ok)
-            PyErr_SetString(PyExc_ValueError, "intervals: inconsistent table, nodes or output sizes");
-        else
-            for (j = 0; j < count; j++)
-                query(&t, (Py_ssize_t)nodes[j], w[j], &lower[j], &upper[j]);
     }
-    for (int i = 0; i < held; i++)
-        PyBuffer_Release(&views[i]);
+    count = views[4].len / (Py_ssize_t)sizeof(long);
+    const long *nodes = (const long *)views[4].buf;
+    const double *w = (const double *)views[5].buf;
+    double *lower = (double *)views[6].buf, *upper = (double *)views[7].buf;
+    ok = views[5].len / 8 == count && views[6].len / 8 == count && views[7].len / 8 == count;
+    for (j = 0; ok && j < count; j++)
+        ok = nodes[j] >= 0 && nodes[j] < n;
+    if (!ok)
+        PyErr_SetString(PyExc_ValueError, "intervals: nodes outside the table, or w, lower, upper of other sizes");
+    else
+        for (j = 0; j < count; j++)
+            query(&t, (Py_ssize_t)nodes[j], w[j], &lower[j], &upper[j]);
+    release_buffers(views, 8);
     if (!ok)
         return NULL;
     Py_RETURN_NONE;
