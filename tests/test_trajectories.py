@@ -514,11 +514,11 @@ def test_hermite_piece_equals_the_curve(seed):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_hermite_value_is_hermite_scalars_w(seed):
+def test_hermite_piece_is_hermite_scalars_w(seed):
     """The w-only cubics (the envelope bisection's on floats, the timing quadrature's on arrays): the
     very values of hermite_scalar's and hermite_w's w (bit for bit), over scales from 1e-6 to 1e6,
     points inside, at and beyond the interval."""
-    from pmsing.trajectory.profile import hermite_scalar, hermite_value, hermite_w, hermite_w_only
+    from pmsing.trajectory.profile import hermite_piece, hermite_scalar, hermite_w, hermite_w_only
 
     rng = np.random.default_rng(seed)
     for _ in range(500):
@@ -528,8 +528,9 @@ def test_hermite_value_is_hermite_scalars_w(seed):
         w0, w1 = (float(x) for x in rng.uniform(0, scale, 2))
         u0, u1 = (float(x) for x in rng.normal(0, scale, 2))
         points = (s0, s1, float(rng.uniform(s0, s1)), s0 - 0.5 * (s1 - s0), float(np.nextafter(s1, s0)))
+        piece = hermite_piece(s0, s1, w0, w1, u0, u1)
         for s in points:
-            assert hermite_value(s0, s1, w0, w1, u0, u1, s) == hermite_scalar(s0, s1, w0, w1, u0, u1, s)[0]
+            assert piece(s) == hermite_scalar(s0, s1, w0, w1, u0, u1, s)[0]
         many = np.array(points + tuple(rng.uniform(s0, s1, 20)))
         alone, (both, _) = hermite_w_only(s0, s1, w0, w1, u0, u1, many), hermite_w(s0, s1, w0, w1, u0, u1, many)
         assert alone.tobytes() == both.tobytes()

@@ -87,16 +87,10 @@ def hermite_scalar(s0: Value, s1: Value, w0: Value, w1: Value, u0: Value, u1: Va
     return _cubic_w(x, x2, x3, w0, m0, w1, m1), 0.5 * _cubic_slope(x, x2, w0, m0, w1, m1, h)
 
 
-def hermite_value(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: float) -> float:
-    """w of :func:`hermite_scalar` alone, for searches that evaluate w many times (the envelope's
-    switch bisection)."""
-    _, x, x2, x3, m0, m1 = _float_terms(s0, s1, u0, u1, s)
-    return _cubic_w(x, x2, x3, w0, m0, w1, m1)
-
-
 def hermite_piece(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float) -> Callable[[float], float]:
-    """:func:`hermite_value` on one piece as a function of s, the terms that do not depend on s
-    (h, m0, m1) computed once — the same operations on the same values, so the same w."""
+    """w of :func:`hermite_scalar` on one piece as a function of s (the envelope's switch bisection
+    evaluates it many times): the terms that do not depend on s (h, m0, m1) computed once — the same
+    operations on the same values, so the same w."""
     h = s1 - s0
     m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
 
