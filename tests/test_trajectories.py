@@ -679,7 +679,8 @@ def test_self_check_takes_over_unchanged_intervals(planar, monkeypatch, case):
     original = check._kept_rows
 
     def recording(*args):
-        kept.append(original(*args)[0].size)
+        if args[0] is not None:  # (a round after the first: a previous check to take rows from)
+            kept.append(original(*args)[0].size)
         return original(*args)
 
     monkeypatch.setattr(check, "_kept_rows", recording)
@@ -708,7 +709,7 @@ def test_self_check_takes_over_unchanged_intervals(planar, monkeypatch, case):
     for name in ("excess", "unproducible", "tau"):
         assert getattr(again, name).tobytes() == getattr(afresh, name).tobytes(), name
     assert np.array_equal(again.samples.s, afresh.samples.s)
-    kept_rows, _ = check._kept_rows(first, changed, REPAIR_SAMPLES, interpolant)
+    kept_rows, _ = check._kept_rows(first, changed, REPAIR_SAMPLES, dynamics, interpolant, cache)
     assert 0.9 * len(afresh.samples) < kept_rows.size < len(afresh.samples)
     # The same trajectory again: every interval taken over (on the UR5 no sample is left to compute).
     same = check.interpolated_excess(dynamics, reused, REPAIR_SAMPLES, interpolant, cache, first)

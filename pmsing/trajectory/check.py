@@ -499,14 +499,13 @@ def _warm_step(trajectory: PhaseTrajectory) -> float:
 @dataclasses.dataclass
 class SelfCheck:
     """The planner's self-check of one trajectory (:func:`interpolated_excess`): the samples and, per
-    sample, the force excess, its unproducible part and τ. ``regular`` rows (the intervals' samples
-    and the breakpoints inside intervals) come first, then the singular positions'."""
+    sample, the force excess, its unproducible part and τ; and what they were computed with (a later
+    check takes rows over only from the same dynamics, interpolant and cache)."""
 
     samples: CheckSamples
     excess: np.ndarray
     unproducible: np.ndarray
     tau: np.ndarray
-    regular: int
     trajectory: PhaseTrajectory
     interpolant: object
     dynamics: PathDynamics
@@ -534,10 +533,7 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
     if singular:
         samples = samples.extended(*zip(*singular))
     n = len(samples)
-    if previous is not None and previous.dynamics is dynamics and previous.cache is cache:
-        kept, source = _kept_rows(previous, trajectory, samples_per_interval, interpolant)
-    else:
-        kept = source = np.zeros(0, dtype=int)
+    kept, source = _kept_rows(previous, trajectory, samples_per_interval, dynamics, interpolant, cache)
     if kept.size:
         todo = np.ones(n, dtype=bool)
         todo[kept] = False
@@ -551,10 +547,9 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
             excess[rows], unproducible[rows], tau[rows] = _excess_of(dynamics, trajectory, part, rows >= regular,
                                                                      interpolant, cache)
     else:
-        always = np.zeros(n, dtype=bool)
-        always[regular:] = True
-        excess, unproducible, tau = _excess_of(dynamics, trajectory, samples, always, interpolant, cache)
-    return SelfCheck(samples, excess, unproducible, tau, regular, trajectory, interpolant, dynamics, cache)
+        excess, unproducible, tau = _excess_of(dynamics, trajectory, samples, np.arange(n) >= regular, interpolant,
+                                               cache)
+    return SelfCheck(samples, excess, unproducible, tau, trajectory, interpolant, dynamics, cache)
 
 
 def _excess_of(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: CheckSamples, always_exact: np.ndarray,
@@ -575,13 +570,14 @@ def _excess_of(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: Che
     return forces_from_arrays(a, c, g, J, w, u, dynamics.tau_min, dynamics.tau_max)
 
 
-def _kept_rows(previous: SelfCheck, trajectory: PhaseTrajectory, samples_per_interval: int, interpolant
-               ) -> tuple[np.ndarray, np.ndarray]:
+def _kept_rows(previous: Optional[SelfCheck], trajectory: PhaseTrajectory, samples_per_interval: int,
+               dynamics: PathDynamics, interpolant, cache: CoefficientCache) -> tuple[np.ndarray, np.ndarray]:
     """(rows here, rows in ``previous``) of the intervals' samples both checks share: the same
-    interval ends and states, the same interpolant. The breakpoint and singular rows are always
-    computed again (a few)."""
+    interval ends and states, and the same dynamics, interpolant and cache (none otherwise). The
+    breakpoint and singular rows are always computed again (a few)."""
     empty = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    if previous.interpolant is not interpolant:
+    if previous is None or not (previous.dynamics is dynamics and previous.interpolant is interpolant
+                                and previous.cache is cache):
         return empty
     old = previous.trajectory
     k_new, k_old = trajectory.interval_indices(), old.interval_indices()
