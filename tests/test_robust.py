@@ -561,11 +561,12 @@ def test_member_predictions_in_processes_equal_one_process(planar, monkeypatch):
 
 @pytest.mark.parametrize("seed", range(3))
 def test_crossing_speed_rows_in_bulk_equal_node_by_node(seed):
-    """The band nodes' speed rows w ≤ w_hi, w ≥ w_lo, added in one concatenation per row structure,
-    equal _with_speed_rows node by node, bit for bit (rows with and without exact rows, several
-    counts, w_lo = 0 giving the row −w ≤ −0.0)."""
+    """The band nodes' speed rows w ≤ w_hi, −w ≤ −w_lo, appended in one concatenation per row
+    structure (for many nodes and for one), equal each node's rows with the two rows stacked on by
+    hand, bit for bit (rows with and without exact rows, several counts, w_lo = 0 giving the row
+    −w ≤ −0.0)."""
     from pmsing.feasibility.canonical import Rows
-    from pmsing.uncertainty.robust_sets import _with_speed_rows, _with_speed_rows_many
+    from pmsing.uncertainty.robust_sets import _with_speed_rows_many
 
     rng = np.random.default_rng(seed)
     rows_list = []
@@ -576,17 +577,25 @@ def test_crossing_speed_rows_in_bulk_equal_node_by_node(seed):
             exact = (rng.normal(size=(m, 2)), rng.normal(size=m), rng.normal(size=m))
         rows_list.append(Rows(P=rng.normal(size=(m, 2)), q=rng.normal(size=m), singular=bool(rng.random() < 0.2),
                               sigma_ratio=float(rng.random()), exact=exact))
+    extra_P = np.array([[0.0, 1.0], [0.0, -1.0]])
     for w_lo in (0.0, float(rng.uniform(1, 5))):
         highs = rng.uniform(5, 50, len(rows_list)).tolist()
         highs[3] = np.inf
         bulk = _with_speed_rows_many(rows_list, w_lo, highs)
-        for rows, w_hi, mine in zip(rows_list, highs, bulk):
-            theirs = _with_speed_rows(rows, w_lo, w_hi)
-            assert mine.P.tobytes() == theirs.P.tobytes() and mine.q.tobytes() == theirs.q.tobytes()
-            assert mine.singular == theirs.singular and mine.sigma_ratio == theirs.sigma_ratio
-            assert (mine.exact is None) == (theirs.exact is None)
-            if mine.exact is not None:
-                assert all(a.tobytes() == b.tobytes() for a, b in zip(mine.exact, theirs.exact))
+        alone = [_with_speed_rows_many([rows], w_lo, [w_hi])[0] for rows, w_hi in zip(rows_list, highs)]
+        for rows, w_hi, mine, one in zip(rows_list, highs, bulk, alone):
+            extra_q = np.array([w_hi, -w_lo])
+            for got in (mine, one):
+                assert got.P.tobytes() == np.vstack([rows.P, extra_P]).tobytes()
+                assert got.q.tobytes() == np.concatenate([rows.q, extra_q]).tobytes()
+                assert got.singular == rows.singular and got.sigma_ratio == rows.sigma_ratio
+                assert (got.exact is None) == (rows.exact is None)
+                if rows.exact is not None:
+                    P_e, q_e, gamma = rows.exact
+                    expected = (np.vstack([P_e, extra_P]), np.concatenate([q_e, extra_q]),
+                                np.concatenate([gamma, [0.0, 0.0]]))
+                    assert all(a.tobytes() == b.tobytes() for a, b in zip(got.exact, expected))
+        assert bulk[0].q[-1] == -w_lo and np.signbit(bulk[0].q[-1])  # (−w_lo: −0.0 for w_lo = 0)
 
 
 @pytest.mark.parametrize("spec", ["thesis:2", "thesis:5", "robots/paths/planar_away_from_singularity.yaml"])

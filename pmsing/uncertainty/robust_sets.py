@@ -383,7 +383,7 @@ class RobustPathDynamics(PathDynamics):
             relaxed = _relaxed_sets(_subset(sets, [k]), n0, c.a[None, :], c.c[None, :], c.g[None, :])
             rows = self._rows_for(relaxed, pn.J[[k]], lo[[k]], hi[[k]], sdot_upper_bound, w0[[k]])[0]
             w_lo, w_hi = self.crossing_limits.get(index, (0.0, np.inf))
-            out[k] = _with_speed_rows(rows, w_lo, min(w_hi, band.cap(float(s_array[k]))))
+            out[k] = _with_speed_rows_many([rows], w_lo, [min(w_hi, band.cap(float(s_array[k])))])[0]
         return out
 
     def _bands(self, pn, w, w_nom) -> list[CrossingBand]:
@@ -481,20 +481,9 @@ def _relaxed_sets(sets, n0: np.ndarray, a0: np.ndarray, c0: np.ndarray, g0: np.n
     return [(swap(a, a0), swap(c, c0), swap(g, g0), None if e is None else swap(e, zero), d) for a, c, g, e, d in sets]
 
 
-def _with_speed_rows(rows: Rows, w_lo: float, w_hi: float) -> Rows:
-    extra_P, extra_q = np.array([[0.0, 1.0], [0.0, -1.0]]), np.array([w_hi, -w_lo])
-    P = np.vstack([rows.P, extra_P])
-    q = np.concatenate([rows.q, extra_q])
-    exact = None
-    if rows.exact is not None:
-        P_e, q_e, gamma = rows.exact
-        exact = (np.vstack([P_e, extra_P]), np.concatenate([q_e, extra_q]), np.concatenate([gamma, [0.0, 0.0]]))
-    return Rows(P=P, q=q, singular=rows.singular, sigma_ratio=rows.sigma_ratio, exact=exact)
-
-
 def _with_speed_rows_many(rows_list: Sequence[Rows], w_lo: float, w_hi: Sequence[float]) -> list[Rows]:
-    """:func:`_with_speed_rows` of each rows with ``w_lo`` and its own ``w_hi``: nodes of one row
-    structure in one concatenation (the same values, copied in bulk)."""
+    """Each node's rows with the crossing-speed rows w ≤ w_hi[k] and −w ≤ −w_lo appended (γ = 0 for
+    them in rows with a √w term): nodes of one row structure in one concatenation."""
     out: list = [None] * len(rows_list)
     groups: dict = {}
     for k, rows in enumerate(rows_list):
