@@ -129,13 +129,13 @@ def robust_experiments() -> list[str]:
                      f"{result.predicted_deviation * 1e3:.3f} | {worst * 1e3:.3f} | {result.predicted_deviation / worst:.2f} | "
                      f"{sum(r.reached_end for r in runs)}/{len(runs)} | {result.timings['total']:.0f} |")
     lines += ["", "## Payload limits (`pmsing limits --payload`)", "",
-              "| robot | path | set | limit (kg) | vertices at the limit: worst (mm), reached | verifier at 1.25× | "
-              "limit's plan at the 1.25× vertices: worst (mm), reached |",
-              "| --- | --- | --- | --- | --- | --- | --- |"]
+              "| robot | path | set | limit (kg) | refused from (kg) | vertices at the limit: worst (mm), reached | "
+              "verifier at 1.25× | limit's plan at the 1.25× vertices: worst (mm), reached |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for robot_file, spec, set_file, upper in LIMIT_CASES:
         robot, path, uset, grid = _robust_case(robot_file, spec, set_file)
-        limit, at_limit, beyond = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, upper,
-                                               grid_points=grid)
+        found = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, upper, grid_points=grid)
+        limit, at_limit, beyond = found.limit, found.at_limit, found.beyond
         at = simulate_members(robot, path, at_limit.trajectory, "modified",
                               choose_members(uset.scaled("payload", limit), "vertices"))
         over = simulate_members(robot, path, at_limit.trajectory, "modified",
@@ -143,7 +143,8 @@ def robust_experiments() -> list[str]:
         worst_at, worst_over = max(r.max_deviation for r in at), max(r.max_deviation for r in over)
         print(f"limit {robot_file} {path.name}: {limit:.3g} kg; at {worst_at * 1e3:.3f} mm, 1.25x {worst_over * 1e3:.3f} mm",
               file=sys.stderr)
-        lines.append(f"| {robot.name} | {pathlib.Path(path.name).name} | {set_file} | {limit:.3g} | {worst_at * 1e3:.3f}, "
+        lines.append(f"| {robot.name} | {pathlib.Path(path.name).name} | {set_file} | {limit:.4g} | "
+                     f"{'—' if found.refused_from is None else format(found.refused_from, '.4g')} | {worst_at * 1e3:.3f}, "
                      f"{sum(r.reached_end for r in at)}/{len(at)} | "
                      f"{'trackable' if beyond.robust_trackable else 'refused: ' + beyond.reason.replace(str(ROOT / 'robots' / 'paths') + '/', '')} | "
                      f"{worst_over * 1e3:.3f}, {sum(r.reached_end for r in over)}/{len(over)} |")

@@ -243,9 +243,14 @@ def test_cli_robust_verify_json_and_member_simulations(tmp_path):
     assert summary["distribution"]["worst_max_deviation"] <= report["predicted_deviation"]
 
 
-def test_cli_limits_refuses_beyond_the_limit(tmp_path):
-    """A mass-scale limit (the payload limits of path 2 and the Stewart path: scripts/run_experiments.py)."""
+def test_cli_limits_refuses_beyond_the_limit(tmp_path, planar):
+    """A mass-scale limit (the payload limits of path 2 and the Stewart path: scripts/run_experiments.py):
+    the limit is trackable and the bisection's other end refused, 2 % apart, each checked by a verdict
+    of its own; a search whose upper end is trackable says so (no refused end)."""
     import json
+
+    from pmsing.uncertainty import UncertaintySet
+    from pmsing.uncertainty.robust_analysis import LIMIT_RATIO, robust_limit, robust_verify
 
     uset = tmp_path / "scale.yaml"
     uset.write_text("mass_scale: [1.0, 1.0]\n")
@@ -255,7 +260,13 @@ def test_cli_limits_refuses_beyond_the_limit(tmp_path):
     report = json.loads(result.stdout)
     assert report["at_limit"]["robust_trackable"] is True
     assert report["beyond"]["robust_trackable"] is False
-    assert 1 < report["limit"] < 2
+    limit, refused = report["limit"], report["refused_from"]
+    assert 1 < limit < refused <= LIMIT_RATIO * limit and LIMIT_RATIO == 1.02
+    path, nominal = load_path("thesis:2"), UncertaintySet(mass_scale=(1.0, 1.0))
+    assert robust_verify(planar, path, nominal.scaled("mass-scale", limit), 2e-3, 200).robust_trackable
+    assert not robust_verify(planar, path, nominal.scaled("mass-scale", refused), 2e-3, 200).robust_trackable
+    easy = robust_limit(planar, path, nominal, "mass-scale", 2e-3, 1.01, grid_points=200)
+    assert easy.limit == 1.01 and easy.refused_from is None and "refused from none found" in repr(easy)
 
 
 @pytest.mark.parametrize("args, message", [
@@ -674,3 +685,20 @@ def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, m
     monkeypatch.setattr(robust_analysis, "_widened_search", _dying_widened_search)
     result = robust_plan(planar, path, uset, 2e-3, 300)
     assert result.reason == expected.reason and result.reserve == expected.reserve
+
+
+def test_stewart_payload_limit_is_tight(stewart):
+    """Issue 10's limit must-show on the Stewart path (docs/experiments.md, *Payload limits*): at the
+    limit `pmsing limits` reports (49.18 kg; refused from 49.94 kg) the verifier accepts, and the
+    limit's plan run by the full-tree plant at the vertices of 1.25 × that payload leaves the 2 mm
+    tolerance (2.02 mm): the verdict's limit is within 1.25× of where the real machine fails."""
+    from pmsing.uncertainty.robust_analysis import robust_verify
+
+    path = load_path(str(ROBOTS / "paths" / "stewart_through_singularity.yaml"))
+    uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml")
+    limit = 49.1796875  # 5 + (200 - 5) * 29 / 128 after the bisection's halvings
+    at = robust_verify(stewart, path, uset.scaled("payload", limit), 2e-3, 600)
+    assert at.robust_trackable and at.predicted_deviation <= 2e-3
+    over = simulate_members(stewart, path, at.trajectory, "modified",
+                            choose_members(uset.scaled("payload", 1.25 * limit), "vertices"))
+    assert len(over) == 4 and max(r.max_deviation for r in over) > 2e-3

@@ -28,8 +28,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     which.add_argument("--mass-scale", action="store_true", help="largest upper bound of the global mass scale")
     p.add_argument("--upper", type=number("upper", 0, 1e4, low_open=True), default=None, metavar="V",
                    help="search up to V (default 20 kg, or a mass scale of 2)")
-    p.add_argument("--steps", type=number("steps", 1, 20, integer=True), default=8, metavar="K",
-                   help="at most K bisection steps (default 8; it stops once the refused bound is within 1.2× "
+    p.add_argument("--steps", type=number("steps", 1, 20, integer=True), default=12, metavar="K",
+                   help="at most K bisection steps (default 12; it stops once the refused bound is within 2 %% "
                         "of the trackable one)")
     p.add_argument("--grid", type=number("grid", 50, 100_000, integer=True), default=1000, metavar="N",
                    help="grid points along s (default 1000)")
@@ -46,17 +46,23 @@ def run(args: argparse.Namespace) -> int:
     path = load_path(args.path)
     uset = load_set(args, robot)
     parameter = "payload" if args.payload else "mass-scale"
-    limit, at_limit, beyond = robust_limit(robot, path, uset, parameter, args.tolerance, args.upper, args.steps,
-                                           args.grid, progress_bar("robust analysis"))
+    found = robust_limit(robot, path, uset, parameter, args.tolerance, args.upper, args.steps, args.grid,
+                         progress_bar("robust analysis"))
+    limit, at_limit, beyond = found.limit, found.at_limit, found.beyond
     if args.out and at_limit.trajectory is not None:
         at_limit.trajectory.save(args.out)
     unit = "kg" if parameter == "payload" else ""
     if args.json:
-        print_json({"parameter": parameter, "limit": limit, "tolerance": args.tolerance,
+        print_json({"parameter": parameter, "limit": limit, "refused_from": found.refused_from,
+                    "tolerance": args.tolerance,
                     "at_limit": at_limit.as_dict(), "beyond": {"value": 1.25 * limit, **beyond.as_dict()},
                     "out": args.out})
         return 0
     print(f"{parameter} limit {limit:.4g} {unit} on {path.name} within {args.tolerance * 1e3:g} mm "
           f"(predicted {at_limit.predicted_deviation * 1e3:.3g} mm; plan {at_limit.trajectory.duration:.4g} s)")
+    if found.refused_from is not None:
+        print(f"refused from {found.refused_from:.4g} {unit} (the bisection's other end)")
+    else:
+        print(f"trackable up to the search's end {limit:.4g} {unit} (--upper searches further)")
     print(f"at 1.25 × the limit: {'robustly trackable' if beyond.robust_trackable else 'refused'} — {beyond.reason}")
     return 0

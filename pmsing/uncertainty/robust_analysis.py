@@ -502,19 +502,39 @@ def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tol
     return result
 
 
-#: ``robust_limit`` stops once the bracket [trackable, refused] is this narrow (ratio high / low).
-LIMIT_RATIO = 1.2
+#: ``robust_limit`` stops once the bracket [trackable, refused] is this narrow (ratio high / low): the
+#: reported limit is then the verdict's threshold to 2 %, and 1.25 × it lies beyond a refused bound.
+LIMIT_RATIO = 1.02
+
+
+@dataclasses.dataclass
+class RobustLimit:
+    """What :func:`robust_limit` found: ``limit`` (kg, or a mass scale) is trackable, ``refused_from``
+    the smallest value found refused (None when even ``upper`` is trackable), ``at_limit`` and
+    ``beyond`` (1.25 × the limit) the verdicts."""
+
+    parameter: str
+    limit: float
+    refused_from: Optional[float]
+    at_limit: RobustResult
+    beyond: RobustResult
+
+    def __repr__(self) -> str:
+        above = "none found" if self.refused_from is None else f"{self.refused_from:.4g}"
+        return (f"RobustLimit({self.parameter} {self.limit:.4g}, refused from {above}, "
+                f"1.25× {'trackable' if self.beyond.robust_trackable else 'refused'})")
 
 
 def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, parameter: str,
-                 tolerance: float = DEFAULT_TOLERANCE, upper: Optional[float] = None, steps: int = 8,
-                 grid_points: int = 1000, progress=None) -> tuple[float, RobustResult, RobustResult]:
+                 tolerance: float = DEFAULT_TOLERANCE, upper: Optional[float] = None, steps: int = 12,
+                 grid_points: int = 1000, progress=None) -> RobustLimit:
     """The largest ``payload`` (kg) or ``mass-scale`` upper bound keeping the path robustly trackable.
 
     Bisection on the verdict of :func:`robust_verify` over [current upper bound, ``upper``]
     (default: 20 kg, or a mass scale of 2), at most ``steps`` halvings, stopping once the refused
-    bound is within ``LIMIT_RATIO`` of the trackable one — so that 1.25 × the limit lies beyond a
-    refused bound. Returns (limit, result at the limit, result at 1.25 × the limit).
+    bound is within ``LIMIT_RATIO`` (2 %) of the trackable one — so that 1.25 × the limit lies beyond a
+    refused bound. (With a 1.2× bracket the Stewart path's limit came out 47.7 kg where the verdict
+    turns at 49.2 kg.)
     """
     if parameter not in ("payload", "mass-scale"):
         raise UncertaintyError(f"limits: unknown parameter {parameter!r} (payload or mass-scale)")
@@ -541,4 +561,4 @@ def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, para
                 hi = mid
     beyond_value = 1.25 * lo if lo > 0 else 0.5 * hi
     beyond = robust_verify(robot, path, uset.scaled(parameter, beyond_value), tolerance, grid_points, progress)
-    return lo, best, beyond
+    return RobustLimit(parameter, lo, None if lo == top else hi, best, beyond)
