@@ -689,16 +689,62 @@ def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, m
 
 def test_stewart_payload_limit_is_tight(stewart):
     """Issue 10's limit must-show on the Stewart path (docs/experiments.md, *Payload limits*): at the
-    limit `pmsing limits` reports (49.18 kg; refused from 49.94 kg) the verifier accepts, and the
+    limit `pmsing limits` reports (50.70 kg; refused from 51.46 kg) the verifier accepts, and the
     limit's plan run by the full-tree plant at the vertices of 1.25 × that payload leaves the 2 mm
-    tolerance (2.02 mm): the verdict's limit is within 1.25× of where the real machine fails."""
+    tolerance (2.04 mm): the verdict's limit is within 1.25× of where the real machine fails."""
     from pmsing.uncertainty.robust_analysis import robust_verify
 
     path = load_path(str(ROBOTS / "paths" / "stewart_through_singularity.yaml"))
     uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml")
-    limit = 49.1796875  # 5 + (200 - 5) * 29 / 128 after the bisection's halvings
+    limit = 50.703125  # 5 + (200 - 5) * 15 / 64 after the bisection's halvings
     at = robust_verify(stewart, path, uset.scaled("payload", limit), 2e-3, 600)
     assert at.robust_trackable and at.predicted_deviation <= 2e-3
     over = simulate_members(stewart, path, at.trajectory, "modified",
                             choose_members(uset.scaled("payload", 1.25 * limit), "vertices"))
     assert len(over) == 4 and max(r.max_deviation for r in over) > 2e-3
+
+
+def _synthetic_designs(monkeypatch, deviation, largest_reserve):
+    """The reserve search on an analytic design space: the worst predicted deviation (m) a given
+    function of the reserve, no plan above ``largest_reserve``. Returns the reserves tried."""
+    import types
+
+    import pmsing.uncertainty.robust_analysis as ra
+    from pmsing.trajectory.exceptions import TrajectoryError
+
+    tried = []
+
+    def evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared, check=None):
+        tried.append(reserve)
+        if reserve > largest_reserve:
+            raise TrajectoryError(f"no plan with reserve {reserve}")
+        d = float(deviation(reserve))
+        run = types.SimpleNamespace(predicted_deviation=d, reached_end=True, saturated_outside_bands=0.0,
+                                    s=np.zeros(1), deviation=np.full(1, d), member=None,
+                                    window_max=lambda lo, hi: d)
+        return d <= tolerance, None, types.SimpleNamespace(bands=[]), [run], 0.0
+
+    monkeypatch.setattr(ra, "_evaluate", evaluate)
+    return tried
+
+
+def test_reserve_search_closes_its_bracket_before_refusing(monkeypatch):
+    """Deviation 2 mm × (0.62 / ρ)², plans up to ρ = 0.64: the smallest reserve that works is 0.62.
+    Six designs leave [0.611, 0.64] open; the closing designs find a reserve within the resolution
+    of 0.62 instead of refusing. A search that finds one within its budget uses no more."""
+    import pmsing.uncertainty.robust_analysis as ra
+
+    def search():
+        return ra._reserve_search(None, None, None, [], [], 2e-3, 100, None, {})
+
+    tried = _synthetic_designs(monkeypatch, lambda r: 2e-3 * (0.62 / r) ** 2, 0.64)
+    monkeypatch.setattr(ra, "MAX_CLOSING_DESIGNS", 0)
+    assert search().best is None and len(tried) == ra.MAX_DESIGNS  # the budget alone refuses
+    monkeypatch.setattr(ra, "MAX_CLOSING_DESIGNS", 3)
+    tried.clear()
+    found = search()
+    assert found.best is not None and 0.62 <= found.best[3] <= 0.62 + ra.RESERVE_RESOLUTION
+    assert ra.MAX_DESIGNS < len(tried) <= ra.MAX_DESIGNS + ra.MAX_CLOSING_DESIGNS
+    tried = _synthetic_designs(monkeypatch, lambda r: 2e-3 * (0.62 / r) ** 0.5, 0.64)
+    found = search()
+    assert found.best is not None and 0.62 <= found.best[3] and len(tried) <= ra.MAX_DESIGNS

@@ -7,7 +7,8 @@ variables keep the prediction within the tolerance T:
 * the **feedback reserve** ρ — a fraction of each actuator's range kept out of the plan for the
   feedback's transient (the model error itself is already inside the robust set). ρ is not guessed:
   it is the smallest value, found by a secant search on the worst predicted deviation (at most
-  ``MAX_DESIGNS`` plans, to ``RESERVE_RESOLUTION``; :func:`_next_reserve`), for which the
+  ``MAX_DESIGNS`` plans, ``MAX_CLOSING_DESIGNS`` more while none works, to ``RESERVE_RESOLUTION``;
+  :func:`_next_reserve`), for which the
   predicted deviation of every vertex stays ≤ T;
 * the **crossing speed** at each singular crossing — where the worst predicted deviation lies in a
   crossing's band, that band's ṡ is capped (×``CROSSING_SLOWDOWN`` per round) before ρ is raised.
@@ -48,6 +49,11 @@ MAX_DESIGNS = 6
 RESERVE_RESOLUTION = 0.025
 MAX_RESERVE = 0.9
 UNTRUSTED_FACTOR = 10.0
+#: A search that has used its ``MAX_DESIGNS`` without finding a reserve that works, while the bracket
+#: it still holds is wider than the resolution, goes on for at most this many designs: otherwise a
+#: refusal could rest on reserves left untried (the Stewart path with 50 kg stopped with 0.6 planned
+#: and 0.675 without a plan, 0.625 and 0.65 never tried). A search that found one stops at the budget.
+MAX_CLOSING_DESIGNS = 3
 #: When no reserve works although plans exist, the search is repeated on plans for the set widened
 #: by these factors about its centre, in turn (still checked on the set's own members), until one
 #: works or a widened set has no plan at all.
@@ -279,7 +285,9 @@ def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Me
         return ok, trajectory, dynamics, predictions
 
     reserve = RESERVE_START
-    for _ in range(MAX_DESIGNS):
+    for count in range(MAX_DESIGNS + MAX_CLOSING_DESIGNS):
+        if count >= MAX_DESIGNS and best is not None:
+            break
         try:
             ok, trajectory, dynamics, predictions = design(reserve)
         except TrajectoryError as exc:
@@ -534,7 +542,7 @@ def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, para
     (default: 20 kg, or a mass scale of 2), at most ``steps`` halvings, stopping once the refused
     bound is within ``LIMIT_RATIO`` (2 %) of the trackable one — so that 1.25 × the limit lies beyond a
     refused bound. (With a 1.2× bracket the Stewart path's limit came out 47.7 kg where the verdict
-    turns at 49.2 kg.)
+    then turned at 49.2 kg.)
     """
     if parameter not in ("payload", "mass-scale"):
         raise UncertaintyError(f"limits: unknown parameter {parameter!r} (payload or mass-scale)")
