@@ -515,13 +515,19 @@ def _generated_stewart_case(force_max: float, payload: float):
     return robot, path, load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml").scaled("payload", payload)
 
 
-@pytest.mark.parametrize("force_max, payload, factor", [(5000.0, 40.0, "1.5"), (4000.0, 50.0, "2")])
-def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_members(force_max, payload, factor):
+@pytest.mark.parametrize("force_max, payload, widenings, factor", [
+    (5000.0, 40.0, (1.5, 2.0), "1.5"), (4000.0, 50.0, (1.5, 2.0), "1.5"), (4000.0, 50.0, (1.05, 2.0), "2")])
+def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_members(force_max, payload, widenings,
+                                                                                   factor, monkeypatch):
     """The non-monotone cases of docs/robustness.md §6: generated Stewart designs (35 kg platform) with
     a payload interval [0, m], masses ±10 %. Their own reserve search finds no trusted plan; the plan
-    for the set widened ×1.5 (or, where that one fails too, ×2) is slower, feasible for every member,
-    and its predictions for this set's own vertices are within 2 mm. The full plant at those vertices
-    (an independent check) tracks it within the prediction."""
+    for the set widened ×1.5 is slower, feasible for every member, and its predictions for this set's
+    own vertices are within 2 mm. Where the first widening fails (here one of ×1.05, too small to
+    help), the next (×2) is tried. The full plant at those vertices (an independent check) tracks it
+    within the prediction."""
+    from pmsing.uncertainty import robust_analysis
+
+    monkeypatch.setattr(robust_analysis, "PLANNING_WIDENINGS", widenings)
     robot, path, uset = _generated_stewart_case(force_max, payload)
     result = robust_plan(robot, path, uset, 2e-3, 400)
     assert result.robust_trackable and f"planned for the set widened ×{factor} " in result.reason, result.reason
@@ -629,12 +635,13 @@ def test_path_tangents_at_a_few_points_equal_derivatives(spec):
 def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
     """The widened sets' searches start from copies of one state, so they run in forked processes
     together or here one after the other with the same results, bit for bit: the ×2 case of the
-    test above (its ×1.5 search finds no trusted plan, so both searches' outcomes are read)."""
+    test above (its ×1.05 search finds no trusted plan, so both searches' outcomes are read)."""
     import os
     import threading
 
-    from pmsing.uncertainty import deviation
+    from pmsing.uncertainty import deviation, robust_analysis
 
+    monkeypatch.setattr(robust_analysis, "PLANNING_WIDENINGS", (1.05, 2.0))
     robot, path, uset = _generated_stewart_case(4000.0, 50.0)
     monkeypatch.setattr(threading, "active_count", lambda: 1)  # (threads an earlier test left do not matter here)
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
