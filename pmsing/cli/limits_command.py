@@ -51,18 +51,18 @@ def run(args: argparse.Namespace) -> int:
     limit, at_limit, beyond = found.limit, found.at_limit, found.beyond
     if args.out and at_limit.trajectory is not None:
         at_limit.trajectory.save(args.out)
-    unit = "kg" if parameter == "payload" else ""
+    unit = " kg" if parameter == "payload" else ""
     if args.json:
         print_json({"parameter": parameter, "limit": limit, "refused_from": found.refused_from,
                     "tolerance": args.tolerance,
                     "at_limit": at_limit.as_dict(), "beyond": {"value": 1.25 * limit, **beyond.as_dict()},
                     "out": args.out})
         return 0
-    print(f"{parameter} limit {limit:.4g} {unit} on {path.name} within {args.tolerance * 1e3:g} mm "
+    print(f"{parameter} limit {limit:.4g}{unit} on {path.name} within {args.tolerance * 1e3:g} mm "
           f"(predicted {at_limit.predicted_deviation * 1e3:.3g} mm; plan {at_limit.trajectory.duration:.4g} s)")
     if found.refused_from is not None:
-        print(f"refused from {found.refused_from:.4g} {unit} (the bisection's other end)")
+        print(f"refused from {found.refused_from:.4g}{unit} (the bisection's other end)")
     else:
-        print(f"trackable up to the search's end {limit:.4g} {unit} (--upper searches further)")
+        print(f"trackable up to the search's end {limit:.4g}{unit} (--upper searches further)")
     print(f"at 1.25 × the limit: {'robustly trackable' if beyond.robust_trackable else 'refused'} — {beyond.reason}")
     return 0
