@@ -639,36 +639,36 @@ def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
     import os
     import threading
 
-    from pmsing.uncertainty import deviation, robust_analysis
+    from pmsing.uncertainty import forked, robust_analysis
 
     monkeypatch.setattr(robust_analysis, "PLANNING_WIDENINGS", (1.05, 2.0))
     robot, path, uset = _generated_stewart_case(4000.0, 50.0)
     monkeypatch.setattr(threading, "active_count", lambda: 1)  # (threads an earlier test left do not matter here)
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
-    assert deviation.fork_allowed()
-    forked = robust_plan(robot, path, uset, 2e-3, 400)
-    monkeypatch.setattr(deviation, "fork_allowed", lambda: False)
+    assert forked.fork_allowed()
+    in_processes = robust_plan(robot, path, uset, 2e-3, 400)
+    monkeypatch.setattr(forked, "fork_allowed", lambda: False)
     here = robust_plan(robot, path, uset, 2e-3, 400)
-    assert forked.robust_trackable and "widened ×2 " in forked.reason
-    assert forked.reason == here.reason and forked.reserve == here.reserve
+    assert in_processes.robust_trackable and "widened ×2 " in in_processes.reason
+    assert in_processes.reason == here.reason and in_processes.reserve == here.reserve
     for name in ("s", "sdot", "sddot", "t"):
-        assert np.array_equal(getattr(forked.trajectory, name), getattr(here.trajectory, name)), name
-    assert [p.member for p in forked.predictions] == [p.member for p in here.predictions]
-    for one, other in zip(forked.predictions, here.predictions):
+        assert np.array_equal(getattr(in_processes.trajectory, name), getattr(here.trajectory, name)), name
+    assert [p.member for p in in_processes.predictions] == [p.member for p in here.predictions]
+    for one, other in zip(in_processes.predictions, here.predictions):
         assert np.array_equal(one.deviation, other.deviation) and one.predicted_deviation == other.predicted_deviation
-    assert [(c.s, c.sdot, c.predicted_deviation) for c in forked.crossings] == \
+    assert [(c.s, c.sdot, c.predicted_deviation) for c in in_processes.crossings] == \
         [(c.s, c.sdot, c.predicted_deviation) for c in here.crossings]
 
 
 _DYING = {}  # (the parent's pid and the real search, for the forked search that dies below)
 
 
-def _dying_widened_search(job, progress=None):
+def _dying_widened_search(state, job, progress=None):
     import os
 
     if os.getpid() != _DYING["parent"]:
         os._exit(3)
-    return _DYING["search"](job, progress)
+    return _DYING["search"](state, job, progress)
 
 
 def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, monkeypatch):
@@ -677,17 +677,17 @@ def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, m
     import os
     import threading
 
-    from pmsing.uncertainty import deviation, robust_analysis
+    from pmsing.uncertainty import forked, robust_analysis
 
     path, uset = load_path("thesis:2"), load_uncertainty(EX17)
     monkeypatch.setattr(threading, "active_count", lambda: 1)
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
-    monkeypatch.setattr(deviation, "fork_allowed", lambda: False)
+    monkeypatch.setattr(forked, "fork_allowed", lambda: False)
     real, calls = robust_analysis._widened_search, []
-    monkeypatch.setattr(robust_analysis, "_widened_search", lambda job, progress=None: calls.append(job) or real(job, progress))
+    monkeypatch.setattr(robust_analysis, "_widened_search", lambda state, job, progress=None: calls.append(job) or real(state, job, progress))
     expected = robust_plan(planar, path, uset, 2e-3, 300)
     assert not expected.robust_trackable and len(calls) == 2  # (both widened searches ran)
-    monkeypatch.setattr(deviation, "fork_allowed", lambda: True)
+    monkeypatch.setattr(forked, "fork_allowed", lambda: True)
     _DYING.update(parent=os.getpid(), search=real)
     monkeypatch.setattr(robust_analysis, "_widened_search", _dying_widened_search)
     result = robust_plan(planar, path, uset, 2e-3, 300)

@@ -24,6 +24,7 @@ states how that factor was chosen and how it is checked against the full plant.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from typing import Optional, Sequence
 
@@ -35,6 +36,7 @@ from ..linalg import solve_vector
 from ..path.base import Path
 from ..simulation.closed_loop import CONTROL_RATE, END_S_TOLERANCE, LOST_DEVIATION, TIME_ALLOWANCE
 from ..trajectory.profile import HermiteCurve, PhaseTrajectory
+from . import forked
 from .parameter_model import ParametricNodes
 from .uncertainty_file import Member
 
@@ -258,29 +260,18 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
 #: one batch. Each member's prediction is the same computation either way (:func:`predict_batch`).
 PREDICTION_WORKERS: Optional[int] = None
 MIN_PARALLEL_MEMBERS = 32
-_JOB: Optional[tuple] = None  # what the forked workers read (set around one pool's life)
 
 
 def _prediction_workers(count: int) -> int:
     import os
 
-    if count < 2 * MIN_PARALLEL_MEMBERS or not fork_allowed():
+    if count < 2 * MIN_PARALLEL_MEMBERS or not forked.fork_allowed():
         return 1
     return max(1, min(int(PREDICTION_WORKERS or os.cpu_count() or 1), count // MIN_PARALLEL_MEMBERS))
 
 
-def fork_allowed() -> bool:
-    """Whether this process may fork workers: not a daemonic process (a Dask worker), no other
-    threads (a child could be stuck on a lock another thread held), and a platform with fork."""
-    import multiprocessing
-    import threading
-
-    return (not multiprocessing.current_process().daemon and threading.active_count() == 1
-            and "fork" in multiprocessing.get_all_start_methods())
-
-
-def _predict_chunk(chunk: tuple[int, int]) -> list[PredictedRun]:
-    pn, stacked, path, trajectory, members, gains, lost, bands = _JOB
+def _predict_chunk(job: tuple, chunk: tuple[int, int]) -> list[PredictedRun]:
+    pn, stacked, path, trajectory, members, gains, lost, bands = job
     return predict_batch(pn, stacked, path, trajectory, members[chunk[0]:chunk[1]], pn.robot.force_min,
                          pn.robot.force_max, gains, lost, bands=bands)
 
@@ -291,21 +282,12 @@ def predict_members(pn: ParametricNodes, nominal: Sequence, path: Path, trajecto
     """:func:`predict_member` for every member (the robot's full limits are the controller's), in
     lockstep, in forked processes when there are many (:data:`PREDICTION_WORKERS`), in the members'
     order."""
-    global _JOB
     lost = LOST_DEVIATION if tolerance is None else max(LOST_DEVIATION, 4.0 * tolerance)
     stacked = _nominal_arrays(nominal)
     members = list(members)
     workers = _prediction_workers(len(members))
-    _JOB = (pn, stacked, path, trajectory, members, gains, lost, tuple(bands))
-    try:
-        size = -(-len(members) // workers)
-        chunks = [(i, min(i + size, len(members))) for i in range(0, len(members), size)] or [(0, 0)]
-        if workers == 1:
-            return [run for chunk in chunks for run in _predict_chunk(chunk)]
-        import multiprocessing
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-            return [run for part in pool.map(_predict_chunk, chunks) for run in part]
-    finally:
-        _JOB = None
+    size = -(-len(members) // workers)
+    chunks = [(i, min(i + size, len(members))) for i in range(0, len(members), size)] or [(0, 0)]
+    predict = functools.partial(_predict_chunk, (pn, stacked, path, trajectory, members, gains, lost, tuple(bands)))
+    parts = map(predict, chunks) if workers == 1 else forked.forked_map(predict, chunks, workers)
+    return [run for part in parts for run in part]

@@ -8,9 +8,8 @@ trajectory are inherited, not pickled); results are per-member summaries, in the
 from __future__ import annotations
 
 import dataclasses
-import multiprocessing
+import functools
 import os
-from concurrent.futures import ProcessPoolExecutor
 from typing import Callable, Optional, Sequence
 
 import numpy as np
@@ -20,12 +19,11 @@ from ..path.base import Path
 from ..simulation.closed_loop import LOST_DEVIATION, simulate
 from ..simulation.plant import PlantParameters
 from ..trajectory.profile import PhaseTrajectory
+from . import forked
 from .uncertainty_file import Member, UncertaintySet
 
 #: Largest number of members one validation runs (each is a full closed-loop simulation).
 MAX_MEMBERS = 2000
-
-_JOB: Optional[tuple] = None
 
 
 @dataclasses.dataclass
@@ -45,9 +43,9 @@ class MemberRun:
                 "reason": self.reason}
 
 
-def _run(index_member: tuple[int, Member, str]) -> MemberRun:
+def _run(job: tuple, index_member: tuple[int, Member, str]) -> MemberRun:
     index, member, kind = index_member
-    robot, path, trajectory, controller, lost = _JOB  # type: ignore[misc]
+    robot, path, trajectory, controller, lost = job
     result = simulate(robot, path, trajectory, controller, PlantParameters.from_member(member), lost_deviation=lost)
     return MemberRun(member, kind, result.reached_end, result.max_deviation, result.saturated_fraction, result.reason)
 
@@ -77,26 +75,15 @@ def simulate_members(robot: ClosedChainRobot, path: Path, trajectory: PhaseTraje
                      lost_deviation: float = LOST_DEVIATION,
                      progress: Optional[Callable[[int, int], None]] = None) -> list[MemberRun]:
     """Simulate every member (in ``workers`` processes, default one per core; 1 runs in this process)."""
-    global _JOB
-    _JOB = (robot, path, trajectory, controller, lost_deviation)
     jobs = [(i, m, kind) for i, (m, kind) in enumerate(members)]
     workers = max(1, min(int(workers or os.cpu_count() or 1), len(jobs) or 1))
+    run_one = functools.partial(_run, (robot, path, trajectory, controller, lost_deviation))
     out: list[MemberRun] = []
-    try:
-        if workers == 1:
-            for k, job in enumerate(jobs):
-                out.append(_run(job))
-                if progress:
-                    progress(k + 1, len(jobs))
-            return out
-        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-            for k, run in enumerate(pool.map(_run, jobs)):
-                out.append(run)
-                if progress:
-                    progress(k + 1, len(jobs))
-        return out
-    finally:
-        _JOB = None
+    for k, run in enumerate(map(run_one, jobs) if workers == 1 else forked.forked_map(run_one, jobs, workers)):
+        out.append(run)
+        if progress:
+            progress(k + 1, len(jobs))
+    return out
 
 
 def distribution(runs: Sequence[MemberRun]) -> dict:

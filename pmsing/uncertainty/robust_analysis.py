@@ -35,6 +35,7 @@ from ..path.base import Path
 from ..trajectory.exceptions import TrajectoryError
 from ..trajectory.profile import PhaseTrajectory
 from ..trajectory.time_optimal import SINGULAR_REFINEMENT, plan_time_optimal
+from . import forked
 from .deviation import PredictedRun, predict_members
 from .exceptions import RobustAnalysisError, UncertaintyError
 from .robust_sets import CrossingBand, RobustPathDynamics, reserved_robust_dynamics
@@ -312,10 +313,7 @@ def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Me
     return _Search(best, failed_plan, failed_prediction, limits, crossings)
 
 
-_WIDENED_JOB: Optional[tuple] = None  # what the forked widened searches read (set around one pool's life)
-
-
-def _widened_search(job: tuple, progress=None):
+def _widened_search(state: tuple, job: tuple, progress=None):
     """One widened set's reserve search, on a copy of the state the set's own search left — the
     robot (its kinematics' warm start) and the shared samples (new samples warm-start from them) —
     so that it is the same computation here or in a forked process. Returns the portable search,
@@ -323,7 +321,7 @@ def _widened_search(job: tuple, progress=None):
     import copy
 
     factor, wider = job
-    robot, path, members, tolerance, grid_points, shared = _WIDENED_JOB
+    robot, path, members, tolerance, grid_points, shared = state
     try:
         robot, path, shared = copy.deepcopy((robot, path, shared))
     except Exception:  # noqa: BLE001 (an object that cannot be copied: the state itself — run here, the ×2
@@ -340,36 +338,27 @@ def _widened_searches(robot, path, uset: UncertaintySet, members: list[Member], 
     """(factor, widened set, search or exception) for each of ``PLANNING_WIDENINGS`` in turn.
 
     Each search starts from a copy of the same state, so they are independent: with a core for each
-    and a process that may fork (:func:`~.deviation.fork_allowed`), they run together in forked
+    and a process that may fork (:func:`~.forked.fork_allowed`), they run together in forked
     processes (the caller may stop reading early; the later ones were computed meanwhile); else
     one after the other here, each only when the caller asks for it. The same results either way."""
-    import multiprocessing
     import os
-    from concurrent.futures import ProcessPoolExecutor
     from concurrent.futures.process import BrokenProcessPool
 
-    from .deviation import fork_allowed
-
-    global _WIDENED_JOB
     jobs = [(factor, uset.widened(factor)) for factor in PLANNING_WIDENINGS]
-    _WIDENED_JOB = (robot, path, members, tolerance, grid_points, shared)
-    try:
-        workers = min(len(jobs), os.cpu_count() or 1)
-        outcomes = None
-        if workers > 1 and fork_allowed():
-            try:
-                with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
-                    outcomes = list(pool.map(_widened_search, jobs))
-            except (BrokenProcessPool, OSError):  # a worker died or could not start: here instead
-                outcomes = None
-        if outcomes is not None:
-            for (factor, wider), outcome in zip(jobs, outcomes):
-                yield factor, wider, outcome
-        else:
-            for factor, wider in jobs:
-                yield factor, wider, _widened_search((factor, wider), progress)
-    finally:
-        _WIDENED_JOB = None
+    state = (robot, path, members, tolerance, grid_points, shared)
+    workers = min(len(jobs), os.cpu_count() or 1)
+    outcomes = None
+    if workers > 1 and forked.fork_allowed():
+        try:
+            outcomes = list(forked.forked_map(lambda job: _widened_search(state, job), jobs, workers))
+        except (BrokenProcessPool, OSError):  # a worker died or could not start: here instead
+            outcomes = None
+    if outcomes is not None:
+        for (factor, wider), outcome in zip(jobs, outcomes):
+            yield factor, wider, outcome
+    else:
+        for factor, wider in jobs:
+            yield factor, wider, _widened_search(state, (factor, wider), progress)
 
 
 @gc_paused
