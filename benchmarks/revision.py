@@ -17,12 +17,21 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 @contextlib.contextmanager
 def checkout(revision: str) -> Iterator[str]:
-    """The revision checked out (detached) in a temporary worktree, removed on exit."""
+    """The revision checked out (detached) in a temporary worktree, removed on exit.
+
+    Its optional C extensions (``setup.py``, when the revision has one) are built in place, as
+    ``pip install -e .`` builds this tree's: without them the revision would run its Python
+    fallbacks and look slower than it is."""
+    import sys
+
     with tempfile.TemporaryDirectory() as folder:
         tree = os.path.join(folder, "baseline")
         subprocess.run(["git", "-C", ROOT, "worktree", "add", "--detach", tree, revision], check=True,
                        capture_output=True)
         try:
+            if os.path.exists(os.path.join(tree, "setup.py")):
+                subprocess.run([sys.executable, "setup.py", "-q", "build_ext", "--inplace"], cwd=tree,
+                               capture_output=True, check=True)
             yield tree
         finally:
             subprocess.run(["git", "-C", ROOT, "worktree", "remove", "--force", tree], capture_output=True)

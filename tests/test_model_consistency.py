@@ -274,3 +274,28 @@ def test_sampler_fails_where_the_state_by_state_model_fails(planar, seed):
     assert expected is not None
     assert batched.value.s == expected[0]
     assert str(batched.value).endswith(expected[1])
+
+
+@pytest.mark.parametrize("count", [5, 200])
+@pytest.mark.parametrize("seed", [11, 12, 13])
+def test_tree_bias_equals_pinocchio_one_state_at_a_time(robot, seed, count):
+    """h_t and g_t of many states (the batched RNEA from BATCHED_BIAS_STATES states on, a loop
+    below): bit for bit Pinocchio's per-state ``rnea`` at zero acceleration and
+    ``computeGeneralizedGravity``, and ``nonLinearEffects`` (its own recursion) up to rounding —
+    on random configurations and velocities, written into C-ordered arrays in place."""
+    from pmsing.model.task_dynamics import BATCHED_BIAS_STATES, tree_bias
+
+    assert (count >= BATCHED_BIAS_STATES) == (count == 200)
+    model = robot.model
+    data = model.createData()
+    rng = np.random.default_rng(seed)
+    Q = np.array([pin.integrate(model, robot.home_q, 0.2 * rng.standard_normal(model.nv)) for _ in range(count)])
+    Qdot = rng.standard_normal((count, model.nv))
+    H, G = np.full((count, model.nv), np.nan), np.full((count, model.nv), np.nan)
+    tree_bias(robot, Q, Qdot, H, G)
+    zero = np.zeros(model.nv)
+    for k in range(count):
+        assert np.array_equal(H[k], pin.rnea(model, data, Q[k], Qdot[k], zero))
+        assert np.array_equal(G[k], pin.computeGeneralizedGravity(model, data, Q[k]))
+        nle = pin.nonLinearEffects(model, data, Q[k], Qdot[k])
+        assert np.allclose(H[k], nle, rtol=0, atol=1e-12 * (1 + np.abs(nle).max()))

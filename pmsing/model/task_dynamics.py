@@ -173,7 +173,7 @@ def task_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray, q:
     M_tree = pin.crba(model, data, q)  # upper triangle filled
     flat = M_tree.reshape(-1)
     flat[robot.lower_flat] = flat[robot.upper_flat]
-    h_tree = pin.nonLinearEffects(model, data, q, qdot)
+    h_tree = pin.rnea(model, data, q, qdot, robot.zero_v)  # (2.8)'s h_t: RNEA at q̈ = 0, as tree_bias
     g_tree = pin.computeGeneralizedGravity(model, data, q)
 
     phi_T = phi.T
@@ -236,7 +236,7 @@ def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndar
     M_tree = pin.crba(model, data, q)  # upper triangle filled (a new array)
     flat = M_tree.reshape(-1)
     flat[robot.lower_flat] = flat[robot.upper_flat]
-    h_tree = pin.nonLinearEffects(model, data, q, qdot)
+    h_tree = pin.rnea(model, data, q, qdot, robot.zero_v)  # (2.8)'s h_t: RNEA at q̈ = 0, as tree_bias
     g_tree = pin.computeGeneralizedGravity(model, data, q)
     M, b, b_gravity = _select_joints(robot, M_tree, h_tree, g_tree)
     robot._q_warm, robot.last_closure_residual = q, 0.0
@@ -298,7 +298,8 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     ``q_seed`` (default: the home configuration).
 
     The per-state loop keeps only what needs Pinocchio at that configuration — the kinematics, Φ,
-    the drift q̈_d and the tree's M_t, h_t, g_t; the projections M = Φᵀ M_t Φ,
+    the drift q̈_d and the tree's M_t; h_t and g_t of all states are two batched RNEA calls
+    (:func:`tree_bias`); the projections M = Φᵀ M_t Φ,
     b = Φᵀ (M_t q̈_d + h_t), b_gravity = Φᵀ g_t and J = (S_a Φ)ᵀ are then one stacked product each,
     instead of a handful of small numpy calls per state. On a :class:`WorkspaceError` the exception
     carries ``node_index``, the failing state's index.
@@ -313,7 +314,8 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     H = np.empty((count, nv))
     G = np.empty((count, nv))
     Qdd = np.empty((count, nv))
-    crba, nle, gravity = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
+    Qdot = np.empty((count, nv))
+    crba = pin.crba
     robot.reset_warm_start()
     if q_seed is not None:
         robot._q_warm = np.array(q_seed, dtype=float)
@@ -325,7 +327,7 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         Q[:, task.idx_q] = X
         Phi[:] = phi
         Qdd[:] = 0.0
-        Qdot = np.zeros((count, nv))
+        Qdot[:] = 0.0
         Qdot[:, task.idx_v] = Xdot
         # The joint limits of all states at once (the first state outside them raises what the
         # per-state test raises, with its node_index); the loop below then only calls Pinocchio.
@@ -333,7 +335,7 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     # (LAPACK's inverse without numpy.linalg's wrapper: a singular matrix shows as NaN, see VelocityMap.)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
         if not joint_space and _square_rows(robot):
-            _square_chain_nodes(robot, X, Xdot, Q, Phi, Qdd, M_tree, H, G, progress)
+            _square_chain_nodes(robot, X, Xdot, Q, Qdot, Phi, Qdd, M_tree, progress)
         else:
             for k in range(count):
                 try:
@@ -350,15 +352,14 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
                     phi = velocity_map.phi
                     qdot = phi @ xdot
                     qddot_d = velocity_map.drift(robot, q, qdot)
-                    Q[k], Phi[k], Qdd[k] = q, phi, qddot_d
+                    Q[k], Qdot[k], Phi[k], Qdd[k] = q, qdot, phi, qddot_d
                     robot.remember_state(x, xdot, phi, velocity_map.square_inverse, qddot_d)
                 M_tree[k] = crba(model, data, q)  # upper triangle filled
-                H[k] = nle(model, data, q, qdot)
-                G[k] = gravity(model, data, q)
                 if progress is not None:
                     progress(k + 1, count)
     if joint_space and count:
         robot._q_warm, robot.last_closure_residual = Q[-1].copy(), 0.0
+    tree_bias(robot, Q, Qdot, H, G)
     flat = M_tree.reshape(count, -1)
     flat[:, robot.lower_flat] = flat[:, robot.upper_flat]
     if joint_space:  # (the selection by indexing, as joint_space_dynamics does)
@@ -371,6 +372,39 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     b_gravity = (Phi_T @ G[:, :, None])[:, :, 0]
     return TaskDynamicsAlong(q=Q, M=M, b_velocity=b - b_gravity, b_gravity=b_gravity,
                              J=Phi[:, robot.active_idx_v, :].transpose(0, 2, 1), phi=Phi, qddot_drift=Qdd)
+
+
+#: From this many states on, :func:`tree_bias` runs Pinocchio's batched RNEA (its ModelPool costs
+#: 30–110 µs to build); below, one ``rnea`` per state — the same arithmetic, the same bits.
+BATCHED_BIAS_STATES = 32
+
+
+def tree_bias(robot: "ClosedChainRobot", Q: np.ndarray, Qdot: np.ndarray, H: np.ndarray, G: np.ndarray) -> None:
+    """Fill H[k] = h_t(q_k, q̇_k) (Coriolis, centrifugal and gravity forces, N or N m per tree
+    velocity) and G[k] = g_t(q_k) for the states in Q (N, nq), Qdot (N, nv): the RNEA at zero
+    acceleration, h_t = RNEA(q, q̇, 0) and g_t = RNEA(q, 0, 0), as :func:`task_dynamics` computes
+    them one state at a time.
+
+    Many states go through ``pin.rneaInParallel`` on one thread (the batch runs in C++, about half
+    a per-state loop's cost): a ModelPool copies the model for each call, so a model changed after
+    loading is never read stale. The batched RNEA equals the per-state ``rnea`` bit for bit; g_t
+    equals ``computeGeneralizedGravity``'s (both checked by the tests)."""
+    model, data = robot.model, robot.data
+    count = Q.shape[0]
+    if count == 0:
+        return
+    zero = np.zeros((count, model.nv))
+    if count >= BATCHED_BIAS_STATES:
+        pool = pin.ModelPool(model, 1)
+        # (C-ordered (N, ·) arrays transposed are the column-major (·, N) matrices Pinocchio reads
+        # and writes in place)
+        pin.rneaInParallel(1, pool, Q.T, Qdot.T, zero.T, H.T)
+        pin.rneaInParallel(1, pool, Q.T, zero.T, zero.T, G.T)
+        return
+    rnea, zero_v = pin.rnea, robot.zero_v
+    for k in range(count):
+        H[k] = rnea(model, data, Q[k], Qdot[k], zero_v)
+        G[k] = rnea(model, data, Q[k], zero_v, zero_v)
 
 
 def _check_joint_limits(robot: "ClosedChainRobot", X: np.ndarray, Q: np.ndarray, count: int,
@@ -402,8 +436,7 @@ def _square_rows(robot: "ClosedChainRobot") -> bool:
 
 
 def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarray, Q: np.ndarray,
-                        Phi: np.ndarray, Qdd: np.ndarray, M_tree: np.ndarray, H: np.ndarray, G: np.ndarray,
-                        progress) -> None:
+                        Qdot: np.ndarray, Phi: np.ndarray, Qdd: np.ndarray, M_tree: np.ndarray, progress) -> None:
     """The per-state loop of :func:`task_dynamics_along` for a closed chain with square [K_sel; J_x]
     (fills Q, Φ, q̈_d, M_t, h_t, g_t), run under the caller's errstate.
 
@@ -425,7 +458,7 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
     index, r = robot.independent_index, robot.independent_rows.size
     K_all = np.empty((count, sum(c.rows for c in robot.closures), nv))
     decided = np.zeros(count, dtype=bool)  # states VelocityMap already took (its SVD path)
-    crba, nle, gravity = pin.crba, pin.nonLinearEffects, pin.computeGeneralizedGravity
+    crba = pin.crba
     jacobians, placements, integrate = pin.computeJointJacobians, pin.updateFramePlacements, pin.integrate
     frames_at = pin.framesForwardKinematics
     forward, zero_v, concatenate = pin.forwardKinematics, robot.zero_v, np.concatenate
@@ -476,11 +509,9 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
             qddot_d = velocity_map.drift(robot, q, qdot)
             inverse = velocity_map.square_inverse
             decided[k] = True
-        Q[k], Phi[k], Qdd[k], K_all[k] = q, phi, qddot_d, K
+        Q[k], Qdot[k], Phi[k], Qdd[k], K_all[k] = q, qdot, phi, qddot_d, K
         robot.remember_state(x, xdot, phi, inverse, qddot_d)  # (inverse None: the next step is full Newton)
         M_tree[k] = crba(model, data, q)  # upper triangle filled
-        H[k] = nle(model, data, q, qdot)
-        G[k] = gravity(model, data, q)
         if progress is not None:
             progress(k + 1, count)
     _check_joint_limits(robot, X, Q, count)
@@ -498,4 +529,4 @@ def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         Phi[k] = velocity_map.phi
         qdot = velocity_map.phi @ Xdot[k]
         Qdd[k] = velocity_map.drift(robot, q, qdot)
-        H[k] = nle(model, data, q, qdot)
+        Qdot[k] = qdot
