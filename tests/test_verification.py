@@ -257,6 +257,42 @@ def test_switching_points_take_at_most_nine_exact_evaluations_each(planar, spec,
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
+def test_memoryless_node_rows_are_the_exact_rows(seed, monkeypatch):
+    """On a memoryless model (the UR5 in joint coordinates) the phase plane's rows at its nodes are
+    the exact model's at s_k bit for bit — with and without a local reserve — so the switching-point
+    search takes them instead of evaluating the model there again: the same points, fewer
+    evaluations, as when it evaluates every s itself (node_rows disabled)."""
+    import pmsing.analysis.switching_points as sp
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+    from pmsing.path_dynamics import PathDynamics
+
+    rng = np.random.default_rng(seed)
+    ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
+    dynamics = PathDynamics(ur5, load_path(str(ROBOTS / "paths" / "ur5_joint_spline.yaml")))
+    assert dynamics.memoryless
+    if seed:  # a hat-shaped local reserve somewhere along the path
+        centre = rng.uniform(dynamics.path.s_start + 0.2, dynamics.path.s_end - 0.2)
+        dynamics.local_reserve = (np.array([centre - 0.1, centre, centre + 0.1]), np.array([0.0, 0.05 * seed, 0.0]))
+    plane = build_phase_plane(dynamics, 1000)
+    for k in rng.choice(len(plane), 40, replace=False).tolist():
+        exact = dynamics.rows_at_s(float(plane.s[k]), None, plane.sdot_upper_bound)
+        assert np.array_equal(exact.P, plane.rows[k].P) and np.array_equal(exact.q, plane.rows[k].q)
+    calls = []
+    original = PathDynamics.rows_at_s
+    monkeypatch.setattr(PathDynamics, "rows_at_s", lambda self, *a: calls.append(a) or original(self, *a))
+    found = [sp.find_switching_points(plane, upper=upper) for upper in (True, False)]
+    seeded = len(calls)
+    monkeypatch.setattr(sp._ExactCurve, "node_rows", lambda self, k: None)
+    calls.clear()
+    again = [sp.find_switching_points(plane, upper=upper) for upper in (True, False)]
+    assert any(found) and [[(p.s, p.sdot, p.kind) for p in f] for f in found] == \
+        [[(p.s, p.sdot, p.kind) for p in f] for f in again]
+    assert seeded < len(calls)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
 def test_sddot_table_batch_equals_scalar_queries(planar, seed):
     """SddotTable.many (the switching-point grid and the s-axis regions) against sddot_interval on
     each node's rows, bit for bit (nan where empty): the nodes of thesis path 5 (singular positions,

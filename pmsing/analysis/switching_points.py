@@ -117,6 +117,15 @@ class _ExactCurve:
     def start(self, q_seed: np.ndarray) -> None:
         self._seed = q_seed
 
+    def node_rows(self, k: int) -> Optional[Rows]:
+        """The plane's rows at node k where they are the exact model's at s_k (a memoryless model's,
+        off breakpoints: the same rows, bit for bit — tests/test_switching_points.py), else None."""
+        if self._known is None or self.plane.side[k] != 0:
+            return None
+        rows = self.plane.rows[k]
+        self._known.setdefault(float(self.plane.s[k]), rows)
+        return rows
+
     def rows(self, s: float) -> Rows:
         return self.rows_many([s])[0]
 
@@ -210,6 +219,10 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
     if a is None or b is None or a == b:
         return None
     cache: dict[float, Rows] = {}
+    for node in (k, j):  # (the nodes' own rows where they are exact: two model evaluations fewer)
+        known = curve.node_rows(node)
+        if known is not None:
+            cache[float(plane.s[node])] = known
 
     def rows(s: float) -> Rows:
         if s not in cache:
