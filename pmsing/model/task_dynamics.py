@@ -334,26 +334,27 @@ def task_dynamics_along(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarr
         _check_joint_limits(robot, X, Q, count, _joint_configuration)
     # (LAPACK's inverse without numpy.linalg's wrapper: a singular matrix shows as NaN, see VelocityMap.)
     with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        if not joint_space and _square_rows(robot):
+        if joint_space:  # (only M_t per state: the rows of Q themselves, no kinematics)
+            for k, q in enumerate(Q):
+                M_tree[k] = crba(model, data, q)  # upper triangle filled
+                if progress is not None:
+                    progress(k + 1, count)
+        elif _square_rows(robot):
             _square_chain_nodes(robot, X, Xdot, Q, Qdot, Phi, Qdd, M_tree, progress)
         else:
             for k in range(count):
+                x, xdot = X[k], Xdot[k]
                 try:
-                    if joint_space:
-                        q, qdot = Q[k], Qdot[k]
-                    else:
-                        x, xdot = X[k], Xdot[k]
-                        q = robot.configuration(x)  # leaves the Jacobians at q in data
-                        velocity_map = VelocityMap(robot, in_errstate=True)
+                    q = robot.configuration(x)  # leaves the Jacobians at q in data
+                    velocity_map = VelocityMap(robot, in_errstate=True)
                 except WorkspaceError as exc:
                     exc.node_index = k
                     raise
-                if not joint_space:
-                    phi = velocity_map.phi
-                    qdot = phi @ xdot
-                    qddot_d = velocity_map.drift(robot, q, qdot)
-                    Q[k], Qdot[k], Phi[k], Qdd[k] = q, qdot, phi, qddot_d
-                    robot.remember_state(x, xdot, phi, velocity_map.square_inverse, qddot_d)
+                phi = velocity_map.phi
+                qdot = phi @ xdot
+                qddot_d = velocity_map.drift(robot, q, qdot)
+                Q[k], Qdot[k], Phi[k], Qdd[k] = q, qdot, phi, qddot_d
+                robot.remember_state(x, xdot, phi, velocity_map.square_inverse, qddot_d)
                 M_tree[k] = crba(model, data, q)  # upper triangle filled
                 if progress is not None:
                     progress(k + 1, count)
