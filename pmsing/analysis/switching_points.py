@@ -119,7 +119,8 @@ class _ExactCurve:
 
     def node_rows(self, k: int) -> Optional[Rows]:
         """The plane's rows at node k where they are the exact model's at s_k (a memoryless model's,
-        off breakpoints: the same rows, bit for bit — tests/test_switching_points.py), else None."""
+        off breakpoints: the same rows, bit for bit —
+        tests/test_verification.py::test_memoryless_node_rows_are_the_exact_rows), else None."""
         if self._known is None or self.plane.side[k] != 0:
             return None
         rows = self.plane.rows[k]

@@ -394,8 +394,8 @@ def tree_bias(robot: "ClosedChainRobot", Q: np.ndarray, Qdot: np.ndarray, H: np.
     count = Q.shape[0]
     if count == 0:
         return
-    zero = np.zeros((count, model.nv))
     if count >= BATCHED_BIAS_STATES:
+        zero = np.zeros((count, model.nv))
         pool = pin.ModelPool(model, 1)
         # (C-ordered (N, ·) arrays transposed are the column-major (·, N) matrices Pinocchio reads
         # and writes in place)
@@ -439,7 +439,8 @@ def _square_rows(robot: "ClosedChainRobot") -> bool:
 def _square_chain_nodes(robot: "ClosedChainRobot", X: np.ndarray, Xdot: np.ndarray, Q: np.ndarray,
                         Qdot: np.ndarray, Phi: np.ndarray, Qdd: np.ndarray, M_tree: np.ndarray, progress) -> None:
     """The per-state loop of :func:`task_dynamics_along` for a closed chain with square [K_sel; J_x]
-    (fills Q, Φ, q̈_d, M_t, h_t, g_t), run under the caller's errstate.
+    (fills Q, q̇, Φ, q̈_d and M_t; :func:`tree_bias` then takes h_t, g_t from Q and q̇), run under the
+    caller's errstate.
 
     Per state it does what :meth:`ClosedChainRobot.configuration` and :class:`VelocityMap` do, with
     fewer Python-level steps: the predicted seed and one chord step with the last inverse, accepted
