@@ -82,7 +82,8 @@ def main() -> int:
         plot_verification(verification, OUT / f"{name}_phase_plane.png",
                           trajectories=[("time-optimal, 25 % margin", trajectory)])
         plot_tracking_phase(verification, run, OUT / f"{name}_tracking.png", trajectory=trajectory)
-        print(f"{name}: {verification.reason}; {run.reason}, max deviation {run.max_deviation * 1e3:.3g} mm")
+        print(f"{name}: {verification.reason}; {run.reason}, max deviation {run.max_deviation * 1e3:.3g} mm, "
+              f"rotation {run.max_rotation_deviation * 1e3:.3g} mrad")
     if not CHROMIUM:
         print("Chromium not found: the animation stills were not written", file=sys.stderr)
     return 0

@@ -205,8 +205,12 @@ def main() -> None:
         r["trajectory"] += f"; ≥ {gap:.2f} 1/s above the lower (b) curve"
         rows.append(r)
         stall = f" (pmsing: ṡ → 0 at s = {r['stall_s']:.3g}, then it leaves the path)" if r["stalled"] else ""
+        # The same run at 4 kHz: the 1 kHz answer is the controller's, not its control period's.
+        fine = simulate(planar, load_path("thesis:2"), r["trajectory_object"], "modified", EX18, rate=4000.0)
+        converged = f"; at 4 kHz {'reached the end' if fine.reached_end else fine.reason}, max {fine.max_deviation * 1e3:.3g} mm"
         outcome(f"Ex. 18, path 2: {label}{stall}", expected, r["tracked"] if expected else not r["stalled"],
-                f"max {r['max_mm']:.3g} mm" if expected else f"it did not stall: {r['reason']}")
+                f"max {r['max_mm']:.3g} mm{converged}" if expected
+                else f"it did not stall: {r['reason']}, max {r['max_mm']:.3g} mm{converged}")
     # The Stewart platform through its singular pose.
     spec = str(ROOT / "robots" / "paths" / "stewart_through_singularity.yaml")
     r = run("Stewart", stewart, spec, "time-optimal", "modified", EX16, margin=0.5, grid_points=600)

@@ -130,14 +130,30 @@ def test_cli_simulate(tmp_path):
     assert bad.returncode != 0 and len(bad.stderr.strip().splitlines()) == 1
 
 
-def test_example_18_trajectory_near_the_lower_boundary_stalls(planar):
-    """Ex. 18 (+20 %, damping 3 and 6): a trajectory kept away from the type (b) lower boundary curve
-    near the singular position is tracked; one in the narrow corridor just above it stalls there."""
+@pytest.mark.parametrize("margin", [0.25, 0.36])
+def test_example_18_trajectories_track_converged_in_the_control_rate(planar, margin):
+    """Ex. 18 (+20 %, damping 3 and 6, path 2): trajectories planned away from the type (b) lower
+    boundary curve near the singular position (margin 0.25) and in the narrow corridor just above it
+    (0.36; 0.365 is no longer trackable) both reach the end within 2 mm, and the 1 kHz run's maximum
+    deviation is the 4 kHz run's within 2 %: the controller's path state advances with the period's
+    mean ṡ, as the held forces move the plant, so the period adds no lag of its own. (The thesis's
+    trajectory 2 stalls; pmsing's did at 1 kHz only until 0.3.0.dev4, whose semi-implicit Euler step
+    let the reference lead the plant by ½ s̈ dt² a step: 1.89 mm at 1 kHz against 1.57 mm at 4 kHz for
+    margin 0.25, and a stall at s = −0.154 for 0.36 that was gone at 2 kHz.)"""
     path = load_path("thesis:2")
     ex18 = PlantParameters(1.20, 3.0, 6.0)
-    away = simulate(planar, path, plan(planar, path, "time-optimal", margin=0.25), "modified", ex18)
-    assert away.reached_end and away.max_deviation < 2e-3, away
-    close = simulate(planar, path, plan(planar, path, "time-optimal", margin=0.36), "modified", ex18)
-    assert not close.reached_end
-    assert close.s[-1] - close.s[-100] < 1e-3  # ṡ → 0: stalled
-    assert -0.4 < close.s[-1] < -0.1  # in the singular region (singular position -0.3213)
+    trajectory = plan(planar, path, "time-optimal", margin=margin)
+    runs = [simulate(planar, path, trajectory, "modified", ex18, rate=rate) for rate in (1000.0, 4000.0)]
+    for run in runs:
+        assert run.reached_end and run.max_deviation < 2e-3, run
+    assert abs(runs[0].max_deviation - runs[1].max_deviation) < 0.02 * runs[1].max_deviation, runs
+
+
+def test_simulation_rate_is_bounded(planar):
+    from pmsing.simulation import SimulationError
+
+    path = load_path("thesis:5")
+    trajectory = plan(planar, path, "eta", grid_points=400)
+    for bad in (0.0, 50.0, float("nan"), 1e6):
+        with pytest.raises(SimulationError, match="rate"):
+            simulate(planar, path, trajectory, rate=bad)

@@ -239,7 +239,11 @@ class ModifiedController(_Controller):
                                               self.robot.force_min, self.robot.force_max)
         if not feasible:
             self.infeasible_steps += 1
-        # Controller states: semi-implicit Euler at the control rate; ṡ ≥ 0 (the path is not reversed).
-        self.sdot = max(self.sdot + sddot_c * dt, 0.0)
-        self.s = self.s + self.sdot * dt
+        # Controller states over the period with s̈_c held, as the plant's forces are (zero-order hold):
+        # s advances by the period's mean ṡ, the exact integral while ṡ stays ≥ 0 (the path is not
+        # reversed; where the clamp acts it is the trapezoid). Semi-implicit Euler (s += ṡ_next dt)
+        # let the reference lead the plant by ½ s̈ dt² a step, ½ Δṡ dt in all (0.3.0.dev4 and before).
+        sdot_next = max(self.sdot + sddot_c * dt, 0.0)
+        self.s = self.s + 0.5 * (self.sdot + sdot_next) * dt
+        self.sdot = sdot_next
         return tau, s, r

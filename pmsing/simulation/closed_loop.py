@@ -22,6 +22,10 @@ from .plant import ClosedChainPlant, PlantParameters
 
 #: Control rate (Hz).
 CONTROL_RATE = 1000.0
+#: The control rates a simulation accepts (Hz): at 100 Hz a period is already the closed loop's
+#: time constant (1/√K_p = 10 ms with the default gains); a run's step count is bounded separately
+#: (``MAX_TRAJECTORY_DURATION`` at ``CONTROL_RATE``).
+MIN_CONTROL_RATE, MAX_CONTROL_RATE = 100.0, 20000.0
 #: A run is abandoned as lost when ‖x − r‖ exceeds this (m or rad-weighted).
 LOST_DEVIATION = 0.01
 #: An actuator within this fraction of its range from a limit counts as saturated.
@@ -85,10 +89,12 @@ class SimulationResult:
 def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
              plant_parameters: PlantParameters = PlantParameters(), gains: ControllerGains = ControllerGains(),
              progress: Optional[Callable[[int, int], None]] = None,
-             lost_deviation: float = LOST_DEVIATION, record_reference: bool = False) -> SimulationResult:
+             lost_deviation: float = LOST_DEVIATION, record_reference: bool = False,
+             rate: float = CONTROL_RATE) -> SimulationResult:
     """Track ``trajectory`` along ``path`` with ``controller`` on the plant; record the run.
 
-    The run is abandoned as lost when the position deviation exceeds ``lost_deviation`` (m).
+    The controller runs at ``rate`` (Hz) and its forces are held over each period. The run is
+    abandoned as lost when the position deviation exceeds ``lost_deviation`` (m).
     ``record_reference`` also records the path parameter and the planned state per step (exports).
 
     The trajectory must belong to the path (:func:`pmsing.trajectory.check.validate_for_path`)."""
@@ -97,16 +103,20 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
     validate_for_path(trajectory, path)
     lost_deviation = check_number(lost_deviation, "lost-deviation", 0.0, 10.0, low_open=True, hint="in m",
                                   error=SimulationError)
+    rate = check_number(rate, "rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE, hint="in Hz", error=SimulationError)
     if not trajectory.duration <= MAX_TRAJECTORY_DURATION:
         raise SimulationError(f"the trajectory lasts {trajectory.duration:.4g} s; simulations accept at most "
                               f"{MAX_TRAJECTORY_DURATION:g} s")
+    if trajectory.duration * rate > MAX_TRAJECTORY_DURATION * CONTROL_RATE:
+        raise SimulationError(f"the trajectory lasts {trajectory.duration:.4g} s; at {rate:g} Hz simulations "
+                              f"accept at most {MAX_TRAJECTORY_DURATION * CONTROL_RATE / rate:.4g} s")
     start = time.perf_counter()
     nominal = robot.copy()  # the controller's model, with its own warm starts
     plant = ClosedChainPlant(robot.copy(), plant_parameters)
     x0 = path.position(path.s_start)
     plant.reset(x0, path.first(path.s_start) * trajectory.sdot[0])
     ctrl = (ModifiedController if controller == "modified" else ConventionalController)(nominal, path, trajectory, gains)
-    dt = 1.0 / CONTROL_RATE
+    dt = 1.0 / rate
     t_max = TIME_ALLOWANCE[0] * trajectory.duration + TIME_ALLOWANCE[1]
     steps = int(np.ceil(t_max / dt))
     times, s_log, x_log, r_log, tau_log, dev, saturated = [], [], [], [], [], [], 0

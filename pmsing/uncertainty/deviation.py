@@ -6,13 +6,20 @@ deviation ‖x − r(s)‖ by running that controller, step for step at the cont
 *reduced* dynamics linearised about the path:
 
 * the state is the task-space error e = x ⊖ r(s_c) and ė = ẋ − r′(s_c) ṡ_c, with s_c, ṡ_c the
-  controller's own path states (semi-implicit Euler, as :class:`~pmsing.control.ModifiedController`);
+  controller's own path states (advanced by the period's mean ṡ, as
+  :class:`~pmsing.control.ModifiedController`);
 * M, b, J of both the controller's model and the member are taken on the path at the plant's own
   path parameter σ = s_c + r′ᵀe / ‖r′‖² (first order), from the plane's nodes, linear in s between
   them; b's velocity term uses the plant's path speed ṡ_p = r′ᵀẋ/‖r′‖²;
-* forces are held over each control period (zero-order hold) and the plant's acceleration is
-  constant over it; the reference then moves on to the controller's next s (the one-period lead of
-  the discrete controller is kept — at 1 kHz it is most of the deviation on the nominal plant).
+* forces are held over each control period (zero-order hold); the member's error acceleration
+  is taken as linear over the period, from its value at the start to the one the held forces give
+  at the end (applied one step late, since the end's model values are the next step's). Without
+  that the nominal member of path 2's margin-0.25 plan predicted 0 against the full plant's 0.136 mm
+  at 1 kHz; with it, 0.137 mm (and 0.0331 against 0.0331 mm at 4 kHz);
+* the reference then moves on to the controller's next s, which is where the continuous motion
+  under that s̈_c ends except where the clamp ṡ ≥ 0 acts. (Until 0.3.0.dev4 the controller's
+  semi-implicit Euler step led the plant by ½ s̈ dt² a step, and the predictor kept that lead: at
+  1 kHz it was most of the deviation on the nominal plant.)
 
 What this leaves out: the dependence of M, b, J on the deviation itself (second order in e except
 close to a singular position, where σ_min(J) changes fastest across the path), closure drift, and
@@ -165,6 +172,8 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
     s_c = np.full(count, float(trajectory.s[0]))
     sdot_c = np.full(count, float(trajectory.sdot[0]))
     e, edot, integral = np.zeros((count, n)), np.zeros((count, n)), np.zeros((count, n))
+    # The last period's held forces, s̈_c and error acceleration at its start (for the correction below).
+    held, held_sddot, held_eddot = np.zeros((count, na)), np.zeros(count), np.zeros((count, n))
     steps = int(np.ceil((TIME_ALLOWANCE[0] * trajectory.duration + TIME_ALLOWANCE[1]) / dt))
     s_logs: list[list[float]] = [[] for _ in range(count)]
     dev_logs: list[list[float]] = [[] for _ in range(count)]
@@ -200,6 +209,19 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
         xdot = R1 * sd[:, None] + Ed
         sdot_p = np.where(positive, _batch_dot(R1, xdot) / safe, 0.0)
         sdot_p2 = (sdot_p**2)[:, None]
+        if k:
+            # The last period's error acceleration changed while its forces were held: the member's
+            # ẍ with those forces here, less the reference's r′ s̈_c + r″ ṡ_c² here, against the value
+            # at the period's start. Taken as linear over the period, that adds Δ dt²/6 to e and
+            # Δ dt/2 to ė (the full plant has it: on the nominal member 0.14 mm at 1 kHz).
+            rhs_end = matvec(Js, held[act]) - bvms * sdot_p2 - gms - ems * sdot_p[:, None]
+            change = (solve_vector(Mms, rhs_end) - (R1 * held_sddot[act][:, None] + R2 * (sd**2)[:, None])
+                      - held_eddot[act])
+            E = E + change * (dt * dt / 6.0)
+            Ed = Ed + change * (0.5 * dt)
+            xdot = R1 * sd[:, None] + Ed
+            sdot_p = np.where(positive, _batch_dot(R1, xdot) / safe, 0.0)
+            sdot_p2 = (sdot_p**2)[:, None]
         integral[act] += E * dt
         # The controller (3.3–3.7) on the nominal model at the measured state, for all at once.
         b_model = bv0s * sdot_p2 + g0s
@@ -213,14 +235,17 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
         xddot = solve_vector(Mms, rhs)  # (one LAPACK solve per member, stacked)
         sd2 = (sd**2)[:, None]
         eddot = xddot - (R1 * sddot_c[:, None] + R2 * sd2)
+        held[act], held_sddot[act], held_eddot[act] = applied, sddot_c, eddot
         E = E + Ed * dt + 0.5 * eddot * dt * dt
         Ed = Ed + eddot * dt
         sdot_next = np.maximum(sd + sddot_c * dt, 0.0)
-        # The discrete controller's next s leads the continuous motion by ½ s̈ dt² (semi-implicit Euler).
-        E = E - R1 * (sdot_next * dt - (sd * dt + 0.5 * sddot_c * dt * dt))[:, None]
+        # The controller's next s (the period's mean ṡ, ModifiedController) departs from the
+        # continuous motion only where its clamp ṡ ≥ 0 acts.
+        step = 0.5 * (sd + sdot_next) * dt
+        E = E - R1 * (step - (sd * dt + 0.5 * sddot_c * dt * dt))[:, None]
         Ed = Ed - R1 * (sdot_next - (sd + sddot_c * dt))[:, None]
         e[act], edot[act], sdot_c[act] = E, Ed, sdot_next
-        s_c[act] = s_c[act] + sdot_next * dt
+        s_c[act] = s_c[act] + step
         offset = E[:, position_rows]
         deviation = np.sqrt(_batch_dot(offset, offset)).tolist()
         s_now = s_c[act].tolist()
