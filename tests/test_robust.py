@@ -524,10 +524,13 @@ def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_membe
     for the set widened ×1.5 is slower, feasible for every member, and its predictions for this set's
     own vertices are within 2 mm. Where the first widening fails (here one of ×1.05, too small to
     help), the next (×2) is tried. The full plant at those vertices (an independent check) tracks it
-    within the prediction."""
+    within the prediction. (These sets need the widened search under the trust bound of 0.3.0.dev4
+    and before, 1 % of the steps at a force limit, which the test keeps; under today's 5 % their own
+    search accepts them, docs/robustness.md §5.)"""
     from pmsing.uncertainty import robust_analysis
 
     monkeypatch.setattr(robust_analysis, "PLANNING_WIDENINGS", widenings)
+    monkeypatch.setattr(robust_analysis, "MAX_SATURATED_OUTSIDE", 0.01)
     robot, path, uset = _generated_stewart_case(force_max, payload)
     result = robust_plan(robot, path, uset, 2e-3, 400)
     assert result.robust_trackable and f"planned for the set widened ×{factor} " in result.reason, result.reason
@@ -642,6 +645,7 @@ def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
     from pmsing.uncertainty import forked, robust_analysis
 
     monkeypatch.setattr(robust_analysis, "PLANNING_WIDENINGS", (1.05, 2.0))
+    monkeypatch.setattr(robust_analysis, "MAX_SATURATED_OUTSIDE", 0.01)  # (as in the test above)
     robot, path, uset = _generated_stewart_case(4000.0, 50.0)
     monkeypatch.setattr(threading, "active_count", lambda: 1)  # (threads an earlier test left do not matter here)
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
@@ -673,12 +677,15 @@ def _dying_widened_search(state, job, progress=None):
 
 def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, monkeypatch):
     """A forked widened search that dies (here: exits at once) breaks the pool: the searches then
-    run here, one after the other — the same verdict as without the failure, no traceback."""
+    run here, one after the other — the same verdict as without the failure, no traceback. (Under
+    0.3.0.dev4's trust bound, kept here, Example 17's set on path 2 runs both widened searches and is
+    refused; under today's it is accepted at the first, docs/robustness.md §5.)"""
     import os
     import threading
 
     from pmsing.uncertainty import forked, robust_analysis
 
+    monkeypatch.setattr(robust_analysis, "MAX_SATURATED_OUTSIDE", 0.01)
     path, uset = load_path("thesis:2"), load_uncertainty(EX17)
     monkeypatch.setattr(threading, "active_count", lambda: 1)
     monkeypatch.setattr(os, "cpu_count", lambda: 2)

@@ -62,10 +62,13 @@ PLANNING_WIDENINGS = (1.5, 2.0)
 #: A crossing whose band holds the worst predicted deviation is slowed by this factor in ṡ per round.
 CROSSING_SLOWDOWN = 0.75
 MAX_CROSSING_ROUNDS = 3
-#: A prediction is trusted only if its reduced loop saturates on at most this share of the steps
-#: outside the crossing bands: near the limits the modified controller's clipping switches on small
-#: differences, and the full plant can lose the path where the reduced one does not (docs/robustness.md).
-MAX_SATURATED_OUTSIDE = 0.01
+#: A prediction is trusted only if its reduced loop is at a force limit on at most this share of the
+#: steps outside the crossing bands: near the limits the modified controller's clipping switches on
+#: small differences, and the full plant can lose the path where the reduced one does not. Calibrated
+#: against the full plant (docs/predictor_calibration.md, docs/robustness.md §5): below 5 % the set's
+#: worst reduced deviation was the full plant's within 0.4 %; the first disagreement on reaching the
+#: end came at 15.6 %. (1 % until 0.3.0.dev4.)
+MAX_SATURATED_OUTSIDE = 0.05
 
 
 @dataclasses.dataclass
