@@ -149,6 +149,28 @@ def test_example_18_trajectories_track_converged_in_the_control_rate(planar, mar
     assert abs(runs[0].max_deviation - runs[1].max_deviation) < 0.02 * runs[1].max_deviation, runs
 
 
+def test_cli_simulate_rate(tmp_path):
+    """``--rate`` runs the controller at that rate: 2000 steps a simulated second instead of 1000
+    (the run's own time stamps), with the same end reached; a rate out of range is a one-line error."""
+    out = tmp_path / "eta.json"
+    subprocess.run([sys.executable, "-m", "pmsing", "plan", str(PLANAR), "--path", "thesis:5", "--method", "eta",
+                    "--grid", "400", "--out", str(out)], check=True, capture_output=True, timeout=300)
+    runs = {}
+    for rate in ("1000", "2000"):
+        table = tmp_path / f"run{rate}.csv"
+        done = subprocess.run([sys.executable, "-m", "pmsing", "simulate", str(PLANAR), "--path", "thesis:5",
+                               "--trajectory", str(out), "--mass-scale", "1.1", "--rate", rate, "--json",
+                               "--out", str(table)], check=True, capture_output=True, text=True, timeout=300)
+        report = json.loads(done.stdout)
+        assert report["reached_end"], report
+        t = np.genfromtxt(table, delimiter=",", names=True)["t"]
+        runs[rate] = (report, np.median(np.diff(t)))
+    assert runs["1000"][1] == pytest.approx(1e-3) and runs["2000"][1] == pytest.approx(5e-4)
+    bad = subprocess.run([sys.executable, "-m", "pmsing", "simulate", str(PLANAR), "--path", "thesis:5",
+                          "--trajectory", str(out), "--rate", "50"], capture_output=True, text=True, timeout=120)
+    assert bad.returncode != 0 and len(bad.stderr.strip().splitlines()) == 1 and "rate" in bad.stderr
+
+
 def test_simulation_rate_is_bounded(planar):
     from pmsing.simulation import SimulationError
 

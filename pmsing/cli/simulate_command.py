@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..path import load_path
-from ..simulation.closed_loop import simulate
+from ..simulation.closed_loop import CONTROL_RATE, MAX_CONTROL_RATE, MIN_CONTROL_RATE, simulate
 from ..trajectory import PhaseTrajectory
 from ..export.run_table import run_columns
 from ..export.tables import table_format, write_table
@@ -40,6 +40,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="seed of the random members (default 0)")
     p.add_argument("--workers", type=number("workers", 1, 256, integer=True), default=None,
                    help="worker processes for --members (default: one per core)")
+    p.add_argument("--rate", type=number("rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE), default=CONTROL_RATE,
+                   metavar="HZ", help=f"control rate, in [{MIN_CONTROL_RATE:g}, {MAX_CONTROL_RATE:g}] Hz; forces are "
+                                      f"held over each period (default {CONTROL_RATE:g}, the rate robust plans "
+                                      "predict for)")
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
     p.set_defaults(run=run)
 
@@ -50,7 +54,7 @@ def run_members(args: argparse.Namespace, robot, path, trajectory) -> int:
     uset = load_set(args, robot)
     members = choose_members(uset, args.members, args.seed)
     runs = simulate_members(robot, path, trajectory, args.controller, members, args.workers, args.lost_deviation,
-                            progress=progress_bar("simulating members"))
+                            progress=progress_bar("simulating members"), rate=args.rate)
     summary = distribution(runs)
     if args.json:
         print_json({"controller": args.controller, "uncertainty": uset.as_dict(), "distribution": summary,
@@ -76,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
         return run_members(args, robot, path, trajectory)
     result = simulate(robot, path, trajectory, args.controller, parameters,
                       progress=progress_bar("simulating"), lost_deviation=args.lost_deviation,
-                      record_reference=bool(args.out))
+                      record_reference=bool(args.out), rate=args.rate)
     if args.out:
         write_table(run_columns(result, robot), args.out)
     if args.json:

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..model import ClosedChainRobot
 from ..path.base import Path
-from ..simulation.closed_loop import LOST_DEVIATION, simulate
+from ..simulation.closed_loop import CONTROL_RATE, LOST_DEVIATION, simulate
 from ..simulation.plant import PlantParameters
 from ..trajectory.profile import PhaseTrajectory
 from . import forked
@@ -45,8 +45,9 @@ class MemberRun:
 
 def _run(job: tuple, index_member: tuple[int, Member, str]) -> MemberRun:
     index, member, kind = index_member
-    robot, path, trajectory, controller, lost = job
-    result = simulate(robot, path, trajectory, controller, PlantParameters.from_member(member), lost_deviation=lost)
+    robot, path, trajectory, controller, lost, rate = job
+    result = simulate(robot, path, trajectory, controller, PlantParameters.from_member(member), lost_deviation=lost,
+                      rate=rate)
     return MemberRun(member, kind, result.reached_end, result.max_deviation, result.saturated_fraction, result.reason)
 
 
@@ -73,11 +74,13 @@ def choose_members(uset: UncertaintySet, spec: str, seed: int = 0) -> list[tuple
 def simulate_members(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str,
                      members: Sequence[tuple[Member, str]], workers: Optional[int] = None,
                      lost_deviation: float = LOST_DEVIATION,
-                     progress: Optional[Callable[[int, int], None]] = None) -> list[MemberRun]:
-    """Simulate every member (in ``workers`` processes, default one per core; 1 runs in this process)."""
+                     progress: Optional[Callable[[int, int], None]] = None,
+                     rate: float = CONTROL_RATE) -> list[MemberRun]:
+    """Simulate every member (in ``workers`` processes, default one per core; 1 runs in this process),
+    the controller at ``rate`` (Hz)."""
     jobs = [(i, m, kind) for i, (m, kind) in enumerate(members)]
     workers = max(1, min(int(workers or os.cpu_count() or 1), len(jobs) or 1))
-    run_one = functools.partial(_run, (robot, path, trajectory, controller, lost_deviation))
+    run_one = functools.partial(_run, (robot, path, trajectory, controller, lost_deviation, rate))
     out: list[MemberRun] = []
     for k, run in enumerate(map(run_one, jobs) if workers == 1 else forked.forked_map(run_one, jobs, workers)):
         out.append(run)
