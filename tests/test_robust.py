@@ -516,15 +516,14 @@ def _generated_stewart_case(force_max: float, payload: float):
 
 
 @pytest.mark.parametrize("force_max, payload, widenings, factor", [
-    (5000.0, 40.0, (1.5, 2.0), "1.5"), (4000.0, 50.0, (1.5, 2.0), "1.5"), (4000.0, 50.0, (1.05, 2.0), "2")])
+    (5000.0, 40.0, (1.5, 2.0), "1.5"), (4000.0, 50.0, (1.5, 2.0), "1.5")])
 def test_a_refused_set_is_planned_for_a_widened_set_and_checked_on_its_own_members(force_max, payload, widenings,
                                                                                    factor, monkeypatch):
     """The non-monotone cases of docs/robustness.md §6: generated Stewart designs (35 kg platform) with
     a payload interval [0, m], masses ±10 %. Their own reserve search finds no trusted plan; the plan
     for the set widened ×1.5 is slower, feasible for every member, and its predictions for this set's
-    own vertices are within 2 mm. Where the first widening fails (here one of ×1.05, too small to
-    help), the next (×2) is tried. The full plant at those vertices (an independent check) tracks it
-    within the prediction. (These sets need the widened search under the trust bound of 0.3.0.dev4
+    own vertices are within 2 mm. The full plant at those vertices (an independent check) tracks it
+    within the prediction. (Where the first widening fails, the next is tried: the test below.) (These sets need the widened search under the trust bound of 0.3.0.dev4
     and before, 1 % of the steps at a force limit, which the test keeps; under today's 5 % their own
     search accepts them, docs/robustness.md §5.)"""
     from pmsing.uncertainty import robust_analysis
@@ -636,9 +635,11 @@ def test_path_tangents_at_a_few_points_equal_derivatives(spec):
 
 
 def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
-    """The widened sets' searches start from copies of one state, so they run in forked processes
-    together or here one after the other with the same results, bit for bit: the ×2 case of the
-    test above (its ×1.05 search finds no trusted plan, so both searches' outcomes are read)."""
+    """Where the first widening fails (here one of ×1.05, too small to help), the next (×2) is
+    tried, and its plan is checked as in the test above. The widened sets' searches start from
+    copies of one state, so they run in forked processes together or here one after the other with
+    the same results, bit for bit (the ×1.05 search finds no trusted plan, so both searches'
+    outcomes are read)."""
     import os
     import threading
 
@@ -662,6 +663,12 @@ def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
         assert np.array_equal(one.deviation, other.deviation) and one.predicted_deviation == other.predicted_deviation
     assert [(c.s, c.sdot, c.predicted_deviation) for c in in_processes.crossings] == \
         [(c.s, c.sdot, c.predicted_deviation) for c in here.crossings]
+    assert in_processes.trajectory.meta["planned_for"] == uset.widened(2.0).describe()
+    assert [p.member for p in in_processes.predictions] == uset.vertices()
+    assert in_processes.predicted_deviation <= 2e-3
+    runs = simulate_members(robot, path, in_processes.trajectory, "modified", [(m, "vertex") for m in uset.vertices()])
+    assert all(r.reached_end for r in runs)
+    assert max(r.max_deviation for r in runs) <= in_processes.predicted_deviation
 
 
 _DYING = {}  # (the parent's pid and the real search, for the forked search that dies below)
