@@ -118,6 +118,17 @@ def modified_law(gains: ControllerGains, alpha: float, reference: HermiteCurve, 
     return tau, float(sddot_c), bool(feasible)
 
 
+def path_state_step(sdot, sddot, dt: float):
+    """(ṡ_next, Δs) of the modified controller's path state over one period of ``dt`` s with s̈ held,
+    as the plant's forces are (zero-order hold): ṡ ≥ 0 (the path is not reversed), and s advances by
+    the period's mean ṡ — the exact integral while the clamp does not act, the trapezoid where it
+    does. Floats or arrays (the deviation predictor steps every member with this, so its reference
+    moves exactly as the controller's). Until 0.3.0.dev4 the step was semi-implicit Euler
+    (Δs = ṡ_next dt), which let the reference lead the plant by ½ s̈ dt² a step."""
+    sdot_next = np.maximum(sdot + sddot * dt, 0.0)
+    return sdot_next, 0.5 * (sdot + sdot_next) * dt
+
+
 def matvec(A: np.ndarray, x: np.ndarray) -> np.ndarray:
     """Aₖ xₖ for every k (a stacked matrix–vector product: one BLAS gemv per k, as Aₖ @ xₖ alone)."""
     return (A @ x[:, :, None])[:, :, 0]
@@ -239,11 +250,6 @@ class ModifiedController(_Controller):
                                               self.robot.force_min, self.robot.force_max)
         if not feasible:
             self.infeasible_steps += 1
-        # Controller states over the period with s̈_c held, as the plant's forces are (zero-order hold):
-        # s advances by the period's mean ṡ, the exact integral while ṡ stays ≥ 0 (the path is not
-        # reversed; where the clamp acts it is the trapezoid). Semi-implicit Euler (s += ṡ_next dt)
-        # let the reference lead the plant by ½ s̈ dt² a step, ½ Δṡ dt in all (0.3.0.dev4 and before).
-        sdot_next = max(self.sdot + sddot_c * dt, 0.0)
-        self.s = self.s + 0.5 * (self.sdot + sdot_next) * dt
-        self.sdot = sdot_next
+        sdot_next, ds = path_state_step(self.sdot, sddot_c, dt)
+        self.s, self.sdot = float(self.s + ds), float(sdot_next)
         return tau, s, r

@@ -38,7 +38,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..control import ControllerGains
-from ..control.controllers import matvec, modified_law_batch
+from ..control.controllers import matvec, modified_law_batch, path_state_step
 from ..linalg import solve_vector
 from ..path.base import Path
 from ..simulation.closed_loop import CONTROL_RATE, END_S_TOLERANCE, LOST_DEVIATION, TIME_ALLOWANCE
@@ -130,6 +130,23 @@ def _batch_dot(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.einsum("ij,ij->i", x, y)
 
 
+def _plant_path_speed(R1: np.ndarray, sdot_c: np.ndarray, edot: np.ndarray, positive: np.ndarray,
+                      safe: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(ṡ_p, ṡ_p² as a column) of every member: the plant's path speed r′ᵀẋ/‖r′‖², ẋ = r′ ṡ_c + ė
+    (0 where r′ vanishes)."""
+    xdot = R1 * sdot_c[:, None] + edot
+    sdot_p = np.where(positive, _batch_dot(R1, xdot) / safe, 0.0)
+    return sdot_p, (sdot_p**2)[:, None]
+
+
+def _error_acceleration(Js, Mms, bvms, gms, ems, forces, sdot_p, sdot_p2, R1, R2, sddot_c, sdot_c2) -> np.ndarray:
+    """ë = ẍ − (r′ s̈_c + r″ ṡ_c²) of every member: its task acceleration under ``forces``,
+    M_m ẍ = J τ − b_m ṡ_p² − g_m − e_m ṡ_p (one LAPACK solve per member, stacked), less the
+    reference's."""
+    rhs = matvec(Js, forces) - bvms * sdot_p2 - gms - ems * sdot_p[:, None]
+    return solve_vector(Mms, rhs) - (R1 * sddot_c[:, None] + R2 * sdot_c2)
+
+
 def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
                   members: Sequence[Member], tau_min: np.ndarray, tau_max: np.ndarray,
                   gains: ControllerGains = ControllerGains(), lost_deviation: float = LOST_DEVIATION,
@@ -206,22 +223,18 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
         Js = row[:, n * n + 2 * n:].reshape(-1, n, na)
         Mms = mine[:, :n * n].reshape(-1, n, n)
         bvms, gms, ems = mine[:, n * n:n * n + n], mine[:, n * n + n:n * n + 2 * n], mine[:, n * n + 2 * n:]
-        xdot = R1 * sd[:, None] + Ed
-        sdot_p = np.where(positive, _batch_dot(R1, xdot) / safe, 0.0)
-        sdot_p2 = (sdot_p**2)[:, None]
+        sd2 = (sd**2)[:, None]
+        sdot_p, sdot_p2 = _plant_path_speed(R1, sd, Ed, positive, safe)
         if k:
-            # The last period's error acceleration changed while its forces were held: the member's
-            # ẍ with those forces here, less the reference's r′ s̈_c + r″ ṡ_c² here, against the value
-            # at the period's start. Taken as linear over the period, that adds Δ dt²/6 to e and
+            # The last period's error acceleration changed while its forces were held: its value
+            # here under those forces (the reference's r′ s̈_c + r″ ṡ_c² here) against the value at
+            # the period's start. Taken as linear over the period, that adds Δ dt²/6 to e and
             # Δ dt/2 to ė (the full plant has it: on the nominal member 0.14 mm at 1 kHz).
-            rhs_end = matvec(Js, held[act]) - bvms * sdot_p2 - gms - ems * sdot_p[:, None]
-            change = (solve_vector(Mms, rhs_end) - (R1 * held_sddot[act][:, None] + R2 * (sd**2)[:, None])
-                      - held_eddot[act])
+            change = _error_acceleration(Js, Mms, bvms, gms, ems, held[act], sdot_p, sdot_p2, R1, R2,
+                                         held_sddot[act], sd2) - held_eddot[act]
             E = E + change * (dt * dt / 6.0)
             Ed = Ed + change * (0.5 * dt)
-            xdot = R1 * sd[:, None] + Ed
-            sdot_p = np.where(positive, _batch_dot(R1, xdot) / safe, 0.0)
-            sdot_p2 = (sdot_p**2)[:, None]
+            sdot_p, sdot_p2 = _plant_path_speed(R1, sd, Ed, positive, safe)
         integral[act] += E * dt
         # The controller (3.3–3.7) on the nominal model at the measured state, for all at once.
         b_model = bv0s * sdot_p2 + g0s
@@ -230,18 +243,15 @@ def predict_batch(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory
         applied = np.minimum(np.maximum(tau, lo_m[act]), hi_m[act])  # (np.clip, without its dispatch)
         at_limit = ((tau >= at_hi[act]) | (tau <= at_lo[act])).any(axis=1).tolist()
         sigma_list = sigma.tolist()
-        # The member over one period: constant acceleration, the reference moving with s̈_c.
-        rhs = matvec(Js, applied) - bvms * sdot_p2 - gms - ems * sdot_p[:, None]
-        xddot = solve_vector(Mms, rhs)  # (one LAPACK solve per member, stacked)
-        sd2 = (sd**2)[:, None]
-        eddot = xddot - (R1 * sddot_c[:, None] + R2 * sd2)
+        # The member over one period: the error acceleration at its start (linear over it with the
+        # correction above), the reference moving with s̈_c.
+        eddot = _error_acceleration(Js, Mms, bvms, gms, ems, applied, sdot_p, sdot_p2, R1, R2, sddot_c, sd2)
         held[act], held_sddot[act], held_eddot[act] = applied, sddot_c, eddot
         E = E + Ed * dt + 0.5 * eddot * dt * dt
         Ed = Ed + eddot * dt
-        sdot_next = np.maximum(sd + sddot_c * dt, 0.0)
-        # The controller's next s (the period's mean ṡ, ModifiedController) departs from the
-        # continuous motion only where its clamp ṡ ≥ 0 acts.
-        step = 0.5 * (sd + sdot_next) * dt
+        # The controller's next s (ModifiedController's step) departs from the continuous motion
+        # only where its clamp ṡ ≥ 0 acts.
+        sdot_next, step = path_state_step(sd, sddot_c, dt)
         E = E - R1 * (step - (sd * dt + 0.5 * sddot_c * dt * dt))[:, None]
         Ed = Ed - R1 * (sdot_next - (sd + sddot_c * dt))[:, None]
         e[act], edot[act], sdot_c[act] = E, Ed, sdot_next
