@@ -178,6 +178,9 @@ def build_inputs(folder: pathlib.Path) -> dict[str, pathlib.Path]:
     s_nodes = [-2 + 7 * k / 49 for k in range(50)]
     (trajectories / "glacial.json").write_text(json.dumps({"s": s_nodes, "sdot": [0] + [1e-9] * 48 + [0],
                                                            "sddot": [0] * 50, "path": "thesis:2"}))
+    # 91 s: within the simulations' 600 s at 1 kHz, beyond the step budget at 20 kHz (30 s).
+    (trajectories / "slow.json").write_text(json.dumps({"s": s_nodes, "sdot": [0] + [0.1] * 48 + [0],
+                                                        "sddot": [0] * 50, "path": "thesis:2"}))
     (trajectories / "segments_empty.json").write_text("[]")
     (trajectories / "segments_bad.json").write_text('[["F", "x", 0, 50]]')
     (trajectories / "segments_outside.json").write_text('[["F", -2, 0, 100], ["B", 100, 0, 0]]')
@@ -332,6 +335,9 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
     glacial_html = str(folder / "glacial.html")
     out.append(Case("animate_glacial", ["animate", robot, "--path", "thesis:2", "--trajectory",
                                         str(trajectories / "glacial.json"), "--html", glacial_html], 0, ""))
+    out.append(Case("simulate_fast_rate", ["simulate", robot, "--path", "thesis:2", "--trajectory",
+                                           str(trajectories / "slow.json"), "--rate", "20000"], 1,
+                    "at 20000 Hz simulations accept at most 30 s"))
     out.append(Case("simulate_glacial", ["simulate", robot, "--path", "thesis:2", "--trajectory",
                                          str(trajectories / "glacial.json"), "--controller", "modified"], 1,
                     "simulations accept at most 600 s"))
@@ -377,6 +383,13 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
           "--out", str(folder / "run.txt")], "a table is written as .csv or .parquet"),
         (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--controller", "modified",
           "--lost-deviation", "0"], "lost-deviation 0 must be"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--rate", "nan"],
+         "rate nan must be a finite number"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--rate=-5"], "rate -5 must be"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--rate", "1e9"],
+         "rate 1000000000 must be"),
+        (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--uncertainty",
+          str(ROOT / "robots" / "uncertainty" / "example16.yaml"), "--rate", "50"], "rate 50 must be"),
         (["verify", robot, "--path", "thesis:2", "--export", str(folder / "curves.json")],
          "a table is written as .csv or .parquet"),
     ]
