@@ -338,7 +338,7 @@ def test_five_bar_is_tracked_through_its_singular_pose(five_bars):
     path = load_path(str(FIVE_BAR_PATH))
     trajectory = plan(robot, path, "time-optimal", margin=0.25, grid_points=500)
     run = simulate(robot, path, trajectory, "modified", PlantParameters(1.1))
-    assert run.reached_end and run.max_deviation < 2e-3, run
+    assert run.reached_end and run.max_deviation < 0.4e-3, run  # (README: 0.35 mm)
 
 
 THREE_RRR = ROBOTS / "planar_3rrr.urdf"
@@ -383,7 +383,8 @@ def test_3rrr_rotation_through_its_singular_pose_is_tracked(three_rrr):
     assert result.trackable and np.allclose(result.singular_s, [(0.634184 - 0.30) / 0.70], atol=1e-5)
     trajectory = plan(three_rrr, path, "time-optimal", margin=0.25, grid_points=500)
     run = simulate(three_rrr, path, trajectory, "modified", PlantParameters(1.1))
-    assert run.reached_end and run.max_deviation < 2e-3 and run.max_rotation_deviation < 5e-3, run
+    # (README: position 5e-10 mm, rotation 1.8 mrad)
+    assert run.reached_end and run.max_deviation < 2e-3 and run.max_rotation_deviation < 2e-3, run
 
 
 STEWART_MJCF = ROBOTS / "stewart_platform.xml"
@@ -585,4 +586,4 @@ def test_delta_is_tracked_through_its_singular_pose():
     assert result.trackable and np.allclose(result.singular_s, [(0.40 - 0.1546966608) / 0.30], atol=1e-6)
     trajectory = plan(robot, path, "time-optimal", margin=0.25, grid_points=500)
     run = simulate(robot, path, trajectory, "modified", PlantParameters(1.1))
-    assert run.reached_end and run.max_deviation < 2e-3, run
+    assert run.reached_end and run.max_deviation < 0.6e-3, run  # (README: 0.55 mm)

@@ -162,6 +162,11 @@ def test_example_17_set_robust_plan_tracks_at_every_vertex(planar):
     assert worst <= 2e-3
     assert result.predicted_deviation >= worst
     assert result.predicted_deviation <= 3.0 * worst
+    # A trusted plan's reduced loops against the full plant at the same vertices: the worst within
+    # 0.4 %, as the README states from docs/predictor_calibration.md.
+    reduced = max(p.max_deviation for p in result.predictions)
+    full = max(r.max_deviation for r in runs if r.kind == "vertex")
+    assert abs(reduced / full - 1.0) <= 0.004, (reduced, full)
 
 
 @pytest.mark.parametrize("document, message", [

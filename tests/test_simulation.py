@@ -135,7 +135,7 @@ def test_example_18_trajectories_track_converged_in_the_control_rate(planar, mar
     """Ex. 18 (+20 %, damping 3 and 6, path 2): trajectories planned away from the type (b) lower
     boundary curve near the singular position (margin 0.25) and in the narrow corridor just above it
     (0.36; 0.365 is no longer trackable) both reach the end within 2 mm, and the 1 kHz run's maximum
-    deviation is the 4 kHz run's within 2 %: the controller's path state advances with the period's
+    deviation is the 4 kHz run's within 1 %: the controller's path state advances with the period's
     mean ṡ, as the held forces move the plant, so the period adds no lag of its own. (The thesis's
     trajectory 2 stalls; pmsing's did at 1 kHz only until 0.3.0.dev4, whose semi-implicit Euler step
     let the reference lead the plant by ½ s̈ dt² a step: 1.89 mm at 1 kHz against 1.57 mm at 4 kHz for
@@ -146,7 +146,7 @@ def test_example_18_trajectories_track_converged_in_the_control_rate(planar, mar
     runs = [simulate(planar, path, trajectory, "modified", ex18, rate=rate) for rate in (1000.0, 4000.0)]
     for run in runs:
         assert run.reached_end and run.max_deviation < 2e-3, run
-    assert abs(runs[0].max_deviation - runs[1].max_deviation) < 0.02 * runs[1].max_deviation, runs
+    assert abs(runs[0].max_deviation - runs[1].max_deviation) < 0.01 * runs[1].max_deviation, runs
 
 
 def test_cli_simulate_rate(tmp_path):
