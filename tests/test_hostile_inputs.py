@@ -1,5 +1,6 @@
-"""Hostile and malformed inputs, table-driven: every case runs the real command in a subprocess with
-bounded memory and time, and must end with the expected exit status, at most one line on stderr naming
+"""Hostile and malformed inputs, table-driven: every case runs the command in a process of its own with
+bounded memory and time (forked from an interpreter that imported pmsing once; a sample of cases is
+run again by the real ``python -m pmsing`` and must give the same results), and must end with the expected exit status, at most one line on stderr naming
 the cause (the usage line too where the command line's shape is wrong), no traceback, no secret in
 anything pmsing printed or wrote, and no output file left behind.
 
@@ -15,7 +16,6 @@ directories as files).
 
 from __future__ import annotations
 
-import concurrent.futures
 import dataclasses
 import json
 import os
@@ -454,9 +454,24 @@ def outcomes(tmp_path_factory):
     keep = [i for i, s in enumerate(doc["s"]) if s <= 1.0]
     short.write_text(json.dumps({k: [doc[k][i] for i in keep] for k in ("s", "sdot", "sddot")} | {"path": "thesis:2"}))
     table = cases(folder, files, trajectory, other, short)
-    with concurrent.futures.ThreadPoolExecutor(max_workers=2) as pool:
-        results = list(pool.map(lambda case: run(case.args), table))
+    results = run_forked([case.args for case in table])
     return folder, files, trajectory, {case.name: (case, *outcome) for case, outcome in zip(table, results)}
+
+
+def run_forked(table: list[list[str]]) -> list[tuple[subprocess.CompletedProcess, float]]:
+    """Every command line of ``table`` as :func:`run` runs it, each in its own process forked, two at a
+    time, from one interpreter that did the imports once (tests/forked_cli.py; about 0.7 s saved per
+    case); :func:`test_forked_runs_equal_the_real_command` holds the two ways to the same results."""
+    request = {"cases": table, "cwd": str(ROOT), "memory": MEMORY_LIMIT, "time": TIME_LIMIT, "workers": 2,
+               "env": {"COLUMNS": "200"}}
+    runner = subprocess.run([sys.executable, str(ROOT / "tests" / "forked_cli.py")], input=json.dumps(request),
+                            capture_output=True, text=True, timeout=TIME_LIMIT * len(table))
+    assert runner.returncode == 0, runner.stderr[-3000:]
+    out = []
+    for args, (status, stdout, stderr, elapsed) in zip(table, json.loads(runner.stdout)):
+        out.append((subprocess.CompletedProcess([sys.executable, "-m", "pmsing", *args], status, stdout, stderr),
+                    elapsed))
+    return out
 
 
 class _AnyPath(dict):
@@ -491,6 +506,20 @@ def test_hostile_case(outcomes, name):
     for output in case.outputs:
         assert not os.path.exists(output), (case.name, output)
     assert elapsed < TIME_LIMIT
+
+
+#: Cases run again by the real command (``python -m pmsing``) to hold the forked runner to it: one of
+#: each command, the usage error, and a case that succeeds.
+REAL_COMMAND_CASES = ("misspelled_flag", "animate_short_range", "mjcf_xxe", "set_aliases", "study_huge",
+                      "segments_bad", "option_0", "demo_out_file", "simulate_glacial", "mesh_absolute")
+
+
+def test_forked_runs_equal_the_real_command(outcomes):
+    table = outcomes[3]
+    for name in REAL_COMMAND_CASES:
+        case, forked, _ = table[name]
+        real, _ = run(case.args)
+        assert (forked.returncode, forked.stdout, forked.stderr) == (real.returncode, real.stdout, real.stderr), name
 
 
 def test_nothing_left_behind(outcomes):

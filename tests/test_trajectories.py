@@ -35,6 +35,33 @@ def test_timing_is_exact_for_constant_acceleration():
     assert sddot_at == pytest.approx(accel)
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_states_at_many_times_equal_the_one_time_form_and_invert_the_timing(planar, seed):
+    """The batched sampling of a motion (states_at_times) against state_at_time at each time, and
+    against the exact timing it inverts (time_at); on a time-optimal plan through a singular position,
+    a trapezoid (repeated nodes: jumps of s̈) and a constant-acceleration profile with its closed form."""
+    rng = np.random.default_rng(seed)
+    path = load_path("thesis:2")
+    accel = 3.0
+    s = np.linspace(0.0, 2.0, 7)
+    trajectories = [plan_time_optimal(planar, path, 200, 0.1), plan_trapezoid(path),
+                    PhaseTrajectory(s, np.sqrt(2 * accel * s), np.full(s.size, accel))]
+    for trajectory in trajectories:
+        times = np.concatenate([[-1.0, 0.0, trajectory.duration, trajectory.duration + 1.0], trajectory.t[1:-1],
+                                rng.uniform(0.0, trajectory.duration, 300)])
+        s_many, sdot_many, sddot_many = trajectory.states_at_times(times)
+        one = np.array([trajectory.state_at_time(float(t)) for t in times])
+        scale = float(np.max(trajectory.sdot)) + 1.0
+        assert np.allclose(s_many, one[:, 0], rtol=0, atol=1e-12 * scale)
+        assert np.allclose(sdot_many, one[:, 1], rtol=0, atol=1e-9 * scale)
+        assert np.allclose(sddot_many, one[:, 2], rtol=0, atol=1e-9 * scale**2)
+        clamped = np.clip(times, 0.0, trajectory.duration)
+        assert np.allclose([trajectory.time_at(float(x)) for x in s_many], clamped, rtol=0, atol=1e-10)
+    t = np.clip(times, 0.0, trajectories[-1].duration)
+    assert np.allclose(s_many, 0.5 * accel * t**2, rtol=0, atol=1e-11)  # (the residual 1e-12 s times ṡ ≤ 3.5)
+    assert np.allclose(sdot_many, accel * t, rtol=0, atol=1e-9) and np.allclose(sddot_many, accel)
+
+
 def test_timing_with_stop_at_both_ends():
     # ṡ² = 4 s (1 − s) on [0, 1]: t = ∫ ds / (2 √(s(1−s))) = π/2 exactly.
     s = np.linspace(0.0, 1.0, 201)

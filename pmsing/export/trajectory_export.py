@@ -42,8 +42,7 @@ def trajectory_columns(robot: ClosedChainRobot, path: Path, trajectory: PhaseTra
     robot.reset_warm_start()
     rows = {key: [] for key in ("s", "sdot", "sddot", "x", "xdot", "xddot", "q", "qdot", "qddot")}
     forces, jacobians = [], []
-    for t in times.tolist():
-        s, sdot, sddot = trajectory.state_at_time(t)
+    for s, sdot, sddot in zip(*(column.tolist() for column in trajectory.states_at_times(times))):
         r, r1, r2 = path.derivatives(s)
         xdot, xddot = r1 * sdot, r1 * sddot + r2 * sdot * sdot
         state = robot.dynamics(r, xdot)

@@ -106,7 +106,7 @@ def forces_over_time(dynamics: PathDynamics, trajectory: PhaseTrajectory, times:
     consistent solution of J τ = a s̈ + c ṡ² + g (2.5) with the free internal forces at singular
     positions chosen as :func:`check_trajectory` does (N or N·m per actuator; excess ≥ 0 beyond the
     limits, including any part of the force the actuators cannot produce)."""
-    states = np.array([trajectory.state_at_time(float(t)) for t in np.asarray(times, dtype=float)])
+    states = np.column_stack(trajectory.states_at_times(np.asarray(times, dtype=float)))
     if states.size == 0:
         return np.zeros(0), np.zeros((0, dynamics.tau_min.size)), np.zeros(0)
     coefficients = [dynamics.at(float(s)) for s in states[:, 0]]

@@ -268,6 +268,60 @@ class PhaseTrajectory:
         w, u = self.interval_samples(k, np.array([s]))
         return float(s), float(np.sqrt(w[0])), float(u[0])
 
+    def states_at_times(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, ṡ, s̈) at many times: :meth:`state_at_time`'s safeguarded Newton run on all of them at
+        once (the same bracket, tolerance and iteration cap; each sample stops when its own residual
+        is within 1e-12 (1 + |t|) s). For sampling a motion; the simulations keep the one-time form."""
+        times = np.clip(np.asarray(times, dtype=float).ravel(), self.t[0], self.t[-1])
+        last = self.s.size - 2
+        k = np.clip(np.searchsorted(self.t, times, side="right") - 1, 0, last)
+        # Intervals of zero length: the next one of positive length (as state_at_time walks).
+        positive = np.flatnonzero(self.s[1:] > self.s[:-1])
+        if positive.size == 0:
+            return np.full(times.size, float(self.s[0])), np.full(times.size, float(self.sdot[0])), \
+                np.full(times.size, float(self.sddot[0]))
+        j = np.searchsorted(positive, k)
+        moved = np.where(j < positive.size, positive[np.minimum(j, positive.size - 1)], last)
+        degenerate = self.s[moved + 1] == self.s[moved]
+        k = moved
+        lo, hi = self.s[k].copy(), self.s[k + 1].copy()
+        span = np.maximum(self.t[k + 1] - self.t[k], 1e-300)
+        s = lo + (hi - lo) * (times - self.t[k]) / span
+        active = ~degenerate
+        theta = 0.5 * np.pi * (_GL_X + 1.0)
+        for _ in range(60):
+            idx = np.flatnonzero(active)
+            if idx.size == 0:
+                break
+            ki, si = k[idx], s[idx]
+            s0, h = self.s[ki], si - self.s[ki]
+            points = s0[:, None] + 0.5 * h[:, None] * (1.0 - np.cos(theta))[None, :]
+            w, _ = self.samples_in(np.broadcast_to(ki[:, None], points.shape), points)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                integrand = np.where(w > 0, 0.5 * h[:, None] * np.sin(theta)[None, :] / np.sqrt(np.maximum(w, 1e-300)),
+                                     0.0)
+            residual = self.t[ki] + 0.5 * np.pi * (integrand @ _GL_W) - times[idx]
+            done = np.abs(residual) <= 1e-12 * (1.0 + np.abs(times[idx]))
+            below = residual < 0
+            lo[idx] = np.where(~done & below, si, lo[idx])
+            hi[idx] = np.where(~done & ~below, si, hi[idx])
+            w_here, _ = self.samples_in(ki, si)
+            with np.errstate(invalid="ignore", over="ignore"):
+                step = np.where(w_here > 0, residual * np.sqrt(np.maximum(w_here, 0.0)), np.inf)
+                trial = si - step
+            inside = (lo[idx] < trial) & (trial < hi[idx])
+            new = np.where(inside, trial, 0.5 * (lo[idx] + hi[idx]))
+            s[idx] = np.where(done, si, new)
+            closed = hi[idx] - lo[idx] <= 1e-14 * (1.0 + np.abs(hi[idx]))
+            active[idx] = ~(done | closed)
+        w, u = self.samples_in(k, s)
+        s_out, sdot_out, sddot_out = s.copy(), np.sqrt(w), u.copy()
+        if degenerate.any():
+            s_out[degenerate] = self.s[k[degenerate]]
+            sdot_out[degenerate] = self.sdot[k[degenerate]]
+            sddot_out[degenerate] = self.sddot[k[degenerate]]
+        return s_out, sdot_out, sddot_out
+
     def time_at(self, s: float) -> float:
         """t at path parameter s (clamped to the trajectory's range): the inverse of :meth:`state_at_time`."""
         s = min(max(float(s), float(self.s[0])), float(self.s[-1]))

@@ -44,8 +44,7 @@ def planned_motion(robot: ClosedChainRobot, path: Path, trajectory: PhaseTraject
     times = np.linspace(0.0, trajectory.duration, count)
     robot.reset_warm_start()
     configurations, xs, ss = [], [], []
-    for t in times:
-        s, _, _ = trajectory.state_at_time(t)
+    for s in trajectory.states_at_times(times)[0].tolist():
         x = path.position(s)
         configurations.append(robot.configuration(x).copy())
         xs.append(x)
