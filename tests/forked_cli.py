@@ -14,6 +14,7 @@ status is the exit status, or minus the signal that ended the child (−9 at the
 
 from __future__ import annotations
 
+import importlib
 import json
 import os
 import resource
@@ -24,20 +25,15 @@ import time
 import traceback
 
 
-def _warm() -> None:
-    """The imports every command pays before it reads its input (done once, before any fork)."""
-    import numpy  # noqa: F401
-    import pinocchio  # noqa: F401
-    import scipy.linalg  # noqa: F401
-    import scipy.optimize  # noqa: F401
-    import yaml  # noqa: F401
+#: The imports every command pays before it reads its input (done once, before any fork).
+WARM_MODULES = ("numpy", "pinocchio", "scipy.linalg", "scipy.optimize", "yaml", "pmsing.analysis.verdict",
+                "pmsing.cli.main", "pmsing.model", "pmsing.path", "pmsing.trajectory",
+                "pmsing.uncertainty.robust_analysis")
 
-    import pmsing.analysis.verdict  # noqa: F401
-    import pmsing.cli.main  # noqa: F401
-    import pmsing.model  # noqa: F401
-    import pmsing.path  # noqa: F401
-    import pmsing.trajectory  # noqa: F401
-    import pmsing.uncertainty.robust_analysis  # noqa: F401
+
+def _warm() -> None:
+    for name in WARM_MODULES:
+        importlib.import_module(name)
 
 
 def _child(args: list[str], cwd: str, memory: int, out: int, err: int) -> None:
