@@ -85,6 +85,7 @@ ROBUST_CASES = (  # (label, robot, path spec, uncertainty file)
 )
 LIMIT_CASES = (  # (robot, path spec, uncertainty file, upper end of the payload search in kg)
     ("planar_2rpr.urdf", "thesis:2", "example16.yaml", 20.0),
+    ("planar_2rpr.urdf", "thesis:2", "leg_pair_payload.yaml", 20.0),
     ("stewart_platform.urdf", "paths/stewart_through_singularity.yaml", "stewart_payload.yaml", 200.0),
 )
 ROBUST_TOLERANCE = 2e-3

@@ -730,6 +730,25 @@ def test_stewart_payload_limit_is_tight(stewart):
     assert len(over) == 4 and max(r.max_deviation for r in over) > 2e-3
 
 
+def test_leg_pair_payload_limit_is_tight(planar):
+    """The same must-show on thesis path 2, with the set of a payload only (robots/uncertainty/
+    leg_pair_payload.yaml): at the limit `pmsing limits` reports (4.232 kg; refused from 4.309 kg)
+    the verifier accepts, and the limit's plan run by the full-tree plant at the vertices of 1.25 ×
+    that payload leaves the 2 mm tolerance (2.02 mm). (Example 16's set on this path does not show
+    it: its mass and damping error alone deviates 0.62 mm, docs/robustness.md §7.)"""
+    from pmsing.uncertainty.robust_analysis import robust_verify
+
+    path = load_path("thesis:2")
+    uset = load_uncertainty(ROBOTS / "uncertainty" / "leg_pair_payload.yaml")
+    limit = 4.232421875  # 0.5 + (20 - 0.5) * 196 / 1024 after the bisection's halvings
+    at = robust_verify(planar, path, uset.scaled("payload", limit), 2e-3, 1000)
+    assert at.robust_trackable and at.predicted_deviation <= 2e-3
+    over = simulate_members(planar, path, at.trajectory, "modified",
+                            choose_members(uset.scaled("payload", 1.25 * limit), "vertices"))
+    assert len(over) == 2 and max(r.max_deviation for r in over) > 2e-3
+    assert not robust_verify(planar, path, uset.scaled("payload", 1.25 * limit), 2e-3, 1000).robust_trackable
+
+
 def _synthetic_designs(monkeypatch, deviation, largest_reserve):
     """The reserve search on an analytic design space: the worst predicted deviation (m) a given
     function of the reserve, no plan above ``largest_reserve``. Returns the reserves tried."""
