@@ -53,12 +53,12 @@ def main() -> int:
     print("| --- | --- | --- | --- | --- | --- | --- |")
     designs = []
     for label, robot_file, spec, set_file in CASES:
-        robot, path, uset, grid = experiments._robust_case(robot_file, spec, set_file)
+        robot, path, uset, grid = experiments.robust_case(robot_file, spec, set_file)
         members, shared = uset.vertices(), {}
         for rho in reserves:
             try:
-                _, trajectory, _, predictions, _ = robust_analysis._evaluate(
-                    robot, path, uset, members, rho, {}, grid, robust_analysis.DEFAULT_TOLERANCE, None, shared)
+                trajectory, predictions = robust_analysis.robust_design(robot, path, uset, rho, grid,
+                                                                        members=members, shared=shared)
             except TrajectoryError:
                 print(f"| {label} | {rho:g} | no plan | | | | |", flush=True)
                 continue

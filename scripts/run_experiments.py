@@ -92,7 +92,7 @@ ROBUST_TOLERANCE = 2e-3
 RANDOM_MEMBERS = 50
 
 
-def _robust_case(robot_file: str, spec: str, set_file: str):
+def robust_case(robot_file: str, spec: str, set_file: str):
     """(robot, path, uncertainty set, grid) of a robust case (thesis paths on 1000 nodes, files on 600)."""
     from pmsing.uncertainty import load_uncertainty
 
@@ -115,7 +115,7 @@ def robust_experiments() -> list[str]:
              "worst simulated (mm) | ratio | members reaching the end | time to plan (s) |",
              "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label, robot_file, spec, set_file in ROBUST_CASES:
-        robot, path, uset, grid = _robust_case(robot_file, spec, set_file)
+        robot, path, uset, grid = robust_case(robot_file, spec, set_file)
         result = robust_plan(robot, path, uset, ROBUST_TOLERANCE, grid)
         if not result.robust_trackable:
             lines.append(f"| {label} | {pathlib.Path(path.name).name} | — | — | — | — | — | — | refused: {result.reason} | "
@@ -134,7 +134,7 @@ def robust_experiments() -> list[str]:
               "verifier at 1.25× | limit's plan at the 1.25× vertices: worst (mm), reached |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for robot_file, spec, set_file, upper in LIMIT_CASES:
-        robot, path, uset, grid = _robust_case(robot_file, spec, set_file)
+        robot, path, uset, grid = robust_case(robot_file, spec, set_file)
         found = robust_limit(robot, path, uset, "payload", ROBUST_TOLERANCE, upper, grid_points=grid)
         limit, at_limit, beyond = found.limit, found.at_limit, found.beyond
         at = simulate_members(robot, path, at_limit.trajectory, "modified",

@@ -793,3 +793,24 @@ def test_reserve_search_closes_its_bracket_before_refusing(monkeypatch):
     tried = _synthetic_designs(monkeypatch, lambda r: 2e-3 * (0.62 / r) ** 0.5, 0.64)
     found = search()
     assert found.best is not None and 0.62 <= found.best[3] and len(tried) <= ra.MAX_DESIGNS
+
+
+def test_one_design_equals_the_search_at_its_reserve(planar):
+    """robust_design, one design of the reserve search on its own, at the reserve the search chose:
+    the same plan and predictions as the search's (which shares its first plan's nodes, so to 1e-9,
+    not bit for bit), and a larger reserve plans a slower trajectory; reserves outside [0, 0.9] refused."""
+    from pmsing.uncertainty.robust_analysis import robust_design
+
+    path, uset = load_path("thesis:3"), load_uncertainty(EX17)
+    result = robust_plan(planar, path, uset, 2e-3, 1000)
+    assert result.robust_trackable and result.trajectory.meta["crossing_limits"] == {}
+    trajectory, predictions = robust_design(planar, path, uset, result.reserve, 1000)
+    assert trajectory.duration == pytest.approx(result.trajectory.duration, rel=1e-9)
+    assert [p.member for p in predictions] == [p.member for p in result.predictions]
+    for one, other in zip(predictions, result.predictions):
+        assert one.predicted_deviation == pytest.approx(other.predicted_deviation, rel=1e-6)
+    slower, _ = robust_design(planar, path, uset, result.reserve + 0.1, 1000)
+    assert slower.duration > trajectory.duration
+    for bad in (-0.1, 0.95, float("nan")):
+        with pytest.raises(UncertaintyError, match="reserve"):
+            robust_design(planar, path, uset, bad, 1000)

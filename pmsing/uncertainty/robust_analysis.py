@@ -236,6 +236,23 @@ def _evaluate(robot, path, uset, members, reserve, limits, grid_points, toleranc
     return ok, trajectory, dynamics, predictions, worst_s
 
 
+def robust_design(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, reserve: float,
+                  grid_points: int = 1000, tolerance: float = DEFAULT_TOLERANCE,
+                  members: Optional[list[Member]] = None, shared: Optional[dict] = None
+                  ) -> tuple[PhaseTrajectory, list[PredictedRun]]:
+    """One design of :func:`robust_plan`'s reserve search, on its own: the fastest plan in the robust
+    feasible set of ``members`` (default the vertices) with feedback reserve ``reserve`` (a share of
+    the actuator range, no crossing-speed caps), and each member's predicted run. Raises
+    TrajectoryError when no such plan exists. Pass the same ``shared`` dict to designs of one
+    robot, path and set to sample the parametrisation once (as the search does)."""
+    if not (0.0 <= reserve <= MAX_RESERVE):
+        raise UncertaintyError(f"reserve {reserve!r} must be in [0, {MAX_RESERVE:g}]")
+    members = list(members) if members is not None else uset.vertices()
+    _, trajectory, _, predictions, _ = _evaluate(robot, path, uset, members, float(reserve), {}, grid_points,
+                                                 tolerance, None, {} if shared is None else shared)
+    return trajectory, predictions
+
+
 @dataclasses.dataclass
 class _Search:
     """What one reserve search found (see :func:`_reserve_search`)."""
