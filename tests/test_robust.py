@@ -713,40 +713,29 @@ def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, m
     assert result.reason == expected.reason and result.reserve == expected.reserve
 
 
-def test_stewart_payload_limit_is_tight(stewart):
-    """Issue 10's limit must-show on the Stewart path (docs/experiments.md, *Payload limits*): at the
-    limit `pmsing limits` reports (50.70 kg; refused from 51.46 kg) the verifier accepts, and the
-    limit's plan run by the full-tree plant at the vertices of 1.25 × that payload leaves the 2 mm
-    tolerance (2.04 mm): the verdict's limit is within 1.25× of where the real machine fails."""
+@pytest.mark.parametrize("robot_name, spec, set_file, limit, grid, vertices", [
+    # 5 + (200 - 5) * 15 / 64 and 0.5 + (20 - 0.5) * 196 / 1024 after the bisection's halvings
+    ("stewart", "paths/stewart_through_singularity.yaml", "stewart_payload.yaml", 50.703125, 600, 4),
+    ("planar", "thesis:2", "leg_pair_payload.yaml", 4.232421875, 1000, 2),
+], ids=["stewart", "leg pair, payload alone"])
+def test_payload_limit_is_tight(request, robot_name, spec, set_file, limit, grid, vertices):
+    """Issue 10's limit must-show (docs/experiments.md, *Payload limits*): at the limit `pmsing limits`
+    reports (Stewart path: 50.70 kg, refused from 51.46 kg; thesis path 2 with a payload alone:
+    4.232 kg, refused from 4.309 kg) the verifier accepts; at 1.25 × it the verifier refuses, and the
+    limit's plan run by the full-tree plant at that set's vertices leaves the 2 mm tolerance (2.04 and
+    2.02 mm): the verdict's limit is within 1.25× of where the real machine fails. (Example 16's set
+    on path 2 does not show it: its mass and damping error alone deviates 0.62 mm, docs/robustness.md §7.)"""
     from pmsing.uncertainty.robust_analysis import robust_verify
 
-    path = load_path(str(ROBOTS / "paths" / "stewart_through_singularity.yaml"))
-    uset = load_uncertainty(ROBOTS / "uncertainty" / "stewart_payload.yaml")
-    limit = 50.703125  # 5 + (200 - 5) * 15 / 64 after the bisection's halvings
-    at = robust_verify(stewart, path, uset.scaled("payload", limit), 2e-3, 600)
+    robot = request.getfixturevalue(robot_name)
+    path = load_path(spec if spec.startswith("thesis:") else str(ROBOTS / spec))
+    uset = load_uncertainty(ROBOTS / "uncertainty" / set_file)
+    at = robust_verify(robot, path, uset.scaled("payload", limit), 2e-3, grid)
     assert at.robust_trackable and at.predicted_deviation <= 2e-3
-    over = simulate_members(stewart, path, at.trajectory, "modified",
-                            choose_members(uset.scaled("payload", 1.25 * limit), "vertices"))
-    assert len(over) == 4 and max(r.max_deviation for r in over) > 2e-3
-
-
-def test_leg_pair_payload_limit_is_tight(planar):
-    """The same must-show on thesis path 2, with the set of a payload only (robots/uncertainty/
-    leg_pair_payload.yaml): at the limit `pmsing limits` reports (4.232 kg; refused from 4.309 kg)
-    the verifier accepts, and the limit's plan run by the full-tree plant at the vertices of 1.25 ×
-    that payload leaves the 2 mm tolerance (2.02 mm). (Example 16's set on this path does not show
-    it: its mass and damping error alone deviates 0.62 mm, docs/robustness.md §7.)"""
-    from pmsing.uncertainty.robust_analysis import robust_verify
-
-    path = load_path("thesis:2")
-    uset = load_uncertainty(ROBOTS / "uncertainty" / "leg_pair_payload.yaml")
-    limit = 4.232421875  # 0.5 + (20 - 0.5) * 196 / 1024 after the bisection's halvings
-    at = robust_verify(planar, path, uset.scaled("payload", limit), 2e-3, 1000)
-    assert at.robust_trackable and at.predicted_deviation <= 2e-3
-    over = simulate_members(planar, path, at.trajectory, "modified",
-                            choose_members(uset.scaled("payload", 1.25 * limit), "vertices"))
-    assert len(over) == 2 and max(r.max_deviation for r in over) > 2e-3
-    assert not robust_verify(planar, path, uset.scaled("payload", 1.25 * limit), 2e-3, 1000).robust_trackable
+    beyond = uset.scaled("payload", 1.25 * limit)
+    assert not robust_verify(robot, path, beyond, 2e-3, grid).robust_trackable
+    over = simulate_members(robot, path, at.trajectory, "modified", choose_members(beyond, "vertices"))
+    assert len(over) == vertices and max(r.max_deviation for r in over) > 2e-3
 
 
 def _synthetic_designs(monkeypatch, deviation, largest_reserve):
