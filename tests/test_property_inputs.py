@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from pmsing.exceptions import PmsingError
@@ -55,6 +55,9 @@ def _path_from(text: str) -> None:
 
 @SETTINGS
 @given(expressions)
+@example("(pi/0)")  # a quotient of constants: Python floats, ZeroDivisionError (found by hypothesis 6.x in CI)
+@example("s + 1/0")
+@example("0/0*s")
 def test_grammar_expressions_give_paths_or_pmsing_errors(text):
     _timed(_path_from, text)
 

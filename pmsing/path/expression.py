@@ -451,11 +451,19 @@ def compile_vector(exprs: list[Expr]) -> Callable[[np.ndarray], tuple[np.ndarray
     namespace: dict = {f"_{k}": v for k, v in _FUNCTIONS.items()}
     namespace.update(_pow=np.power, _inf=math.inf, _nan=math.nan)
     fast = _compile(source, namespace)
+    guarded = None
 
     def evaluate(s) -> tuple[np.ndarray, ...]:
+        nonlocal guarded
         x = np.asarray(s, dtype=float)
         with np.errstate(all="ignore"):
-            values = fast(x)
+            try:
+                values = fast(x)
+            except ZeroDivisionError:  # a quotient of constants (pi/0): Python floats, not numpy's
+                if guarded is None:  # quotients through numpy's divide, which gives ±inf or nan
+                    guarded_ns = dict(namespace, _div=np.divide)
+                    guarded = _compile(_emit_source(exprs, division="_div"), guarded_ns)
+                values = guarded(x)
         return tuple(np.broadcast_to(np.asarray(v, dtype=float), x.shape).copy() for v in values)
 
     return evaluate
