@@ -34,6 +34,12 @@ def nested_pair(rng: np.random.Generator) -> tuple[dict, dict]:
     return document(a), document(b)
 
 
+def show(document: dict) -> str:
+    """A set's four upper bounds (mass excess, revolute and prismatic damping, payload)."""
+    return (f"{document['mass_scale'][1] - 1:.3g}, {document['damping']['revolute'][1]:.3g}, "
+            f"{document['damping']['prismatic'][1]:.3g}, {document['payload']['mass'][1]:.3g}")
+
+
 def main() -> int:
     from pmsing import load_robot
     from pmsing.path import load_path
@@ -61,11 +67,6 @@ def main() -> int:
             pairs += 1
             changes += va != vb
             violations += vb and not va
-
-            def show(d):
-                return (f"{d['mass_scale'][1] - 1:.3g}, {d['damping']['revolute'][1]:.3g}, "
-                        f"{d['damping']['prismatic'][1]:.3g}, {d['payload']['mass'][1]:.3g}")
-
             print(f"| {seed} | {n} | {show(a)} | {show(b)} | {va} | {vb}{' **violation**' if vb and not va else ''} | "
                   f"{time.perf_counter() - start:.0f} |", flush=True)
     print(f"\n{pairs} pairs, {changes} where the verdict changes, {violations} violations")

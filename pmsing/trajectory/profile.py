@@ -288,19 +288,12 @@ class PhaseTrajectory:
         span = np.maximum(self.t[k + 1] - self.t[k], 1e-300)
         s = lo + (hi - lo) * (times - self.t[k]) / span
         active = ~degenerate
-        theta = 0.5 * np.pi * (_GL_X + 1.0)
         for _ in range(60):
             idx = np.flatnonzero(active)
             if idx.size == 0:
                 break
             ki, si = k[idx], s[idx]
-            s0, h = self.s[ki], si - self.s[ki]
-            points = s0[:, None] + 0.5 * h[:, None] * (1.0 - np.cos(theta))[None, :]
-            w, _ = self.samples_in(np.broadcast_to(ki[:, None], points.shape), points)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                integrand = np.where(w > 0, 0.5 * h[:, None] * np.sin(theta)[None, :] / np.sqrt(np.maximum(w, 1e-300)),
-                                     0.0)
-            residual = self.t[ki] + 0.5 * np.pi * (integrand @ _GL_W) - times[idx]
+            residual = self.times_in_intervals(ki, si) - times[idx]
             done = np.abs(residual) <= 1e-12 * (1.0 + np.abs(times[idx]))
             below = residual < 0
             lo[idx] = np.where(~done & below, si, lo[idx])
@@ -315,12 +308,10 @@ class PhaseTrajectory:
             closed = hi[idx] - lo[idx] <= 1e-14 * (1.0 + np.abs(hi[idx]))
             active[idx] = ~(done | closed)
         w, u = self.samples_in(k, s)
-        s_out, sdot_out, sddot_out = s.copy(), np.sqrt(w), u.copy()
-        if degenerate.any():
-            s_out[degenerate] = self.s[k[degenerate]]
-            sdot_out[degenerate] = self.sdot[k[degenerate]]
-            sddot_out[degenerate] = self.sddot[k[degenerate]]
-        return s_out, sdot_out, sddot_out
+        sdot = np.sqrt(w)
+        s[degenerate], sdot[degenerate], u[degenerate] = (self.s[k[degenerate]], self.sdot[k[degenerate]],
+                                                          self.sddot[k[degenerate]])
+        return s, sdot, u
 
     def time_at(self, s: float) -> float:
         """t at path parameter s (clamped to the trajectory's range): the inverse of :meth:`state_at_time`."""
@@ -329,14 +320,20 @@ class PhaseTrajectory:
         return float(self.t[k]) if self.s[k + 1] == self.s[k] else self._time_to(k, s)
 
     def times_in_interval(self, k: int, points: np.ndarray) -> np.ndarray:
-        """t at many points of interval k (the quadrature of :meth:`_time_to`, vectorised)."""
+        """t at many points of interval k (:meth:`times_in_intervals` with one interval)."""
         points = np.asarray(points, dtype=float)
-        s0 = self.s[k]
-        h = (points - s0)[:, None]
+        return self.times_in_intervals(np.full(points.shape, k, dtype=int), points)
+
+    def times_in_intervals(self, k: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """t at each point, inside its interval k[i] (1-D arrays of one length): the quadrature of
+        :meth:`_time_to`, vectorised."""
+        k, points = np.asarray(k, dtype=int), np.asarray(points, dtype=float)
+        s0 = self.s[k][:, None]
+        h = points[:, None] - s0
         theta = 0.5 * np.pi * (_GL_X + 1.0)
         nodes = s0 + 0.5 * h * (1.0 - np.cos(theta))[None, :]
-        w = hermite_w_only(self.s[k], self.s[k + 1], self.sdot[k] ** 2, self.sdot[k + 1] ** 2, self.sddot[k],
-                           self.sddot[k + 1], nodes)
+        w = hermite_w_only(s0, self.s[k + 1][:, None], (self.sdot[k] ** 2)[:, None], (self.sdot[k + 1] ** 2)[:, None],
+                           self.sddot[k][:, None], self.sddot[k + 1][:, None], nodes)
         with np.errstate(divide="ignore", invalid="ignore"):
             integrand = np.where(w > 0, 0.5 * h * np.sin(theta)[None, :] / np.sqrt(np.maximum(w, 1e-300)), 0.0)
         return self.t[k] + 0.5 * np.pi * (integrand @ _GL_W)
