@@ -1,8 +1,9 @@
 """Hostile and malformed inputs, table-driven: every case runs the command in a process of its own with
 bounded memory and time (forked from an interpreter that imported pmsing once; a sample of cases is
 run again by the real ``python -m pmsing`` and must give the same results), and must end with the
-expected exit status, at most one line on stderr naming the cause (the usage line too where the command line's shape is wrong), no traceback, no secret in
-anything pmsing printed or wrote, and no output file left behind.
+expected exit status, at most one line on stderr naming the cause (the usage line too where the
+command line's shape is wrong), no traceback, no secret in anything pmsing printed or wrote, and no
+output file left behind.
 
 Classes covered: robot files (mesh references escaping their directory, Collada textures, size and
 structure bombs, non-physical inertias and limits, unsupported versions, example-robot-data names),
