@@ -375,16 +375,27 @@ def test_stacked_intersection_equals_the_per_node_one(seed):
     _assert_same_rows(_stack(rows_list, count), _stack_per_node(rows_list, count))
 
 
-def test_robust_switching_points_match_a_dense_exact_scan(planar):
-    """With Example 17's set on path 2, every UVC tangency/critical point of the robust plane is where
-    a dense scan of the exact robust rows (step 5e-5, one grid step either side) sees f = 2 ū − W′
-    turn from sink to source. A crossing band's end makes the nodes' central differences change
-    sign one interval later; no point may be reported there (0.2 reported node + 2.7e-8)."""
+@pytest.mark.parametrize("set_name, spec, at_least", [
+    ("example17", "thesis:2", 4), ("example17", "thesis:5", 2), ("example16", "thesis:1", 4),
+    ("example16", "thesis:2", 6), ("example16", "thesis:5", 2)])
+def test_robust_switching_points_match_a_dense_exact_scan(planar, set_name, spec, at_least):
+    """Every UVC tangency/critical point of a robust plane is where a dense scan of the exact robust
+    rows (step 5e-5, one grid step either side) sees f = 2 ū − W′ turn from sink to source, and none
+    lies at a crossing band's end (within 1e-5), which is a "band end" point. A band's end makes the
+    nodes' central differences change sign one interval before or after it. No tangency may be
+    reported there. Until 0.3.0.dev5 one was: either one node short of the band, where the exact f
+    does not change sign (Example 17, path 5: 1.2302, the band starting at 1.2372), or 1e-6 past the
+    band's end, where the exact f's central difference stops straddling the jump (1.888890 for the
+    band ending at 1.888889)."""
     from conftest import assert_uvc_points_on_dense_scan
 
-    dynamics = RobustPathDynamics(planar, load_path("thesis:2"), load_uncertainty(EX17))
+    dynamics = RobustPathDynamics(planar, load_path(spec), load_uncertainty(ROBOTS / "uncertainty" / f"{set_name}.yaml"))
     result = verify_dynamics(dynamics, 1000, reachability=False)
-    assert_uvc_points_on_dense_scan(dynamics, result, spacing=5e-5, tolerance=1e-4, at_least=4)
+    assert_uvc_points_on_dense_scan(dynamics, result, spacing=5e-5, tolerance=1e-4, at_least=at_least)
+    ends = [end for band in dynamics.bands for end in band.s_range]
+    for p in result.switching_points:
+        if p.kind == "tangency/critical":
+            assert min(abs(p.s - end) for end in ends) > 1e-5, p
 
 
 def test_a_crossing_bands_end_is_a_discontinuity_point(planar):
@@ -679,17 +690,17 @@ def test_widened_searches_in_processes_equal_one_after_the_other(monkeypatch):
 _DYING = {}  # (the parent's pid and the real search, for the forked search that dies below)
 
 
-def _dying_widened_search(state, job, progress=None):
+def _dying_widened_search(state, job, progress=None, copy_state=True):
     import os
 
     if os.getpid() != _DYING["parent"]:
         os._exit(3)
-    return _DYING["search"](state, job, progress)
+    return _DYING["search"](state, job, progress, copy_state)
 
 
 def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, monkeypatch):
-    """A forked widened search that dies (here: exits at once) breaks the pool: the searches then
-    run here, one after the other — the same verdict as without the failure, no traceback. (Under
+    """A forked widened search that dies (here: exits at once) is run here instead, one after the
+    other — the same verdict as without the failure, no traceback, no process left. (Under
     0.3.0.dev4's trust bound, kept here, Example 17's set on path 2 runs both widened searches and is
     refused; under today's it is accepted at the first, docs/robustness.md §5.)"""
     import os
@@ -703,7 +714,8 @@ def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, m
     monkeypatch.setattr(os, "cpu_count", lambda: 2)
     monkeypatch.setattr(forked, "fork_allowed", lambda: False)
     real, calls = robust_analysis._widened_search, []
-    monkeypatch.setattr(robust_analysis, "_widened_search", lambda state, job, progress=None: calls.append(job) or real(state, job, progress))
+    monkeypatch.setattr(robust_analysis, "_widened_search", lambda state, job, progress=None, copy_state=True:
+                        calls.append(job) or real(state, job, progress, copy_state))
     expected = robust_plan(planar, path, uset, 2e-3, 300)
     assert not expected.robust_trackable and len(calls) == 2  # (both widened searches ran)
     monkeypatch.setattr(forked, "fork_allowed", lambda: True)
@@ -711,6 +723,109 @@ def test_widened_searches_fall_back_to_this_process_when_a_worker_dies(planar, m
     monkeypatch.setattr(robust_analysis, "_widened_search", _dying_widened_search)
     result = robust_plan(planar, path, uset, 2e-3, 300)
     assert result.reason == expected.reason and result.reserve == expected.reserve
+    import multiprocessing
+
+    assert multiprocessing.active_children() == []
+
+
+def _same_plans(one, other):
+    assert one.reason == other.reason and one.reserve == other.reserve
+    for name in ("s", "sdot", "sddot", "t"):
+        assert np.array_equal(getattr(one.trajectory, name), getattr(other.trajectory, name)), name
+    for a, b in zip(one.predictions, other.predictions, strict=True):
+        assert a.member == b.member and np.array_equal(a.deviation, b.deviation)
+
+
+@pytest.mark.parametrize("spec, widened", [("thesis:2", True), ("thesis:5", False)])
+def test_widened_search_starts_beside_the_own_search(planar, monkeypatch, spec, widened):
+    """Example 17's set: on path 2 and on path 5 the own search's first design (ρ = 0.15) plans but
+    misses. The ×1.5 search then starts in a process forked there, while the own search goes on (the
+    fork comes between the own search's start and end). Path 2's own search finds nothing and the
+    plan is the ×1.5 search's; path 5's finds ρ = 0.262, and the forked searches are stopped. Either
+    way: no process left, and the same plan, bit for bit, as with the searches run here one after
+    the other (each from a copy of the state taken at the same moment)."""
+    import multiprocessing
+    import os
+    import threading
+
+    from pmsing.uncertainty import forked, robust_analysis
+
+    path, uset = load_path(spec), load_uncertainty(EX17)
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    events = []
+    real_search, real_call = robust_analysis._reserve_search, forked.ForkedCall
+
+    def search(*args, **kwargs):
+        own = kwargs.get("missed") is not None
+        events.append("own start" if own else "widened start")
+        try:
+            return real_search(*args, **kwargs)
+        finally:
+            events.append("own end" if own else "widened end")
+
+    class Call(real_call):
+        def __init__(self, call, job, gated=False):
+            events.append(f"fork ×{job[0]:g}" + (" gated" if gated else ""))
+            super().__init__(call, job, gated)
+
+    monkeypatch.setattr(robust_analysis, "_reserve_search", search)
+    monkeypatch.setattr(forked, "ForkedCall", Call)
+    result = robust_plan(planar, path, uset, 2e-3, 1000)
+    assert multiprocessing.active_children() == []
+    assert events[:4] == ["own start", "fork ×1.5", "fork ×2 gated", "own end"], events
+    assert result.robust_trackable and ("widened ×1.5 " in result.reason) == widened, result.reason
+    events.clear()
+    monkeypatch.setattr(forked, "fork_allowed", lambda: False)
+    here = robust_plan(planar, path, uset, 2e-3, 1000)
+    assert "fork ×1.5" not in events and ("widened start" in events) == widened, events
+    _same_plans(result, here)
+
+
+def _write_pid(folder):
+    import os
+    import pathlib
+
+    (pathlib.Path(folder) / str(os.getpid())).write_text("ran")
+    return os.getpid()
+
+
+def _raise(message):
+    raise ValueError(message)
+
+
+def test_forked_call_runs_at_once_or_when_opened_and_reports_its_end(tmp_path):
+    """ForkedCall: the call sees this process's memory as it was at the fork; a gated call does
+    nothing until opened; the call's exception is raised here; a process that dies is reported as
+    ForkedCallLost; a cancelled one is gone; none is left behind."""
+    import multiprocessing
+    import os
+    import time
+
+    from pmsing.uncertainty.forked import ForkedCall, ForkedCallLost
+
+    memory = {"value": 1}
+    seen = ForkedCall(lambda job: memory["value"] + job, 10)
+    memory["value"] = 100  # (after the fork: not seen)
+    assert seen.result() == 11
+    gated = ForkedCall(_write_pid, str(tmp_path), gated=True)
+    time.sleep(0.3)
+    assert list(tmp_path.iterdir()) == []
+    assert "gated=True" in repr(gated)
+    pid = gated.result()
+    assert pid != os.getpid() and (tmp_path / str(pid)).read_text() == "ran"
+    with pytest.raises(ValueError, match="from the child"):
+        ForkedCall(_raise, "from the child").result()
+    with pytest.raises(ForkedCallLost, match="status 7"):
+        ForkedCall(os._exit, 7).result()
+    never = ForkedCall(_write_pid, str(tmp_path / "never"), gated=True)
+    never.cancel()
+    assert not (tmp_path / "never").exists()
+    running = ForkedCall(time.sleep, 60)
+    start = time.perf_counter()
+    running.cancel()
+    assert time.perf_counter() - start < 5
+    assert multiprocessing.active_children() == []
 
 
 @pytest.mark.parametrize("robot_name, spec, set_file, limit, grid, vertices", [

@@ -186,6 +186,11 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float) -> Optional[float
             return find_root(f, a, b, xtol=BISECTION_TOLERANCE, fa=fa_exact, fb=fb)
     except (_NotANumber, ValueError):
         pass
+    return _bisect(curve, a, b, fa)
+
+
+def _bisect(curve: _ExactCurve, a: float, b: float, fa: float) -> float:
+    """Plain bisection of f's sign change in [a, b] to BISECTION_TOLERANCE (stops at a nan)."""
     while b - a > BISECTION_TOLERANCE:
         m = 0.5 * (a + b)
         fm = curve.f(m)
@@ -196,6 +201,33 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float) -> Optional[float
         else:
             b = m
     return 0.5 * (a + b)
+
+
+def _refine_beside_edge(curve: _ExactCurve, a: float, b: float, sign: float) -> Optional[float]:
+    """Root of f in a bracket [a, b] next to a robust crossing band's end (:func:`_structure_edge`).
+
+    The exact f is evaluated only inside [a + 2h, b − 2h] (h = SLOPE_STEP), where its central
+    difference cannot straddle the band's end (band ends are nodes): near the end, f is that of
+    the VLC's jump there (~1/h), and a search on [a, b] converges onto the jump, a point h from the
+    end where f does not change sign. None unless f goes from sink to source inside: the sign change
+    of the nodes' f then came from the band end, which :func:`_edge_point` classifies."""
+    a, b = a + 2.0 * SLOPE_STEP, b - 2.0 * SLOPE_STEP
+    if not a < b:
+        return None
+    fa, fb = curve.f(a), curve.f(b)
+    if not (sign * fa > 0 and sign * fb < 0):  # (nan, one sign, or a zero at an end: no switch inside)
+        return None
+
+    def f(s: float) -> float:
+        value = curve.f(s)
+        if value != value:
+            raise _NotANumber
+        return value
+
+    try:
+        return find_root(f, a, b, xtol=BISECTION_TOLERANCE, fa=fa, fb=fb)
+    except (_NotANumber, ValueError):
+        return _bisect(curve, a, b, fa)
 
 
 #: A kink is accepted as the switching point when the binding constraints' w agree with the exact
@@ -353,8 +385,13 @@ def _bracket(curve: "_ExactCurve", plane: PhasePlane, k: int, j: int, f: np.ndar
             curve.start(seed)
             root = _critical_point(curve, plane, left, right, sign)
     if root is None:
+        # Next to a robust crossing band's end the exact f is searched away from the end only.
+        edge = _structure_edge(plane, k, j, valid) if getattr(plane.dynamics, "bands", None) else None
         curve.start(seed)
-        root, kind = _refine(curve, s[k], s[j], f[k]), "refined"
+        if edge is not None:
+            root, kind = _refine_beside_edge(curve, float(s[k]), float(s[j]), sign), "refined"
+        else:
+            root, kind = _refine(curve, s[k], s[j], f[k]), "refined"
         if root is None:
             # No switch inside [s_k, s_j] by the exact f: the nodes' sign change came from a node
             # nearby where the rows change structure (a robust crossing band's end), whose kink or

@@ -271,9 +271,12 @@ class _Search:
 
 
 def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Member], check: list[Member],
-                    tolerance: float, grid_points: int, progress, shared: dict) -> _Search:
+                    tolerance: float, grid_points: int, progress, shared: dict,
+                    missed: Optional[Callable[[], None]] = None) -> _Search:
     """The smallest feedback reserve whose plan in ``plan_members``' robust set has every trusted
-    predicted deviation of ``check`` within the tolerance (secant search, :func:`_next_reserve`)."""
+    predicted deviation of ``check`` within the tolerance (secant search, :func:`_next_reserve`).
+    ``missed()`` is called after each design that planned but missed the tolerance while none had
+    worked yet (from then on a widened search may be needed: :class:`_WidenedSearches`)."""
     limits: dict[int, tuple[float, float]] = {}
     best = None
     failed_plan: Optional[tuple[float, str]] = None
@@ -320,6 +323,8 @@ def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Me
                 best = (trajectory, dynamics, predictions, reserve)
                 best_value = max(p.predicted_deviation for p in predictions)
         elif ok is not None:
+            if missed is not None and best is None:
+                missed()
             worst = _worst(predictions, tolerance)
             value = worst.predicted_deviation if _trusted(worst) else UNTRUSTED_FACTOR * tolerance
             bad.append((reserve, value))
@@ -333,19 +338,21 @@ def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Me
     return _Search(best, failed_plan, failed_prediction, limits, crossings)
 
 
-def _widened_search(state: tuple, job: tuple, progress=None):
-    """One widened set's reserve search, on a copy of the state the set's own search left — the
-    robot (its kinematics' warm start) and the shared samples (new samples warm-start from them) —
-    so that it is the same computation here or in a forked process. Returns the portable search,
-    or the exception it raised (re-raised where the widenings are taken in turn)."""
+def _widened_search(state: tuple, job: tuple, progress=None, copy_state: bool = True):
+    """One widened set's reserve search from ``state`` — the robot (its kinematics' warm start) and
+    the shared samples (new samples warm-start from them) as the set's own search had them — on a
+    copy of it unless ``copy_state`` is false (the state is then used up: a forked process's private
+    memory, or the last search run here). Returns the portable search, or the exception it raised
+    (re-raised where the widenings are taken in turn)."""
     import copy
 
     factor, wider = job
     robot, path, members, tolerance, grid_points, shared = state
-    try:
-        robot, path, shared = copy.deepcopy((robot, path, shared))
-    except Exception:  # noqa: BLE001 (an object that cannot be copied: the state itself — run here, the ×2
-        pass  # search then starts from what the ×1.5 one left, forked from what the set's own search left)
+    if copy_state:
+        try:
+            robot, path, shared = copy.deepcopy((robot, path, shared))
+        except Exception:  # noqa: BLE001 (an object that cannot be copied: the state itself — run here, the
+            pass  # next search then starts from what this one left)
     try:
         return _reserve_search(robot, path, wider, wider.vertices(), members, tolerance, grid_points, progress,
                                shared).portable()
@@ -353,32 +360,83 @@ def _widened_search(state: tuple, job: tuple, progress=None):
         return exc
 
 
-def _widened_searches(robot, path, uset: UncertaintySet, members: list[Member], tolerance: float,
-                      grid_points: int, progress, shared: dict):
-    """(factor, widened set, search or exception) for each of ``PLANNING_WIDENINGS`` in turn.
+class _WidenedSearches:
+    """The searches on plans for the set widened by each of ``PLANNING_WIDENINGS``, all from one
+    state: the one the set's own search had when one of its designs first planned but missed the
+    tolerance while none had worked (:meth:`snapshot`, called there) — the moment it becomes
+    possible that they are needed. From that moment on they do not depend on what the own search does next, so with a core
+    for each and a process that may fork (:func:`~.forked.fork_allowed`) the first widening's search
+    starts at once in a process forked there, beside the rest of the own search, and the others in
+    processes forked there too that wait until :meth:`outcomes` is asked for. Otherwise the state is
+    copied there and the searches run here, one after the other, only when asked for. The same results
+    either way, bit for bit; a forked process that dies has its search run here instead, from the
+    state as it is then (the same verdict; the last digits may differ). :meth:`close` stops what still
+    runs (the own search found a plan, or the caller stopped reading)."""
 
-    Each search starts from a copy of the same state, so they are independent: with a core for each
-    and a process that may fork (:func:`~.forked.fork_allowed`), they run together in forked
-    processes (the caller may stop reading early; the later ones were computed meanwhile); else
-    one after the other here, each only when the caller asks for it. The same results either way."""
-    import os
-    from concurrent.futures.process import BrokenProcessPool
+    def __init__(self, robot, path, uset: UncertaintySet, members: list[Member], tolerance: float,
+                 grid_points: int, progress, shared: dict) -> None:
+        self.jobs = [(factor, uset.widened(factor)) for factor in PLANNING_WIDENINGS]
+        self.state = (robot, path, members, tolerance, grid_points, shared)
+        self.progress = progress
+        self.taken = False
+        self.calls: Optional[list] = None  # one ForkedCall per job, when forked
+        self.copied: Optional[tuple] = None  # the state's copy, when run here
 
-    jobs = [(factor, uset.widened(factor)) for factor in PLANNING_WIDENINGS]
-    state = (robot, path, members, tolerance, grid_points, shared)
-    workers = min(len(jobs), os.cpu_count() or 1)
-    outcomes = None
-    if workers > 1 and forked.fork_allowed():
+    def __repr__(self) -> str:
+        where = "not yet" if not self.taken else ("forked" if self.calls is not None else "here")
+        return f"_WidenedSearches(factors={[f for f, _ in self.jobs]}, snapshot={where})"
+
+    def snapshot(self) -> None:
+        """Fix the state the searches start from (only the first call counts)."""
+        import copy
+        import os
+
+        if self.taken:
+            return
+        self.taken = True
+        if min(len(self.jobs), os.cpu_count() or 1) > 1 and forked.fork_allowed():
+            calls: list = []
+            try:
+                for k, job in enumerate(self.jobs):
+                    calls.append(forked.ForkedCall(self._forked_search, job, gated=k > 0))
+                self.calls = calls
+                return
+            except OSError:  # no process could start: run here
+                for call in calls:
+                    call.cancel()
         try:
-            outcomes = list(forked.forked_map(lambda job: _widened_search(state, job), jobs, workers))
-        except (BrokenProcessPool, OSError):  # a worker died or could not start: here instead
-            outcomes = None
-    if outcomes is not None:
-        for (factor, wider), outcome in zip(jobs, outcomes):
-            yield factor, wider, outcome
-    else:
-        for factor, wider in jobs:
-            yield factor, wider, _widened_search(state, (factor, wider), progress)
+            robot, path, members, tolerance, grid_points, shared = self.state
+            robot, path, shared = copy.deepcopy((robot, path, shared))  # (together: the shared samples refer to the robot)
+            self.copied = (robot, path, members, tolerance, grid_points, shared)
+        except Exception:  # noqa: BLE001 (an object that cannot be copied: the live state, as _widened_search)
+            self.copied = self.state
+
+    def _forked_search(self, job: tuple):
+        return _widened_search(self.state, job, None, copy_state=False)  # (the fork's memory is its own copy)
+
+    def outcomes(self):
+        """(factor, widened set, search or exception) for each widening in turn (the caller may stop
+        reading early)."""
+        self.snapshot()
+        if self.calls is not None:
+            for call in self.calls[1:]:
+                call.start()  # (they run together from here on)
+            for job, call in zip(self.jobs, self.calls):
+                try:
+                    outcome = call.result()
+                except forked.ForkedCallLost:  # the process died: this search here, from the state now
+                    outcome = _widened_search(self.state, job, self.progress)
+                except Exception as exc:  # noqa: BLE001 (raised where the widenings are taken in turn)
+                    outcome = exc
+                yield job[0], job[1], outcome
+        else:
+            for k, job in enumerate(self.jobs):
+                last = k == len(self.jobs) - 1 and self.copied is not self.state
+                yield job[0], job[1], _widened_search(self.copied, job, self.progress, copy_state=not last)
+
+    def close(self) -> None:
+        for call in self.calls or ():
+            call.cancel()
 
 
 @gc_paused
@@ -397,18 +455,24 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     start = time.perf_counter()
     members = list(members) if members is not None else uset.vertices()
     shared: dict = {}
-    search = _reserve_search(robot, path, uset, members, members, tolerance, grid_points, progress, shared)
-    planned_for = None
-    if search.best is None and search.failed_prediction is not None and not uset.is_nominal:
-        for factor, wider, again in _widened_searches(robot, path, uset, members, tolerance, grid_points, progress,
-                                                      shared):
-            if isinstance(again, BaseException):
-                raise again
-            if again.best is not None:
-                search, planned_for = again, (factor, wider)
-                break
-            if again.failed_prediction is None:  # the widened set has no plan at all: wider ones neither
-                break
+    widened = None if uset.is_nominal else _WidenedSearches(robot, path, uset, members, tolerance, grid_points,
+                                                            progress, shared)
+    try:
+        search = _reserve_search(robot, path, uset, members, members, tolerance, grid_points, progress, shared,
+                                 missed=None if widened is None else widened.snapshot)
+        planned_for = None
+        if search.best is None and search.failed_prediction is not None and widened is not None:
+            for factor, wider, again in widened.outcomes():
+                if isinstance(again, BaseException):
+                    raise again
+                if again.best is not None:
+                    search, planned_for = again, (factor, wider)
+                    break
+                if again.failed_prediction is None:  # the widened set has no plan at all: wider ones neither
+                    break
+    finally:
+        if widened is not None:
+            widened.close()
     best, failed_plan, failed_prediction, limits = search.best, search.failed_plan, search.failed_prediction, search.limits
     elapsed = {"total": time.perf_counter() - start}
     if best is None:
