@@ -162,6 +162,16 @@ class _NotANumber(Exception):
     pass
 
 
+def _finite_f(curve: _ExactCurve) -> Callable[[float], float]:
+    """curve.f, raising _NotANumber where it is nan (for the root finder)."""
+    def f(s: float) -> float:
+        value = curve.f(s)
+        if value != value:
+            raise _NotANumber
+        return value
+    return f
+
+
 def _refine(curve: _ExactCurve, a: float, b: float, fa: float) -> Optional[float]:
     """Root of f in [a, b] (f(a) = fa and f(b) of opposite signs) to BISECTION_TOLERANCE.
 
@@ -171,12 +181,7 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float) -> Optional[float
     differences straddling a jump or kink of the VLC outside [a, b] (a robust crossing band's end),
     and the exact model sees no switch from sink to source here.
     """
-    def f(s: float) -> float:
-        value = curve.f(s)
-        if value != value:
-            raise _NotANumber
-        return value
-
+    f = _finite_f(curve)
     try:
         fb = f(b)
         if (fb > 0) != (fa > 0) and fb != 0.0:
@@ -217,15 +222,8 @@ def _refine_beside_edge(curve: _ExactCurve, a: float, b: float, sign: float) -> 
     fa, fb = curve.f(a), curve.f(b)
     if not (sign * fa > 0 and sign * fb < 0):  # (nan, one sign, or a zero at an end: no switch inside)
         return None
-
-    def f(s: float) -> float:
-        value = curve.f(s)
-        if value != value:
-            raise _NotANumber
-        return value
-
     try:
-        return find_root(f, a, b, xtol=BISECTION_TOLERANCE, fa=fa, fb=fb)
+        return find_root(_finite_f(curve), a, b, xtol=BISECTION_TOLERANCE, fa=fa, fb=fb)
     except (_NotANumber, ValueError):
         return _bisect(curve, a, b, fa)
 
