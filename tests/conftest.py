@@ -44,23 +44,26 @@ def robot(request: pytest.FixtureRequest) -> ClosedChainRobot:
     return request.getfixturevalue(request.param)
 
 
-def assert_uvc_points_on_dense_scan(dynamics, result, spacing: float, tolerance: float, at_least: int) -> None:
-    """Every UVC tangency/critical point of a verification is where a dense scan of the exact rows
-    (``spacing`` in s, one grid step either side, W′ by finite differences, no root finding) sees
-    f = 2 ū − W′ turn from sink (> 0) to source (< 0), within ``tolerance`` in s."""
+def assert_uvc_points_on_dense_scan(dynamics, result, spacing: float, tolerance: float, at_least: int,
+                                   curve: str = "uvc") -> None:
+    """Every tangency/critical point of a verification on the UVC (or ``curve="lvc"``) is where a
+    dense scan of the exact rows (``spacing`` in s, one grid step either side, W′ by finite
+    differences, no root finding) sees f = 2 ū − W′ turn from sink to source (UVC: > 0 to < 0;
+    LVC: < 0 to > 0), within ``tolerance`` in s."""
     from pmsing.analysis.switching_points import _feasible_sddot
     from pmsing.feasibility.canonical import w_interval
 
     step = float(result.plane.s[1] - result.plane.s[0])
-    points = [p for p in result.switching_points if p.curve == "uvc" and p.kind == "tangency/critical"]
+    points = [p for p in result.switching_points if p.curve == curve and p.kind == "tangency/critical"]
     assert len(points) >= at_least
+    side = 1 if curve == "uvc" else 0
     for p in points:
         grid = np.linspace(p.s - step, p.s + step, int(round(2 * step / spacing)) + 1)
         W, U = np.empty(grid.size), np.empty(grid.size)
         for i, s in enumerate(grid):
             rows = dynamics.rows_at_s(float(s), None, result.plane.sdot_upper_bound)
-            W[i] = w_interval(rows.P, rows.q)[1]
+            W[i] = w_interval(rows.P, rows.q)[side]
             U[i] = _feasible_sddot(rows, W[i])
-        f = 2.0 * U - np.gradient(W, grid)
+        f = (2.0 * U - np.gradient(W, grid)) * (1.0 if curve == "uvc" else -1.0)
         turns = grid[:-1][(f[:-1] > 0) & (f[1:] < 0)]
         assert turns.size and np.min(np.abs(turns - p.s)) <= tolerance, (p, turns)

@@ -172,14 +172,22 @@ def _finite_f(curve: _ExactCurve) -> Callable[[float], float]:
     return f
 
 
-def _refine(curve: _ExactCurve, a: float, b: float, fa: float) -> Optional[float]:
+def _refine(curve: _ExactCurve, a: float, b: float, fa: float, before: Optional[float] = None,
+            after: Optional[float] = None) -> Optional[float]:
     """Root of f in [a, b] (f(a) = fa and f(b) of opposite signs) to BISECTION_TOLERANCE.
 
     Brent's method (bracketing, so it cannot leave [a, b]; a handful of exact-model evaluations
-    instead of bisection's ~25); where f is nan inside the bracket, plain bisection decides. None
-    when the exact f has one sign at both ends: the nodes' sign change came from their central
-    differences straddling a jump or kink of the VLC outside [a, b] (a robust crossing band's end),
-    and the exact model sees no switch from sink to source here.
+    instead of bisection's ~25); where f is nan inside the bracket, plain bisection decides.
+
+    The nodes' f takes its slope from central differences over two grid steps, so near a tangency
+    its sign change can come one interval early or late. When the exact f keeps the sink's sign at
+    b, the switch lies after b: it is searched in [b, after] (the next node on the same smooth
+    piece), and when f already has the source's sign at a, in [before, a]. (Through 0.3.0.dev5 the
+    first case bisected onto b: on thesis path 3 with N = 300 the LVC's tangency at 1.5996 was
+    reported at 1.5819, one node early.) None when neither neighbour holds the switch either:
+    the nodes' sign change came from their central differences straddling a jump or kink of the
+    VLC outside [a, b] (a robust crossing band's end), and the exact model sees no switch from sink
+    to source here.
     """
     f = _finite_f(curve)
     try:
@@ -187,8 +195,16 @@ def _refine(curve: _ExactCurve, a: float, b: float, fa: float) -> Optional[float
         if (fb > 0) != (fa > 0) and fb != 0.0:
             fa_exact = f(a)
             if fa_exact != 0.0 and (fa_exact > 0) == (fb > 0):
+                if before is not None:  # source already at a: the switch may lie before it
+                    f_before = f(before)
+                    if f_before != 0.0 and (f_before > 0) != (fb > 0):
+                        return find_root(f, before, a, xtol=BISECTION_TOLERANCE, fa=f_before, fb=fa_exact)
                 return None
             return find_root(f, a, b, xtol=BISECTION_TOLERANCE, fa=fa_exact, fb=fb)
+        if after is not None and fb != 0.0:  # still the sink at b: the switch may lie after it
+            f_after = f(after)
+            if f_after != 0.0 and (f_after > 0) != (fb > 0):
+                return find_root(f, b, after, xtol=BISECTION_TOLERANCE, fa=fb, fb=f_after)
     except (_NotANumber, ValueError):
         pass
     return _bisect(curve, a, b, fa)
@@ -389,7 +405,7 @@ def _bracket(curve: "_ExactCurve", plane: PhasePlane, k: int, j: int, f: np.ndar
         if edge is not None:
             root, kind = _refine_beside_edge(curve, float(s[k]), float(s[j]), sign), "refined"
         else:
-            root, kind = _refine(curve, s[k], s[j], f[k]), "refined"
+            root, kind = _refine(curve, s[k], s[j], f[k], *_neighbours(plane, k, j, valid)), "refined"
         if root is None:
             # No switch inside [s_k, s_j] by the exact f: the nodes' sign change came from a node
             # nearby where the rows change structure (a robust crossing band's end), whose kink or
@@ -406,6 +422,15 @@ def _bracket(curve: "_ExactCurve", plane: PhasePlane, k: int, j: int, f: np.ndar
         return "none", None  # no admissible velocity at the refined root: the VLC breaks off between nodes
     return kind, SwitchingPoint(root, float(np.sqrt(max(w_root, 0.0))), "tangency/critical",
                                    "uvc" if upper else "lvc", j, rows)
+
+
+def _neighbours(plane: PhasePlane, k: int, j: int, valid: np.ndarray) -> tuple[Optional[float], Optional[float]]:
+    """(s_{k−1}, s_{j+1}) where those nodes are valid, off breakpoints and on the bracket's smooth
+    piece (else None): how far :func:`_refine` may look past the bracket [k, j]."""
+    s, side, ok = plane.s, plane.side, plane.admissible
+    before = float(s[k - 1]) if k >= 1 and ok[k - 1] and side[k - 1] == 0 and s[k - 1] < s[k] else None
+    after = float(s[j + 1]) if j + 1 < s.size and ok[j + 1] and side[j + 1] == 0 and s[j + 1] > s[j] else None
+    return before, after
 
 
 def _structure_edge(plane: PhasePlane, k: int, j: int, valid: np.ndarray) -> Optional[int]:
