@@ -693,34 +693,37 @@ def test_binding_constraint_equals_the_scan(seed):
 
 @pytest.mark.parametrize("case", ["ur5", "thesis:2"])
 def test_self_check_takes_over_unchanged_intervals(planar, monkeypatch, case):
-    """A repair round's self-check takes over the last round's rows of every interval whose ends did
-    not change: the plan is the one checked afresh every round, bit for bit, and rows were taken
-    over. A trajectory changed on a few intervals, checked with the last check, gives the fresh
-    check's arrays exactly."""
+    """A repair round's self-check takes over the last round's coefficients at every interval whose
+    ends in s did not change (its samples lie at the same points): the plan is the one checked afresh
+    every round, bit for bit, and rows were taken over. Trajectories changed in their states on a
+    few intervals, or in the s of a few nodes, checked with the last check, give the fresh check's
+    arrays exactly."""
     import pmsing.trajectory.check as check
     from pmsing.path_dynamics.interpolation import from_plane
     from pmsing.trajectory.time_optimal import REPAIR_SAMPLES, plan_time_optimal
 
     robot, path = _robot_and_path(planar, case)
-    kept = []
-    original = check._kept_rows
+    taken = []
+    original = check._same_points
 
     def recording(*args):
+        runs = original(*args)
         if args[0] is not None:  # (a round after the first: a previous check to take rows from)
-            kept.append(original(*args)[0].size)
-        return original(*args)
+            taken.append(sum(count for _, _, count in runs))
+        return runs
 
-    monkeypatch.setattr(check, "_kept_rows", recording)
+    monkeypatch.setattr(check, "_same_points", recording)
     reused = plan_time_optimal(robot, path, 1000)
-    assert reused.meta["check"]["repair_rounds"] >= 1 and kept and min(kept) > 0
-    monkeypatch.setattr(check, "_kept_rows", lambda *args: (np.zeros(0, dtype=int), np.zeros(0, dtype=int)))
+    assert reused.meta["check"]["repair_rounds"] >= 1 and taken and min(taken) > 0
+    monkeypatch.setattr(check, "_same_points", lambda *args: [])
     fresh = plan_time_optimal(robot, path, 1000)
     for name in ("s", "sdot", "sddot", "t"):
         assert np.array_equal(getattr(reused, name), getattr(fresh, name)), name
     assert reused.meta["check"] == fresh.meta["check"]
-    monkeypatch.setattr(check, "_kept_rows", original)
+    monkeypatch.setattr(check, "_same_points", original)
 
-    # One check, then a trajectory slowed by 1 % on nodes 300–320: checked with and without the first.
+    # One check, then the trajectory slowed by 1 % on nodes 300–320, and the trajectory with the s of
+    # nodes 300 and 640 moved by a tenth of their intervals: checked with and without the first.
     dynamics = PathDynamics(robot, path)
     from pmsing.analysis.phase_plane import build_phase_plane
 
@@ -730,18 +733,26 @@ def test_self_check_takes_over_unchanged_intervals(planar, monkeypatch, case):
     first = check.interpolated_excess(dynamics, reused, REPAIR_SAMPLES, interpolant, cache)
     sdot = reused.sdot.copy()
     sdot[300:321] *= 0.99
-    changed = PhaseTrajectory(reused.s, sdot, reused.sddot, t=reused.t)
-    again = check.interpolated_excess(dynamics, changed, REPAIR_SAMPLES, interpolant, cache, first)
-    afresh = check.interpolated_excess(dynamics, changed, REPAIR_SAMPLES, interpolant, cache)
-    for name in ("excess", "unproducible", "tau"):
-        assert getattr(again, name).tobytes() == getattr(afresh, name).tobytes(), name
-    assert np.array_equal(again.samples.s, afresh.samples.s)
-    kept_rows, _ = check._kept_rows(first, changed, REPAIR_SAMPLES, dynamics, interpolant, cache)
-    assert 0.9 * len(afresh.samples) < kept_rows.size < len(afresh.samples)
-    # The same trajectory again: every interval taken over (on the UR5 no sample is left to compute).
-    same = check.interpolated_excess(dynamics, reused, REPAIR_SAMPLES, interpolant, cache, first)
-    for name in ("excess", "unproducible", "tau"):
-        assert getattr(same, name).tobytes() == getattr(first, name).tobytes(), name
+    s = reused.s.copy()
+    for k in (300, 640):
+        s[k] += 0.1 * (s[k + 1] - s[k])
+    n = len(first.samples)
+    for changed, lowest, highest in [(PhaseTrajectory(reused.s, sdot, reused.sddot, t=reused.t), n, n),
+                                     (PhaseTrajectory(s, reused.sdot, reused.sddot), 0.99 * n, n - 4)]:
+        again = check.interpolated_excess(dynamics, changed, REPAIR_SAMPLES, interpolant, cache, first)
+        afresh = check.interpolated_excess(dynamics, changed, REPAIR_SAMPLES, interpolant, cache)
+        for name in ("excess", "unproducible", "tau"):
+            assert getattr(again, name).tobytes() == getattr(afresh, name).tobytes(), name
+        for mine, theirs in zip(again.coefficients, afresh.coefficients):
+            assert np.array_equal(mine, theirs)
+        assert np.array_equal(again.samples.s, afresh.samples.s)
+        runs = check._same_points(first, changed, REPAIR_SAMPLES, dynamics, interpolant, cache)
+        rows = sum(count for _, _, count in runs)
+        extra = len(afresh.samples) - len(changed.interval_indices()) * (REPAIR_SAMPLES + 1)  # (breakpoints)
+        assert lowest - extra <= rows <= highest - extra
+    # Another dynamics (the same model, another object): nothing is taken over.
+    other = PathDynamics(robot, path)
+    assert check._same_points(first, reused, REPAIR_SAMPLES, other, interpolant, cache) == []
 
 
 def test_exact_rows_kept_by_s_only_where_memoryless(planar, monkeypatch):

@@ -510,6 +510,8 @@ class SelfCheck:
     interpolant: object
     dynamics: PathDynamics
     cache: "CoefficientCache"
+    #: (a, c, g, J) per sample, as the forces were computed from (interpolated or exact).
+    coefficients: tuple = ()
 
     def __repr__(self) -> str:
         return f"SelfCheck({len(self.samples)} samples, max excess {float(np.max(self.excess, initial=0.0)):.3g})"
@@ -522,42 +524,34 @@ def interpolated_excess(dynamics: PathDynamics, trajectory: PhaseTrajectory, sam
     model elsewhere (near force singularities) and at the singular positions. The planner's fast
     self-check; ``check_trajectory`` always evaluates the exact model.
 
-    ``previous``: the last round's check with the same dynamics, interpolant and cache. Its results
-    are taken over for every interval whose ends (s, ṡ, s̈) are the same bits — a repair round changes
-    the trajectory only near its local reserves. A sample's values depend on nothing but its s, side,
-    its interval's cubic, the interpolant and the cached exact samples (each sample's arithmetic is
-    its own, in every batch), so the taken-over rows are what the computation would give again."""
+    ``previous``: the last round's check with the same dynamics, interpolant and cache. Its
+    coefficients are taken over for every interval whose ends in s are the same bits — the samples
+    lie at the same points, since ``_sample_arrays`` places them from the ends alone; a repair round
+    moves few interval ends, even where it changes the states. A sample's coefficients depend on
+    nothing but its s, side, the interpolant and the cached exact samples, so the taken-over rows are
+    what the computation would give again; the states and forces are computed for every sample, in
+    one batch, as without ``previous``."""
     samples = _sample_arrays(trajectory, dynamics.path, samples_per_interval)
     regular = len(samples)
     singular = _singular_samples(trajectory, interpolant.singular_s)
     if singular:
         samples = samples.extended(*zip(*singular))
     n = len(samples)
-    kept, source = _kept_rows(previous, trajectory, samples_per_interval, dynamics, interpolant, cache)
-    if kept.size:
-        todo = np.ones(n, dtype=bool)
-        todo[kept] = False
-        rows = np.flatnonzero(todo)
-        excess, unproducible = np.empty(n), np.empty(n)
-        tau = np.empty((n, previous.tau.shape[1]))
-        excess[kept], unproducible[kept], tau[kept] = (previous.excess[source], previous.unproducible[source],
-                                                       previous.tau[source])
-        if rows.size:  # (none when the trajectory did not change and no sample is always recomputed)
-            part = CheckSamples(samples.interval[rows], samples.s[rows], samples.side[rows])
-            excess[rows], unproducible[rows], tau[rows] = _excess_of(dynamics, trajectory, part, rows >= regular,
-                                                                     interpolant, cache)
+    runs = _same_points(previous, trajectory, samples_per_interval, dynamics, interpolant, cache)
+    if not runs:
+        a, c, g, J = _coefficients_at(trajectory, samples, np.arange(n) >= regular, interpolant, cache)
     else:
-        excess, unproducible, tau = _excess_of(dynamics, trajectory, samples, np.arange(n) >= regular, interpolant,
-                                               cache)
-    return SelfCheck(samples, excess, unproducible, tau, trajectory, interpolant, dynamics, cache)
-
-
-def _excess_of(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: CheckSamples, always_exact: np.ndarray,
-               interpolant, cache: CoefficientCache) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(excess, unproducible, τ) at samples: interpolated where reliable, exact elsewhere and where
-    ``always_exact``."""
-    points, sides = samples.s, samples.side
+        a, c, g, J = _taken_over(previous.coefficients, runs, n, samples, regular, trajectory, interpolant, cache)
     w, u = _states(trajectory, samples)
+    excess, unproducible, tau = forces_from_arrays(a, c, g, J, w, u, dynamics.tau_min, dynamics.tau_max)
+    return SelfCheck(samples, excess, unproducible, tau, trajectory, interpolant, dynamics, cache, (a, c, g, J))
+
+
+def _coefficients_at(trajectory: PhaseTrajectory, samples: CheckSamples, always_exact: np.ndarray, interpolant,
+                     cache: CoefficientCache) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(a, c, g, J) at samples: interpolated where reliable, exact elsewhere and where ``always_exact``
+    (J may be a read-only broadcast: one J throughout)."""
+    points, sides = samples.s, samples.side
     a, c, g, J, reliable = interpolant.evaluate(points, sides)
     where = np.flatnonzero(~reliable | always_exact)
     if where.size:
@@ -567,37 +561,68 @@ def _excess_of(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: Che
         c[where] = [x.c for x in found]
         g[where] = [x.g for x in found]
         J[where] = [x.J for x in found]
-    return forces_from_arrays(a, c, g, J, w, u, dynamics.tau_min, dynamics.tau_max)
+    return a, c, g, J
 
 
-def _kept_rows(previous: Optional[SelfCheck], trajectory: PhaseTrajectory, samples_per_interval: int,
-               dynamics: PathDynamics, interpolant, cache: CoefficientCache) -> tuple[np.ndarray, np.ndarray]:
-    """(rows here, rows in ``previous``) of the intervals' samples both checks share: the same
-    interval ends and states, and the same dynamics, interpolant and cache (none otherwise). The
-    breakpoint and singular rows are always computed again (a few)."""
-    empty = np.zeros(0, dtype=int), np.zeros(0, dtype=int)
-    if previous is None or not (previous.dynamics is dynamics and previous.interpolant is interpolant
-                                and previous.cache is cache):
-        return empty
+def _taken_over(old: tuple, runs: list[tuple[int, int, int]], n: int, samples: CheckSamples, regular: int,
+                trajectory: PhaseTrajectory, interpolant, cache: CoefficientCache
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(a, c, g, J) at the n samples: copied from the previous check's ``old`` rows along ``runs``
+    ((first row here, first row there, rows) each), found for the others."""
+    a_old, c_old, g_old, J_old = old
+    a, c, g = (np.empty((n,) + x.shape[1:]) for x in (a_old, c_old, g_old))
+    one_J = J_old.strides[0] == 0  # (a broadcast: one J throughout, kept so while the new rows share it)
+    J = None if one_J else np.empty((n,) + J_old.shape[1:])
+    covered = np.zeros(n, dtype=bool)
+    for here, there, count in runs:
+        a[here:here + count] = a_old[there:there + count]
+        c[here:here + count] = c_old[there:there + count]
+        g[here:here + count] = g_old[there:there + count]
+        if J is not None:
+            J[here:here + count] = J_old[there:there + count]
+        covered[here:here + count] = True
+    rows = np.flatnonzero(~covered)
+    J_new = None
+    if rows.size:
+        part = CheckSamples(samples.interval[rows], samples.s[rows], samples.side[rows])
+        a[rows], c[rows], g[rows], J_new = _coefficients_at(trajectory, part, rows >= regular, interpolant, cache)
+    if J is None:
+        if J_new is None or (J_new.strides[0] == 0 and np.array_equal(J_new[0], J_old[0])):
+            return a, c, g, np.broadcast_to(J_old[0], (n,) + J_old.shape[1:])
+        J = np.empty((n,) + J_old.shape[1:])
+        J[covered] = J_old[0]
+    if J_new is not None:
+        J[rows] = J_new
+    return a, c, g, J
+
+
+def _same_points(previous: Optional[SelfCheck], trajectory: PhaseTrajectory, samples_per_interval: int,
+                 dynamics: PathDynamics, interpolant, cache: CoefficientCache) -> list[tuple[int, int, int]]:
+    """Runs (first row here, first row in ``previous``, rows) of the intervals' samples at the same
+    points as in ``previous`` — intervals with the same ends in s —, when it was made with the same
+    dynamics, interpolant and cache (none otherwise). The breakpoint and singular rows are always
+    found again (a few)."""
+    if previous is None or not previous.coefficients or not (
+            previous.dynamics is dynamics and previous.interpolant is interpolant and previous.cache is cache):
+        return []
     old = previous.trajectory
     k_new, k_old = trajectory.interval_indices(), old.interval_indices()
     if k_new.size == 0 or k_old.size == 0:
-        return empty
-    s0_old = old.s[k_old]
-    j = np.minimum(np.searchsorted(s0_old, trajectory.s[k_new]), k_old.size - 1)  # (positive lengths: s0 increase)
+        return []
+    j = np.minimum(np.searchsorted(old.s[k_old], trajectory.s[k_new]), k_old.size - 1)  # (positive lengths: s0 increase)
     i_old = k_old[j]
     same = (old.s[i_old] == trajectory.s[k_new]) & (old.s[i_old + 1] == trajectory.s[k_new + 1])
-    for name in ("sdot", "sddot"):
-        mine, theirs = getattr(trajectory, name), getattr(old, name)
-        same &= (theirs[i_old] == mine[k_new]) & (theirs[i_old + 1] == mine[k_new + 1])
     positions = np.flatnonzero(same)
     if positions.size == 0:
-        return empty
+        return []
+    there = j[positions]
+    # Runs of consecutive intervals on both sides (a repair round moves few ends: a few runs).
+    breaks = np.flatnonzero((np.diff(positions) != 1) | (np.diff(there) != 1)) + 1
+    starts = np.concatenate([[0], breaks])
+    ends = np.concatenate([breaks, [positions.size]])
     per = samples_per_interval + 1  # (rows of interval position p: p·per … p·per + per − 1)
-    offsets = np.arange(per)
-    here = (positions[:, None] * per + offsets).reshape(-1)
-    there = (j[positions][:, None] * per + offsets).reshape(-1)
-    return here, there
+    return [(int(positions[a]) * per, int(there[a]) * per, int(b - a) * per)
+            for a, b in zip(starts.tolist(), ends.tolist())]
 
 
 def check_trajectory(dynamics: PathDynamics, trajectory: PhaseTrajectory,
