@@ -169,6 +169,63 @@ def test_example_17_set_robust_plan_tracks_at_every_vertex(planar):
     assert abs(reduced / full - 1.0) <= 0.004, (reduced, full)
 
 
+def test_a_plan_for_a_slower_control_rate_tracks_at_that_rate(planar):
+    """A rig's control rate is a design input: at 500 Hz the 1 kHz plan of Example 17's set on path 3
+    loses the path at two vertices of the full plant (the held forces leave the crossing to the
+    mass error for longer); the plan made for 500 Hz — predictions at 500 Hz — tracks there at every
+    vertex, its prediction ≥ every simulated run and ≤ 3× the worst, and records its rate."""
+    path = load_path("thesis:3")
+    uset = load_uncertainty(EX17)
+    members = choose_members(uset, "vertices+2", 3)
+    usual = robust_plan(planar, path, uset, 2e-3)
+    assert usual.control_rate == 1000.0 and usual.trajectory.meta["control_rate"] == 1000.0
+    at_500 = simulate_members(planar, path, usual.trajectory, "modified", members, rate=500.0)
+    assert not all(r.reached_end and r.max_deviation <= 2e-3 for r in at_500)
+    slower = robust_plan(planar, path, uset, 2e-3, rate=500.0)
+    assert slower.robust_trackable, slower.reason
+    assert slower.control_rate == 500.0 and slower.trajectory.meta["control_rate"] == 500.0
+    assert slower.as_dict()["control_rate"] == 500.0 and "500 Hz" in slower.reason
+    assert slower.reserve > usual.reserve  # (more of the range kept for the feedback)
+    runs = simulate_members(planar, path, slower.trajectory, "modified", members, rate=500.0)
+    worst = max(r.max_deviation for r in runs)
+    assert all(r.reached_end for r in runs) and worst <= 2e-3
+    assert slower.predicted_deviation >= worst
+    assert slower.predicted_deviation <= 3.0 * worst
+    with pytest.raises(UncertaintyError, match="control rate 50 must be"):
+        robust_plan(planar, path, uset, 2e-3, rate=50.0)
+
+
+def test_cli_control_rate_goes_from_the_plan_to_the_simulation(tmp_path):
+    import json
+
+    robot = ROBOTS / "planar_2rpr.urdf"
+    set_file = ROBOTS / "uncertainty" / "example16.yaml"
+    traj = tmp_path / "robust.json"
+    planned = _cli("plan", robot, "--path", "thesis:2", "--method", "time-optimal", "--uncertainty", set_file,
+                   "--grid", "400", "--control-rate", "800", "--out", traj, "--json")
+    assert planned.returncode == 0, planned.stderr
+    assert json.loads(traj.read_text())["meta"]["control_rate"] == 800.0
+    runs = _cli("simulate", robot, "--path", "thesis:2", "--trajectory", traj, "--uncertainty", set_file,
+                "--members", "2", "--json")
+    assert runs.returncode == 0, runs.stderr
+    assert json.loads(runs.stdout)["rate"] == 800.0 and runs.stderr == ""  # (the plan's rate, no note)
+    other = _cli("simulate", robot, "--path", "thesis:2", "--trajectory", traj, "--rate", "1000", "--json")
+    assert other.returncode == 0, other.stderr
+    assert json.loads(other.stdout)["rate"] == 1000.0
+    assert other.stderr.strip() == ("note: this robust plan's deviations were predicted for 800 Hz control; "
+                                    "simulating at 1000 Hz")
+    refused = _cli("verify", robot, "--path", "thesis:2", "--control-rate", "500")
+    assert refused.returncode == 1 and refused.stderr.count("\n") == 1 and "needs --uncertainty" in refused.stderr
+    low = _cli("plan", robot, "--path", "thesis:2", "--method", "time-optimal", "--uncertainty", set_file,
+               "--control-rate", "50", "--out", tmp_path / "x.json")
+    assert low.returncode == 2 and "control rate 50 must be" in low.stderr and not (tmp_path / "x.json").exists()
+    doc = json.loads(traj.read_text())
+    doc["meta"]["control_rate"] = 1e9
+    (tmp_path / "bad.json").write_text(json.dumps(doc))
+    bad = _cli("simulate", robot, "--path", "thesis:2", "--trajectory", tmp_path / "bad.json")
+    assert bad.returncode == 1 and bad.stderr.count("\n") == 1 and "control_rate" in bad.stderr
+
+
 @pytest.mark.parametrize("document, message", [
     ({"mass": 1}, "unknown key 'mass'"),
     ({"mass_scale": [1.2, 1.0]}, "low is above high"),
@@ -320,6 +377,20 @@ def test_robust_study_cases(tmp_path):
                                         "payloads: [1]\npaths: {family: file, files: [thesis:2]}\n")
     with pytest.raises(StudyError, match="need compute: robust"):
         load_study(tmp_path / "bad2.yaml")
+    # control_rate: the default keeps the case ids; another rate is another case, passed to the
+    # verdict (at 500 Hz the set's plan needs more reserve: the row says so).
+    text = study_file.read_text()
+    study_file.write_text(text + "control_rate: 1000\n")
+    assert [study.case_id(c) for c in study.cases] == [load_study(study_file).case_id(c) for c in study.cases]
+    study_file.write_text(text + "control_rate: 500\n")
+    slower = load_study(study_file)
+    assert slower.control_rate == 500.0 and slower.case_id(slower.cases[0]) != study.case_id(study.cases[0])
+    row = run_case(slower, 0, slower.cases[0])
+    assert row["trackable"] is True and row["reserve"] > rows[0]["reserve"], row
+    for bad in ("50", "true", "fast"):
+        study_file.write_text(text + f"control_rate: {bad}\n")
+        with pytest.raises(StudyError, match="control_rate must be a rate in"):
+            load_study(study_file)
 
 
 def _stack_per_node(rows_list, count):
@@ -863,7 +934,8 @@ def _synthetic_designs(monkeypatch, deviation, largest_reserve):
 
     tried = []
 
-    def evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared, check=None):
+    def evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared, check=None,
+                 rate=1000.0):
         tried.append(reserve)
         if reserve > largest_reserve:
             raise TrajectoryError(f"no plan with reserve {reserve}")

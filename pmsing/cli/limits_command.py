@@ -8,7 +8,7 @@ from ..path import load_path
 from .arguments import add_limit_arguments, number, output_file, print_json, resolve_robot
 from .commands import help_for
 from .progress import progress_bar
-from .robust_options import add_uncertainty_arguments, load_set
+from .robust_options import add_uncertainty_arguments, control_rate, load_set
 
 HELP = help_for("limits")
 
@@ -47,14 +47,14 @@ def run(args: argparse.Namespace) -> int:
     uset = load_set(args, robot)
     parameter = "payload" if args.payload else "mass-scale"
     found = robust_limit(robot, path, uset, parameter, args.tolerance, args.upper, args.steps, args.grid,
-                         progress_bar("robust analysis"))
+                         progress_bar("robust analysis"), control_rate(args))
     limit, at_limit, beyond = found.limit, found.at_limit, found.beyond
     if args.out and at_limit.trajectory is not None:
         at_limit.trajectory.save(args.out)
     unit = " kg" if parameter == "payload" else ""
     if args.json:
         print_json({"parameter": parameter, "limit": limit, "refused_from": found.refused_from,
-                    "tolerance": args.tolerance,
+                    "tolerance": args.tolerance, "control_rate": at_limit.control_rate,
                     "at_limit": at_limit.as_dict(), "beyond": {"value": 1.25 * limit, **beyond.as_dict()},
                     "out": args.out})
         return 0

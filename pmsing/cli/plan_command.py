@@ -23,7 +23,7 @@ from .arguments import add_limit_arguments, number, output_file, print_json, res
 #: Exit status of ``check`` when the trajectory is not feasible.
 EXIT_INFEASIBLE = 4
 from .progress import progress_bar
-from .robust_options import add_uncertainty_arguments, load_set, print_robust
+from .robust_options import add_uncertainty_arguments, control_rate, load_set, print_robust
 
 PLAN_HELP = help_for("plan")
 CHECK_HELP = help_for("check")
@@ -99,6 +99,7 @@ def _export_kind(args: argparse.Namespace) -> str | None:
 
 def run_plan(args: argparse.Namespace) -> int:
     kind = _export_kind(args)
+    rate = control_rate(args)
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     robust = None
@@ -110,7 +111,7 @@ def run_plan(args: argparse.Namespace) -> int:
             raise RobustAnalysisError("--uncertainty plans with --method time-optimal and derives its own reserve "
                                       "(no --margin)")
         robust = robust_plan(robot, path, load_set(args, robot), args.tolerance, args.grid,
-                             progress=progress_bar("robust planning"))
+                             progress=progress_bar("robust planning"), rate=rate)
         if not robust.robust_trackable:
             raise RobustAnalysisError(f"{path.name}: no robust plan within {args.tolerance * 1e3:g} mm: {robust.reason}")
         trajectory = robust.trajectory

@@ -28,6 +28,28 @@ def add_uncertainty_arguments(parser: argparse.ArgumentParser, required: bool = 
                              "every plant in it (see docs/robustness.md)")
     parser.add_argument("--tolerance", type=length, default=2e-3, metavar="LENGTH",
                         help="largest acceptable predicted path deviation, e.g. 2mm (default 2mm)")
+    from ..simulation.closed_loop import CONTROL_RATE, MAX_CONTROL_RATE, MIN_CONTROL_RATE
+    from .arguments import number
+
+    parser.add_argument("--control-rate", type=number("control rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE),
+                        default=None, metavar="HZ",
+                        help=f"with --uncertainty: the rig's control rate in [{MIN_CONTROL_RATE:g}, "
+                             f"{MAX_CONTROL_RATE:g}] Hz, which the deviations are predicted for (forces held over "
+                             f"each period; default {CONTROL_RATE:g}); the plan records it")
+
+
+def control_rate(args: argparse.Namespace) -> float:
+    """``--control-rate`` (default CONTROL_RATE); refused without ``--uncertainty``, where nothing
+    depends on it."""
+    from ..simulation.closed_loop import CONTROL_RATE
+    from ..uncertainty import UncertaintyError
+
+    if args.control_rate is None:
+        return CONTROL_RATE
+    if not getattr(args, "uncertainty", None):
+        raise UncertaintyError("--control-rate needs --uncertainty: only the robust predictions depend on the "
+                               "control rate (simulate takes it as --rate)")
+    return float(args.control_rate)
 
 
 def load_set(args: argparse.Namespace, robot):
@@ -43,7 +65,8 @@ def print_robust(result, path, robot) -> None:
     """The human summary of a :class:`~pmsing.uncertainty.robust_analysis.RobustResult`."""
     verdict = "ROBUSTLY TRACKABLE" if result.robust_trackable else "NOT ROBUSTLY TRACKABLE"
     print(f"path       {path.name} on {robot.name}; set: {result.uncertainty.describe()} ({len(result.members)} members)")
-    print(f"verdict    {verdict} within {result.tolerance * 1e3:g} mm: {result.reason}")
+    print(f"verdict    {verdict} within {result.tolerance * 1e3:g} mm at {result.control_rate:g} Hz control: "
+          f"{result.reason}")
     for c in result.crossings:
         print(f"crossing   s = {c.s:.4f}  sdot = {c.sdot:.3g}  band [{c.band[0]:.4f}, {c.band[1]:.4f}]  "
               f"predicted deviation {c.predicted_deviation * 1e3:.3g} mm")
@@ -56,4 +79,4 @@ def print_robust(result, path, robot) -> None:
     print(f"elapsed    {result.timings.get('total', 0.0):.1f} s")
 
 
-__all__ = ["add_uncertainty_arguments", "length", "load_set", "print_robust"]
+__all__ = ["add_uncertainty_arguments", "control_rate", "length", "load_set", "print_robust"]

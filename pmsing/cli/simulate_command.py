@@ -3,9 +3,13 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from typing import Optional
 
 from ..path import load_path
 from ..simulation.closed_loop import CONTROL_RATE, MAX_CONTROL_RATE, MIN_CONTROL_RATE, simulate
+from ..simulation.exceptions import SimulationError
+from ..validation import check_number
 from ..trajectory import PhaseTrajectory
 from ..export.run_table import run_columns
 from ..export.tables import table_format, write_table
@@ -40,10 +44,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                    help="seed of the random members (default 0)")
     p.add_argument("--workers", type=number("workers", 1, 256, integer=True), default=None,
                    help="worker processes for --members (default: one per core)")
-    p.add_argument("--rate", type=number("rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE), default=CONTROL_RATE,
-                   metavar="HZ", help=f"control rate, in [{MIN_CONTROL_RATE:g}, {MAX_CONTROL_RATE:g}] Hz; forces are "
-                                      f"held over each period (default {CONTROL_RATE:g}, the rate robust plans "
-                                      "predict for)")
+    p.add_argument("--rate", "--control-rate", dest="rate", type=number("rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE),
+                   default=None, metavar="HZ",
+                   help=f"control rate, in [{MIN_CONTROL_RATE:g}, {MAX_CONTROL_RATE:g}] Hz; forces are held over each "
+                        f"period (default: the rate a robust plan was made for, else {CONTROL_RATE:g})")
     p.add_argument("--json", action="store_true", help="print the run's summary as JSON")
     p.set_defaults(run=run)
 
@@ -57,7 +61,7 @@ def run_members(args: argparse.Namespace, robot, path, trajectory) -> int:
                             progress=progress_bar("simulating members"), rate=args.rate)
     summary = distribution(runs)
     if args.json:
-        print_json({"controller": args.controller, "uncertainty": uset.as_dict(), "distribution": summary,
+        print_json({"controller": args.controller, "rate": args.rate, "uncertainty": uset.as_dict(), "distribution": summary,
                     "runs": [r.as_dict() for r in runs]})
         return 0
     for r in runs:
@@ -69,6 +73,18 @@ def run_members(args: argparse.Namespace, robot, path, trajectory) -> int:
     return 0
 
 
+def planned_rate(trajectory: PhaseTrajectory) -> Optional[float]:
+    """The control rate (Hz) a robust plan's deviations were predicted for (1 kHz for plans that do
+    not say: the rate before it could be chosen), None for other trajectories; a file's value outside
+    the simulator's range is refused."""
+    meta = trajectory.meta
+    if not meta.get("robust"):
+        return None
+    value = meta.get("control_rate", CONTROL_RATE)
+    return float(check_number(value, "the trajectory's control_rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE,
+                              hint="in Hz", error=SimulationError))
+
+
 def run(args: argparse.Namespace) -> int:
     parameters = plant_parameters(args)
     if args.out:
@@ -76,6 +92,12 @@ def run(args: argparse.Namespace) -> int:
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
+    planned = planned_rate(trajectory)
+    if args.rate is None:
+        args.rate = planned if planned is not None else CONTROL_RATE
+    elif planned is not None and args.rate != planned:
+        print(f"note: this robust plan's deviations were predicted for {planned:g} Hz control; simulating at "
+              f"{args.rate:g} Hz", file=sys.stderr)
     if args.uncertainty:
         return run_members(args, robot, path, trajectory)
     result = simulate(robot, path, trajectory, args.controller, parameters,
@@ -84,7 +106,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out:
         write_table(run_columns(result, robot), args.out)
     if args.json:
-        print_json({"controller": args.controller} | result.as_dict() | ({"out": args.out} if args.out else {}))
+        print_json({"controller": args.controller, "rate": args.rate} | result.as_dict() | ({"out": args.out} if args.out else {}))
     else:
         print(f"{args.controller} controller on {path.name}: {result.reason}; max deviation "
               f"{result.max_deviation * 1e3:.3g} mm, RMS {result.rms_deviation * 1e3:.3g} mm, saturated "

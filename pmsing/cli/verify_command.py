@@ -13,7 +13,7 @@ from ..export.tables import table_format, write_table
 from .commands import help_for
 from .arguments import add_limit_arguments, number, output_file, print_json, resolve_robot
 from .progress import progress_bar
-from .robust_options import add_uncertainty_arguments, load_set, print_robust
+from .robust_options import add_uncertainty_arguments, control_rate, load_set, print_robust
 
 #: Exit status when the 13-step and reachability verdicts still disagree after refinement.
 EXIT_VERDICTS_DISAGREE = 3
@@ -57,7 +57,8 @@ def run_robust(args: argparse.Namespace, robot, path) -> int:
     from ..uncertainty.robust_analysis import robust_verify
 
     uset = load_set(args, robot)
-    result = robust_verify(robot, path, uset, args.tolerance, args.grid, progress=progress_bar("robust analysis"))
+    result = robust_verify(robot, path, uset, args.tolerance, args.grid, progress=progress_bar("robust analysis"),
+                           rate=control_rate(args))
     if args.json:
         print_json(result.as_dict())
     else:
@@ -68,6 +69,7 @@ def run_robust(args: argparse.Namespace, robot, path) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.export:
         table_format(args.export)
+    control_rate(args)  # (refused without --uncertainty, before the robot is loaded)
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     if args.uncertainty:

@@ -146,7 +146,8 @@ def _robust_case(study: Study, robot, path, case: dict, row: dict) -> None:
     """A robust case: the verdict within the study's tolerance, its plan's duration and reserve."""
     from ..uncertainty.robust_analysis import robust_verify
 
-    result = robust_verify(robot, path, _study_set(study, case), study.tolerance, study.grid_points)
+    result = robust_verify(robot, path, _study_set(study, case), study.tolerance, study.grid_points,
+                           rate=study.control_rate)
     worst = result.worst
     row.update(trackable=bool(result.robust_trackable), reason=result.reason,
                singular_count=len(result.crossings),
@@ -167,13 +168,13 @@ def _simulate_case(study: Study, robot, path, case: dict, row: dict) -> None:
     check_names(uset, robot)
     path_key = json.dumps({k: v for k, v in case.items() if k != "member"}, sort_keys=True)
     key = (study.robot, study.robot_digest, study.uncertainty_digest, path_key, study.trajectory, study.margin,
-           study.tolerance, study.grid_points, study.members, study.seed)
+           study.tolerance, study.grid_points, study.members, study.seed, study.control_rate)
     if key not in _TRACKED:
         _TRACKED.clear()  # one path at a time: the batches hold consecutive cases (run_case reset the robot)
         if study.trajectory == "robust":
             from ..uncertainty.robust_analysis import robust_plan
 
-            planned = robust_plan(robot, path, uset, study.tolerance, study.grid_points)
+            planned = robust_plan(robot, path, uset, study.tolerance, study.grid_points, rate=study.control_rate)
             plan_row = {"reserve": float(planned.reserve), "predicted_deviation": float(planned.predicted_deviation)}
             trajectory = planned.trajectory if planned.robust_trackable else None
             why = None if trajectory is not None else f"no robust plan: {planned.reason}"
@@ -191,7 +192,8 @@ def _simulate_case(study: Study, robot, path, case: dict, row: dict) -> None:
     if trajectory is None:
         row.update(trackable=False, reason=why)
         return
-    result = simulate(robot, path, trajectory, study.controller, PlantParameters.from_member(member))
+    result = simulate(robot, path, trajectory, study.controller, PlantParameters.from_member(member),
+                      rate=study.control_rate)
     tracked = bool(result.reached_end and result.max_deviation <= study.tolerance)
     if not result.reached_end:
         reason = result.reason

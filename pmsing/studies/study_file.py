@@ -19,8 +19,9 @@ paths:
 ```
 
 ``compute: robust`` needs ``uncertainty: SET.yaml`` (relative to the study, confined to its folder;
-docs/robustness.md) and takes ``tolerance`` (m, default 0.002) and ``payloads: [kg, ...]`` (an axis:
-each case's payload-mass interval is [set's low, value]).
+docs/robustness.md) and takes ``tolerance`` (m, default 0.002), ``control_rate`` (Hz, default 1000: the
+rig's control rate, which the deviations are predicted for and the members are simulated at) and
+``payloads: [kg, ...]`` (an axis: each case's payload-mass interval is [set's low, value]).
 
 ``compute: simulate`` answers "how often does tracking succeed over plants drawn from the set?": per
 path (and payload) it plans a trajectory — ``trajectory: robust`` (default: the robust plan for the set
@@ -29,7 +30,8 @@ within ``tolerance``) or ``time-optimal`` (the nominal plan with ``margin``) —
 ``members`` names: ``vertices`` (default), a count N of random members (drawn with ``seed``), or
 ``vertices+N``. Each (path, payload, member) is a case: its row has the member, whether the end was
 reached, the maximum deviation, the saturated fraction, and ``trackable`` = tracked (end reached
-within the tolerance). It needs ``uncertainty`` and takes ``tolerance`` and ``payloads`` as above.
+within the tolerance). It needs ``uncertainty`` and takes ``tolerance``, ``control_rate`` and ``payloads``
+as above.
 
 A parameter is a number, a list of numbers, ``{linspace: [start, stop, count]}`` or
 ``{random: [low, high]}`` (drawn with ``seed``, ``samples`` draws of every random parameter together).
@@ -78,7 +80,7 @@ MAX_ARC_TURN = 2.0 * math.pi
 #: Random splines: at most this many waypoints each.
 MAX_SPLINE_WAYPOINTS = 32
 STUDY_KEYS = ("name", "robot", "task", "actuators", "compute", "grid_points", "margin", "paths", "seed", "samples",
-              "uncertainty", "tolerance", "payloads", "members", "trajectory", "controller")
+              "uncertainty", "tolerance", "payloads", "members", "trajectory", "controller", "control_rate")
 #: Most payload values one robust study sweeps.
 MAX_PAYLOADS = 1000
 
@@ -110,6 +112,7 @@ class Study:
     seed: int = 0  # simulate: the random members' seed
     trajectory: str = "robust"  # simulate: what is tracked
     controller: str = "modified"  # simulate
+    control_rate: float = 1000.0  # robust, simulate: Hz (CONTROL_RATE)
 
     def __repr__(self) -> str:
         return f"Study({self.name!r}, {len(self.cases)} {self.compute} cases of {self.family} paths on {self.robot!r})"
@@ -124,6 +127,8 @@ class Study:
                "family": self.family, "version": __version__}
         if self.compute in ("robust", "simulate"):
             key |= {"uncertainty": self.uncertainty_digest, "tolerance": self.tolerance}
+            if self.control_rate != 1000.0:  # (the default keeps the case ids of studies written before it)
+                key |= {"control_rate": self.control_rate}
         if self.compute == "simulate":
             key |= {"members": self.members, "seed": self.seed, "trajectory": self.trajectory,
                     "controller": self.controller}
@@ -311,7 +316,7 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
         if len(designs) * len(cases) > MAX_CASES:
             raise StudyError(f"{where}: {len(designs) * len(cases)} cases exceed the limit of {MAX_CASES}")
         cases = [design | case for design in designs for case in cases]
-    uncertainty, uncertainty_digest, tolerance = None, "", 2e-3
+    uncertainty, uncertainty_digest, tolerance, control_rate = None, "", 2e-3, 1000.0
     members, trajectory, controller = "vertices", "robust", "modified"
     if compute in ("robust", "simulate"):
         name = document.get("uncertainty")
@@ -330,6 +335,12 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
         tolerance = document.get("tolerance", 2e-3)
         if isinstance(tolerance, bool) or not isinstance(tolerance, (int, float)) or not 0 < tolerance <= 1:
             raise StudyError(f"{where}: tolerance must be a length in (0, 1] m")
+        from ..simulation.closed_loop import MAX_CONTROL_RATE, MIN_CONTROL_RATE
+
+        control_rate = document.get("control_rate", 1000.0)
+        if (isinstance(control_rate, bool) or not isinstance(control_rate, (int, float))
+                or not MIN_CONTROL_RATE <= control_rate <= MAX_CONTROL_RATE):
+            raise StudyError(f"{where}: control_rate must be a rate in [{MIN_CONTROL_RATE:g}, {MAX_CONTROL_RATE:g}] Hz")
         payloads = document.get("payloads")
         if payloads is not None:
             values = _values(payloads, f"{where} payloads", rng, samples)
@@ -339,8 +350,8 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
             cases = [case | {"payload": float(m)} for case in cases for m in values]
             if len(cases) > MAX_CASES:
                 raise StudyError(f"{where}: {len(cases)} cases exceed the limit of {MAX_CASES}")
-    elif any(k in document for k in ("uncertainty", "tolerance", "payloads")):
-        raise StudyError(f"{where}: uncertainty, tolerance and payloads need compute: robust or simulate")
+    elif any(k in document for k in ("uncertainty", "tolerance", "payloads", "control_rate")):
+        raise StudyError(f"{where}: uncertainty, tolerance, control_rate and payloads need compute: robust or simulate")
     if compute == "simulate":
         members, trajectory, controller = (document.get(k, default) for k, default in
                                            (("members", "vertices"), ("trajectory", "robust"),
@@ -362,7 +373,7 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
                  grid_points=grid, margin=float(margin), family=family, cases=tuple(cases), folder=folder,
                  uncertainty=uncertainty, uncertainty_digest=uncertainty_digest, tolerance=float(tolerance),
                  design_parameters=tuple(design_axes), members=members, seed=int(seed), trajectory=trajectory,
-                 controller=controller)
+                 controller=controller, control_rate=float(control_rate))
 
 
 def case_set(uset, case: dict):

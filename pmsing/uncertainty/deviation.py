@@ -306,23 +306,25 @@ def _prediction_workers(count: int) -> int:
 
 
 def _predict_chunk(job: tuple, chunk: tuple[int, int]) -> list[PredictedRun]:
-    pn, stacked, path, trajectory, members, gains, lost, bands = job
+    pn, stacked, path, trajectory, members, gains, lost, bands, rate = job
     return predict_batch(pn, stacked, path, trajectory, members[chunk[0]:chunk[1]], pn.robot.force_min,
-                         pn.robot.force_max, gains, lost, bands=bands)
+                         pn.robot.force_max, gains, lost, rate, bands=bands)
 
 
 def predict_members(pn: ParametricNodes, nominal: Sequence, path: Path, trajectory: PhaseTrajectory,
                     members: Sequence[Member], gains: ControllerGains = ControllerGains(),
-                    tolerance: Optional[float] = None, bands: Sequence[tuple[float, float]] = ()) -> list[PredictedRun]:
-    """:func:`predict_member` for every member (the robot's full limits are the controller's), in
-    lockstep, in forked processes when there are many (:data:`PREDICTION_WORKERS`), in the members'
-    order."""
+                    tolerance: Optional[float] = None, bands: Sequence[tuple[float, float]] = (),
+                    rate: float = CONTROL_RATE) -> list[PredictedRun]:
+    """:func:`predict_member` for every member (the robot's full limits are the controller's) at the
+    control ``rate`` (Hz), in lockstep, in forked processes when there are many
+    (:data:`PREDICTION_WORKERS`), in the members' order."""
     lost = LOST_DEVIATION if tolerance is None else max(LOST_DEVIATION, 4.0 * tolerance)
     stacked = _nominal_arrays(nominal)
     members = list(members)
     workers = _prediction_workers(len(members))
     size = -(-len(members) // workers)
     chunks = [(i, min(i + size, len(members))) for i in range(0, len(members), size)] or [(0, 0)]
-    predict = functools.partial(_predict_chunk, (pn, stacked, path, trajectory, members, gains, lost, tuple(bands)))
+    predict = functools.partial(_predict_chunk, (pn, stacked, path, trajectory, members, gains, lost, tuple(bands),
+                                                 float(rate)))
     parts = map(predict, chunks) if workers == 1 else forked.forked_map(predict, chunks, workers)
     return [run for part in parts for run in part]

@@ -32,6 +32,7 @@ from ..analysis.verdict import Verification, verify_dynamics, verify_path
 from ..gc_pause import gc_paused
 from ..model import ClosedChainRobot
 from ..path.base import Path
+from ..simulation.closed_loop import CONTROL_RATE, MAX_CONTROL_RATE, MIN_CONTROL_RATE
 from ..trajectory.exceptions import TrajectoryError
 from ..trajectory.profile import PhaseTrajectory
 from ..trajectory.time_optimal import SINGULAR_REFINEMENT, plan_time_optimal
@@ -71,6 +72,14 @@ MAX_CROSSING_ROUNDS = 3
 MAX_SATURATED_OUTSIDE = 0.05
 
 
+def check_control_rate(rate: float) -> float:
+    """The control rate in Hz, within the simulator's [MIN_CONTROL_RATE, MAX_CONTROL_RATE]."""
+    from ..validation import check_number
+
+    return float(check_number(rate, "control rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE, hint="in Hz",
+                              error=UncertaintyError))
+
+
 @dataclasses.dataclass
 class Crossing:
     """One singular crossing of the robust plan."""
@@ -102,6 +111,8 @@ class RobustResult:
     verification: Optional[Verification]
     timings: dict
     failure_s: Optional[float] = None
+    #: The control rate (Hz) the deviations are predicted for: the rig's, which the plan holds at.
+    control_rate: float = CONTROL_RATE
 
     @property
     def worst(self) -> Optional[PredictedRun]:
@@ -122,6 +133,7 @@ class RobustResult:
         worst = self.worst
         return {
             "robust_trackable": self.robust_trackable, "reason": self.reason, "tolerance": self.tolerance,
+            "control_rate": self.control_rate,
             "failure_s": self.failure_s, "uncertainty": self.uncertainty.as_dict(), "members": len(self.members),
             "predicted_deviation": None if self.worst is None else self.predicted_deviation,
             "crossings": [c.as_dict() for c in self.crossings],
@@ -220,16 +232,18 @@ def _first_plane(dynamics, singular_s):
     return PhasePlane(dynamics, s, side, coefficients, [], empty, empty, list(singular_s), DEFAULT_SDOT_UPPER_BOUND)
 
 
-def _evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared, check=None):
+def _evaluate(robot, path, uset, members, reserve, limits, grid_points, tolerance, progress, shared, check=None,
+              rate: float = CONTROL_RATE):
     """(ok, trajectory, dynamics, predictions, worst_s) for one design, or raises TrajectoryError.
 
-    Planned in the robust set of ``members``; the deviations are predicted for ``check`` (default the
-    same members; a widened planning set is checked on the members of the set asked about)."""
+    Planned in the robust set of ``members``; the deviations are predicted at the control ``rate``
+    for ``check`` (default the same members; a widened planning set is checked on the members of the
+    set asked about)."""
     trajectory, dynamics, pn = _plan(robot, path, uset, members, reserve, limits, grid_points, progress, shared)
     nominal = dynamics.last_coefficients
     bands = [b.s_range for b in dynamics.bands]
     predictions = predict_members(pn, nominal, path, trajectory, members if check is None else check,
-                                  tolerance=tolerance, bands=bands)
+                                  tolerance=tolerance, bands=bands, rate=rate)
     ok = all(_accepted(p, tolerance) for p in predictions)
     worst = _worst(predictions, tolerance)
     worst_s = float(worst.s[int(np.argmax(worst.deviation))]) if worst.deviation.size else path.s_start
@@ -238,18 +252,20 @@ def _evaluate(robot, path, uset, members, reserve, limits, grid_points, toleranc
 
 def robust_design(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, reserve: float,
                   grid_points: int = 1000, tolerance: float = DEFAULT_TOLERANCE,
-                  members: Optional[list[Member]] = None, shared: Optional[dict] = None
-                  ) -> tuple[PhaseTrajectory, list[PredictedRun]]:
+                  members: Optional[list[Member]] = None, shared: Optional[dict] = None,
+                  rate: float = CONTROL_RATE) -> tuple[PhaseTrajectory, list[PredictedRun]]:
     """One design of :func:`robust_plan`'s reserve search, on its own: the fastest plan in the robust
     feasible set of ``members`` (default the vertices) with feedback reserve ``reserve`` (a share of
     the actuator range, no crossing-speed caps), and each member's predicted run. Raises
     TrajectoryError when no such plan exists. Pass the same ``shared`` dict to designs of one
-    robot, path and set to sample the parametrisation once (as the search does)."""
+    robot, path and set to sample the parametrisation once (as the search does). ``rate``: the
+    control rate (Hz) the runs are predicted at."""
+    rate = check_control_rate(rate)
     if not (0.0 <= reserve <= MAX_RESERVE):
         raise UncertaintyError(f"reserve {reserve!r} must be in [0, {MAX_RESERVE:g}]")
     members = list(members) if members is not None else uset.vertices()
     _, trajectory, _, predictions, _ = _evaluate(robot, path, uset, members, float(reserve), {}, grid_points,
-                                                 tolerance, None, {} if shared is None else shared)
+                                                 tolerance, None, {} if shared is None else shared, rate=rate)
     return trajectory, predictions
 
 
@@ -272,7 +288,7 @@ class _Search:
 
 def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Member], check: list[Member],
                     tolerance: float, grid_points: int, progress, shared: dict,
-                    missed: Optional[Callable[[], None]] = None) -> _Search:
+                    missed: Optional[Callable[[], None]] = None, rate: float = CONTROL_RATE) -> _Search:
     """The smallest feedback reserve whose plan in ``plan_members``' robust set has every trusted
     predicted deviation of ``check`` within the tolerance (secant search, :func:`_next_reserve`).
     ``missed()`` is called after each design that planned but missed the tolerance while none had
@@ -288,7 +304,8 @@ def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Me
         """Evaluate one reserve (slowing a crossing first if the worst deviation lies in its band)."""
         nonlocal limits
         ok, trajectory, dynamics, predictions, worst_s = _evaluate(
-            robot, path, plan_set, plan_members, reserve, limits, grid_points, tolerance, progress, shared, check)
+            robot, path, plan_set, plan_members, reserve, limits, grid_points, tolerance, progress, shared, check,
+            rate)
         rounds = 0
         while not ok and rounds < MAX_CROSSING_ROUNDS:
             band = _band_at(dynamics, worst_s)
@@ -300,7 +317,7 @@ def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Me
             trial[index] = (trial.get(index, (0.0, np.inf))[0], (CROSSING_SLOWDOWN * current) ** 2)
             try:
                 result = _evaluate(robot, path, plan_set, plan_members, reserve, trial, grid_points, tolerance,
-                                   progress, shared, check)
+                                   progress, shared, check, rate)
             except TrajectoryError:
                 break
             limits = trial
@@ -347,7 +364,7 @@ def _widened_search(state: tuple, job: tuple, progress=None, copy_state: bool = 
     import copy
 
     factor, wider = job
-    robot, path, members, tolerance, grid_points, shared = state
+    robot, path, members, tolerance, grid_points, shared, rate = state
     if copy_state:
         try:
             robot, path, shared = copy.deepcopy((robot, path, shared))
@@ -355,7 +372,7 @@ def _widened_search(state: tuple, job: tuple, progress=None, copy_state: bool = 
             pass  # next search then starts from what this one left)
     try:
         return _reserve_search(robot, path, wider, wider.vertices(), members, tolerance, grid_points, progress,
-                               shared).portable()
+                               shared, rate=rate).portable()
     except Exception as exc:  # noqa: BLE001 (handed to the caller, raised there in its turn)
         return exc
 
@@ -374,9 +391,9 @@ class _WidenedSearches:
     runs (the own search found a plan, or the caller stopped reading)."""
 
     def __init__(self, robot, path, uset: UncertaintySet, members: list[Member], tolerance: float,
-                 grid_points: int, progress, shared: dict) -> None:
+                 grid_points: int, progress, shared: dict, rate: float = CONTROL_RATE) -> None:
         self.jobs = [(factor, uset.widened(factor)) for factor in PLANNING_WIDENINGS]
-        self.state = (robot, path, members, tolerance, grid_points, shared)
+        self.state = (robot, path, members, tolerance, grid_points, shared, rate)
         self.progress = progress
         self.taken = False
         self.calls: Optional[list] = None  # one ForkedCall per job, when forked
@@ -405,9 +422,9 @@ class _WidenedSearches:
                 for call in calls:
                     call.cancel()
         try:
-            robot, path, members, tolerance, grid_points, shared = self.state
+            robot, path, members, tolerance, grid_points, shared, rate = self.state
             robot, path, shared = copy.deepcopy((robot, path, shared))  # (together: the shared samples refer to the robot)
-            self.copied = (robot, path, members, tolerance, grid_points, shared)
+            self.copied = (robot, path, members, tolerance, grid_points, shared, rate)
         except Exception:  # noqa: BLE001 (an object that cannot be copied: the live state, as _widened_search)
             self.copied = self.state
 
@@ -442,8 +459,10 @@ class _WidenedSearches:
 @gc_paused
 def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
                 grid_points: int = 1000, members: Optional[list[Member]] = None,
-                progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
-    """The fastest robust trajectory whose predicted deviation is ≤ ``tolerance`` at every vertex.
+                progress: Optional[Callable[[int, int], None]] = None, rate: float = CONTROL_RATE) -> RobustResult:
+    """The fastest robust trajectory whose predicted deviation is ≤ ``tolerance`` at every vertex,
+    the modified controller running at ``rate`` Hz (forces held over each period: the rig's rate;
+    a slower rate leaves more of the crossing to the held forces).
 
     If no reserve works although plans exist, the search runs again on plans for the set widened by
     each of ``PLANNING_WIDENINGS`` about its centre in turn (:meth:`UncertaintySet.widened`), each
@@ -452,14 +471,15 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     (docs/robustness.md §6: the verdict is not monotone in the set without this)."""
     if not (tolerance > 0 and np.isfinite(tolerance)):
         raise UncertaintyError(f"tolerance {tolerance!r} must be a positive length in m")
+    rate = check_control_rate(rate)
     start = time.perf_counter()
     members = list(members) if members is not None else uset.vertices()
     shared: dict = {}
     widened = None if uset.is_nominal else _WidenedSearches(robot, path, uset, members, tolerance, grid_points,
-                                                            progress, shared)
+                                                            progress, shared, rate)
     try:
         search = _reserve_search(robot, path, uset, members, members, tolerance, grid_points, progress, shared,
-                                 missed=None if widened is None else widened.snapshot)
+                                 missed=None if widened is None else widened.snapshot, rate=rate)
         planned_for = None
         if search.best is None and search.failed_prediction is not None and widened is not None:
             for factor, wider, again in widened.outcomes():
@@ -491,20 +511,21 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
             parts.append(f"with reserve {failed_plan[0]:.3g} no plan exists ({failed_plan[1]})")
         reason = "; ".join(parts) if parts else "no reserve keeps the predicted deviation within the tolerance"
         return RobustResult(False, reason, tolerance, uset, members, [], [], None,
-                            failed_plan[0] if failed_plan else MAX_RESERVE, None, elapsed, failure)
+                            failed_plan[0] if failed_plan else MAX_RESERVE, None, elapsed, failure, rate)
     trajectory, _, predictions, reserve = best
     trajectory.meta.update({"robust": True, "uncertainty": uset.describe(), "tolerance": tolerance,
+                            "control_rate": rate,
                             "feedback_reserve": reserve, "crossing_limits": {str(k): list(v) for k, v in limits.items()},
                             "predicted_deviation": max(p.predicted_deviation for p in predictions),
                             "planned_for": None if planned_for is None else planned_for[1].describe()})
     crossings = search.crossings
     reason = (f"robustly trackable within {tolerance * 1e3:g} mm: predicted deviation "
               f"{max(p.predicted_deviation for p in predictions) * 1e3:.3g} mm over {len(members)} vertices, "
-              f"feedback reserve {reserve:.3g}"
+              f"feedback reserve {reserve:.3g}" + ("" if rate == CONTROL_RATE else f", control at {rate:g} Hz")
               + ("" if planned_for is None else f", planned for the set widened ×{planned_for[0]:g} "
                                                 f"({planned_for[1].describe()})"))
     return RobustResult(True, reason, tolerance, uset, members, crossings, predictions, trajectory, reserve, None,
-                        elapsed)
+                        elapsed, None, rate)
 
 
 def _next_reserve(bad: list[tuple[float, float]], working: Optional[tuple[float, float]], fail: Optional[float],
@@ -557,16 +578,19 @@ def _band_at(dynamics: Optional[RobustPathDynamics], s: float) -> Optional[tuple
 
 
 def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tolerance: float = DEFAULT_TOLERANCE,
-                  grid_points: int = 1000, progress: Optional[Callable[[int, int], None]] = None) -> RobustResult:
-    """Robustly trackable within ``tolerance``: the robust plane's 13-step verdict, then a robust plan."""
+                  grid_points: int = 1000, progress: Optional[Callable[[int, int], None]] = None,
+                  rate: float = CONTROL_RATE) -> RobustResult:
+    """Robustly trackable within ``tolerance`` with the controller at ``rate`` Hz: the robust plane's
+    13-step verdict, then a robust plan."""
+    rate = check_control_rate(rate)
     start = time.perf_counter()
     if uset.is_nominal:
         verification = verify_path(robot, path, grid_points, progress=progress)
         if not verification.trackable:
             return RobustResult(False, verification.reason, tolerance, uset, uset.vertices(), [], [], None, 0.0,
                                 verification, {"total": time.perf_counter() - start},
-                                None if verification.failure_s is None else verification.failure_s[0])
-        result = robust_plan(robot, path, uset, tolerance, grid_points, progress=progress)
+                                None if verification.failure_s is None else verification.failure_s[0], rate)
+        result = robust_plan(robot, path, uset, tolerance, grid_points, progress=progress, rate=rate)
         result.verification = verification
         return result
     dynamics = RobustPathDynamics(robot, path, uset)
@@ -575,8 +599,8 @@ def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tol
         failure = None if verification.failure_s is None else verification.failure_s[0]
         return RobustResult(False, f"not trackable by every vertex of the set: {verification.reason}", tolerance,
                             uset, dynamics.members, [], [], None, 0.0, verification,
-                            {"total": time.perf_counter() - start}, failure)
-    result = robust_plan(robot, path, uset, tolerance, grid_points, dynamics.members, progress)
+                            {"total": time.perf_counter() - start}, failure, rate)
+    result = robust_plan(robot, path, uset, tolerance, grid_points, dynamics.members, progress, rate)
     result.verification = verification
     result.timings["verify"] = verification.timings.get("total", 0.0)
     result.timings["total"] = time.perf_counter() - start
@@ -608,14 +632,14 @@ class RobustLimit:
 
 def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, parameter: str,
                  tolerance: float = DEFAULT_TOLERANCE, upper: Optional[float] = None, steps: int = 12,
-                 grid_points: int = 1000, progress=None) -> RobustLimit:
+                 grid_points: int = 1000, progress=None, rate: float = CONTROL_RATE) -> RobustLimit:
     """The largest ``payload`` (kg) or ``mass-scale`` upper bound keeping the path robustly trackable.
 
     Bisection on the verdict of :func:`robust_verify` over [current upper bound, ``upper``]
     (default: 20 kg, or a mass scale of 2), at most ``steps`` halvings, stopping once the refused
     bound is within ``LIMIT_RATIO`` (2 %) of the trackable one — so that 1.25 × the limit lies beyond a
     refused bound. (With a 1.2× bracket the Stewart path's limit came out 47.7 kg where the verdict
-    then turned at 49.2 kg.)
+    then turned at 49.2 kg.) ``rate``: the control rate (Hz) every verdict predicts for.
     """
     if parameter not in ("payload", "mass-scale"):
         raise UncertaintyError(f"limits: unknown parameter {parameter!r} (payload or mass-scale)")
@@ -623,11 +647,11 @@ def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, para
     top = float(upper if upper is not None else (20.0 if parameter == "payload" else 2.0))
     if not top > base:
         raise UncertaintyError(f"limits: --upper {top:g} must exceed the set's current bound {base:g}")
-    first = robust_verify(robot, path, uset, tolerance, grid_points, progress)
+    first = robust_verify(robot, path, uset, tolerance, grid_points, progress, rate)
     if not first.robust_trackable:
         raise RobustAnalysisError(f"the path is not robustly trackable even at {parameter} {base:g}: {first.reason}")
     lo, hi, best = base, top, first
-    top_result = robust_verify(robot, path, uset.scaled(parameter, top), tolerance, grid_points, progress)
+    top_result = robust_verify(robot, path, uset.scaled(parameter, top), tolerance, grid_points, progress, rate)
     if top_result.robust_trackable:
         lo, best = top, top_result
     else:
@@ -635,11 +659,11 @@ def robust_limit(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, para
             if lo > 0 and hi <= LIMIT_RATIO * lo:
                 break
             mid = 0.5 * (lo + hi)
-            result = robust_verify(robot, path, uset.scaled(parameter, mid), tolerance, grid_points, progress)
+            result = robust_verify(robot, path, uset.scaled(parameter, mid), tolerance, grid_points, progress, rate)
             if result.robust_trackable:
                 lo, best = mid, result
             else:
                 hi = mid
     beyond_value = 1.25 * lo if lo > 0 else 0.5 * hi
-    beyond = robust_verify(robot, path, uset.scaled(parameter, beyond_value), tolerance, grid_points, progress)
+    beyond = robust_verify(robot, path, uset.scaled(parameter, beyond_value), tolerance, grid_points, progress, rate)
     return RobustLimit(parameter, lo, None if lo == top else hi, best, beyond)
