@@ -4,12 +4,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Optional
 
 from ..path import load_path
-from ..simulation.closed_loop import CONTROL_RATE, MAX_CONTROL_RATE, MIN_CONTROL_RATE, simulate
-from ..simulation.exceptions import SimulationError
-from ..validation import check_number
+from ..simulation.closed_loop import CONTROL_RATE, MAX_CONTROL_RATE, MIN_CONTROL_RATE, planned_control_rate, simulate
 from ..trajectory import PhaseTrajectory
 from ..export.run_table import run_columns
 from ..export.tables import table_format, write_table
@@ -73,18 +70,6 @@ def run_members(args: argparse.Namespace, robot, path, trajectory) -> int:
     return 0
 
 
-def planned_rate(trajectory: PhaseTrajectory) -> Optional[float]:
-    """The control rate (Hz) a robust plan's deviations were predicted for (1 kHz for plans that do
-    not say: the rate before it could be chosen), None for other trajectories; a file's value outside
-    the simulator's range is refused."""
-    meta = trajectory.meta
-    if not meta.get("robust"):
-        return None
-    value = meta.get("control_rate", CONTROL_RATE)
-    return float(check_number(value, "the trajectory's control_rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE,
-                              hint="in Hz", error=SimulationError))
-
-
 def run(args: argparse.Namespace) -> int:
     parameters = plant_parameters(args)
     if args.out:
@@ -92,7 +77,7 @@ def run(args: argparse.Namespace) -> int:
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     trajectory = PhaseTrajectory.load(args.trajectory)
-    planned = planned_rate(trajectory)
+    planned = planned_control_rate(trajectory)
     if args.rate is None:
         args.rate = planned if planned is not None else CONTROL_RATE
     elif planned is not None and args.rate != planned:

@@ -86,6 +86,17 @@ class SimulationResult:
                 "max_rotation_deviation": self.max_rotation_deviation}
 
 
+def planned_control_rate(trajectory: PhaseTrajectory) -> Optional[float]:
+    """The control rate (Hz) a robust plan's deviations were predicted for — its ``meta.control_rate``,
+    1 kHz for robust plans that do not say (the only rate before it could be chosen) —, None for
+    other trajectories. A file's value outside [MIN_CONTROL_RATE, MAX_CONTROL_RATE] is refused."""
+    meta = trajectory.meta
+    if not meta.get("robust"):
+        return None
+    return float(check_number(meta.get("control_rate", CONTROL_RATE), "the trajectory's control_rate",
+                              MIN_CONTROL_RATE, MAX_CONTROL_RATE, hint="in Hz", error=SimulationError))
+
+
 def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
              plant_parameters: PlantParameters = PlantParameters(), gains: ControllerGains = ControllerGains(),
              progress: Optional[Callable[[int, int], None]] = None,
