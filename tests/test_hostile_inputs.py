@@ -391,6 +391,12 @@ def cases(folder: pathlib.Path, files: dict[str, pathlib.Path], trajectory: path
          "rate 1000000000 must be"),
         (["simulate", robot, "--path", "thesis:2", "--trajectory", str(trajectory), "--uncertainty",
           str(ROOT / "robots" / "uncertainty" / "example16.yaml"), "--rate", "50"], "rate 50 must be"),
+        (["plan", robot, "--path", "thesis:2", "--method", "time-optimal", "--uncertainty",
+          str(ROOT / "robots" / "uncertainty" / "example16.yaml"), "--control-rate", "nan", "--out", plan_out],
+         "control rate nan must be a finite number"),
+        (["verify", robot, "--path", "thesis:2", "--uncertainty", str(ROOT / "robots" / "uncertainty" / "example16.yaml"),
+          "--control-rate", "1e400"], "control rate inf must be"),
+        (["verify", robot, "--path", "thesis:2", "--control-rate", "500"], "--control-rate needs --uncertainty"),
         (["verify", robot, "--path", "thesis:2", "--export", str(folder / "curves.json")],
          "a table is written as .csv or .parquet"),
     ]
