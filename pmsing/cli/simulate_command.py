@@ -66,7 +66,7 @@ def run_members(args: argparse.Namespace, robot, path, trajectory) -> int:
               f"saturated {r.saturated_fraction:.1%}")
     print(f"{summary['reached_end']}/{summary['members']} members reached the end; max deviation worst "
           f"{summary['worst_max_deviation'] * 1e3:.3g} mm, median {summary['median_max_deviation'] * 1e3:.3g} mm, "
-          f"95th percentile {summary['p95_max_deviation'] * 1e3:.3g} mm")
+          f"95th percentile {summary['p95_max_deviation'] * 1e3:.3g} mm (control at {args.rate:g} Hz)")
     return 0
 
 
@@ -93,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         print_json({"controller": args.controller, "rate": args.rate} | result.as_dict() | ({"out": args.out} if args.out else {}))
     else:
-        print(f"{args.controller} controller on {path.name}: {result.reason}; max deviation "
+        print(f"{args.controller} controller at {args.rate:g} Hz on {path.name}: {result.reason}; max deviation "
               f"{result.max_deviation * 1e3:.3g} mm, RMS {result.rms_deviation * 1e3:.3g} mm, saturated "
               f"{result.saturated_fraction:.1%} of the time, final s = {result.final_s:.4g}"
               + (f", max rotation deviation {result.max_rotation_deviation * 1e3:.3g} mrad"
