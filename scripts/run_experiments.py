@@ -149,6 +149,35 @@ def robust_experiments() -> list[str]:
                      f"{sum(r.reached_end for r in at)}/{len(at)} | "
                      f"{'trackable' if beyond.robust_trackable else 'refused: ' + beyond.reason.replace(str(ROOT / 'robots' / 'paths') + '/', '')} | "
                      f"{worst_over * 1e3:.3f}, {sum(r.reached_end for r in over)}/{len(over)} |")
+    lines += control_rate_experiments()
+    return lines
+
+
+def control_rate_experiments() -> list[str]:
+    """The control rate as a design input (docs/robustness.md §5): Example 17's set on path 3, the
+    plans for 1 kHz and for 500 Hz, each run on the full plant at the vertices and the random members."""
+    from pmsing.uncertainty.member_runs import choose_members, simulate_members
+    from pmsing.uncertainty.robust_analysis import robust_plan
+
+    robot, path, uset, grid = robust_case("planar_2rpr.urdf", "thesis:3", "example17.yaml")
+    members = choose_members(uset, f"vertices+{RANDOM_MEMBERS}", 1)
+    lines = ["", "## Control rate (`--control-rate`)", "",
+             f"Example 17's set on path 3, tolerance {ROBUST_TOLERANCE * 1e3:g} mm; the full plant at every vertex and at "
+             f"{RANDOM_MEMBERS} random members (seed 1), its forces held over each control period.", "",
+             "| plan for | plan (s) | feedback reserve | predicted (mm) | run at | worst simulated (mm) | "
+             "members reaching the end | vertices losing the path |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for planned_rate, run_rates in ((1000.0, (1000.0, 500.0)), (500.0, (500.0,))):
+        result = robust_plan(robot, path, uset, ROBUST_TOLERANCE, grid, rate=planned_rate)
+        for run_rate in run_rates:
+            runs = simulate_members(robot, path, result.trajectory, "modified", members, rate=run_rate)
+            worst = max(r.max_deviation for r in runs)
+            lost = [r.member.describe() for r in runs if r.kind == "vertex" and not r.reached_end]
+            print(f"control rate: plan for {planned_rate:g} Hz run at {run_rate:g} Hz: worst {worst * 1e3:.3f} mm",
+                  file=sys.stderr)
+            lines.append(f"| {planned_rate:g} Hz | {result.trajectory.duration:.4f} | {result.reserve:.3g} | "
+                         f"{result.predicted_deviation * 1e3:.3f} | {run_rate:g} Hz | {worst * 1e3:.3f} | "
+                         f"{sum(r.reached_end for r in runs)}/{len(runs)} | {'; '.join(lost) or '—'} |")
     return lines
 
 
