@@ -44,8 +44,8 @@ def robot(request: pytest.FixtureRequest) -> ClosedChainRobot:
     return request.getfixturevalue(request.param)
 
 
-def assert_uvc_points_on_dense_scan(dynamics, result, spacing: float, tolerance: float, at_least: int,
-                                   curve: str = "uvc") -> None:
+def assert_switching_points_on_dense_scan(dynamics, result, spacing: float, tolerance: float, at_least: int,
+                                          curve: str = "uvc") -> None:
     """Every tangency/critical point of a verification on the UVC (or ``curve="lvc"``) is where a
     dense scan of the exact rows (``spacing`` in s, one grid step either side, W′ by finite
     differences, no root finding) sees f = 2 ū − W′ turn from sink to source (UVC: > 0 to < 0;

@@ -379,6 +379,10 @@ def test_robust_study_cases(tmp_path):
         load_study(tmp_path / "bad2.yaml")
     # control_rate: the default keeps the case ids; another rate is another case, passed to the
     # verdict (at 500 Hz the set's plan needs more reserve: the row says so).
+    from pmsing.simulation.closed_loop import CONTROL_RATE
+    from pmsing.studies.study_file import DEFAULT_CONTROL_RATE
+
+    assert DEFAULT_CONTROL_RATE == CONTROL_RATE and study.control_rate == CONTROL_RATE
     text = study_file.read_text()
     study_file.write_text(text + "control_rate: 1000\n")
     assert [study.case_id(c) for c in study.cases] == [load_study(study_file).case_id(c) for c in study.cases]
@@ -458,11 +462,11 @@ def test_robust_switching_points_match_a_dense_exact_scan(planar, set_name, spec
     does not change sign (Example 17, path 5: 1.2302, the band starting at 1.2372), or 1e-6 past the
     band's end, where the exact f's central difference stops straddling the jump (1.888890 for the
     band ending at 1.888889)."""
-    from conftest import assert_uvc_points_on_dense_scan
+    from conftest import assert_switching_points_on_dense_scan
 
     dynamics = RobustPathDynamics(planar, load_path(spec), load_uncertainty(ROBOTS / "uncertainty" / f"{set_name}.yaml"))
     result = verify_dynamics(dynamics, 1000, reachability=False)
-    assert_uvc_points_on_dense_scan(dynamics, result, spacing=5e-5, tolerance=1e-4, at_least=at_least)
+    assert_switching_points_on_dense_scan(dynamics, result, spacing=5e-5, tolerance=1e-4, at_least=at_least)
     ends = [end for band in dynamics.bands for end in band.s_range]
     for p in result.switching_points:
         if p.kind == "tangency/critical":

@@ -214,12 +214,12 @@ def test_uvc_switching_points_match_a_dense_exact_scan(planar, spec):
     one grid step either side, W′ by finite differences, no root finding) sees f = 2 ū − W′ turn from
     sink (> 0) to source (< 0) — including kinks whose binding constraints change right next to a
     node, where the grid's central difference straddles the kink."""
-    from conftest import assert_uvc_points_on_dense_scan
+    from conftest import assert_switching_points_on_dense_scan
     from pmsing.path_dynamics import PathDynamics
 
     result = verify_path(planar, load_path(spec), grid_points=1000)
-    assert_uvc_points_on_dense_scan(PathDynamics(planar, load_path(spec)), result, spacing=1e-5, tolerance=2e-5,
-                                    at_least=3)
+    assert_switching_points_on_dense_scan(PathDynamics(planar, load_path(spec)), result, spacing=1e-5, tolerance=2e-5,
+                                          at_least=3)
 
 
 @pytest.mark.parametrize("grid", [200, 300, 400, 500])
@@ -230,14 +230,14 @@ def test_lvc_switching_point_is_found_where_the_nodes_see_it_one_interval_early(
     over the whole bracket. Through 0.3.0.dev5 the search then bisected onto the bracket's end and
     reported 1.5879 (N = 200), 1.5819 (300), 1.5965 (400) and 1.5912 (500). Now every grid finds
     the point a dense exact scan sees (and N = 1000 and 2000 report, 1.599575)."""
-    from conftest import assert_uvc_points_on_dense_scan
+    from conftest import assert_switching_points_on_dense_scan
     from pmsing.path_dynamics import PathDynamics
 
     result = verify_path(planar, load_path("thesis:3"), grid_points=grid)
     lvc = [p for p in result.switching_points if p.curve == "lvc"]
     assert len(lvc) == 1 and abs(lvc[0].s - 1.599575) <= 2e-6, lvc
-    assert_uvc_points_on_dense_scan(PathDynamics(planar, load_path("thesis:3")), result, spacing=2e-5,
-                                    tolerance=4e-5, at_least=1, curve="lvc")
+    assert_switching_points_on_dense_scan(PathDynamics(planar, load_path("thesis:3")), result, spacing=2e-5,
+                                          tolerance=4e-5, at_least=1, curve="lvc")
 
 
 @pytest.mark.parametrize("spec", ["thesis:1", "thesis:2"])

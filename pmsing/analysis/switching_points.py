@@ -405,7 +405,7 @@ def _bracket(curve: "_ExactCurve", plane: PhasePlane, k: int, j: int, f: np.ndar
         if edge is not None:
             root, kind = _refine_beside_edge(curve, float(s[k]), float(s[j]), sign), "refined"
         else:
-            root, kind = _refine(curve, s[k], s[j], f[k], *_neighbours(plane, k, j, valid)), "refined"
+            root, kind = _refine(curve, s[k], s[j], f[k], *_neighbours(plane, k, j)), "refined"
         if root is None:
             # No switch inside [s_k, s_j] by the exact f: the nodes' sign change came from a node
             # nearby where the rows change structure (a robust crossing band's end), whose kink or
@@ -424,8 +424,8 @@ def _bracket(curve: "_ExactCurve", plane: PhasePlane, k: int, j: int, f: np.ndar
                                    "uvc" if upper else "lvc", j, rows)
 
 
-def _neighbours(plane: PhasePlane, k: int, j: int, valid: np.ndarray) -> tuple[Optional[float], Optional[float]]:
-    """(s_{k−1}, s_{j+1}) where those nodes are valid, off breakpoints and on the bracket's smooth
+def _neighbours(plane: PhasePlane, k: int, j: int) -> tuple[Optional[float], Optional[float]]:
+    """(s_{k−1}, s_{j+1}) where those nodes are admissible, off breakpoints and on the bracket's smooth
     piece (else None): how far :func:`_refine` may look past the bracket [k, j]."""
     s, side, ok = plane.s, plane.side, plane.admissible
     before = float(s[k - 1]) if k >= 1 and ok[k - 1] and side[k - 1] == 0 and s[k - 1] < s[k] else None

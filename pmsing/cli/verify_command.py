@@ -53,12 +53,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(run=run)
 
 
-def run_robust(args: argparse.Namespace, robot, path) -> int:
+def run_robust(args: argparse.Namespace, robot, path, rate: float) -> int:
     from ..uncertainty.robust_analysis import robust_verify
 
     uset = load_set(args, robot)
     result = robust_verify(robot, path, uset, args.tolerance, args.grid, progress=progress_bar("robust analysis"),
-                           rate=control_rate(args))
+                           rate=rate)
     if args.json:
         print_json(result.as_dict())
     else:
@@ -69,11 +69,11 @@ def run_robust(args: argparse.Namespace, robot, path) -> int:
 def run(args: argparse.Namespace) -> int:
     if args.export:
         table_format(args.export)
-    control_rate(args)  # (refused without --uncertainty, before the robot is loaded)
+    rate = control_rate(args)  # (refused without --uncertainty, before the robot is loaded)
     robot = resolve_robot(args.robot, args.open_chain, args)
     path = load_path(args.path)
     if args.uncertainty:
-        return run_robust(args, robot, path)
+        return run_robust(args, robot, path, rate)
     result = verify_path(robot, path, grid_points=args.grid, sdot_upper_bound=args.sdot_max,
                          progress=progress_bar("sampling the path"))
     if args.plot:

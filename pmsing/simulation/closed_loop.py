@@ -86,6 +86,11 @@ class SimulationResult:
                 "max_rotation_deviation": self.max_rotation_deviation}
 
 
+def check_control_rate(rate: object, name: str = "rate", error: type[Exception] = SimulationError) -> float:
+    """A control rate in Hz within [MIN_CONTROL_RATE, MAX_CONTROL_RATE], or ``error`` in one line."""
+    return float(check_number(rate, name, MIN_CONTROL_RATE, MAX_CONTROL_RATE, hint="in Hz", error=error))
+
+
 def planned_control_rate(trajectory: PhaseTrajectory) -> Optional[float]:
     """The control rate (Hz) a robust plan's deviations were predicted for — its ``meta.control_rate``,
     1 kHz for robust plans that do not say (the only rate before it could be chosen) —, None for
@@ -93,8 +98,7 @@ def planned_control_rate(trajectory: PhaseTrajectory) -> Optional[float]:
     meta = trajectory.meta
     if not meta.get("robust"):
         return None
-    return float(check_number(meta.get("control_rate", CONTROL_RATE), "the trajectory's control_rate",
-                              MIN_CONTROL_RATE, MAX_CONTROL_RATE, hint="in Hz", error=SimulationError))
+    return check_control_rate(meta.get("control_rate", CONTROL_RATE), "the trajectory's control_rate")
 
 
 def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
@@ -114,7 +118,7 @@ def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, c
     validate_for_path(trajectory, path)
     lost_deviation = check_number(lost_deviation, "lost-deviation", 0.0, 10.0, low_open=True, hint="in m",
                                   error=SimulationError)
-    rate = check_number(rate, "rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE, hint="in Hz", error=SimulationError)
+    rate = check_control_rate(rate)
     if not trajectory.duration <= MAX_TRAJECTORY_DURATION:
         raise SimulationError(f"the trajectory lasts {trajectory.duration:.4g} s; simulations accept at most "
                               f"{MAX_TRAJECTORY_DURATION:g} s")

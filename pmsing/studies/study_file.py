@@ -83,6 +83,9 @@ STUDY_KEYS = ("name", "robot", "task", "actuators", "compute", "grid_points", "m
               "uncertainty", "tolerance", "payloads", "members", "trajectory", "controller", "control_rate")
 #: Most payload values one robust study sweeps.
 MAX_PAYLOADS = 1000
+#: A robust or simulate study's control rate when it names none (Hz): the simulator's CONTROL_RATE,
+#: written out so that reading a study does not import the simulation (tests/test_robust.py compares them).
+DEFAULT_CONTROL_RATE = 1000.0
 
 
 class StudyError(InputError):
@@ -112,7 +115,7 @@ class Study:
     seed: int = 0  # simulate: the random members' seed
     trajectory: str = "robust"  # simulate: what is tracked
     controller: str = "modified"  # simulate
-    control_rate: float = 1000.0  # robust, simulate: Hz (CONTROL_RATE)
+    control_rate: float = DEFAULT_CONTROL_RATE  # robust, simulate: Hz
 
     def __repr__(self) -> str:
         return f"Study({self.name!r}, {len(self.cases)} {self.compute} cases of {self.family} paths on {self.robot!r})"
@@ -127,7 +130,7 @@ class Study:
                "family": self.family, "version": __version__}
         if self.compute in ("robust", "simulate"):
             key |= {"uncertainty": self.uncertainty_digest, "tolerance": self.tolerance}
-            if self.control_rate != 1000.0:  # (the default keeps the case ids of studies written before it)
+            if self.control_rate != DEFAULT_CONTROL_RATE:  # (so the case ids of studies written before it stay)
                 key |= {"control_rate": self.control_rate}
         if self.compute == "simulate":
             key |= {"members": self.members, "seed": self.seed, "trajectory": self.trajectory,
@@ -316,7 +319,7 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
         if len(designs) * len(cases) > MAX_CASES:
             raise StudyError(f"{where}: {len(designs) * len(cases)} cases exceed the limit of {MAX_CASES}")
         cases = [design | case for design in designs for case in cases]
-    uncertainty, uncertainty_digest, tolerance, control_rate = None, "", 2e-3, 1000.0
+    uncertainty, uncertainty_digest, tolerance, control_rate = None, "", 2e-3, DEFAULT_CONTROL_RATE
     members, trajectory, controller = "vertices", "robust", "modified"
     if compute in ("robust", "simulate"):
         name = document.get("uncertainty")
@@ -337,7 +340,7 @@ def load_study(filename: str | os.PathLike[str]) -> Study:
             raise StudyError(f"{where}: tolerance must be a length in (0, 1] m")
         from ..simulation.closed_loop import MAX_CONTROL_RATE, MIN_CONTROL_RATE
 
-        control_rate = document.get("control_rate", 1000.0)
+        control_rate = document.get("control_rate", DEFAULT_CONTROL_RATE)
         if (isinstance(control_rate, bool) or not isinstance(control_rate, (int, float))
                 or not MIN_CONTROL_RATE <= control_rate <= MAX_CONTROL_RATE):
             raise StudyError(f"{where}: control_rate must be a rate in [{MIN_CONTROL_RATE:g}, {MAX_CONTROL_RATE:g}] Hz")

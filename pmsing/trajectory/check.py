@@ -511,7 +511,7 @@ class SelfCheck:
     dynamics: PathDynamics
     cache: "CoefficientCache"
     #: (a, c, g, J) per sample, as the forces were computed from (interpolated or exact).
-    coefficients: tuple = ()
+    coefficients: tuple
 
     def __repr__(self) -> str:
         return f"SelfCheck({len(self.samples)} samples, max excess {float(np.max(self.excess, initial=0.0)):.3g})"
@@ -602,7 +602,7 @@ def _same_points(previous: Optional[SelfCheck], trajectory: PhaseTrajectory, sam
     points as in ``previous`` — intervals with the same ends in s —, when it was made with the same
     dynamics, interpolant and cache (none otherwise). The breakpoint and singular rows are always
     found again (a few)."""
-    if previous is None or not previous.coefficients or not (
+    if previous is None or not (
             previous.dynamics is dynamics and previous.interpolant is interpolant and previous.cache is cache):
         return []
     old = previous.trajectory

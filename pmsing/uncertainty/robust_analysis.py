@@ -32,7 +32,7 @@ from ..analysis.verdict import Verification, verify_dynamics, verify_path
 from ..gc_pause import gc_paused
 from ..model import ClosedChainRobot
 from ..path.base import Path
-from ..simulation.closed_loop import CONTROL_RATE, MAX_CONTROL_RATE, MIN_CONTROL_RATE
+from ..simulation.closed_loop import CONTROL_RATE, check_control_rate
 from ..trajectory.exceptions import TrajectoryError
 from ..trajectory.profile import PhaseTrajectory
 from ..trajectory.time_optimal import SINGULAR_REFINEMENT, plan_time_optimal
@@ -70,14 +70,6 @@ MAX_CROSSING_ROUNDS = 3
 #: worst reduced deviation was the full plant's within 0.4 %; the first disagreement on reaching the
 #: end came at 15.6 %. (1 % until 0.3.0.dev4.)
 MAX_SATURATED_OUTSIDE = 0.05
-
-
-def check_control_rate(rate: float) -> float:
-    """The control rate in Hz, within the simulator's [MIN_CONTROL_RATE, MAX_CONTROL_RATE]."""
-    from ..validation import check_number
-
-    return float(check_number(rate, "control rate", MIN_CONTROL_RATE, MAX_CONTROL_RATE, hint="in Hz",
-                              error=UncertaintyError))
 
 
 @dataclasses.dataclass
@@ -260,7 +252,7 @@ def robust_design(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, res
     TrajectoryError when no such plan exists. Pass the same ``shared`` dict to designs of one
     robot, path and set to sample the parametrisation once (as the search does). ``rate``: the
     control rate (Hz) the runs are predicted at."""
-    rate = check_control_rate(rate)
+    rate = check_control_rate(rate, "control rate", UncertaintyError)
     if not (0.0 <= reserve <= MAX_RESERVE):
         raise UncertaintyError(f"reserve {reserve!r} must be in [0, {MAX_RESERVE:g}]")
     members = list(members) if members is not None else uset.vertices()
@@ -355,21 +347,28 @@ def _reserve_search(robot, path, plan_set: UncertaintySet, plan_members: list[Me
     return _Search(best, failed_plan, failed_prediction, limits, crossings)
 
 
+def _state_copy(state: tuple) -> tuple:
+    """A widened search's state with its robot, path and shared samples deep-copied together (the
+    samples refer to the robot), or the state itself when something in it cannot be copied (a search
+    run on it then starts the next one from what it left)."""
+    import copy
+
+    robot, path, members, tolerance, grid_points, shared, rate = state
+    try:
+        robot, path, shared = copy.deepcopy((robot, path, shared))
+    except Exception:  # noqa: BLE001 (any object that refuses to be copied)
+        return state
+    return robot, path, members, tolerance, grid_points, shared, rate
+
+
 def _widened_search(state: tuple, job: tuple, progress=None, copy_state: bool = True):
     """One widened set's reserve search from ``state`` — the robot (its kinematics' warm start) and
     the shared samples (new samples warm-start from them) as the set's own search had them — on a
     copy of it unless ``copy_state`` is false (the state is then used up: a forked process's private
     memory, or the last search run here). Returns the portable search, or the exception it raised
     (re-raised where the widenings are taken in turn)."""
-    import copy
-
     factor, wider = job
-    robot, path, members, tolerance, grid_points, shared, rate = state
-    if copy_state:
-        try:
-            robot, path, shared = copy.deepcopy((robot, path, shared))
-        except Exception:  # noqa: BLE001 (an object that cannot be copied: the state itself — run here, the
-            pass  # next search then starts from what this one left)
+    robot, path, members, tolerance, grid_points, shared, rate = _state_copy(state) if copy_state else state
     try:
         return _reserve_search(robot, path, wider, wider.vertices(), members, tolerance, grid_points, progress,
                                shared, rate=rate).portable()
@@ -405,7 +404,6 @@ class _WidenedSearches:
 
     def snapshot(self) -> None:
         """Fix the state the searches start from (only the first call counts)."""
-        import copy
         import os
 
         if self.taken:
@@ -421,12 +419,7 @@ class _WidenedSearches:
             except OSError:  # no process could start: run here
                 for call in calls:
                     call.cancel()
-        try:
-            robot, path, members, tolerance, grid_points, shared, rate = self.state
-            robot, path, shared = copy.deepcopy((robot, path, shared))  # (together: the shared samples refer to the robot)
-            self.copied = (robot, path, members, tolerance, grid_points, shared, rate)
-        except Exception:  # noqa: BLE001 (an object that cannot be copied: the live state, as _widened_search)
-            self.copied = self.state
+        self.copied = _state_copy(self.state)
 
     def _forked_search(self, job: tuple):
         return _widened_search(self.state, job, None, copy_state=False)  # (the fork's memory is its own copy)
@@ -471,7 +464,7 @@ def robust_plan(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, toler
     (docs/robustness.md §6: the verdict is not monotone in the set without this)."""
     if not (tolerance > 0 and np.isfinite(tolerance)):
         raise UncertaintyError(f"tolerance {tolerance!r} must be a positive length in m")
-    rate = check_control_rate(rate)
+    rate = check_control_rate(rate, "control rate", UncertaintyError)
     start = time.perf_counter()
     members = list(members) if members is not None else uset.vertices()
     shared: dict = {}
@@ -582,7 +575,7 @@ def robust_verify(robot: ClosedChainRobot, path: Path, uset: UncertaintySet, tol
                   rate: float = CONTROL_RATE) -> RobustResult:
     """Robustly trackable within ``tolerance`` with the controller at ``rate`` Hz: the robust plane's
     13-step verdict, then a robust plan."""
-    rate = check_control_rate(rate)
+    rate = check_control_rate(rate, "control rate", UncertaintyError)
     start = time.perf_counter()
     if uset.is_nominal:
         verification = verify_path(robot, path, grid_points, progress=progress)
