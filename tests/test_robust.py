@@ -181,6 +181,7 @@ def test_a_plan_for_a_slower_control_rate_tracks_at_that_rate(planar):
     assert usual.control_rate == 1000.0 and usual.trajectory.meta["control_rate"] == 1000.0
     at_500 = simulate_members(planar, path, usual.trajectory, "modified", members, rate=500.0)
     assert not all(r.reached_end and r.max_deviation <= 2e-3 for r in at_500)
+    assert sum(not r.reached_end for r in at_500 if r.kind == "vertex") == 2  # (the README's "2 of the 8 vertices")
     slower = robust_plan(planar, path, uset, 2e-3, rate=500.0)
     assert slower.robust_trackable, slower.reason
     assert slower.control_rate == 500.0 and slower.trajectory.meta["control_rate"] == 500.0
