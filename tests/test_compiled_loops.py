@@ -548,3 +548,108 @@ def test_the_control_law_steps_refuse_inconsistent_arguments():
         compiled.sddot_bounds(A, A, np.zeros(3), np.zeros(3), *out)
     with pytest.raises(ValueError):
         compiled.sddot_bounds(A, A[:2], np.zeros(2), np.zeros(2), *out)
+
+
+# --- trajectories' Hermite pieces and timing (``_hermite``) --------------------------------------
+
+def test_the_hermite_extension_is_built():
+    assert compiled.hermite is not None and compiled.interval_times is not None, (
+        "pmsing.analysis._hermite was not built (pip install -e . needs a C compiler)")
+
+
+def _random_trajectory(rng, count=60):
+    from pmsing.trajectory.profile import PhaseTrajectory
+
+    s = np.sort(rng.uniform(0.0, 2.0, count))
+    s[[7, 30]] = s[[8, 31]]  # (s̈ jumps: intervals of zero length)
+    s[0], s[-1] = 0.0, 2.0
+    sdot = rng.uniform(0.5, 3.0, count)
+    sddot = rng.standard_normal(count) * 0.5
+    # ṡ = 0 at the start, and at a jump of s̈ (from braking to accelerating): ends of intervals.
+    sdot[[0, 7, 8]] = 0.0
+    sddot[[0, 7, 8]] = 1.0, -1.0, 1.0
+    return PhaseTrajectory(s, sdot, sddot, t=np.arange(float(count)))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_hermite_samples_equal_numpy_and_the_float_code(monkeypatch, seed):
+    """PhaseTrajectory.samples_in with the compiled pieces, with numpy's arrays and with the plain-float
+    path for few points: the same (ṡ², s̈), bit for bit — interval ends, points between, w clipped at
+    0 (within the rounding tolerance) — and the same refusal where ṡ² turns clearly negative."""
+    from pmsing.trajectory.exceptions import TrajectoryError
+
+    rng = np.random.default_rng(seed)
+    trajectory = _random_trajectory(rng)
+    k = np.repeat(trajectory.interval_indices(), 7)
+    fractions = np.tile(np.linspace(0.0, 1.0, 7), k.size // 7)
+    points = trajectory.s[k] + fractions * (trajectory.s[k + 1] - trajectory.s[k])
+    native = trajectory.samples_in(k, points)
+    few = [trajectory.samples_in(k[i:i + 5], points[i:i + 5]) for i in range(0, 35, 5)]
+    monkeypatch.setattr(compiled, "hermite", None)
+    python = trajectory.samples_in(k, points)
+    python_few = [trajectory.samples_in(k[i:i + 5], points[i:i + 5]) for i in range(0, 35, 5)]
+    for mine, theirs in [(native, python)] + list(zip(few, python_few)):
+        assert _same(mine[0], theirs[0]) and _same(mine[1], theirs[1])
+    assert (native[0] == 0.0).sum() >= 1 and not np.signbit(native[0]).any()  # (clipped: +0.0)
+    # A piece whose ṡ² dips far below zero: refused alike, naming the same interval.
+    bad = trajectory.sddot.copy()
+    j = int(trajectory.interval_indices()[20])
+    bad[j], bad[j + 1] = -1e4, 1e4
+    dipping = type(trajectory)(trajectory.s, trajectory.sdot, bad, t=trajectory.t)
+    messages = []
+    for hermite in (None, compiled.__dict__.get("hermite")):
+        monkeypatch.undo()
+        if hermite is None:
+            monkeypatch.setattr(compiled, "hermite", None)
+        with pytest.raises(TrajectoryError) as error:
+            dipping.samples_in(np.array([j] * 9), trajectory.s[j] + np.linspace(0, 1, 9) * (trajectory.s[j + 1] - trajectory.s[j]))
+        messages.append(str(error.value))
+    assert messages[0] == messages[1] and "negative" in messages[0]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_interval_times_equal_numpy(monkeypatch, seed):
+    """The timing quadrature of every interval compiled and in numpy: the same t, bit for bit; the same
+    refusals of a stop (ṡ = 0 through an interval) and of a ṡ² that turns negative."""
+    from pmsing.trajectory.exceptions import TrajectoryError
+    from pmsing.trajectory.profile import PhaseTrajectory
+
+    rng = np.random.default_rng(seed)
+    base = _random_trajectory(rng)
+    stop = base.sdot.copy()
+    stop[20:22] = 0.0
+    stopping = (base.s, stop, np.where(np.isin(np.arange(stop.size), [20, 21]), 0.0, base.sddot))
+    dip = base.sddot.copy()
+    dip[40], dip[41] = -1e4, 1e4
+    cases = [(base.s, base.sdot, base.sddot), stopping, (base.s, base.sdot, dip)]
+    outcomes = []
+    for hermite in ("compiled", "numpy"):
+        if hermite == "numpy":
+            monkeypatch.setattr(compiled, "interval_times", None)
+        found = []
+        for s, sdot, sddot in cases:
+            try:
+                found.append(PhaseTrajectory(s, sdot, sddot).t)
+            except TrajectoryError as exc:
+                found.append(str(exc))
+        outcomes.append(found)
+    native, python = outcomes
+    assert _same(native[0], python[0]) and np.all(np.diff(native[0]) >= 0)
+    assert native[1] == python[1] and "stops" in native[1]
+    assert native[2] == python[2] and "negative" in native[2]
+
+
+def test_the_hermite_loops_refuse_inconsistent_arguments():
+    s, w, u = np.array([0.0, 1.0, 2.0]), np.ones(3), np.zeros(3)
+    out = np.empty(2), np.empty(2)
+    with pytest.raises(IndexError):
+        compiled.hermite(s, w, u, np.array([0, 2]), np.array([0.5, 1.5]), *out, 1e-9)
+    with pytest.raises(ValueError):
+        compiled.hermite(s, w[:2], u, np.array([0, 1]), np.array([0.5, 1.5]), *out, 1e-9)
+    with pytest.raises(TypeError):
+        compiled.hermite(s, w, u, np.array([0, 1], dtype=np.int32), np.array([0.5, 1.5]), *out, 1e-9)
+    grid = np.linspace(0, 1, 5)
+    with pytest.raises(ValueError):
+        compiled.interval_times(s, w, u, np.array([0, 1]), grid, grid, grid[:4], 1e-9, np.empty(2))
+    with pytest.raises(IndexError):
+        compiled.interval_times(s, w, u, np.array([0, 5]), grid, grid, grid, 1e-9, np.empty(2))

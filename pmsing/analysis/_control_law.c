@@ -1,7 +1,7 @@
 /* The modified controller's scalar steps for many states (pmsing.control.controllers.modified_law_batch,
  * the deviation predictor's lockstep loop), compiled: the reference's ṡ_r² and s̈_r at each state's s
  * (HermiteCurve.__call__: the bisection, the repeated-sample rules and the Hermite cubic of
- * trajectory/profile.py, _float_terms, _cubic_w and _cubic_slope) and Algorithm II's s̈ interval of each
+ * trajectory/profile.py, _terms, _cubic_w and _cubic_slope) and Algorithm II's s̈ interval of each
  * state (controllers._algorithm_two, with Python's max()/min() of two floats: the first unless the second
  * is larger/smaller). The Python loops' floating-point operations in the same order (build with
  * -ffp-contract=off), so the same bits; the tests compare both. */

@@ -9,7 +9,9 @@
   feasibility/canonical.py's ``w_intervals``);
 * ``reference_at``, ``sddot_bounds``: the modified controller's reference and Algorithm II's s̈
   interval for many states (``_control_law.c``; control/controllers.py's ``modified_law_batch``, the
-  deviation predictor's lockstep loop).
+  deviation predictor's lockstep loop);
+* ``hermite``, ``interval_times``: trajectories' cubic Hermite pieces at many points and the timing
+  quadrature of all intervals (``_hermite.c``; trajectory/profile.py).
 
 Each is None when it was not built (no C compiler at install time) or when the environment sets
 ``PMSING_PURE_PYTHON=1``; the Python loops then do all the work. Each gives the same results bit for
@@ -33,6 +35,8 @@ stencil_weights: Optional[Callable] = None
 w_limits: Optional[Callable] = None
 reference_at: Optional[Callable] = None
 sddot_bounds: Optional[Callable] = None
+hermite: Optional[Callable] = None
+interval_times: Optional[Callable] = None
 if not os.environ.get("PMSING_PURE_PYTHON"):
     try:
         from ._curve_walk import interval, intervals, walk
@@ -54,6 +58,10 @@ if not os.environ.get("PMSING_PURE_PYTHON"):
         from ._control_law import reference_at, sddot_bounds
     except ImportError:
         reference_at = sddot_bounds = None
+    try:
+        from ._hermite import hermite, interval_times
+    except ImportError:
+        hermite = interval_times = None
 
-__all__ = ["interval", "intervals", "recurse", "reference_at", "sddot_bounds", "stencil_sum", "stencil_weights",
-           "w_limits", "walk"]
+__all__ = ["hermite", "interval", "interval_times", "intervals", "recurse", "reference_at", "sddot_bounds",
+           "stencil_sum", "stencil_weights", "w_limits", "walk"]

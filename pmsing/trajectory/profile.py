@@ -33,6 +33,18 @@ NEGATIVE_W_TOLERANCE = 1e-9
 FEW_POINTS = 8
 
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(TIMING_POINTS)
+#: The substitution s = s_k + (h/2)(1 − cos θ) at the quadrature points θ = π (x + 1)/2 of [0, π]:
+#: 1 − cos θ and sin θ (ds = (h/2) sin θ dθ), computed once.
+_GL_THETA = 0.5 * np.pi * (_GL_X + 1.0)
+_GL_OFFSETS = np.ascontiguousarray(1.0 - np.cos(_GL_THETA))
+_GL_FACTORS = np.ascontiguousarray(np.sin(_GL_THETA))
+
+
+def _compiled():
+    """The compiled loops (read at call time: a test may switch them off)."""
+    from ..analysis import compiled
+
+    return compiled
 
 
 #: A float, or an array of them (elementwise evaluation).
@@ -41,7 +53,8 @@ Value = Union[float, np.ndarray]
 
 def _cubic_w(x: Value, x2: Value, x3: Value, w0: Value, m0: Value, w1: Value, m1: Value) -> Value:
     """w = h00 w0 + h10 m0 + h01 w1 + h11 m1 at x ∈ [0, 1] (the Hermite basis from x, x², x³): the
-    one spelling of the cubic every evaluation below uses, so all give the same values."""
+    one spelling of the cubic every evaluation below uses — and the compiled loops
+    (``analysis/_hermite.c``) repeat operation by operation —, so all give the same values."""
     return (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1
 
 
@@ -50,15 +63,9 @@ def _cubic_slope(x: Value, x2: Value, w0: Value, m0: Value, w1: Value, m1: Value
     return ((6 * x2 - 6 * x) * w0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * w1 + (3 * x2 - 2 * x) * m1) / h
 
 
-def _array_terms(s0, s1, u0, u1, s) -> tuple:
-    """(h, x, x², x³, m0, m1) on arrays, the powers by numpy's power (once each)."""
-    h = s1 - s0
-    x = (np.asarray(s, dtype=float) - s0) / h
-    return h, x, x**2, x**3, 2.0 * u0 * h, 2.0 * u1 * h
-
-
-def _float_terms(s0, s1, u0, u1, s) -> tuple:
-    """(h, x, x², x³, m0, m1) by products (plain floats, or elementwise arrays)."""
+def _terms(s0, s1, u0, u1, s) -> tuple:
+    """(h, x, x², x³, m0, m1) by products, in plain floats or elementwise on arrays (the powers not by
+    numpy's power, whose vector loops need not round like the products or the C library)."""
     h = s1 - s0
     x = (s - s0) / h
     x2 = x * x
@@ -68,14 +75,14 @@ def _float_terms(s0, s1, u0, u1, s) -> tuple:
 def hermite_w(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float, s: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
     """w(s) and s̈(s) = w′(s)/2 of the cubic Hermite on [s0, s1] with slopes 2u0, 2u1."""
-    h, x, x2, x3, m0, m1 = _array_terms(s0, s1, u0, u1, s)
+    h, x, x2, x3, m0, m1 = _terms(s0, s1, u0, u1, np.asarray(s, dtype=float))
     return _cubic_w(x, x2, x3, w0, m0, w1, m1), 0.5 * _cubic_slope(x, x2, w0, m0, w1, m1, h)
 
 
 def hermite_w_only(s0, s1, w0, w1, u0, u1, s: np.ndarray) -> np.ndarray:
     """w of :func:`hermite_w` alone, where s̈ is not needed (the timing quadrature: about half the
     arithmetic)."""
-    _, x, x2, x3, m0, m1 = _array_terms(s0, s1, u0, u1, s)
+    _, x, x2, x3, m0, m1 = _terms(s0, s1, u0, u1, np.asarray(s, dtype=float))
     return _cubic_w(x, x2, x3, w0, m0, w1, m1)
 
 
@@ -83,7 +90,7 @@ def hermite_scalar(s0: Value, s1: Value, w0: Value, w1: Value, u0: Value, u1: Va
                    ) -> tuple[Value, Value]:
     """:func:`hermite_w` at one point in plain floats (per-step use in controllers) — or elementwise on
     arrays of intervals and points, with the very same operations and so identical values."""
-    h, x, x2, x3, m0, m1 = _float_terms(s0, s1, u0, u1, s)
+    h, x, x2, x3, m0, m1 = _terms(s0, s1, u0, u1, s)
     return _cubic_w(x, x2, x3, w0, m0, w1, m1), 0.5 * _cubic_slope(x, x2, w0, m0, w1, m1, h)
 
 
@@ -178,6 +185,18 @@ class PhaseTrajectory:
         cubic, all at once. ṡ² below −NEGATIVE_W_TOLERANCE of the interval's scale is an error
         naming the first such sample's interval; smaller negatives (rounding) are 0."""
         k = np.asarray(k, dtype=int)
+        hermite = _compiled().hermite
+        if hermite is not None:
+            points = np.ascontiguousarray(s, dtype=float)
+            if points.shape != k.shape:
+                points = np.ascontiguousarray(np.broadcast_to(points, k.shape))
+            w, u = np.empty(k.shape), np.empty(k.shape)
+            bad = hermite(*self._node_arrays(), np.ascontiguousarray(k, dtype=np.dtype("l")).reshape(-1),
+                          points.reshape(-1), w.reshape(-1), u.reshape(-1), NEGATIVE_W_TOLERANCE)
+            if bad >= 0:
+                j = int(k.flat[bad])
+                raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}]")
+            return w, u
         if k.size <= FEW_POINTS and k.ndim == 1:
             return self._few_samples(k, np.asarray(s, dtype=float))
         v0, v1 = self.sdot[k], self.sdot[k + 1]
@@ -188,19 +207,24 @@ class PhaseTrajectory:
             raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}]")
         return np.maximum(w, 0.0), u
 
+    def _node_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, ṡ², s̈) at the nodes as contiguous arrays, for the compiled loops (ṡ² by numpy's square:
+        the product)."""
+        s, sdot, sddot = (np.ascontiguousarray(v, dtype=float) for v in (self.s, self.sdot, self.sddot))
+        return s, sdot**2, sddot
+
     def _few_samples(self, k: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`samples_in` at a few points (the peak searches' rounds, one-point queries): the same
-        operations in plain floats, except x³, which stays numpy's power on an array (its loop need
-        not round like the C library's pow) — so the same values, without ~30 array operations."""
+        """:meth:`samples_in` at a few points without the compiled loop (the peak searches' rounds,
+        one-point queries): the same operations in plain floats — so the same values, without ~30
+        array operations."""
         ks, points = k.tolist(), s.tolist()
         S, V, U = self.s, self.sdot, self.sddot
-        x3 = (((s - S[k]) / (S[k + 1] - S[k])) ** 3).tolist()
         w_out, u_out = [], []
-        for j, (i, point) in enumerate(zip(ks, points)):
+        for i, point in zip(ks, points):
             s0, s1, v0, v1 = float(S[i]), float(S[i + 1]), float(V[i]), float(V[i + 1])
-            h, x, x2, _, m0, m1 = _float_terms(s0, s1, float(U[i]), float(U[i + 1]), point)
+            h, x, x2, x3, m0, m1 = _terms(s0, s1, float(U[i]), float(U[i + 1]), point)
             w0, w1 = v0 * v0, v1 * v1  # (numpy's square of an array: the product)
-            w = _cubic_w(x, x2, x3[j], w0, m0, w1, m1)
+            w = _cubic_w(x, x2, x3, w0, m0, w1, m1)
             high = v0 if v0 >= v1 else v1
             if w < -NEGATIVE_W_TOLERANCE * (1.0 + high * high):
                 raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{s0:.6g}, {s1:.6g}]")
@@ -209,37 +233,51 @@ class PhaseTrajectory:
         return np.array(w_out), np.array(u_out)
 
     def _times(self) -> np.ndarray:
-        """t at every node: the quadrature of (2.27) on all intervals at once (see module doc)."""
+        """t at every node: the quadrature of (2.27) on all intervals at once (see module doc), each
+        interval's weighted sum taken in the order of the quadrature points."""
         t = np.zeros(self.s.size)
         k = np.flatnonzero(self.s[1:] > self.s[:-1])
         if k.size == 0:
             return t
-        s0, s1 = self.s[k], self.s[k + 1]
-        # Rows: the quadrature points, columns: the intervals — elementwise the same values as the
-        # other layout, with long inner loops for numpy's broadcasting.
-        h = (s1 - s0)[None, :]
-        theta = (0.5 * np.pi * (_GL_X + 1.0))[:, None]
-        points = s0[None, :] + 0.5 * h * (1.0 - np.cos(theta))
-        v0, v1 = self.sdot[k], self.sdot[k + 1]
-        w = hermite_w_only(s0[None, :], s1[None, :], (v0**2)[None, :], (v1**2)[None, :], self.sddot[k][None, :],
-                         self.sddot[k + 1][None, :], points)
-        scale = NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
-        negative = np.any(w < -scale[None, :], axis=0)
-        if negative.any():
-            j = k[int(np.argmax(negative))]
+        dt = np.zeros(self.s.size - 1)
+        quadrature = _compiled().interval_times
+        if quadrature is not None:
+            dt_k = np.empty(k.size)
+            negative, infinite = quadrature(*self._node_arrays(), k.astype(np.dtype("l")), _GL_OFFSETS, _GL_FACTORS,
+                                            _GL_W, NEGATIVE_W_TOLERANCE, dt_k)
+        else:
+            dt_k, negative, infinite = self._interval_times(k)
+        if negative >= 0:
+            j = k[negative]
             raise TrajectoryError(f"the trajectory's ṡ² turns negative inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}]")
-        with np.errstate(divide="ignore", invalid="ignore"):
-            # (back to one row per interval, contiguous: the weighted sums below as before)
-            integrand = np.ascontiguousarray((0.5 * h * np.sin(theta) / np.sqrt(np.maximum(w, 0.0))).T)
-        finite = np.all(np.isfinite(integrand), axis=1)
-        if not finite.all():
-            j = k[int(np.argmin(finite))]
+        if infinite >= 0:
+            j = k[infinite]
             raise TrajectoryError(f"the trajectory stops inside [{self.s[j]:.6g}, {self.s[j + 1]:.6g}] (ṡ = 0 there): "
                                   "infinite time")
-        dt = np.zeros(self.s.size - 1)
-        dt[k] = 0.5 * np.pi * (integrand @ _GL_W)
+        dt[k] = dt_k
         t[1:] = np.cumsum(dt)
         return t
+
+    def _interval_times(self, k: np.ndarray) -> tuple[np.ndarray, int, int]:
+        """(dt, first negative, first non-finite position in k or −1) of the intervals k in numpy: the
+        operations of ``analysis/_hermite.c``'s interval_times, elementwise."""
+        s0, s1 = self.s[k], self.s[k + 1]
+        # Rows: the quadrature points, columns: the intervals (long inner loops for the broadcasting).
+        half = (0.5 * (s1 - s0))[None, :]
+        points = s0[None, :] + half * _GL_OFFSETS[:, None]
+        v0, v1 = self.sdot[k], self.sdot[k + 1]
+        w = hermite_w_only(s0[None, :], s1[None, :], (v0**2)[None, :], (v1**2)[None, :], self.sddot[k][None, :],
+                           self.sddot[k + 1][None, :], points)
+        scale = NEGATIVE_W_TOLERANCE * (1.0 + np.maximum(v0, v1) ** 2)
+        negative = np.flatnonzero(np.any(w < -scale[None, :], axis=0))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            integrand = half * _GL_FACTORS[:, None] / np.sqrt(np.maximum(w, 0.0))
+        infinite = np.flatnonzero(~np.all(np.isfinite(integrand), axis=0))
+        total = integrand[0] * _GL_W[0]
+        for q in range(1, TIMING_POINTS):
+            total = total + integrand[q] * _GL_W[q]
+        return (0.5 * np.pi * total, int(negative[0]) if negative.size else -1,
+                int(infinite[0]) if infinite.size else -1)
 
     def state_at_time(self, time: float) -> tuple[float, float, float]:
         """(s, ṡ, s̈) at time t, by bisection on t(s) inside the interval (clamped to the ends)."""
@@ -428,6 +466,11 @@ class HermiteCurve:
         n = self.s.size
         if n == 1:
             return np.full(points.size, float(self.w[0])), np.full(points.size, float(self.u[0]))
+        reference_at = _compiled().reference_at
+        if reference_at is not None and points.ndim == 1:  # (the scalar rules compiled, at every point)
+            w, u = np.empty(points.size), np.empty(points.size)
+            reference_at(self.s, self.w, self.u, np.ascontiguousarray(points), int(side), w, u)
+            return w, u
         k = np.searchsorted(self.s, points, side="left" if side < 0 else "right") - 1
         k = np.clip(k, 0, n - 2)
         s0, s1 = self.s[k], self.s[k + 1]
