@@ -269,7 +269,7 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
             searches.append((k, minimize_bounded_steps(lo, hi, xatol=1e-9 * max(1.0, abs(hi)), maxiter=40)))
 
     def minus_violations(ks: list[int], s_values: list[float]) -> list[float]:
-        coefficients = cache.get_at(s_values)
+        coefficients = [cache.get(s, 0) for s in s_values]
         w, u = trajectory.samples_in(np.array(ks), np.array(s_values))
         _, un, t = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
         return (-(signed_violation(t, dynamics.tau_min, dynamics.tau_max) + un)).tolist()
@@ -378,23 +378,6 @@ class CoefficientCache:
                     self._keys.insert(i, key[0])
             self._last = run[-1][0]
         return [self._store[k] for k in keys]
-
-    def get_at(self, s_values: Sequence[float]) -> list[PathCoefficients]:
-        """:meth:`get` at several s (side 0). Where the model is memoryless
-        (:attr:`~pmsing.path_dynamics.PathDynamics.memoryless`: each evaluation depends on its s
-        alone) the missing ones are one batched sampling, else they are taken one by one in order."""
-        if not self.dynamics.memoryless:
-            return [self.get(s, 0) for s in s_values]
-        missing = [s for s in dict.fromkeys(s_values) if (s, 0) not in self._store]
-        if missing:
-            found = self.dynamics.sample(np.array(missing), np.zeros(len(missing), dtype=int))
-            for s, c in zip(missing, found):
-                self._store[(s, 0)] = c
-                i = bisect.bisect_left(self._keys, s)
-                if i >= len(self._keys) or self._keys[i] != s:
-                    self._keys.insert(i, s)
-            self._last = missing[-1]
-        return [self._store[(s, 0)] for s in s_values]
 
     def get(self, s: float, side: int) -> PathCoefficients:
         key = (s, side)
