@@ -75,7 +75,11 @@ class CoefficientInterpolant:
         # stencil node for all of them (see evaluate).
         blocks = [self.a, self.c, self.g] + ([] if self._constant_J else [self.J.reshape(self.J.shape[0], -1)])
         self._stacked = np.concatenate(blocks, axis=1) if self.s.size else np.zeros((0, 0))
+        self._fields = [np.ascontiguousarray(block, dtype=float) for block in blocks]
         self.sigma_ratio = np.asarray(sigma_ratio, dtype=float)
+        #: Whether each node is far from force singularities (every node: no stencil test needed).
+        self._reliable_node = self.sigma_ratio >= RELIABLE_SIGMA_RATIO
+        self._all_reliable = bool(self._reliable_node.all())
         self.breakpoints = np.asarray(sorted(breakpoints), dtype=float)
         # Piece of each node: a node at a breakpoint belongs to the piece on its side.
         piece = np.searchsorted(self.breakpoints, self.s, side="right")
@@ -151,14 +155,27 @@ class CoefficientInterpolant:
         points = np.asarray(points, dtype=float)
         sides = np.zeros(points.size, dtype=int) if sides is None else np.asarray(sides, dtype=int)
         nodes, weights = self._stencils(points, sides)
-        reliable = np.all(self.sigma_ratio[nodes] >= RELIABLE_SIGMA_RATIO, axis=1)
-        values = _stencil_sums(weights, nodes, self._stacked)
-        d = self.a.shape[1]
-        a, c, g = values[:, :d], values[:, d:2 * d], values[:, 2 * d:3 * d]
+        if self._all_reliable:
+            reliable = np.ones(points.size, dtype=bool)
+        else:
+            ok = self._reliable_node
+            reliable = ok[nodes[:, 0]] & ok[nodes[:, 1]] & ok[nodes[:, 2]] & ok[nodes[:, 3]]
+        from ..analysis import compiled  # (at call time, as in _stencil_sums)
+
+        if compiled.stencil_sum is not None and points.size and self.a.shape[1]:
+            # One compiled sum per field: contiguous a, c, g (J) for the force arithmetic after (the
+            # same values as the sum over the fields side by side, element by element).
+            a, c, g = (_stencil_sums(weights, nodes, field) for field in self._fields[:3])
+            J = None if self._constant_J else _stencil_sums(weights, nodes, self._fields[3])
+        else:
+            values = _stencil_sums(weights, nodes, self._stacked)
+            d = self.a.shape[1]
+            a, c, g = values[:, :d], values[:, d:2 * d], values[:, 2 * d:3 * d]
+            J = None if self._constant_J else values[:, 3 * d:]
         if self._constant_J:  # a read-only view (stride 0 over the samples); copy it to write into it
             J = np.broadcast_to(self.J[0], (points.size,) + self.J.shape[1:])
         else:
-            J = values[:, 3 * d:].reshape((points.size,) + self.J.shape[1:])
+            J = J.reshape((points.size,) + self.J.shape[1:])
         return a, c, g, J, reliable
 
     def reliable(self, points, sides=None) -> np.ndarray:
