@@ -348,6 +348,26 @@ def test_sddot_table_batch_equals_scalar_queries(planar, seed):
             assert np.array_equal(fresh(k, w), updated(k, w), equal_nan=True)
     ks = np.arange(len(moved))
     assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(fresh.many(ks, ks * 0.01), updated.many(ks, ks * 0.01)))
+    # Updated after its flat layout was built (the layout's changed nodes rewritten, not rebuilt),
+    # with some changed rows' α flipped or set to 0 (other classes, other counts per class): the
+    # layout and the queries of a table prepared afresh.
+    table.native_layout()
+    for k in changed[::2].tolist():
+        P = moved[k].P.copy()
+        P[0, 0] = -P[0, 0]
+        P[-1, 0] = 0.0
+        moved[k] = Rows(P, moved[k].q, moved[k].singular, moved[k].sigma_ratio, moved[k].exact)
+    fresh, updated = SddotTable(moved), table.updated(moved, changed)
+    assert updated._layout is not None
+    for mine, theirs in zip(updated.native_layout(), fresh.native_layout()):
+        assert mine.dtype == theirs.dtype and np.array_equal(mine, theirs)
+    for k in range(len(moved)):
+        for w in (0.0, 0.7):
+            assert np.array_equal(fresh(k, w), updated(k, w), equal_nan=True)
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(fresh.many(ks, ks * 0.01), updated.many(ks, ks * 0.01)))
+    moved = [Rows(r.P, r.q - 0.01, r.singular, r.sigma_ratio,
+                  None if r.exact is None else (r.exact[0], r.exact[1] - 0.01, r.exact[2])) if k in changed else r
+             for k, r in enumerate(rows)]
     # A changed node with another row structure (one row fewer): the table is prepared afresh.
     k = int(changed[0])
     moved[k] = Rows(moved[k].P[:-1], moved[k].q[:-1], False, 1.0)

@@ -505,6 +505,7 @@ class SddotTable:
         out = SddotTable.__new__(SddotTable)
         out._nodes, out._exact = list(self._nodes), list(self._exact)
         out._layout = None
+        layout = None if self._layout is None else [x.copy() for x in self._layout]
         out._group_of, out._position = self._group_of.copy(), self._position.copy()
         groups = [list(g) for g in self._groups]
         copied: set[int] = set()
@@ -520,7 +521,17 @@ class SddotTable:
             p, p_sub = int(self._position[k]), int(sub._position[j])
             for field in range(1, 6 if mine[5] is not None else 5):
                 mine[field][p] = theirs[field][p_sub]
+            if layout is not None:  # the node's entries rewritten in the order of its new classes
+                entries, offset, counts = layout[:3]
+                code = mine[4][p]
+                order = np.argsort(code, kind="stable")
+                start, size = int(offset[k]), code.size
+                for column, field in enumerate(mine[1:4] + [mine[5]]):
+                    if field is not None:
+                        entries[start:start + size, column] = field[p][order]
+                counts[k] = [(code == column).sum() for column in range(3)]
         out._groups = [tuple(g) for g in groups]
+        out._layout = None if layout is None else tuple(layout)
         return out
 
     def __len__(self) -> int:
