@@ -521,17 +521,23 @@ class SddotTable:
             p, p_sub = int(self._position[k]), int(sub._position[j])
             for field in range(1, 6 if mine[5] is not None else 5):
                 mine[field][p] = theirs[field][p_sub]
-            if layout is not None:  # the node's entries rewritten in the order of its new classes
-                entries, offset, counts = layout[:3]
-                code = mine[4][p]
-                order = np.argsort(code, kind="stable")
-                start, size = int(offset[k]), code.size
-                for column, field in enumerate(mine[1:4] + [mine[5]]):
-                    if field is not None:
-                        entries[start:start + size, column] = field[p][order]
-                counts[k] = [(code == column).sum() for column in range(3)]
         out._groups = [tuple(g) for g in groups]
-        out._layout = None if layout is None else tuple(layout)
+        if layout is not None:  # the changed nodes' entries rewritten in the order of their new classes
+            entries, offset, counts, _ = layout
+            nodes = np.array(changed, dtype=int)
+            for g in np.unique(self._group_of[nodes]).tolist():
+                _, q, beta, alpha, code, gamma = out._groups[g]
+                mine = nodes[self._group_of[nodes] == g]
+                p = self._position[mine]
+                size = code.shape[1]
+                order = np.argsort(code[p], axis=1, kind="stable")
+                rows = (offset[mine][:, None] + np.arange(size)[None, :]).reshape(-1)
+                for column, field in enumerate((q, beta, alpha, gamma)):
+                    if field is not None:
+                        entries[rows, column] = np.take_along_axis(field[p], order, axis=1).reshape(-1)
+                for column in range(3):
+                    counts[mine, column] = (code[p] == column).sum(axis=1)
+            out._layout = tuple(layout)
         return out
 
     def __len__(self) -> int:
