@@ -4,7 +4,7 @@
 controllable-set recursion, ``_stencil`` the coefficient interpolant's stencils and stencil sums,
 ``_velocity_limits`` the nodes' ṡ² limits from their rows, ``_control_law`` the modified controller's
 scalar steps for many states (the deviation predictor), ``_hermite`` trajectories' Hermite pieces and
-timing quadrature; all are optional: without a C compiler the
+timing quadrature, ``_forces`` the self-check's force arithmetic; all are optional: without a C compiler the
 build skips them and pmsing runs the same loops in Python (same results, slower).
 ``-ffp-contract=off`` keeps the compiler from fusing multiply-adds, so that the results stay bit for
 bit those of the Python loops.
@@ -17,4 +17,4 @@ from setuptools import Extension, setup
 flags = [] if sys.platform == "win32" else ["-O2", "-ffp-contract=off"]
 setup(ext_modules=[Extension(f"pmsing.analysis.{name}", [f"pmsing/analysis/{name}.c"], extra_compile_args=flags,
                              depends=["pmsing/analysis/_buffers.h"], optional=True)
-                   for name in ("_curve_walk", "_controllable", "_stencil", "_velocity_limits", "_control_law", "_hermite")])
+                   for name in ("_curve_walk", "_controllable", "_stencil", "_velocity_limits", "_control_law", "_hermite", "_forces")])

@@ -653,3 +653,55 @@ def test_the_hermite_loops_refuse_inconsistent_arguments():
         compiled.interval_times(s, w, u, np.array([0, 1]), grid, grid, grid[:4], 1e-9, np.empty(2))
     with pytest.raises(IndexError):
         compiled.interval_times(s, w, u, np.array([0, 5]), grid, grid, grid, 1e-9, np.empty(2))
+
+
+# --- the self-check's force arithmetic (``_forces``) ---------------------------------------------
+
+def test_the_forces_extension_is_built():
+    assert compiled.task_forces is not None and compiled.signed_violation is not None, (
+        "pmsing.analysis._forces was not built (pip install -e . needs a C compiler)")
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_task_forces_and_violations_equal_numpy(monkeypatch, seed):
+    """forces_from_arrays (f = (a s̈ + c ṡ²) + g, τ = J⁻¹ f) and signed_violation compiled and in numpy:
+    the same τ, excess and signed violations bit for bit — one J throughout (J = I and another),
+    a J per sample, few samples and many, nan and infinite entries, limits as arrays and as lists."""
+    from pmsing.trajectory import check
+
+    outcomes = []
+    for native in (True, False):
+        if not native:
+            monkeypatch.setattr(compiled, "task_forces", None)
+            monkeypatch.setattr(compiled, "signed_violation", None)
+        found = []
+        for n, m in [(5, 6), (700, 6), (300, 2), (40, 8)]:
+            data = np.random.default_rng([seed, n, m])
+            a, c, g = (data.standard_normal((n, m)) for _ in range(3))
+            a[data.random((n, m)) < 0.01] = np.nan
+            c[data.random((n, m)) < 0.01] = np.inf
+            u, w = data.standard_normal(n), data.uniform(0.0, 3.0, n)
+            lo, hi = -data.uniform(0.5, 2.0, m), data.uniform(0.5, 2.0, m)
+            for J in (np.broadcast_to(np.eye(m), (n, m, m)), np.broadcast_to(np.eye(m) + 0.1 * data.standard_normal((m, m)), (n, m, m)),
+                      np.eye(m) + 0.1 * data.standard_normal((n, m, m))):
+                with np.errstate(invalid="ignore"):  # (the nan and infinite entries)
+                    found.append(check.forces_from_arrays(a, c, g, J, u, w, lo, hi))
+            tau = data.standard_normal((n, m)) * 2
+            tau[data.random((n, m)) < 0.02] = np.nan
+            found.append((check.signed_violation(tau, lo, hi), check.signed_violation(tau, lo.tolist(), hi.tolist())))
+        outcomes.append(found)
+    for mine, theirs in zip(*outcomes):
+        for x, y in zip(mine, theirs):
+            assert _same(np.asarray(x), np.asarray(y))
+
+
+def test_the_force_loops_refuse_inconsistent_arguments():
+    a = np.zeros((3, 2))
+    with pytest.raises(ValueError):
+        compiled.task_forces(a, a, a, np.zeros(3), np.zeros(2), np.empty((3, 2)))
+    with pytest.raises(ValueError):
+        compiled.task_forces(a, a, np.zeros((3, 3)), np.zeros(3), np.zeros(3), np.empty((3, 2)))
+    with pytest.raises(ValueError):
+        compiled.signed_violation(a, np.zeros(3), np.zeros(3), np.empty(3))
+    with pytest.raises(TypeError):
+        compiled.signed_violation(a.astype(np.float32), np.zeros(2), np.zeros(2), np.empty(3))

@@ -11,7 +11,10 @@
   interval for many states (``_control_law.c``; control/controllers.py's ``modified_law_batch``, the
   deviation predictor's lockstep loop);
 * ``hermite``, ``interval_times``: trajectories' cubic Hermite pieces at many points and the timing
-  quadrature of all intervals (``_hermite.c``; trajectory/profile.py).
+  quadrature of all intervals (``_hermite.c``; trajectory/profile.py);
+* ``task_forces``, ``signed_violation``: the required task forces at many samples and their largest
+  violation of the force box (``_forces.c``; trajectory/check.py's ``forces_from_arrays``,
+  ``signed_violation``).
 
 Each is None when it was not built (no C compiler at install time) or when the environment sets
 ``PMSING_PURE_PYTHON=1``; the Python loops then do all the work. Each gives the same results bit for
@@ -37,6 +40,8 @@ reference_at: Optional[Callable] = None
 sddot_bounds: Optional[Callable] = None
 hermite: Optional[Callable] = None
 interval_times: Optional[Callable] = None
+task_forces: Optional[Callable] = None
+signed_violation: Optional[Callable] = None
 if not os.environ.get("PMSING_PURE_PYTHON"):
     try:
         from ._curve_walk import interval, intervals, walk
@@ -62,6 +67,10 @@ if not os.environ.get("PMSING_PURE_PYTHON"):
         from ._hermite import hermite, interval_times
     except ImportError:
         hermite = interval_times = None
+    try:
+        from ._forces import signed_violation, task_forces
+    except ImportError:
+        signed_violation = task_forces = None
 
 __all__ = ["hermite", "interval", "interval_times", "intervals", "recurse", "reference_at", "sddot_bounds",
-           "stencil_sum", "stencil_weights", "w_limits", "walk"]
+           "signed_violation", "stencil_sum", "stencil_weights", "task_forces", "w_limits", "walk"]

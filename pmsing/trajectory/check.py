@@ -25,6 +25,7 @@ import os
 from typing import Callable, Optional, Sequence
 
 import numpy as np
+from ..analysis import compiled
 from ..analysis.singular_positions import find_singular_positions
 from ..brent import minimize_bounded_steps
 from ..feasibility.canonical import (FAST_PATH_CONDITION, SINGULAR_TOLERANCE, _one_norm_condition,
@@ -130,16 +131,21 @@ def forces_at_samples(coefficients: list[PathCoefficients], w: np.ndarray, u: np
 def forces_from_arrays(a: np.ndarray, cc: np.ndarray, g: np.ndarray, J: np.ndarray, w: np.ndarray, u: np.ndarray,
                        tau_min: np.ndarray, tau_max: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """:func:`forces_at_samples` on stacked coefficient arrays (rows: samples)."""
-    f = a * u[:, None]  # (a u + c w) + g, in that order, without the sums' temporaries
-    f += cc * w[:, None]
-    f += g
-    return forces_for(f, J, tau_min, tau_max)
+    kernel = compiled.task_forces
+    if kernel is not None and a.ndim == 2 and a.size and a.shape == cc.shape == g.shape == (u.size, a.shape[1]):
+        f = np.empty(a.shape)  # (the numpy below, compiled: the same operations)
+        kernel(*(np.ascontiguousarray(x, dtype=float) for x in (a, cc, g, u, w)), f)
+    else:
+        f = a * u[:, None]  # (a u + c w) + g, in that order, without the sums' temporaries
+        f += cc * w[:, None]
+        f += g
+    return forces_for(f, J, tau_min, tau_max, owned=True)
 
 
-def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray
+def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray, owned: bool = False
                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(excess, unproducible, τ) of required task forces f (rows) with J τ = f, batched (see
-    :func:`forces_at_samples`).
+    :func:`forces_at_samples`); ``owned``: f is the caller's own temporary (τ = f itself where J = I).
 
     Square, well-conditioned J (1-norm condition estimate below the feasible sets' fast-path bound,
     far from σ_tol) are solved with one stacked inverse; the others by a stacked SVD with the rank
@@ -156,7 +162,7 @@ def forces_for(f: np.ndarray, J: np.ndarray, tau_min: np.ndarray, tau_max: np.nd
                 if is_identity(inverse):
                     # J = I (a fully actuated open chain in joint coordinates): τ = f, the values of
                     # the product (one exact product by 1 and exact zeros per entry).
-                    tau = f.copy()
+                    tau = f if owned else f.copy()
                 else:
                     tau = (np.broadcast_to(inverse, J.shape) @ f[:, :, None])[:, :, 0]
                 return np.maximum(0.0, signed_violation(tau, tau_min, tau_max)), np.zeros(n), tau
@@ -227,6 +233,12 @@ def signed_violation(tau: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray) 
     without temporaries of the whole array's size, which cost more than the arithmetic."""
     if tau.ndim != 2 or not 0 < tau.shape[1] <= 8:
         return np.maximum((tau - tau_max).max(axis=1), (tau_min - tau).max(axis=1))
+    kernel = compiled.signed_violation
+    if kernel is not None and np.ndim(tau_min) <= 1 and np.ndim(tau_max) <= 1:  # (the numpy below, compiled)
+        out = np.empty(tau.shape[0])
+        kernel(np.ascontiguousarray(tau, dtype=float), _row_limits(tau_min, tau.shape[1]),
+               _row_limits(tau_max, tau.shape[1]), out)
+        return out
     if tau.shape[0] >= COLUMNWISE_SAMPLES and np.ndim(tau_min) <= 1 and np.ndim(tau_max) <= 1:
         lo, hi = np.broadcast_to(tau_min, tau.shape[1:]).tolist(), np.broadcast_to(tau_max, tau.shape[1:]).tolist()
         column = tau[:, 0]
@@ -240,6 +252,13 @@ def signed_violation(tau: np.ndarray, tau_min: np.ndarray, tau_max: np.ndarray) 
     for j in range(1, tau.shape[1]):
         np.maximum(out, worst[:, j], out=out)
     return out
+
+
+def _row_limits(limits, m: int) -> np.ndarray:
+    """One row of m limits as a contiguous float array (the array itself when it is one)."""
+    if type(limits) is np.ndarray and limits.shape == (m,) and limits.dtype == np.float64 and limits.flags.c_contiguous:
+        return limits
+    return np.ascontiguousarray(np.broadcast_to(limits, (m,)), dtype=float)
 
 
 #: From this many samples on, :func:`signed_violation` takes the actuators' columns one by one.
