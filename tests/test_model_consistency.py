@@ -299,3 +299,42 @@ def test_tree_bias_equals_pinocchio_one_state_at_a_time(robot, seed, count):
         assert np.array_equal(G[k], pin.computeGeneralizedGravity(model, data, Q[k]))
         nle = pin.nonLinearEffects(model, data, Q[k], Qdot[k])
         assert np.allclose(H[k], nle, rtol=0, atol=1e-12 * (1 + np.abs(nle).max()))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_joint_space_coefficients_equal_the_robots_dynamics(seed):
+    """An open chain in joint coordinates (the UR5): the path coefficients at any s, taken from the
+    joint-space terms alone, are those of robot.dynamics at (r, r′) bit for bit — a = M r′,
+    c = M r″ + b_velocity, g = b_gravity, J, M, q, Φ, q̈_d = 0 —, J read-only; a path point outside
+    the joint limits is refused with the robot's own message."""
+    from pmsing.model import load_robot
+    from pmsing.model.example_robots import example_robot_path
+    from pmsing.path import load_path
+    from pmsing.path.exceptions import PathWorkspaceError
+    from pmsing.path_dynamics import PathDynamics
+
+    from conftest import ROOT
+
+    ur5 = load_robot(example_robot_path("ur5"), open_chain=True)
+    path = load_path(str(ROOT / "robots" / "paths" / "ur5_joint_spline.yaml"))
+    dynamics = PathDynamics(ur5, path)
+    rng = np.random.default_rng(seed)
+    for s in rng.uniform(path.s_start, path.s_end, 25).tolist():
+        c = dynamics.at(s)
+        r, r1, r2 = path.derivatives(s, 0)
+        state = ur5.dynamics(r, r1)
+        for mine, theirs in [(c.a, state.M @ r1), (c.c, state.M @ r2 + state.b_velocity), (c.g, state.b_gravity),
+                             (c.J, state.J), (c.M, state.M), (c.q, state.q), (c.phi, state.phi),
+                             (c.qddot_drift, state.qddot_drift)]:
+            assert mine.shape == theirs.shape and np.array_equal(mine, theirs)
+        assert not c.J.flags.writeable and np.array_equal(ur5._q_warm, state.q)
+    # (this robot's own copy: every joint's window moved above the path, the first joint is outside)
+    for name in ("_lower", "_lower_slack", "_upper", "_upper_slack"):
+        getattr(ur5, name)[:] = 100.0 if "lower" in name else 101.0
+    ur5._limit_triples = [(i, 100.0, 101.0) for i, _, _ in ur5._limit_triples]
+    with pytest.raises(PathWorkspaceError) as lean:
+        dynamics.at(0.5)
+    r, r1, _ = path.derivatives(0.5, 0)
+    with pytest.raises(Exception) as direct:
+        ur5.dynamics(r, r1)
+    assert str(lean.value).endswith(str(direct.value)) and "outside its limits" in str(direct.value)

@@ -350,6 +350,18 @@ class ClosedChainRobot:
         dynamics at a state depend on that state alone (no warm start)."""
         return self._joint_phi is not None
 
+    def joint_selection(self) -> tuple[np.ndarray, np.ndarray]:
+        """(Φ, J) of an open chain in joint coordinates: the constant selection q̇ = Φ ẋ and
+        J = (S_a Φ)ᵀ, the arrays :meth:`dynamics` computes there (read-only, made once per Φ and
+        set of actuated joints)."""
+        phi, active = self._joint_phi, self.active_idx_v
+        known = self.__dict__.get("_joint_selection")
+        if known is None or known[0] is not phi or known[1] is not active:
+            J = phi[active].T
+            J.flags.writeable = False
+            known = self._joint_selection = (phi, active, J)
+        return phi, known[2]
+
     def actuator_unit(self, joint: str) -> str:
         """Unit of the actuator force of a joint: "N" (prismatic) or "N·m" (revolute)."""
         shortname = self.model.joints[self.model.getJointId(joint)].shortname()

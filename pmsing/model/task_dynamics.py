@@ -224,6 +224,17 @@ def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndar
     Φ selects joints, so Φᵀ M_t Φ, Φᵀ h_t and Φᵀ g_t are the rows and columns of the joints in task
     order — taken by indexing (the same values as the products by a 0/1 matrix; no NaN spread from a
     multiplication by zero)."""
+    q, qdot, M, b, b_gravity = joint_space_terms(robot, x, xdot)
+    return TaskDynamics(x=x, xdot=xdot, q=q, qdot=qdot, M=M, b=b, b_velocity=b - b_gravity, b_gravity=b_gravity,
+                        J=phi[robot.active_idx_v].T, phi=phi, q_active=q[robot.active_idx_q],
+                        qdot_active=qdot[robot.active_idx_v], closure_residual=0.0, square_inverse=None,
+                        qddot_drift=np.zeros(robot.model.nv))
+
+
+def joint_space_terms(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(q, q̇, M, b, b_gravity) of :func:`joint_space_dynamics` (the path coefficients' evaluation
+    takes these alone); sets the robot's warm start to q, as the kinematics would."""
     model, data, task = robot.model, robot.data, robot.task
     if not all(map(math.isfinite, x.tolist())):  # (np.isfinite(x).all() in plain floats: 4× faster on 6)
         raise WorkspaceError(f"{_joint_configuration(x)()} is not finite")
@@ -240,10 +251,7 @@ def joint_space_dynamics(robot: "ClosedChainRobot", x: np.ndarray, xdot: np.ndar
     g_tree = pin.computeGeneralizedGravity(model, data, q)
     M, b, b_gravity = _select_joints(robot, M_tree, h_tree, g_tree)
     robot._q_warm, robot.last_closure_residual = q, 0.0
-    return TaskDynamics(x=x, xdot=xdot, q=q, qdot=qdot, M=M, b=b, b_velocity=b - b_gravity, b_gravity=b_gravity,
-                        J=phi[robot.active_idx_v].T, phi=phi, q_active=q[robot.active_idx_q],
-                        qdot_active=qdot[robot.active_idx_v], closure_residual=0.0, square_inverse=None,
-                        qddot_drift=np.zeros(model.nv))
+    return q, qdot, M, b, b_gravity
 
 
 def _select_joints(robot: "ClosedChainRobot", M_tree: np.ndarray, h_tree: np.ndarray, g_tree: np.ndarray

@@ -16,7 +16,7 @@ from typing import Iterable, Optional, Sequence
 import numpy as np
 
 from ..model import ClosedChainRobot, WorkspaceError
-from ..model.task_dynamics import task_dynamics_along
+from ..model.task_dynamics import joint_space_terms, task_dynamics_along
 from ..path.base import Path
 from ..path.exceptions import PathSpecError, PathWorkspaceError
 from ..stacked_list import BatchItem, StackedList, stacked_field
@@ -227,13 +227,33 @@ class PathDynamics:
 
     def _coefficients(self, s: float, side: int, r: np.ndarray, r1: np.ndarray, r2: np.ndarray,
                       q_seed: Optional[np.ndarray]) -> PathCoefficients:
+        robot = self.robot
+        if robot.joint_space:  # (robot.dynamics' joint-space terms, without its TaskDynamics)
+            return self._joint_space_coefficients(s, side, r, r1, r2)
         try:
-            state = self.robot.dynamics(r, r1, q_seed)
+            state = robot.dynamics(r, r1, q_seed)
         except WorkspaceError as exc:
             raise PathWorkspaceError(f"{self.path.name} at s = {s:.6g}: {exc}", s) from None
         M = state.M
         return self._make_coefficients(s, side, M @ r1, M @ r2 + state.b_velocity, state.b_gravity, state.J, M,
                                        r, r1, r2, state.q, state.phi, state.qddot_drift)
+
+    def _joint_space_coefficients(self, s: float, side: int, r: np.ndarray, r1: np.ndarray, r2: np.ndarray
+                                  ) -> PathCoefficients:
+        """:meth:`_coefficients` of an open chain in joint coordinates: what ``robot.dynamics`` gives
+        there (joint_space_dynamics: the same arrays, the same operations), J and Φ the robot's
+        constant ones (read-only), and the robot's warm state left as ``robot.dynamics`` leaves it."""
+        robot = self.robot
+        x, xdot = np.asarray(r, dtype=float), np.asarray(r1, dtype=float)
+        try:
+            q, _, M, b, b_gravity = joint_space_terms(robot, x, xdot)
+        except WorkspaceError as exc:
+            raise PathWorkspaceError(f"{self.path.name} at s = {s:.6g}: {exc}", s) from None
+        drift = np.zeros(robot.model.nv)
+        robot.remember_state(x, xdot, None, None, drift)
+        phi, J = robot.joint_selection()
+        return self._make_coefficients(s, side, M @ r1, M @ r2 + (b - b_gravity), b_gravity, J, M, r, r1, r2, q, phi,
+                                       drift)
 
     def _make_coefficients(self, s: float, side: int, a: np.ndarray, c: np.ndarray, g: np.ndarray,
                            J: np.ndarray, M: np.ndarray, r: np.ndarray, r1: np.ndarray, r2: np.ndarray,
