@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-__version__ = "0.3.0.dev6"
+__version__ = "0.3.0.dev7"
 
 __all__ = ["ClosedChainRobot", "PmsingError", "TaskDynamics", "__version__", "load_robot"]
 
