@@ -277,7 +277,7 @@ def test_version_says_whether_the_compiled_loops_run():
         return result.stdout.strip()
 
     assert version() == (f"pmsing {__version__} (compiled loops: boundary curves, controllable sets, interpolation, "
-                         "velocity limits, control law)")
+                         "velocity limits, control law, trajectory timing, force checks)")
     assert "pure Python" in version(PMSING_PURE_PYTHON="1")
 
 

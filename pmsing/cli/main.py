@@ -90,7 +90,8 @@ class _VersionAction(argparse.Action):
 
         built = [name for name, f in (("boundary curves", compiled.walk), ("controllable sets", compiled.recurse),
                                       ("interpolation", compiled.stencil_sum), ("velocity limits", compiled.w_limits),
-                                      ("control law", compiled.reference_at))
+                                      ("control law", compiled.reference_at), ("trajectory timing", compiled.hermite),
+                                      ("force checks", compiled.task_forces))
                  if f]
         loops = ("compiled loops: " + ", ".join(built)) if built else "pure Python: the compiled loops are not built or off"
         print(f"pmsing {__version__} ({loops})")
