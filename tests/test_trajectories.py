@@ -541,11 +541,11 @@ def test_hermite_piece_equals_the_curve(seed):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
-def test_hermite_piece_is_hermite_scalars_w(seed):
-    """The w-only cubics (the envelope bisection's on floats, the timing quadrature's on arrays): the
-    very values of hermite_scalar's and hermite_w's w (bit for bit), over scales from 1e-6 to 1e6,
-    points inside, at and beyond the interval."""
-    from pmsing.trajectory.profile import hermite_piece, hermite_scalar, hermite_w, hermite_w_only
+def test_one_spelling_of_the_cubic_in_floats_and_arrays(seed):
+    """The cubic in plain floats (hermite_scalar: controllers, the envelope's bisection) and on arrays
+    (hermite_w, and its w alone for the timing quadrature): the very same values, bit for bit, over
+    scales from 1e-6 to 1e6, points inside, at and beyond the interval."""
+    from pmsing.trajectory.profile import hermite_scalar, hermite_w, hermite_w_only
 
     rng = np.random.default_rng(seed)
     for _ in range(500):
@@ -555,12 +555,11 @@ def test_hermite_piece_is_hermite_scalars_w(seed):
         w0, w1 = (float(x) for x in rng.uniform(0, scale, 2))
         u0, u1 = (float(x) for x in rng.normal(0, scale, 2))
         points = (s0, s1, float(rng.uniform(s0, s1)), s0 - 0.5 * (s1 - s0), float(np.nextafter(s1, s0)))
-        piece = hermite_piece(s0, s1, w0, w1, u0, u1)
-        for s in points:
-            assert piece(s) == hermite_scalar(s0, s1, w0, w1, u0, u1, s)[0]
         many = np.array(points + tuple(rng.uniform(s0, s1, 20)))
-        alone, (both, _) = hermite_w_only(s0, s1, w0, w1, u0, u1, many), hermite_w(s0, s1, w0, w1, u0, u1, many)
+        alone, (both, slopes) = hermite_w_only(s0, s1, w0, w1, u0, u1, many), hermite_w(s0, s1, w0, w1, u0, u1, many)
         assert alone.tobytes() == both.tobytes()
+        floats = np.array([hermite_scalar(s0, s1, w0, w1, u0, u1, float(p)) for p in many])
+        assert floats[:, 0].tobytes() == both.tobytes() and floats[:, 1].tobytes() == slopes.tobytes()
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])

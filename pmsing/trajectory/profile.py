@@ -94,21 +94,6 @@ def hermite_scalar(s0: Value, s1: Value, w0: Value, w1: Value, u0: Value, u1: Va
     return _cubic_w(x, x2, x3, w0, m0, w1, m1), 0.5 * _cubic_slope(x, x2, w0, m0, w1, m1, h)
 
 
-def hermite_piece(s0: float, s1: float, w0: float, w1: float, u0: float, u1: float) -> Callable[[float], float]:
-    """w of :func:`hermite_scalar` on one piece as a function of s (the envelope's switch bisection
-    evaluates it many times): the terms that do not depend on s (h, m0, m1) computed once — the same
-    operations on the same values, so the same w."""
-    h = s1 - s0
-    m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
-
-    def value(s: float) -> float:
-        x = (s - s0) / h
-        x2 = x * x
-        return _cubic_w(x, x2, x2 * x, w0, m0, w1, m1)
-
-    return value
-
-
 #: Bounds on untrusted trajectory and segment files: bytes, and nodes per list.
 MAX_TRAJECTORY_FILE_SIZE = 64 << 20
 MAX_TRAJECTORY_NODES = 1_000_000
@@ -494,8 +479,18 @@ class HermiteCurve:
         s0, s1, w0, w1, u0, u1 = ss[k], ss[k + 1], ws[k], ws[k + 1], us[k], us[k + 1]
         if s1 == s0:
             return lambda s: ws[k]
-        inside = hermite_piece(s0, s1, w0, w1, u0, u1)
-        return lambda s: inside(s) if lo < s < hi else self(s)[0]
+        h = s1 - s0
+        m0, m1 = 2.0 * u0 * h, 2.0 * u1 * h
+
+        def value(s: float) -> float:
+            if lo < s < hi:  # (_terms and _cubic_w inline: the same operations, fewer calls per step)
+                x = (s - s0) / h
+                x2 = x * x
+                x3 = x2 * x
+                return (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1
+            return self(s)[0]
+
+        return value
 
     def __call__(self, s: float, side: int = 0) -> tuple[float, float]:
         ss, ws, us = self._s, self._w, self._u
