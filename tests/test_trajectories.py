@@ -487,32 +487,67 @@ def _robot_and_path(planar, spec: str):
     return planar, load_path(spec)
 
 
-@pytest.mark.parametrize("spec, margin", [("ur5", 0.0), ("ur5", 0.3), ("thesis:2", 0.0)])
-def test_peak_searches_together_equal_one_by_one(planar, monkeypatch, spec, margin):
-    """The planner's exact peak searches advance together, their points evaluated in one batch, where
-    the model is memoryless: the same peaks and the same plan as searching one interval after the
-    other (forced here), bit for bit; for a closed chain they run one by one anyway."""
-    from pmsing.path_dynamics import coefficients
+@pytest.mark.parametrize("spec", ["ur5", "thesis:2", "thesis:3", "thesis:5"])
+def test_peaks_located_on_the_interpolant_are_the_exact_peaks(planar, monkeypatch, spec):
+    """The planner's peak searches locate each maximum on the interpolated coefficients (where they
+    are reliable; the exact model near force singularities) and take its excess from the exact model:
+    against the searches on the exact model throughout (and, for the memoryless UR5, those searches
+    one by one instead of together), the same intervals and, at every maximum in a reliable stretch,
+    the excess within 1e-9 of the smallest range (the repair's tolerance is 1e-7; measured ≤ 1.3e-12)
+    and, where it is an excess, its s within 1e-6 (a maximum is flat: its place is loosely
+    determined, its value is not). Each reported excess is the exact model's at its s: a fresh
+    evaluation gives it bit for bit on the UR5, within 1e-9 of the range on the leg pair (whose
+    kinematics start from another warm start). A first-round trajectory (not repaired), searched with
+    a band 40× the planner's: many maxima, some with an excess."""
     import pmsing.trajectory.check as check
-    from pmsing.trajectory.time_optimal import plan_time_optimal
+    from pmsing.analysis.phase_plane import build_phase_plane
+    from pmsing.path_dynamics import PathDynamics, coefficients
+    from pmsing.path_dynamics.interpolation import from_plane
+    from pmsing.trajectory.time_optimal import PEAK_BAND, REPAIR_SAMPLES, plan_time_optimal
 
     robot, path = _robot_and_path(planar, spec)
-    calls = []
-    original = check.interval_peaks
+    trajectory = plan_time_optimal(robot, path, 1000, repair=False)  # (one round: peaks to find)
+    dynamics = PathDynamics(robot, path)
+    span = float(np.min(dynamics.tau_max - dynamics.tau_min))
+    plane = build_phase_plane(dynamics, 1000)
+    interpolant = from_plane(plane)
 
-    def recording(*args, **kwargs):
-        calls.append(original(*args, **kwargs))
-        return calls[-1]
+    def peaks(located: bool):
+        cache = check.CoefficientCache(dynamics)
+        cache.add(plane.coefficients)
+        checked = check.interpolated_excess(dynamics, trajectory, REPAIR_SAMPLES, interpolant, cache)
+        return check.interval_peaks(dynamics, trajectory, checked.samples, REPAIR_SAMPLES, checked.tau,
+                                    checked.unproducible, 40 * PEAK_BAND * span, cache,
+                                    interpolant if located else None)
 
-    monkeypatch.setattr("pmsing.trajectory.time_optimal.interval_peaks", recording)
-    together = plan_time_optimal(robot, path, 1000, margin=margin)
-    peaks_together, calls[:] = list(calls), []
-    monkeypatch.setattr(coefficients.PathDynamics, "memoryless", property(lambda self: False))
-    apart = plan_time_optimal(robot, path, 1000, margin=margin)
-    assert sum(len(c) for c in peaks_together) >= 2  # (searches did run)
-    assert calls == peaks_together
-    for name in ("s", "sdot", "sddot"):
-        assert np.array_equal(getattr(together, name), getattr(apart, name))
+    located, exact = peaks(True), peaks(False)
+    assert len(located) == len(exact) >= 3
+    reliable = interpolant.evaluate(np.array([p for p, _ in located]))[4]
+    violated = 0
+    for (s_a, e_a), (s_b, e_b), ok in zip(located, exact, reliable.tolist()):
+        if not ok:
+            continue
+        assert abs(e_a - e_b) <= 1e-9 * span, (s_a, s_b, e_a, e_b)
+        if e_a > 0 or e_b > 0:
+            violated += 1
+            assert abs(s_a - s_b) <= 1e-6, (s_a, s_b)
+    assert violated >= 1 and reliable.sum() >= 3
+    if spec == "ur5":
+        monkeypatch.setattr(coefficients.PathDynamics, "memoryless", property(lambda self: False))
+        assert peaks(False) == exact  # (one by one: the same points, the same values)
+        monkeypatch.undo()
+    fresh = check.CoefficientCache(dynamics)
+    for s_peak, excess in located:
+        c = fresh.get(s_peak, 0)
+        k = min(int(np.searchsorted(trajectory.s, s_peak, side="right") - 1), trajectory.s.size - 2)
+        while trajectory.s[k + 1] == trajectory.s[k]:
+            k -= 1
+        w, u = trajectory.samples_in(np.array([k]), np.array([s_peak]))
+        value = max(0.0, float(check.forces_at_samples([c], w, u, dynamics.tau_min, dynamics.tau_max)[0][0]))
+        if spec == "ur5":
+            assert value == excess
+        elif interpolant.evaluate(np.array([s_peak]))[4][0]:
+            assert abs(value - excess) <= 1e-9 * span
 
 
 @pytest.mark.parametrize("seed", range(4))

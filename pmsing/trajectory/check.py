@@ -267,11 +267,18 @@ COLUMNWISE_SAMPLES = 256
 
 def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples: CheckSamples,
                    samples_per_interval: int,
-                   tau: np.ndarray, unproducible: np.ndarray, band: float, cache: "CoefficientCache"
-                   ) -> list[tuple[float, float]]:
+                   tau: np.ndarray, unproducible: np.ndarray, band: float, cache: "CoefficientCache",
+                   interpolant=None) -> list[tuple[float, float]]:
     """(s, excess) at the local maxima of the force violation inside every interval whose samples come
     within ``band`` of a limit: a bounded scalar search between the worst sample's neighbours. A
-    bang-bang switch that falls inside an interval makes a peak narrower than the sample spacing."""
+    bang-bang switch that falls inside an interval makes a peak narrower than the sample spacing.
+
+    With ``interpolant`` (the planner's :class:`~pmsing.path_dynamics.interpolation.CoefficientInterpolant`)
+    the searches locate each maximum on the interpolated coefficients where those are reliable (the
+    exact model elsewhere), all searches advancing together, and the excess at each maximum found is
+    then the exact model's — the maximum is flat to first order, so the located point's error (the
+    interpolant's, ~1e-10 relative) changes the excess by far less than the check's tolerance.
+    Without, every point of the searches is evaluated exactly."""
     signed = signed_violation(tau, dynamics.tau_min, dynamics.tau_max) + unproducible
     near = np.flatnonzero((samples.side == 0) & (signed > -band))
     intervals, points = samples.interval[near].tolist(), samples.s[near].tolist()
@@ -287,24 +294,34 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
         if hi > lo:
             searches.append((k, minimize_bounded_steps(lo, hi, xatol=1e-9 * max(1.0, abs(hi)), maxiter=40)))
 
-    def minus_violations(ks: list[int], s_values: list[float]) -> list[float]:
-        coefficients = [cache.get(s, 0) for s in s_values]
-        w, u = trajectory.samples_in(np.array(ks), np.array(s_values))
-        _, un, t = forces_at_samples(coefficients, w, u, dynamics.tau_min, dynamics.tau_max)
+    def minus_violations(ks: list[int], s_values: list[float], exact: bool) -> list[float]:
+        s_array = np.array(s_values)
+        if exact:
+            a, c, g, J = _exact_arrays([cache.get(s, 0) for s in s_values])
+        else:
+            a, c, g, J, reliable = interpolant.evaluate(s_array, np.zeros(s_array.size, dtype=int))
+            if not reliable.all():  # (near a force singularity: the exact model there)
+                J = np.array(J)
+                for i in np.flatnonzero(~reliable).tolist():
+                    found = cache.get(s_values[i], 0)
+                    a[i], c[i], g[i], J[i] = found.a, found.c, found.g, found.J
+        w, u = trajectory.samples_in(np.array(ks), s_array)
+        _, un, t = forces_from_arrays(a, c, g, J, w, u, dynamics.tau_min, dynamics.tau_max)
         return (-(signed_violation(t, dynamics.tau_min, dynamics.tau_max) + un)).tolist()
 
-    # Where the model's evaluations do not depend on their order (PathDynamics.memoryless), the
-    # searches advance together and each round's forces are solved in one batch; else one search
-    # after the other (each point's warm start as before). Every point's arithmetic is its own: the
-    # same peaks either way.
-    groups = [searches] if cache.dynamics.memoryless else [[one] for one in searches]
+    # The searches advance together, each round's forces solved in one batch, where the order of the
+    # evaluations does not matter: on the interpolant, or where the model is memoryless
+    # (PathDynamics.memoryless); else one search after the other (each point's warm start as before).
+    # Every point's arithmetic is its own: the same peaks either way.
+    located = interpolant is not None
+    groups = [searches] if located or cache.dynamics.memoryless else [[one] for one in searches]
     out: dict[int, tuple[float, float]] = {}
     for group in groups:
         pending = {k: next(search) for k, search in group}
         live = dict(group)
         while pending:
             ks = list(pending)
-            values = minus_violations(ks, [pending[k] for k in ks])
+            values = minus_violations(ks, [pending[k] for k in ks], exact=not located)
             pending = {}
             for k, value in zip(ks, values):
                 try:
@@ -312,7 +329,18 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
                 except StopIteration as done:
                     s_peak, minus_peak = done.value
                     out[k] = (s_peak, max(0.0, -minus_peak))
+    if located and out:  # the excess at every maximum found, from the exact model (in order of s)
+        order = sorted(out, key=lambda k: out[k][0])
+        exact = minus_violations(order, [out[k][0] for k in order], exact=True)
+        for k, value in zip(order, exact):
+            out[k] = (out[k][0], max(0.0, -value))
     return [out[k] for k, _ in searches]
+
+
+def _exact_arrays(coefficients: list[PathCoefficients]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(a, c, g, J) of exact coefficients stacked (rows: samples)."""
+    return (np.array([x.a for x in coefficients]), np.array([x.c for x in coefficients]),
+            np.array([x.g for x in coefficients]), np.array([x.J for x in coefficients]))
 
 
 def validate_for_path(trajectory: PhaseTrajectory, path) -> None:

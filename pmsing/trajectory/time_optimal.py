@@ -292,7 +292,7 @@ def plan_time_optimal(robot: ClosedChainRobot, path: Path, grid_points: int = 10
         checked = interpolated_excess(target, trajectory, REPAIR_SAMPLES, interpolant, cache, checked)
         # Between samples: the maximum of each interval that comes near a limit, located exactly.
         peaks = interval_peaks(target, trajectory, checked.samples, REPAIR_SAMPLES, checked.tau, checked.unproducible,
-                               PEAK_BAND * span, cache)
+                               PEAK_BAND * span, cache, interpolant)
         samples = checked.samples.extended([-1] * len(peaks), [s_peak for s_peak, _ in peaks], [0] * len(peaks))
         excess = np.concatenate([checked.excess, [e for _, e in peaks]])
         worst = int(np.argmax(excess))
