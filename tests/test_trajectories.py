@@ -695,16 +695,17 @@ def test_samples_in_few_points_equal_the_array_path(seed):
 
 
 @pytest.mark.parametrize("seed", range(4))
-def test_binding_constraint_equals_the_scan(seed):
-    """binding_constraint's stacked (γ, δ) of every constraint picks the key the scan one constraint
-    after the other picks: the first of the smallest (largest) w — ties, α = 0 rows, β = 0, nan and
-    infinite right-hand sides included."""
+def test_binding_constraint_equals_the_scan(monkeypatch, seed):
+    """binding_constraint — its stacked (γ, δ) of every constraint, and on a node's few rows its scan
+    in plain floats — picks the key the scan one constraint after the other picks: the first of the
+    smallest (largest) w — ties, α = 0 rows, β = 0, nan and infinite right-hand sides included."""
+    from pmsing.feasibility import canonical
     from pmsing.feasibility.canonical import binding_constraint, binding_constraint_scan
 
     rng = np.random.default_rng(seed)
     found = 0
-    for _ in range(500):
-        n = int(rng.integers(0, 14))
+    for trial in range(500):
+        n = int(rng.integers(0, 14)) if trial % 5 else int(rng.integers(30, 60))
         P, q = rng.normal(size=(n, 2)), rng.normal(size=n)
         if n:
             P[rng.random(n) < 0.2, 0] = 0.0
@@ -721,6 +722,9 @@ def test_binding_constraint_equals_the_scan(seed):
         for upper in (True, False):
             key = binding_constraint(P, q, upper)
             assert key == binding_constraint_scan(P, q, upper)
+            monkeypatch.setattr(canonical, "FLOAT_SCAN_ROWS", 0)  # (the stacked computation at any size)
+            assert binding_constraint(P, q, upper) == key
+            monkeypatch.undo()
             found += key is not None
     assert found > 300
 

@@ -21,7 +21,7 @@ from typing import Callable, Iterator, Optional
 import numpy as np
 from ..brent import find_root
 
-from ..feasibility.canonical import Rows, binding_constraint, constraint_w, sddot_interval, w_interval, w_range
+from ..feasibility.canonical import Rows, binding_constraint, constraint_w, sddot_interval, w_range
 from ..path_dynamics.coefficients import PathDynamics
 from .phase_plane import PhasePlane
 
@@ -292,7 +292,7 @@ def _critical_point(curve: _ExactCurve, plane: PhasePlane, k: int, j: int, sign:
         return None
     r = rows(root)
     w_a, w_b = constraint_w(r.P, r.q, a), constraint_w(r.P, r.q, b)
-    lo, hi = w_interval(r.P, r.q)
+    lo, hi = w_range(r.P[:, 0].tolist(), r.P[:, 1].tolist(), r.q.tolist())  # (w_interval's, in floats)
     w_exact = hi if curve.upper else lo
     if not abs(w_exact - w_a) <= KINK_TOLERANCE * (1.0 + abs(w_a)):
         return None  # another constraint binds there: not a simple kink

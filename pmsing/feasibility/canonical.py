@@ -843,8 +843,11 @@ def binding_constraint(P: np.ndarray, q: np.ndarray, upper: bool) -> Optional[tu
 
     Every constraint's (γ, δ) at once, in the order of :func:`binding_constraint_scan` (the α = 0
     rows, then the pairs i of α > 0 by j of α < 0): the first of the smallest (largest) w, the same
-    key and the same per-entry arithmetic as that scan.
+    key and the same per-entry arithmetic as that scan — on a node's few rows the scan itself, in
+    plain floats (a tenth of the numpy calls' cost).
     """
+    if P.shape[0] <= FLOAT_SCAN_ROWS:
+        return _binding_constraint_floats(P.tolist(), q.tolist(), upper)
     alpha = P[:, 0]
     pos, neg = alpha > COEFFICIENT_TOLERANCE, alpha < -COEFFICIENT_TOLERANCE
     zero, i_pos, j_neg = np.flatnonzero(~(pos | neg)), np.flatnonzero(pos), np.flatnonzero(neg)
@@ -885,6 +888,43 @@ def binding_constraint_scan(P: np.ndarray, q: np.ndarray, upper: bool) -> Option
             value = delta / gamma
             if (value < best) if upper else (value > best):
                 best, found = value, key
+    return found
+
+
+#: Up to this many rows :func:`binding_constraint` scans the constraints in plain floats.
+FLOAT_SCAN_ROWS = 40
+
+
+def _binding_constraint_floats(P: list, q: list, upper: bool) -> Optional[tuple[int, int]]:
+    """:func:`binding_constraint_scan` on rows as Python floats: the same constraints in the same
+    order, the same (γ, δ) arithmetic and the same strict comparisons (a nan value never wins, as
+    there)."""
+    tol = COEFFICIENT_TOLERANCE
+    zero, pos, neg = [], [], []
+    for i, (a, _) in enumerate(P):
+        if a > tol:
+            pos.append(i)
+        elif a < -tol:
+            neg.append(i)
+        else:
+            zero.append(i)
+    best, found = (math.inf if upper else -math.inf), None
+    for i in zero:
+        gamma = P[i][1]
+        if (gamma > tol) if upper else (gamma < -tol):
+            value = q[i] / gamma
+            if (value < best) if upper else (value > best):
+                best, found = value, (i, -1)
+    for i in pos:
+        a_i, b_i = P[i]
+        q_i = q[i]
+        for j in neg:
+            a_j, b_j = P[j]
+            gamma = a_i * b_j - a_j * b_i
+            if (gamma > tol) if upper else (gamma < -tol):
+                value = (a_i * q[j] - a_j * q_i) / gamma
+                if (value < best) if upper else (value > best):
+                    best, found = value, (i, j)
     return found
 
 
