@@ -493,7 +493,7 @@ def test_peaks_located_on_the_interpolant_are_the_exact_peaks(planar, monkeypatc
     are reliable; the exact model near force singularities) and take its excess from the exact model:
     against the searches on the exact model throughout (and, for the memoryless UR5, those searches
     one by one instead of together), the same intervals and, at every maximum in a reliable stretch,
-    the excess within 1e-9 of the smallest range (the repair's tolerance is 1e-7; measured ≤ 1.3e-12)
+    the excess within 1e-9 of the smallest range (the repair's tolerance is 1e-7; measured ≤ 5.0e-12)
     and, where it is an excess, its s within 1e-6 (a maximum is flat: its place is loosely
     determined, its value is not). Each reported excess is the exact model's at its s: a fresh
     evaluation gives it bit for bit on the UR5, within 1e-9 of the range on the leg pair (whose
