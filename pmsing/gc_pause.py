@@ -14,14 +14,20 @@ import functools
 import gc
 from typing import Callable, TypeVar
 
+from .heap import _state as _heap_state
+from .heap import keep_freed_memory
+
 F = TypeVar("F", bound=Callable)
 
 
 def gc_paused(function: F) -> F:
-    """Decorator: run ``function`` with the cyclic garbage collector disabled (nesting is free)."""
+    """Decorator: run ``function`` with the cyclic garbage collector disabled (nesting is free); the
+    first such call of the process also asks glibc to keep freed memory (:mod:`pmsing.heap`)."""
 
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
+        if "done" not in _heap_state:
+            keep_freed_memory()
         if not gc.isenabled():
             return function(*args, **kwargs)
         gc.disable()

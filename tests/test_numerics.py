@@ -4,6 +4,9 @@ implementations (an independent reference) over many random problems and several
 from __future__ import annotations
 
 import math
+import os
+import platform
+import sys
 
 import numpy as np
 import pytest
@@ -12,6 +15,8 @@ import scipy.optimize
 
 from pmsing.brent import BracketError, NotConvergedError, find_root, minimize_bounded
 from pmsing.linalg import independent_rows, square_solve
+
+from conftest import ROOT
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
@@ -147,6 +152,32 @@ def test_gc_paused_restores_the_collectors_state():
         assert not gc.isenabled()
     finally:
         gc.enable()
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux") or platform.libc_ver()[0] != "glibc",
+                    reason="glibc's mallopt only")
+def test_the_first_verification_asks_glibc_to_keep_freed_memory():
+    """The first verification or plan of a process asks glibc (mallopt) once to keep freed memory —
+    and leaves the allocator alone with PMSING_KEEP_MEMORY=0 —, in fresh interpreters; each prints
+    the module's state before and after a thesis path's verification. Asked afresh, glibc's
+    mallopt accepts the two settings (it returns 1)."""
+    import subprocess
+
+    script = ("import pmsing.heap as h\n"
+              "from pmsing.model import load_robot\n"
+              "from pmsing.path import load_path\n"
+              "from pmsing.analysis.verdict import verify_path\n"
+              "before = dict(h._state)\n"
+              "verify_path(load_robot('robots/planar_2rpr.urdf'), load_path('thesis:2'), 200)\n"
+              "print(before, h._state, h._tune())\n")
+    outputs = {}
+    for keep in ("1", "0"):
+        result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
+                                cwd=ROOT, env={**os.environ, "PMSING_KEEP_MEMORY": keep})
+        assert result.returncode == 0, result.stderr
+        outputs[keep] = result.stdout.strip()
+    assert outputs["1"] == "{} {'done': True} True"
+    assert outputs["0"] == "{} {'done': False} False"
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
