@@ -38,7 +38,8 @@ from pmsing.uncertainty.robust_sets import RobustPathDynamics  # noqa: E402
 
 
 #: The compiled loops switched off for the Python timings (``pmsing.analysis.compiled``).
-LOOPS = ("walk", "intervals", "recurse", "stencil_sum", "stencil_weights", "w_limits", "reference_at", "sddot_bounds")
+LOOPS = ("walk", "intervals", "recurse", "stencil_sum", "stencil_weights", "w_limits", "reference_at", "sddot_bounds",
+         "hermite", "interval_times", "task_forces", "signed_violation")
 
 
 def timed(function):
