@@ -16,5 +16,5 @@ from setuptools import Extension, setup
 
 flags = [] if sys.platform == "win32" else ["-O2", "-ffp-contract=off"]
 setup(ext_modules=[Extension(f"pmsing.analysis.{name}", [f"pmsing/analysis/{name}.c"], extra_compile_args=flags,
-                             depends=["pmsing/analysis/_buffers.h"], optional=True)
+                             depends=["pmsing/analysis/_buffers.h", "pmsing/analysis/_cubic.h"], optional=True)
                    for name in ("_curve_walk", "_controllable", "_stencil", "_velocity_limits", "_control_law", "_hermite", "_forces")])

@@ -6,6 +6,7 @@
  * is larger/smaller). The Python loops' floating-point operations in the same order (build with
  * -ffp-contract=off), so the same bits; the tests compare both. */
 #include "_buffers.h"
+#include "_cubic.h"
 
 #include <math.h>
 
@@ -61,17 +62,7 @@ static void curve_at(const double *ss, const double *ws, const double *us, Py_ss
         *u_out = us[k];
         return;
     }
-    {
-        const double s0 = ss[k], s1 = ss[k + 1], w0 = ws[k], w1 = ws[k + 1], u0 = us[k], u1 = us[k + 1];
-        const double h = s1 - s0;
-        const double x = (s - s0) / h;
-        const double x2 = x * x;
-        const double x3 = x2 * x;
-        const double m0 = 2.0 * u0 * h, m1 = 2.0 * u1 * h;
-        *w_out = (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1;
-        *u_out = 0.5 * (((6 * x2 - 6 * x) * w0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * w1
-                         + (3 * x2 - 2 * x) * m1) / h);
-    }
+    hermite_cubic(ss[k], ss[k + 1], ws[k], ws[k + 1], us[k], us[k + 1], s, w_out, u_out);
 }
 
 /* reference_at(s, w, u, points, side, w_out, u_out) -> None */

@@ -1,33 +1,10 @@
 /* The trajectories' cubic Hermite pieces at many points, and their timing quadrature
- * (pmsing/trajectory/profile.py), compiled.
- *
- * On an interval [s0, s1] with node values w0, w1 (w = sdot^2) and s-accelerations u0, u1 (slopes
- * dw/ds = 2u), at a point s:
- *
- *     h = s1 - s0, x = (s - s0) / h, x2 = x x, x3 = x2 x, m0 = (2 u0) h, m1 = (2 u1) h
- *     w = (((2 x3 - 3 x2) + 1) w0 + ((x3 - 2 x2) + x) m0) + (-2 x3 + 3 x2) w1 + (x3 - x2) m1
- *     u = 0.5 (((6 x2 - 6 x) w0 + ((3 x2 - 4 x) + 1) m0) + (-6 x2 + 6 x) w1 + (3 x2 - 2 x) m1) / h
- *
- * each product and sum in the order of profile.py's _terms, _cubic_w and _cubic_slope, compiled with
- * -ffp-contract=off so that no multiply-add is fused: the same bits as the numpy and float code.
- */
+ * (pmsing/trajectory/profile.py), compiled: the piece of _cubic.h (the Python code's operations in
+ * order, so the same bits) at each query, and the quadrature's sums in the order of its points. */
 #include <math.h>
 
 #include "_buffers.h"
-
-/* The Hermite terms of one query (see the file's comment). */
-static inline void cubic(double s0, double s1, double w0, double w1, double u0, double u1, double s, double *w,
-                         double *u)
-{
-    const double h = s1 - s0;
-    const double x = (s - s0) / h;
-    const double x2 = x * x;
-    const double x3 = x2 * x;
-    const double m0 = 2.0 * u0 * h, m1 = 2.0 * u1 * h;
-    *w = (2 * x3 - 3 * x2 + 1) * w0 + (x3 - 2 * x2 + x) * m0 + (-2 * x3 + 3 * x2) * w1 + (x3 - x2) * m1;
-    if (u != NULL)
-        *u = 0.5 * (((6 * x2 - 6 * x) * w0 + (3 * x2 - 4 * x + 1) * m0 + (-6 * x2 + 6 * x) * w1 + (3 * x2 - 2 * x) * m1) / h);
-}
+#include "_cubic.h"
 
 /* hermite(S, W, U, k, points, w_out, u_out, tolerance) -> first index with w below -tolerance (1 +
  * max(w0, w1)), or -1. With tolerance >= 0 every w is clipped at 0 (+0.0 for a w <= 0, nan kept);
@@ -65,7 +42,7 @@ static PyObject *hermite(PyObject *self, PyObject *args)
     for (Py_ssize_t i = 0; i < count; i++) {
         const long j = k[i];
         double w, u;
-        cubic(S[j], S[j + 1], W[j], W[j + 1], U[j], U[j + 1], p[i], &w, &u);
+        hermite_cubic(S[j], S[j + 1], W[j], W[j + 1], U[j], U[j + 1], p[i], &w, &u);
         if (tolerance >= 0.0) {
             const double high = W[j] >= W[j + 1] ? W[j] : W[j + 1];
             if (first_bad < 0 && w < -tolerance * (1.0 + high))
@@ -129,7 +106,7 @@ static PyObject *interval_times(PyObject *self, PyObject *args)
         int low = 0, finite = 1;
         for (Py_ssize_t q = 0; q < points; q++) {
             double w;
-            cubic(s0, s1, w0, w1, u0, u1, s0 + half * offsets[q], &w, NULL);
+            hermite_cubic(s0, s1, w0, w1, u0, u1, s0 + half * offsets[q], &w, NULL);
             if (w < -scale)
                 low = 1;
             const double f = half * factors[q] / sqrt(w <= 0.0 ? 0.0 : w);
