@@ -14,7 +14,6 @@ import functools
 import gc
 from typing import Callable, TypeVar
 
-from .heap import _state as _heap_state
 from .heap import keep_freed_memory
 
 F = TypeVar("F", bound=Callable)
@@ -26,8 +25,7 @@ def gc_paused(function: F) -> F:
 
     @functools.wraps(function)
     def wrapper(*args, **kwargs):
-        if "done" not in _heap_state:
-            keep_freed_memory()
+        keep_freed_memory()  # (once per process; a dict lookup after)
         if not gc.isenabled():
             return function(*args, **kwargs)
         gc.disable()
