@@ -71,10 +71,9 @@ class CoefficientInterpolant:
         self.a, self.c, self.g, self.J = stacked_coefficients(coefficients, ("a", "c", "g", "J"))
         #: J the same at every node (an open chain in joint coordinates): interpolated J is that J.
         self._constant_J = same_throughout(self.J)
-        # a, c, g (and J unless constant) side by side per node: one gather and one weighted sum per
-        # stencil node for all of them (see evaluate).
+        # a, c, g (and J unless constant) as contiguous (nodes, columns) tables: one weighted sum per
+        # field (see evaluate), each contiguous for the force arithmetic after.
         blocks = [self.a, self.c, self.g] + ([] if self._constant_J else [self.J.reshape(self.J.shape[0], -1)])
-        self._stacked = np.concatenate(blocks, axis=1) if self.s.size else np.zeros((0, 0))
         self._fields = [np.ascontiguousarray(block, dtype=float) for block in blocks]
         self.sigma_ratio = np.asarray(sigma_ratio, dtype=float)
         #: Whether each node is far from force singularities (every node: no stencil test needed).
@@ -160,22 +159,11 @@ class CoefficientInterpolant:
         else:
             ok = self._reliable_node
             reliable = ok[nodes[:, 0]] & ok[nodes[:, 1]] & ok[nodes[:, 2]] & ok[nodes[:, 3]]
-        from ..analysis import compiled  # (at call time, as in _stencil_sums)
-
-        if compiled.stencil_sum is not None and points.size and self.a.shape[1]:
-            # One compiled sum per field: contiguous a, c, g (J) for the force arithmetic after (the
-            # same values as the sum over the fields side by side, element by element).
-            a, c, g = (_stencil_sums(weights, nodes, field) for field in self._fields[:3])
-            J = None if self._constant_J else _stencil_sums(weights, nodes, self._fields[3])
-        else:
-            values = _stencil_sums(weights, nodes, self._stacked)
-            d = self.a.shape[1]
-            a, c, g = values[:, :d], values[:, d:2 * d], values[:, 2 * d:3 * d]
-            J = None if self._constant_J else values[:, 3 * d:]
+        a, c, g = (_stencil_sums(weights, nodes, field) for field in self._fields[:3])
         if self._constant_J:  # a read-only view (stride 0 over the samples); copy it to write into it
             J = np.broadcast_to(self.J[0], (points.size,) + self.J.shape[1:])
         else:
-            J = J.reshape((points.size,) + self.J.shape[1:])
+            J = _stencil_sums(weights, nodes, self._fields[3]).reshape((points.size,) + self.J.shape[1:])
         return a, c, g, J, reliable
 
     def reliable(self, points, sides=None) -> np.ndarray:
