@@ -428,6 +428,20 @@ def normalised_rows(alpha: Sequence[float], beta: Sequence[float], q: Sequence[f
     return out_a, out_b, out_q
 
 
+def _by_class(code: np.ndarray, fields: Sequence[Optional[np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """(entries (m·size, 4), counts (m, 3)) of m nodes' rows of one row count: each node's rows in the
+    order of their class codes (0 α > 0, 1 α < 0, 2 α = 0; stable within a class), its fields
+    (q, β, α, γ; None: zeros) gathered side by side, and its rows per class
+    (:meth:`SddotTable.native_layout`'s layout)."""
+    m, size = code.shape
+    flat = (np.argsort(code, axis=1, kind="stable") + size * np.arange(m)[:, None]).reshape(-1)
+    block = np.zeros((m * size, 4))
+    for column, field in enumerate(fields):
+        if field is not None:
+            block[:, column] = field.reshape(-1)[flat]
+    return block, np.stack([(code == column).sum(axis=1) for column in range(3)], axis=1)
+
+
 class SddotTable:
     """:func:`sddot_interval` for many nodes' rows, prepared once for repeated queries.
 
@@ -529,14 +543,9 @@ class SddotTable:
                 _, q, beta, alpha, code, gamma = out._groups[g]
                 mine = nodes[self._group_of[nodes] == g]
                 p = self._position[mine]
-                size = code.shape[1]
-                order = np.argsort(code[p], axis=1, kind="stable")
-                rows = (offset[mine][:, None] + np.arange(size)[None, :]).reshape(-1)
-                for column, field in enumerate((q, beta, alpha, gamma)):
-                    if field is not None:
-                        entries[rows, column] = np.take_along_axis(field[p], order, axis=1).reshape(-1)
-                for column in range(3):
-                    counts[mine, column] = (code[p] == column).sum(axis=1)
+                rows = (offset[mine][:, None] + np.arange(code.shape[1])[None, :]).reshape(-1)
+                fields = [None if field is None else field[p] for field in (q, beta, alpha, gamma)]
+                entries[rows], counts[mine] = _by_class(code[p], fields)
             out._layout = tuple(layout)
         return out
 
@@ -560,16 +569,9 @@ class SddotTable:
             blocks, start = [], 0
             for members, q, beta, alpha, code, gamma in self._groups:
                 m, size = q.shape
-                # Each node's rows in the order of its codes (stable), as one gather per field.
-                flat = (np.argsort(code, axis=1, kind="stable") + size * np.arange(m)[:, None]).reshape(-1)
-                block = np.zeros((m * size, 4))
-                for column, field in enumerate((q, beta, alpha, gamma)):
-                    if field is not None:
-                        block[:, column] = field.reshape(-1)[flat]
+                block, counts[members] = _by_class(code, (q, beta, alpha, gamma))
                 blocks.append(block)
                 offset[members] = start + size * np.arange(m)
-                for column in range(3):
-                    counts[members, column] = (code == column).sum(axis=1)
                 exact[members] = gamma is not None
                 start += m * size
             entries = np.ascontiguousarray(np.concatenate(blocks) if blocks else np.zeros((0, 4)), dtype=float)
