@@ -32,6 +32,7 @@ from ..feasibility.canonical import (FAST_PATH_CONDITION, SINGULAR_TOLERANCE, _o
                                      kept_inverse_and_condition)
 from ..linalg import is_identity, same_throughout
 from ..path_dynamics import PathCoefficients, PathDynamics
+from ..path_dynamics.coefficients import stacked_coefficients
 from ..stacked_list import StackedList
 from ..validation import check_number
 from .exceptions import TrajectoryError
@@ -123,9 +124,7 @@ def forces_at_samples(coefficients: list[PathCoefficients], w: np.ndarray, u: np
     One stacked SVD for all samples; the LP on the free internal forces runs only at rank-deficient
     samples whose pseudo-inverse forces violate a bound.
     """
-    return forces_from_arrays(np.array([c.a for c in coefficients]), np.array([c.c for c in coefficients]),
-                              np.array([c.g for c in coefficients]), np.array([c.J for c in coefficients]),
-                              w, u, tau_min, tau_max)
+    return forces_from_arrays(*stacked_coefficients(coefficients, ("a", "c", "g", "J")), w, u, tau_min, tau_max)
 
 
 def forces_from_arrays(a: np.ndarray, cc: np.ndarray, g: np.ndarray, J: np.ndarray, w: np.ndarray, u: np.ndarray,
@@ -297,7 +296,7 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
     def minus_violations(ks: list[int], s_values: list[float], exact: bool) -> list[float]:
         s_array = np.array(s_values)
         if exact:
-            a, c, g, J = _exact_arrays([cache.get(s, 0) for s in s_values])
+            a, c, g, J = stacked_coefficients([cache.get(s, 0) for s in s_values], ("a", "c", "g", "J"))
         else:
             a, c, g, J, reliable = interpolant.evaluate(s_array, np.zeros(s_array.size, dtype=int))
             if not reliable.all():  # (near a force singularity: the exact model there)
@@ -335,12 +334,6 @@ def interval_peaks(dynamics: PathDynamics, trajectory: PhaseTrajectory, samples:
         for k, value in zip(order, exact):
             out[k] = (out[k][0], max(0.0, -value))
     return [out[k] for k, _ in searches]
-
-
-def _exact_arrays(coefficients: list[PathCoefficients]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """(a, c, g, J) of exact coefficients stacked (rows: samples)."""
-    return (np.array([x.a for x in coefficients]), np.array([x.c for x in coefficients]),
-            np.array([x.g for x in coefficients]), np.array([x.J for x in coefficients]))
 
 
 def validate_for_path(trajectory: PhaseTrajectory, path) -> None:
