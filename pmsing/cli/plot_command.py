@@ -52,7 +52,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from ..analysis import verify_path
     from ..path import load_path
-    from ..simulation.closed_loop import CONTROL_RATE, planned_control_rate, simulate
+    from ..simulation.closed_loop import control_rate_for, simulate
     from ..trajectory import PhaseTrajectory
     from ..trajectory.check import validate_for_path
     from ..views.figure_file import figure_format
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
     if args.kind != "forces" or args.simulate:
         run_result = simulate(robot, path, trajectory, args.controller, parameters, progress=progress_bar("simulating"),
                               lost_deviation=args.lost_deviation,
-                              rate=planned_control_rate(trajectory) or CONTROL_RATE)  # (a robust plan's rate)
+                              rate=control_rate_for(trajectory))  # (a robust plan's rate)
     if args.kind == "tracking":
         verification = verify_path(robot, path)
         singular = list(verification.singular_s)

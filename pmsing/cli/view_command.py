@@ -13,7 +13,7 @@ from ..files import OutputFileError
 from ..model import load_robot
 from ..path import load_path
 from ..simulation import PlantParameters
-from ..simulation.closed_loop import CONTROL_RATE, planned_control_rate, simulate
+from ..simulation.closed_loop import control_rate_for, simulate
 from ..trajectory import PhaseTrajectory, plan
 from .commands import help_for
 from .arguments import (add_limit_arguments, add_plant_arguments, number, output_file, parse_numbers, plant_parameters,
@@ -138,7 +138,7 @@ def run_animate(args: argparse.Namespace) -> int:
     if args.simulate:
         run = simulate(robot, path, trajectory, args.controller, plant_parameters(args),
                        progress=progress_bar("simulating"), lost_deviation=args.lost_deviation,
-                       rate=planned_control_rate(trajectory) or CONTROL_RATE)  # (a robust plan's rate)
+                       rate=control_rate_for(trajectory))  # (a robust plan's rate)
     summary = animate(robot, path, trajectory, args.html, run, speed=args.speed, force_colours=args.force_colours)
     if args.json:
         print_json(summary)

@@ -101,6 +101,13 @@ def planned_control_rate(trajectory: PhaseTrajectory) -> Optional[float]:
     return check_control_rate(meta.get("control_rate", CONTROL_RATE), "the trajectory's control_rate")
 
 
+def control_rate_for(trajectory: PhaseTrajectory) -> float:
+    """The rate (Hz) to run ``trajectory`` at: a robust plan's :func:`planned_control_rate`, else
+    CONTROL_RATE."""
+    planned = planned_control_rate(trajectory)
+    return CONTROL_RATE if planned is None else planned
+
+
 def simulate(robot: ClosedChainRobot, path: Path, trajectory: PhaseTrajectory, controller: str = "modified",
              plant_parameters: PlantParameters = PlantParameters(), gains: ControllerGains = ControllerGains(),
              progress: Optional[Callable[[int, int], None]] = None,
