@@ -158,7 +158,8 @@ def test_gc_paused_restores_the_collectors_state():
                     reason="glibc's mallopt only")
 def test_the_first_verification_asks_glibc_to_keep_freed_memory():
     """The first verification or plan of a process asks glibc (mallopt) once to keep freed memory —
-    and leaves the allocator alone with PMSING_KEEP_MEMORY=0 —, in fresh interpreters; each prints
+    and leaves the allocator alone with PMSING_KEEP_MEMORY=0 (any other value, hostile text too, is
+    read as on) —, in fresh interpreters; each prints
     the module's state before and after a thesis path's verification. Asked afresh, glibc's
     mallopt accepts the two settings (it returns 1)."""
     import subprocess
@@ -171,13 +172,13 @@ def test_the_first_verification_asks_glibc_to_keep_freed_memory():
               "verify_path(load_robot('robots/planar_2rpr.urdf'), load_path('thesis:2'), 200)\n"
               "print(before, h._state, h._tune())\n")
     outputs = {}
-    for keep in ("1", "0"):
+    for keep in ("1", "0", " 0 ", "no\u00e9;rm -rf /"):  # (only "0", spaces aside, turns it off; any other text is inert)
         result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120,
                                 cwd=ROOT, env={**os.environ, "PMSING_KEEP_MEMORY": keep})
         assert result.returncode == 0, result.stderr
         outputs[keep] = result.stdout.strip()
-    assert outputs["1"] == "{} {'done': True} True"
-    assert outputs["0"] == "{} {'done': False} False"
+    assert outputs["1"] == outputs["no\u00e9;rm -rf /"] == "{} {'done': True} True"
+    assert outputs["0"] == outputs[" 0 "] == "{} {'done': False} False"
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
